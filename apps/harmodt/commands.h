@@ -1,0 +1,9 @@
+// The subcommands of the harmodt CLI; each lives in its own file and adds itself to the app.
+// A command's callback throws core::UsageError on bad input (exit code 2).
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace harmodt::cli {
+void AddTrainCommand(CLI::App& app);  // cmd_train.cc
+void AddMasksCommand(CLI::App& app);  // cmd_masks.cc
+}  // namespace harmodt::cli

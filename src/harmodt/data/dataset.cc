@@ -1,0 +1,123 @@
+#include "harmodt/data/dataset.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "harmodt/core/error.h"
+
+namespace harmodt::data {
+
+double Episode::Return() const {
+  double r = 0;
+  for (float x : rewards) r += x;
+  return r;
+}
+
+bool Episode::AnySuccess() const {
+  return std::any_of(success.begin(), success.end(), [](uint8_t s) { return s != 0; });
+}
+
+int64_t TaskData::Transitions() const {
+  int64_t n = 0;
+  for (const auto& e : episodes) n += e.length;
+  return n;
+}
+
+int64_t Dataset::Transitions() const {
+  int64_t n = 0;
+  for (const auto& t : tasks) n += t.Transitions();
+  return n;
+}
+
+int Dataset::TaskIndex(const std::string& name) const {
+  for (size_t i = 0; i < tasks.size(); ++i)
+    if (tasks[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+static void ValidateEpisode(const std::string& origin, const std::string& task, const char* set,
+                            size_t idx, const Episode& e, int S, int A) {
+  const auto where = [&](const char* key) { return fmt::format("'{}': task '{}', {}[{}], key '{}'", origin, task, set, idx, key); };
+  HARMODT_REQUIRE(e.length > 0, "{}: empty episode", where("length"));
+  const size_t T = static_cast<size_t>(e.length);
+  HARMODT_REQUIRE(e.obs.size() == T * S, "{}: has {} values, expected {} x {}", where("observations"), e.obs.size(), T, S);
+  HARMODT_REQUIRE(e.actions.size() == T * A, "{}: has {} values, expected {} x {}", where("actions"), e.actions.size(), T, A);
+  HARMODT_REQUIRE(e.rewards.size() == T, "{}: has {} values, expected {}", where("rewards"), e.rewards.size(), T);
+  HARMODT_REQUIRE(e.terminals.size() == T, "{}: has {} values, expected {}", where("terminals"), e.terminals.size(), T);
+  HARMODT_REQUIRE(e.truncations.size() == T, "{}: has {} values, expected {}", where("truncations"), e.truncations.size(), T);
+  HARMODT_REQUIRE(e.success.size() == T, "{}: has {} values, expected {}", where("success"), e.success.size(), T);
+  auto finite = [](const std::vector<float>& v) {
+    return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+  };
+  HARMODT_REQUIRE(finite(e.obs), "{}: contains NaN or Inf", where("observations"));
+  HARMODT_REQUIRE(finite(e.actions), "{}: contains NaN or Inf", where("actions"));
+  HARMODT_REQUIRE(finite(e.rewards), "{}: contains NaN or Inf", where("rewards"));
+}
+
+void Dataset::Validate(const std::string& origin) const {
+  HARMODT_REQUIRE(format_version == kFormatVersion, "'{}': unknown format version {} (this build reads {})", origin,
+                  format_version, kFormatVersion);
+  HARMODT_REQUIRE(obs_dim > 0 && act_dim > 0, "'{}': obs_dim and act_dim must be positive (got {}, {})", origin,
+                  obs_dim, act_dim);
+  HARMODT_REQUIRE(!tasks.empty(), "'{}': the dataset has no tasks", origin);
+  HARMODT_REQUIRE(return_scale > 0, "'{}': return_scale must be positive", origin);
+  for (const auto& t : tasks) {
+    HARMODT_REQUIRE(!t.episodes.empty(), "'{}': task '{}' has no episodes", origin, t.name);
+    for (size_t i = 0; i < t.episodes.size(); ++i) ValidateEpisode(origin, t.name, "episodes", i, t.episodes[i], obs_dim, act_dim);
+    for (size_t i = 0; i < t.prompts.size(); ++i) ValidateEpisode(origin, t.name, "prompts", i, t.prompts[i], obs_dim, act_dim);
+  }
+}
+
+static StateStats StatsOver(const Dataset& ds, int first, int last) {
+  const int S = ds.obs_dim;
+  std::vector<double> sum(S, 0.0), sq(S, 0.0);
+  int64_t n = 0;
+  for (int t = first; t < last; ++t) {
+    for (const auto& e : ds.tasks[t].episodes) {
+      for (int k = 0; k < e.length; ++k) {
+        const float* o = &e.obs[static_cast<size_t>(k) * S];
+        for (int d = 0; d < S; ++d) {
+          sum[d] += o[d];
+          sq[d] += static_cast<double>(o[d]) * o[d];
+        }
+      }
+      n += e.length;
+    }
+  }
+  StateStats st;
+  st.mean.resize(S);
+  st.std.resize(S);
+  for (int d = 0; d < S; ++d) {
+    double m = n ? sum[d] / n : 0.0;
+    double var = n ? std::max(0.0, sq[d] / n - m * m) : 0.0;
+    st.mean[d] = static_cast<float>(m);
+    st.std[d] = static_cast<float>(std::sqrt(var) + 1e-6);
+  }
+  return st;
+}
+
+StateStats ComputeStateStats(const Dataset& ds, int task) { return StatsOver(ds, task, task + 1); }
+StateStats ComputeGlobalStateStats(const Dataset& ds) { return StatsOver(ds, 0, static_cast<int>(ds.tasks.size())); }
+
+ReturnStats ComputeReturnStats(const TaskData& task) {
+  ReturnStats r;
+  r.episodes = static_cast<int64_t>(task.episodes.size());
+  if (task.episodes.empty()) return r;
+  r.max_return = -std::numeric_limits<double>::infinity();
+  r.min_return = std::numeric_limits<double>::infinity();
+  int64_t succ = 0;
+  for (const auto& e : task.episodes) {
+    double ret = e.Return();
+    r.mean_return += ret;
+    r.max_return = std::max(r.max_return, ret);
+    r.min_return = std::min(r.min_return, ret);
+    r.transitions += e.length;
+    succ += e.AnySuccess() ? 1 : 0;
+  }
+  r.mean_return /= static_cast<double>(r.episodes);
+  r.success_share = static_cast<double>(succ) / static_cast<double>(r.episodes);
+  return r;
+}
+
+}  // namespace harmodt::data

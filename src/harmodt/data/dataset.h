@@ -1,0 +1,76 @@
+// The in-memory offline dataset: per task, episodes of observations, actions, rewards and flags.
+// Everything the trainer and the samplers read comes from here; the HDF5 reader/writer
+// (hdf5_io.h), the npz importer and the synthetic generator all produce a Dataset.
+//
+// Legend: T = episode length, S = obs_dim, A = act_dim.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace harmodt::data {
+
+constexpr int kFormatVersion = 1;
+
+struct Episode {
+  int length = 0;                 // T
+  std::vector<float> obs;         // [T, S] row-major: the observation at which action t was taken
+  std::vector<float> actions;     // [T, A]
+  std::vector<float> rewards;     // [T]
+  std::vector<uint8_t> terminals;    // [T] 1 where the MDP ended after step t
+  std::vector<uint8_t> truncations;  // [T] 1 where the time limit ended the episode after step t
+  std::vector<uint8_t> success;      // [T] info.success at step t (all 0 where undefined)
+
+  double Return() const;    // undiscounted sum of rewards
+  bool AnySuccess() const;  // success at any step
+};
+
+struct TaskData {
+  std::string name;
+  std::map<std::string, double> params;  // task parameters (goal velocity, direction, ...)
+  std::vector<Episode> episodes;         // training data
+  // Expert episodes to draw prompts from, held out from `episodes`. When empty, the sampler holds
+  // out the top-return episodes of `episodes` instead (method-facts "Prompts").
+  std::vector<Episode> prompts;
+
+  int64_t Transitions() const;
+};
+
+struct Dataset {
+  std::string family;        // env family name ("cheetah-vel", "mt10", "synthetic", ...)
+  int obs_dim = 0;           // S
+  int act_dim = 0;           // A
+  std::string collector;     // "sac", "scripted-expert", "npz-import", "synthetic"
+  std::string quality;       // "near-optimal", "sub-optimal", "expert", ""
+  uint64_t seed = 0;
+  int horizon = 0;           // max episode length
+  double return_scale = 1;   // RTG scale of the suite
+  double target_return = 0;  // evaluation target return (unscaled)
+  int format_version = kFormatVersion;
+  std::vector<TaskData> tasks;
+
+  int64_t Transitions() const;
+  // Index of task `name`, or -1.
+  int TaskIndex(const std::string& name) const;
+  // Checks dims, lengths and finiteness; throws UsageError naming `origin`, the task and the key.
+  void Validate(const std::string& origin) const;
+};
+
+// Per-dimension state statistics (std already includes +1e-6, method-facts "Data conventions").
+struct StateStats {
+  std::vector<float> mean, std;  // [S]
+};
+
+// Statistics of one task's training episodes (and of all tasks together for `global`).
+StateStats ComputeStateStats(const Dataset& ds, int task);
+StateStats ComputeGlobalStateStats(const Dataset& ds);
+
+struct ReturnStats {
+  int64_t episodes = 0, transitions = 0;
+  double mean_return = 0, max_return = 0, min_return = 0;
+  double success_share = 0;  // fraction of episodes with success at any step
+};
+ReturnStats ComputeReturnStats(const TaskData& task);
+
+}  // namespace harmodt::data

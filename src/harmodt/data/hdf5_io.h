@@ -1,0 +1,17 @@
+// HDF5 dataset files (schema in docs/data-format.md): one file per suite, a group per task.
+// Reading validates everything and fails with a UsageError naming the file, task and key.
+// Writing is atomic (temporary file + rename).
+#pragma once
+#include <string>
+
+#include "harmodt/data/dataset.h"
+
+namespace harmodt::data {
+
+// Writes `ds` to `path` atomically (validates first).
+void WriteHdf5(const std::string& path, const Dataset& ds);
+
+// Reads and validates a dataset file; UsageError (file, task, key, hint) on any problem.
+Dataset ReadHdf5(const std::string& path);
+
+}  // namespace harmodt::data

@@ -1,0 +1,38 @@
+#include "harmodt/train/torch_setup.h"
+
+#include <torch/torch.h>
+
+#include "harmodt/core/error.h"
+#include "harmodt/core/threads.h"
+
+namespace harmodt::train {
+
+int ConfigureTorch(int threads) {
+  int n = core::SetOmpThreads(threads);
+  torch::set_num_threads(n);
+  static bool interop_set = false;
+  if (!interop_set) {
+    interop_set = true;
+    try {
+      torch::set_num_interop_threads(1);
+    } catch (const std::exception&) {
+      // Already started by an earlier parallel op; harmless.
+    }
+  }
+  return n;
+}
+
+c10::Device ParseDevice(const std::string& text, const std::string& flag) {
+  if (text == "cpu") return torch::kCPU;
+  if (text.rfind("cuda", 0) == 0) {
+    HARMODT_REQUIRE(torch::cuda::is_available(), "{} {}: this build of LibTorch has no CUDA device", flag, text);
+    try {
+      return c10::Device(text);
+    } catch (const std::exception&) {
+      core::FailUsage("{} {}: expected cpu, cuda or cuda:N", flag, text);
+    }
+  }
+  core::FailUsage("{} {}: expected cpu, cuda or cuda:N", flag, text);
+}
+
+}  // namespace harmodt::train

@@ -1,0 +1,18 @@
+// LibTorch process settings: thread counts (intra-op = OMP = OpenBLAS) and device selection.
+#pragma once
+#include <string>
+
+namespace c10 {
+struct Device;
+}
+
+namespace harmodt::train {
+
+// Sets OMP, OpenBLAS and LibTorch intra-op threads to `threads` (<= 0: all cores) and
+// inter-op threads to 1. Returns the count used. Safe to call more than once.
+int ConfigureTorch(int threads);
+
+// Parses "cpu" or "cuda[:N]"; UsageError naming `flag` if unknown or CUDA is unavailable.
+c10::Device ParseDevice(const std::string& text, const std::string& flag = "--device");
+
+}  // namespace harmodt::train
