@@ -22,8 +22,8 @@ struct Box {
 // Per-step extra information. `terms` exposes reward terms and task-specific values by name
 // (e.g. "forward_vel", "ctrl_cost", "obj_to_target").
 struct StepInfo {
-  bool success = false;      // task solved at this step (manipulation); false where undefined
-  std::string warning;       // non-empty when the episode ended abnormally (NaN action, divergence)
+  bool success = false;  // task solved at this step (manipulation); false where undefined
+  std::string warning;   // non-empty when the episode ended abnormally (NaN action, divergence)
   std::map<std::string, double> terms;
 };
 
@@ -55,6 +55,13 @@ class Env {
   // Advances one control step. Actions outside the box are clipped; NaN/Inf actions or a diverging
   // simulation end the episode (terminated = true) with info.warning set, never a crash.
   virtual StepResult Step(const std::vector<float>& action) = 0;
+
+  // Allocation-free variants for batched runners (envs::VectorEnv): `action` is [act_dim], `obs`
+  // is [obs_dim]; StepInto fills reward/terminated/truncated/info of `out` and leaves out->obs
+  // untouched. `out` is reused across steps, so keys in info.terms stay allocated. The defaults
+  // wrap Reset/Step; MuJoCo envs override them.
+  virtual void ResetInto(uint64_t seed, float* obs);
+  virtual void StepInto(const float* action, float* obs, StepResult* out);
 };
 
 // A policy over observations that needs no learning: scripted experts (manipulation), a

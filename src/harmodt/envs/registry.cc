@@ -1,0 +1,73 @@
+// The family registry (name -> Family) and the default allocation-free Env methods.
+// Built-in families register lazily on first use (see builtin.h for why not static initialisers).
+#include <algorithm>
+#include <cstring>
+#include <mutex>
+
+#include "harmodt/core/error.h"
+#include "harmodt/envs/builtin.h"
+#include "harmodt/envs/env.h"
+
+namespace harmodt::envs {
+namespace {
+
+std::vector<Family>& Storage() {
+  static std::vector<Family> families;
+  return families;
+}
+
+// Registers the built-in families once, before the first lookup.
+void EnsureBuiltins() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    RegisterLocomotionFamilies();
+    RegisterManipulationFamilies();
+  });
+}
+
+}  // namespace
+
+void Env::ResetInto(uint64_t seed, float* obs) {
+  std::vector<float> o = Reset(seed);
+  std::copy(o.begin(), o.end(), obs);
+}
+
+void Env::StepInto(const float* action, float* obs, StepResult* out) {
+  std::vector<float> a(action, action + ActionSpace().dim);
+  StepResult r = Step(a);
+  std::copy(r.obs.begin(), r.obs.end(), obs);
+  r.obs.clear();
+  *out = std::move(r);
+}
+
+int Family::TaskIndex(const std::string& task_name) const {
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    if (tasks[i].name == task_name) return static_cast<int>(i);
+  }
+  core::FailUsage("family '{}' has no task '{}' (it has {} tasks, e.g. '{}')", name, task_name, tasks.size(),
+                  tasks.empty() ? std::string() : tasks.front().name);
+}
+
+void RegisterFamily(Family family) {
+  auto& all = Storage();
+  for (const Family& f : all) {
+    if (f.name == family.name) throw std::logic_error("family registered twice: " + family.name);
+  }
+  all.push_back(std::move(family));
+}
+
+const std::vector<Family>& Families() {
+  EnsureBuiltins();
+  return Storage();
+}
+
+const Family& FindFamily(const std::string& name) {
+  for (const Family& f : Families()) {
+    if (f.name == name) return f;
+  }
+  std::string known;
+  for (const Family& f : Families()) known += (known.empty() ? "" : ", ") + f.name;
+  core::FailUsage("unknown environment family '{}' (known: {})", name, known);
+}
+
+}  // namespace harmodt::envs
