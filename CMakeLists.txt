@@ -20,6 +20,7 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 find_library(EGL_LIBRARY EGL REQUIRED)
 find_library(OPENGL_LIBRARY OpenGL REQUIRED)
 
@@ -47,7 +48,7 @@ target_include_directories(harmodt_base PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(harmodt_base PRIVATE ${HARMODT_WARNINGS})
 target_compile_definitions(harmodt_base PUBLIC HARMODT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(harmodt_base PUBLIC mujoco::mujoco ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
-  fmt::fmt nlohmann_json::nlohmann_json Threads::Threads OpenMP::OpenMP_CXX PNG::PNG ${EGL_LIBRARY} ${OPENGL_LIBRARY})
+  fmt::fmt nlohmann_json::nlohmann_json Threads::Threads OpenMP::OpenMP_CXX PNG::PNG ZLIB::ZLIB ${EGL_LIBRARY} ${OPENGL_LIBRARY})
 target_include_directories(harmodt_base PUBLIC ${HDF5_INCLUDE_DIRS})
 
 add_library(harmodt_nn STATIC ${nn_sources})

@@ -6,10 +6,10 @@ PKGS=(
   build-essential cmake ninja-build pkg-config clang-format
   libtorch-dev libopenblas0-openmp
   libmujoco-dev libqhull-dev libegl-dev libegl-mesa0 libgl-dev
-  libhdf5-dev
+  libhdf5-dev zlib1g-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libpng-dev gnuplot-nox
+  libpng-dev gnuplot-nox ffmpeg
   python3-h5py python3-numpy
 )
 missing=()

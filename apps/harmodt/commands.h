@@ -6,4 +6,6 @@
 namespace harmodt::cli {
 void AddTrainCommand(CLI::App& app);  // cmd_train.cc
 void AddMasksCommand(CLI::App& app);  // cmd_masks.cc
+void AddCollectCommand(CLI::App& app);  // cmd_collect.cc
+void AddDataCommand(CLI::App& app);   // cmd_data.cc
 }  // namespace harmodt::cli

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "harmodt 0.1.0");
   harmodt::cli::AddTrainCommand(app);
   harmodt::cli::AddMasksCommand(app);
+  harmodt::cli::AddCollectCommand(app);
+  harmodt::cli::AddDataCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -14,4 +14,11 @@ void WriteHdf5(const std::string& path, const Dataset& ds);
 // Reads and validates a dataset file; UsageError (file, task, key, hint) on any problem.
 Dataset ReadHdf5(const std::string& path);
 
+struct ReadHdf5Options {
+  // Check the user-block CRC-32 (hdf5_checksum.h) when the file carries one. Off only to repair
+  // (`harmodt data reseal`) a file that another tool edited; the content is validated either way.
+  bool verify_checksum = true;
+};
+Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options);
+
 }  // namespace harmodt::data

@@ -1,0 +1,389 @@
+// HDF5 dataset files: the schema of docs/data-format.md written and read with the libhdf5 C API.
+// Episodes of a task are stored concatenated ([N, S] observations, ...) with episode_offsets [E+1].
+#include "harmodt/data/hdf5_io.h"
+
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <new>
+#include <set>
+
+#include "harmodt/core/atomic_file.h"
+#include "harmodt/core/error.h"
+#include "harmodt/data/h5_util.h"
+#include "harmodt/data/hdf5_checksum.h"
+
+namespace harmodt::data {
+namespace {
+
+using h5::Handle;
+using h5::Where;
+
+constexpr char kFormat[] = "harmodt-dataset";
+constexpr char kSchemaHint[] = "the file does not follow docs/data-format.md";
+const std::set<std::string> kReservedTaskAttrs = {"name", "index"};
+
+// ================================================================ writing
+
+void CheckWritable(const std::string& path, const Dataset& ds) {
+  ds.Validate(path);
+  std::set<std::string> names;
+  for (const auto& t : ds.tasks) {
+    HARMODT_REQUIRE(!t.name.empty() && t.name != "." && t.name.find('/') == std::string::npos,
+                    "'{}': task name '{}' cannot be an HDF5 group name (empty, '.' or contains '/')", path,
+                    t.name);
+    HARMODT_REQUIRE(names.insert(t.name).second, "'{}': task '{}' appears twice", path, t.name);
+    for (const auto& [k, v] : t.params) {
+      HARMODT_REQUIRE(!k.empty() && !kReservedTaskAttrs.count(k),
+                      "'{}': task '{}': parameter name '{}' is empty or reserved (name, index)", path, t.name,
+                      k);
+      HARMODT_REQUIRE(std::isfinite(v), "'{}': task '{}': parameter '{}' is not finite", path, t.name, k);
+    }
+  }
+}
+
+void WriteFileAttrs(hid_t file, const Dataset& ds, const Where& w) {
+  h5::WriteStringAttr(file, "format", kFormat, w);
+  h5::WriteInt64Attr(file, "format_version", kFormatVersion, w);
+  h5::WriteStringAttr(file, "family", ds.family, w);
+  h5::WriteInt64Attr(file, "obs_dim", ds.obs_dim, w);
+  h5::WriteInt64Attr(file, "act_dim", ds.act_dim, w);
+  h5::WriteStringAttr(file, "collector", ds.collector, w);
+  h5::WriteStringAttr(file, "quality", ds.quality, w);
+  h5::WriteUint64Attr(file, "seed", ds.seed, w);
+  h5::WriteInt64Attr(file, "horizon", ds.horizon, w);
+  h5::WriteDoubleAttr(file, "return_scale", ds.return_scale, w);
+  h5::WriteDoubleAttr(file, "target_return", ds.target_return, w);
+  h5::WriteInt64Attr(file, "num_tasks", static_cast<int64_t>(ds.tasks.size()), w);
+}
+
+Handle CreateGroup(hid_t parent, const std::string& name, const Where& w) {
+  return Handle(
+      h5::CheckId(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), w, "group"));
+}
+
+// Writes one episode set (training episodes or prompts) as group `name` of `parent`.
+void WriteEpisodeSet(hid_t parent, const std::string& name, const std::vector<Episode>& eps, int S, int A,
+                     const Where& w) {
+  Handle g = CreateGroup(parent, name, w);
+  hsize_t N = 0;
+  std::vector<int64_t> offsets = {0};
+  for (const auto& e : eps) offsets.push_back(offsets.back() + e.length);
+  N = static_cast<hsize_t>(offsets.back());
+  const hsize_t s = S, a = A;
+  Handle obs = h5::CreateDataset(g.get(), "observations", H5T_IEEE_F32LE, {N, s}, w);
+  Handle act = h5::CreateDataset(g.get(), "actions", H5T_IEEE_F32LE, {N, a}, w);
+  Handle rew = h5::CreateDataset(g.get(), "rewards", H5T_IEEE_F32LE, {N}, w);
+  Handle term = h5::CreateDataset(g.get(), "terminals", H5T_STD_U8LE, {N}, w);
+  Handle trunc = h5::CreateDataset(g.get(), "truncations", H5T_STD_U8LE, {N}, w);
+  Handle succ = h5::CreateDataset(g.get(), "success", H5T_STD_U8LE, {N}, w);
+  Handle off = h5::CreateDataset(g.get(), "episode_offsets", H5T_STD_I64LE, {offsets.size()}, w);
+  for (size_t i = 0; i < eps.size(); ++i) {
+    const Episode& e = eps[i];
+    const hsize_t r0 = static_cast<hsize_t>(offsets[i]), T = static_cast<hsize_t>(e.length);
+    h5::WriteRows(obs.get(), H5T_NATIVE_FLOAT, r0, T, s, e.obs.data(), w);
+    h5::WriteRows(act.get(), H5T_NATIVE_FLOAT, r0, T, a, e.actions.data(), w);
+    h5::WriteRows(rew.get(), H5T_NATIVE_FLOAT, r0, T, 0, e.rewards.data(), w);
+    h5::WriteRows(term.get(), H5T_NATIVE_UINT8, r0, T, 0, e.terminals.data(), w);
+    h5::WriteRows(trunc.get(), H5T_NATIVE_UINT8, r0, T, 0, e.truncations.data(), w);
+    h5::WriteRows(succ.get(), H5T_NATIVE_UINT8, r0, T, 0, e.success.data(), w);
+  }
+  h5::WriteRows(off.get(), H5T_NATIVE_INT64, 0, offsets.size(), 0, offsets.data(), w);
+}
+
+void WriteTask(hid_t tasks, const TaskData& t, int index, int S, int A, const Where& file_w) {
+  const Where w{file_w.file, t.name, "/tasks/" + t.name};
+  Handle g = CreateGroup(tasks, t.name, w);
+  h5::WriteStringAttr(g.get(), "name", t.name, w);
+  h5::WriteInt64Attr(g.get(), "index", index, w);
+  for (const auto& [k, v] : t.params) h5::WriteDoubleAttr(g.get(), k.c_str(), v, w);
+  WriteEpisodeSet(g.get(), "episodes", t.episodes, S, A, w);
+  if (!t.prompts.empty()) WriteEpisodeSet(g.get(), "prompts", t.prompts, S, A, w);
+}
+
+// Writes the whole file at `tmp` (with a user block for the checksum); errors name `shown`.
+void WriteFile(const std::string& tmp, const std::string& shown, const Dataset& ds) {
+  const Where w{shown, "", "/"};
+  Handle fcpl(h5::CheckId(H5Pcreate(H5P_FILE_CREATE), w, "property list"));
+  h5::Check(H5Pset_userblock(fcpl.get(), kUserBlockBytes), w, "user block");
+  Handle fapl(h5::CheckId(H5Pcreate(H5P_FILE_ACCESS), w, "property list"));
+  // Format of HDF5 1.8+: checksummed superblock and object headers (readable by h5py / HDF5 >= 1.10).
+  h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110), w, "format bounds");
+  Handle file(h5::CheckId(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), w, "create file"));
+  WriteFileAttrs(file.get(), ds, w);
+  {
+    Handle tasks = CreateGroup(file.get(), "tasks", w);
+    for (size_t i = 0; i < ds.tasks.size(); ++i)
+      WriteTask(tasks.get(), ds.tasks[i], static_cast<int>(i), ds.obs_dim, ds.act_dim, w);
+  }
+  h5::Check(H5Fclose(file.Release()), w, "close file");
+}
+
+// ================================================================ reading
+
+struct FileReader {
+  std::string path;
+  hid_t file = H5I_INVALID_HID;
+  uint64_t file_bytes = 0;
+  Where At(const std::string& task, const std::string& key) const { return {path, task, key}; }
+};
+
+int ReadDim(hid_t file, const char* name, const Where& w) {
+  const int64_t v = h5::ReadInt64Attr(file, name, w);
+  if (v <= 0 || v > (1 << 20))
+    h5::Fail(w, fmt::format("must be a positive dimension (got {})", v), kSchemaHint);
+  return static_cast<int>(v);
+}
+
+void ReadFileAttrs(const FileReader& r, Dataset* ds) {
+  const hid_t f = r.file;
+  if (!h5::HasAttr(f, "format"))
+    h5::Fail(r.At("", "/@format"), "not a harmodt dataset (no 'format' attribute)",
+             "write it with `harmodt collect` or `harmodt data import-npz`");
+  const std::string format = h5::ReadStringAttr(f, "format", r.At("", "/@format"));
+  if (format != kFormat)
+    h5::Fail(r.At("", "/@format"), fmt::format("format is '{}', expected '{}'", format, kFormat),
+             kSchemaHint);
+  const int64_t version = h5::ReadInt64Attr(f, "format_version", r.At("", "/@format_version"));
+  if (version != kFormatVersion)
+    h5::Fail(r.At("", "/@format_version"),
+             fmt::format("unknown format version {} (this build reads version {})", version, kFormatVersion),
+             "written by a different harmodt version? use a matching build or re-create the file");
+  ds->format_version = static_cast<int>(version);
+  ds->family = h5::ReadStringAttr(f, "family", r.At("", "/@family"));
+  ds->obs_dim = ReadDim(f, "obs_dim", r.At("", "/@obs_dim"));
+  ds->act_dim = ReadDim(f, "act_dim", r.At("", "/@act_dim"));
+  ds->collector = h5::ReadStringAttr(f, "collector", r.At("", "/@collector"));
+  ds->quality = h5::ReadStringAttr(f, "quality", r.At("", "/@quality"));
+  ds->seed = h5::ReadUint64Attr(f, "seed", r.At("", "/@seed"));
+  const int64_t horizon = h5::ReadInt64Attr(f, "horizon", r.At("", "/@horizon"));
+  if (horizon < 0 || horizon > INT32_MAX)
+    h5::Fail(r.At("", "/@horizon"), "horizon out of range", kSchemaHint);
+  ds->horizon = static_cast<int>(horizon);
+  ds->return_scale = h5::ReadDoubleAttr(f, "return_scale", r.At("", "/@return_scale"));
+  if (!(ds->return_scale > 0) || !std::isfinite(ds->return_scale))
+    h5::Fail(r.At("", "/@return_scale"), "must be a positive finite number", kSchemaHint);
+  ds->target_return = h5::ReadDoubleAttr(f, "target_return", r.At("", "/@target_return"));
+  if (!std::isfinite(ds->target_return)) h5::Fail(r.At("", "/@target_return"), "must be finite", kSchemaHint);
+}
+
+// One dataset of an episode set, opened and shape-checked; `cols` = 0 for rank 1.
+struct Column {
+  Handle ds;
+  Where w;
+  hsize_t cols = 0;
+  H5T_class_t cls = H5T_NO_CLASS;
+};
+
+Column OpenColumn(const FileReader& r, hid_t g, const char* name, hsize_t rows, hsize_t cols,
+                  const Where& set_w) {
+  Column c;
+  c.w = set_w.Key(set_w.key + "/" + name);
+  c.cols = cols;
+  c.ds = h5::OpenDataset(g, name, c.w);
+  const auto dims = h5::Dims(c.ds.get(), c.w);
+  const std::vector<hsize_t> want = cols ? std::vector<hsize_t>{rows, cols} : std::vector<hsize_t>{rows};
+  if (dims != want) {
+    std::vector<std::string> d, e;
+    for (auto x : dims) d.push_back(std::to_string(x));
+    for (auto x : want) e.push_back(std::to_string(x));
+    h5::Fail(c.w, fmt::format("has shape [{}], expected [{}]", fmt::join(d, ", "), fmt::join(e, ", ")),
+             cols ? "observations must be [N, obs_dim] and actions [N, act_dim], N = episode_offsets[-1]"
+                  : "all per-step datasets must have N = episode_offsets[-1] rows");
+  }
+  c.cls = h5::TypeClass(c.ds.get(), c.w);
+  const bool flag = std::string(name) == "terminals" || std::string(name) == "truncations" ||
+                    std::string(name) == "success";
+  const bool numeric = c.cls == H5T_INTEGER || c.cls == H5T_FLOAT || (flag && c.cls == H5T_ENUM);
+  if (!numeric) h5::Fail(c.w, "must hold numbers (float32 or integers)", kSchemaHint);
+  return c;
+}
+
+// Reads rows [r0, r0+T) of a float column and checks every value is finite.
+std::vector<float> ReadFloats(const Column& c, hsize_t r0, hsize_t T) {
+  const hsize_t width = c.cols ? c.cols : 1;
+  std::vector<float> v(static_cast<size_t>(T * width));
+  h5::ReadRows(c.ds.get(), H5T_NATIVE_FLOAT, r0, T, c.cols, v.data(), c.w);
+  const auto bad = std::find_if(v.begin(), v.end(), [](float x) { return !std::isfinite(x); });
+  if (bad != v.end()) {
+    const size_t i = static_cast<size_t>(bad - v.begin());
+    h5::Fail(c.w, fmt::format("contains NaN or Inf at row {}, column {}", r0 + i / width, i % width),
+             "the collector produced non-finite values; re-collect or drop those episodes");
+  }
+  return v;
+}
+
+// Reads rows [r0, r0+T) of a 0/1 flag column (integers, floats or h5py's bool enum).
+std::vector<uint8_t> ReadFlags(const Column& c, hsize_t r0, hsize_t T) {
+  std::vector<double> v(static_cast<size_t>(T));
+  if (c.cls == H5T_ENUM) {
+    Handle ft(H5Dget_type(c.ds.get()));
+    Handle nt(ft.valid() ? H5Tget_native_type(ft.get(), H5T_DIR_ASCEND) : H5I_INVALID_HID);
+    if (!nt.valid() || H5Tget_size(nt.get()) != 1)
+      h5::Fail(c.w, "enum flags must be 1 byte (numpy bool)", kSchemaHint);
+    std::vector<int8_t> raw(v.size());
+    h5::ReadRows(c.ds.get(), nt.get(), r0, T, 0, raw.data(), c.w);
+    std::copy(raw.begin(), raw.end(), v.begin());
+  } else {
+    h5::ReadRows(c.ds.get(), H5T_NATIVE_DOUBLE, r0, T, 0, v.data(), c.w);
+  }
+  std::vector<uint8_t> out(v.size());
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (v[i] != 0 && v[i] != 1)
+      h5::Fail(c.w, fmt::format("value {} at row {} is not 0 or 1", v[i], r0 + i), kSchemaHint);
+    out[i] = v[i] == 1 ? 1 : 0;
+  }
+  return out;
+}
+
+// Reads and checks episode_offsets: [E+1], 0 = o[0] < o[1] < ... < o[E].
+std::vector<int64_t> ReadOffsets(const FileReader& r, hid_t g, const Where& set_w) {
+  const Where w = set_w.Key(set_w.key + "/episode_offsets");
+  Handle ds = h5::OpenDataset(g, "episode_offsets", w);
+  const auto dims = h5::Dims(ds.get(), w);
+  if (dims.size() != 1 || dims[0] < 1) h5::Fail(w, "must be a 1-d array [episodes + 1]", kSchemaHint);
+  if (h5::TypeClass(ds.get(), w) != H5T_INTEGER) h5::Fail(w, "must hold integers", kSchemaHint);
+  if (dims[0] > r.file_bytes)
+    h5::Fail(w, fmt::format("implausible length {}", dims[0]), "the file may be corrupted");
+  std::vector<int64_t> o(static_cast<size_t>(dims[0]));
+  h5::ReadRows(ds.get(), H5T_NATIVE_INT64, 0, dims[0], 0, o.data(), w);
+  if (o[0] != 0) h5::Fail(w, fmt::format("must start at 0 (got {})", o[0]), kSchemaHint);
+  for (size_t i = 1; i < o.size(); ++i)
+    if (o[i] <= o[i - 1] || o[i] - o[i - 1] > INT32_MAX)
+      h5::Fail(w, fmt::format("episode {} has length {} (offsets must increase)", i - 1, o[i] - o[i - 1]),
+               "every episode needs at least one step");
+  return o;
+}
+
+// Refuses shapes that cannot fit the file even at deflate's best ratio (corrupted metadata).
+void CheckPlausible(const FileReader& r, hsize_t N, int S, const Where& w) {
+  const double bytes = static_cast<double>(N) * (S + 1) * 4.0;
+  if (bytes > 1100.0 * static_cast<double>(r.file_bytes) + 1e6)
+    h5::Fail(w, fmt::format("claims {} rows, implausible for a file of {} bytes", N, r.file_bytes),
+             "the file may be corrupted");
+}
+
+std::vector<Episode> ReadEpisodeSet(const FileReader& r, hid_t parent, const char* name, int S, int A,
+                                    const Where& task_w) {
+  const Where w = task_w.Key(task_w.key + "/" + name);
+  Handle g = h5::OpenGroup(parent, name, w);
+  const std::vector<int64_t> o = ReadOffsets(r, g.get(), w);
+  const hsize_t N = static_cast<hsize_t>(o.back());
+  CheckPlausible(r, N, S + A, w);
+  const Column obs = OpenColumn(r, g.get(), "observations", N, S, w);
+  const Column act = OpenColumn(r, g.get(), "actions", N, A, w);
+  const Column rew = OpenColumn(r, g.get(), "rewards", N, 0, w);
+  const Column term = OpenColumn(r, g.get(), "terminals", N, 0, w);
+  const Column trunc = OpenColumn(r, g.get(), "truncations", N, 0, w);
+  const Column succ = OpenColumn(r, g.get(), "success", N, 0, w);
+  std::vector<Episode> eps(o.size() - 1);
+  for (size_t i = 0; i < eps.size(); ++i) {
+    const hsize_t r0 = static_cast<hsize_t>(o[i]), T = static_cast<hsize_t>(o[i + 1] - o[i]);
+    Episode& e = eps[i];
+    e.length = static_cast<int>(T);
+    e.obs = ReadFloats(obs, r0, T);
+    e.actions = ReadFloats(act, r0, T);
+    e.rewards = ReadFloats(rew, r0, T);
+    e.terminals = ReadFlags(term, r0, T);
+    e.truncations = ReadFlags(trunc, r0, T);
+    e.success = ReadFlags(succ, r0, T);
+  }
+  return eps;
+}
+
+// Reads group /tasks/<name>; returns its index attribute through `index`.
+TaskData ReadTask(const FileReader& r, hid_t tasks, const std::string& name, int S, int A, int64_t* index) {
+  const Where w = r.At(name, "/tasks/" + name);
+  Handle g = h5::OpenGroup(tasks, name.c_str(), w);
+  TaskData t;
+  t.name = h5::ReadStringAttr(g.get(), "name", w.Key(w.key + "@name"));
+  if (t.name != name)
+    h5::Fail(w.Key(w.key + "@name"), fmt::format("is '{}' but the group is named '{}'", t.name, name),
+             kSchemaHint);
+  *index = h5::ReadInt64Attr(g.get(), "index", w.Key(w.key + "@index"));
+  for (const auto& a : h5::AttrNames(g.get(), w))
+    if (!kReservedTaskAttrs.count(a))
+      t.params[a] = h5::ReadDoubleAttr(g.get(), a.c_str(), w.Key(w.key + "@" + a));
+  t.episodes = ReadEpisodeSet(r, g.get(), "episodes", S, A, w);
+  if (t.episodes.empty())
+    h5::Fail(w.Key(w.key + "/episodes/episode_offsets"), "the task has no episodes",
+             "collect data for it or leave the task out of the file");
+  if (h5::HasLink(g.get(), "prompts")) t.prompts = ReadEpisodeSet(r, g.get(), "prompts", S, A, w);
+  return t;
+}
+
+void ReadTasks(const FileReader& r, Dataset* ds) {
+  const int64_t n = h5::ReadInt64Attr(r.file, "num_tasks", r.At("", "/@num_tasks"));
+  Handle tasks = h5::OpenGroup(r.file, "tasks", r.At("", "/tasks"));
+  const auto names = h5::LinkNames(tasks.get(), r.At("", "/tasks"));
+  if (names.empty())
+    h5::Fail(r.At("", "/tasks"), "the file has no tasks", "collect or import at least one task");
+  if (n != static_cast<int64_t>(names.size()))
+    h5::Fail(r.At("", "/@num_tasks"), fmt::format("says {} tasks but /tasks has {} groups", n, names.size()),
+             kSchemaHint);
+  ds->tasks.resize(names.size());
+  std::vector<bool> seen(names.size(), false);
+  for (const auto& name : names) {
+    int64_t idx = -1;
+    TaskData t = ReadTask(r, tasks.get(), name, ds->obs_dim, ds->act_dim, &idx);
+    if (idx < 0 || idx >= n || seen[static_cast<size_t>(idx)])
+      h5::Fail(r.At(name, "/tasks/" + name + "@index"),
+               fmt::format("index {} is out of range or repeated", idx),
+               "task indices must be 0 .. num_tasks-1, each once");
+    seen[static_cast<size_t>(idx)] = true;
+    ds->tasks[static_cast<size_t>(idx)] = std::move(t);
+  }
+}
+
+Dataset ReadOpenFile(const FileReader& r) {
+  Dataset ds;
+  ReadFileAttrs(r, &ds);
+  ReadTasks(r, &ds);
+  ds.Validate(r.path);
+  return ds;
+}
+
+}  // namespace
+
+void WriteHdf5(const std::string& path, const Dataset& ds) {
+  h5::SilenceErrors();
+  CheckWritable(path, ds);
+  core::WritePathAtomic(path, [&](const std::string& tmp) {
+    WriteFile(tmp, path, ds);
+    SealHdf5Checksum(tmp);
+  });
+}
+
+Dataset ReadHdf5(const std::string& path) { return ReadHdf5(path, ReadHdf5Options{}); }
+
+Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options) {
+  h5::SilenceErrors();
+  const Where w{path, "", ""};
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    h5::Fail(w, "no such file",
+             "check the path; make a dataset with `harmodt collect` or `harmodt data import-npz`");
+  if (!std::filesystem::is_regular_file(path, ec))
+    h5::Fail(w, "not a regular file", "pass an .h5 dataset file");
+  if (options.verify_checksum) VerifyHdf5Checksum(path);
+  if (H5Fis_hdf5(path.c_str()) <= 0) {
+    h5::TakeErrorMessage();
+    h5::Fail(w, "not an HDF5 file", "pass a file written by `harmodt collect` or `harmodt data import-npz`");
+  }
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+  H5Pset_file_locking(fapl.get(), false, true);
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()));
+  if (!file.valid())
+    h5::Fail(w, "cannot open as HDF5: libhdf5: " + h5::TakeErrorMessage(),
+             "the file may be truncated or corrupted");
+  FileReader r{path, file.get(), static_cast<uint64_t>(std::filesystem::file_size(path, ec))};
+  try {
+    return ReadOpenFile(r);
+  } catch (const std::bad_alloc&) {
+    h5::Fail(w, "out of memory while reading", "the file may be corrupted, or too large for this machine");
+  }
+}
+
+}  // namespace harmodt::data

@@ -1,0 +1,26 @@
+// Import of the public offline-data layout DIR/<task>/<i>.npz (one episode per file, as in the
+// paper's Meta-World data) into a Dataset. Schema and rules: docs/data-format.md, "npz import".
+#pragma once
+#include <string>
+
+#include "harmodt/data/dataset.h"
+
+namespace harmodt::data {
+
+struct NpzImportOptions {
+  std::string family = "npz-import";  // env family recorded in the file
+  std::string quality;                // free text ("near-optimal", ...), may be empty
+  double return_scale = 1;            // RTG scale of the suite (Meta-World: 1000)
+  double target_return = 0;           // evaluation target return (Meta-World: 4500)
+  int horizon = 0;                    // max episode length; 0 = the longest imported episode
+};
+
+// Reads one episode from an .npz file. Keys: observations [T, S], actions [T, A] (or [T]),
+// rewards [T], terminals or dones [T]; optional truncations or timeouts [T], success [T].
+// `task` only names the episode in errors. UsageError naming file, task and key on any problem.
+Episode ReadNpzEpisode(const std::string& path, const std::string& task);
+
+// Imports every task folder of `dir` (name order) and its <i>.npz files (numeric order of i).
+Dataset ImportNpzDir(const std::string& dir, const NpzImportOptions& options);
+
+}  // namespace harmodt::data
