@@ -1,0 +1,193 @@
+// harmodt collect: builds an offline dataset for an env family (SAC replay for locomotion, the
+// scripted-expert noise curriculum for manipulation) and writes it with data::WriteHdf5.
+// Besides FILE.h5 it writes FILE.h5.report.json (resolved config + per-task halves) and, for
+// SAC, the learning curve FILE.h5.curve.jsonl (docs/collect.md).
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "harmodt/collect/collector.h"
+#include "harmodt/core/atomic_file.h"
+#include "harmodt/core/config.h"
+#include "harmodt/core/error.h"
+#include "harmodt/data/hdf5_io.h"
+#include "harmodt/envs/env.h"
+
+namespace harmodt::cli {
+namespace {
+
+struct CollectFlags {
+  std::string env, quality, out, tasks, collector = "auto", device = "cpu", log;
+  int64_t episodes = 0, transitions = 0, expert_episodes = -1;
+  uint64_t seed = 0;
+  int threads = 1, num_envs = 4, prompt_episodes = 5;
+  bool json = false, quiet = false;
+  std::vector<std::string> sets;
+};
+
+std::vector<std::string> SplitComma(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// "FILE-{quality}.h5" -> one output per quality; a single quality may use a plain name.
+std::string OutputPath(const std::string& pattern, collect::Quality q, size_t n_qualities) {
+  size_t at = pattern.find("{quality}");
+  if (at == std::string::npos) {
+    HARMODT_REQUIRE(n_qualities == 1, "--out {}: with several qualities, put {{quality}} in the file name",
+                    pattern);
+    return pattern;
+  }
+  return pattern.substr(0, at) + collect::QualityName(q) + pattern.substr(at + 9);
+}
+
+void ApplyOverrides(const std::vector<std::string>& sets, collect::CollectConfig& cfg) {
+  for (const auto& s : sets) {
+    core::Override o = core::ParseOverride(s);
+    bool ok = (o.group == "sac" && core::GroupSet("sac", cfg.sac, o.name, o.value)) ||
+              (o.group == "curriculum" && core::GroupSet("curriculum", cfg.curriculum, o.name, o.value));
+    HARMODT_REQUIRE(ok, "--set {}: unknown key '{}.{}' (groups: sac, curriculum)", s, o.group, o.name);
+  }
+}
+
+collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam, collect::CollectorKind kind,
+                                  bool want_expert) {
+  HARMODT_REQUIRE(!(f.episodes > 0 && f.transitions > 0),
+                  "--episodes-per-task and --transitions-per-task are exclusive; give one");
+  collect::CollectConfig cfg;
+  cfg.tasks = SplitComma(f.tasks);
+  for (const auto& t : cfg.tasks) fam.TaskIndex(t);  // UsageError naming the task
+  cfg.episodes_per_task = f.episodes;
+  cfg.transitions_per_task = f.transitions;
+  cfg.seed = f.seed;
+  cfg.threads = f.threads;
+  cfg.device = f.device;
+  cfg.num_envs = f.num_envs;
+  cfg.prompt_episodes = f.prompt_episodes;
+  cfg.progress = !f.quiet;
+  ApplyOverrides(f.sets, cfg);
+  if (f.expert_episodes >= 0) {
+    cfg.expert_episodes = f.expert_episodes;
+  } else if (want_expert) {  // as many expert episodes as the run has
+    int h = fam.eval.horizon > 0 ? fam.eval.horizon : 200;
+    int64_t steps = f.transitions > 0 ? f.transitions : collect::CollectConfig::DefaultTransitions(fam, kind);
+    cfg.expert_episodes = f.episodes > 0 ? f.episodes : (steps + h - 1) / h;
+  }
+  cfg.Validate();
+  return cfg;
+}
+
+nlohmann::json SliceJson(const collect::SliceStats& s) {
+  return {{"episodes", s.episodes},
+          {"transitions", s.transitions},
+          {"mean_return", s.mean_return},
+          {"success_rate", s.success_rate}};
+}
+
+nlohmann::json ReportJson(const collect::TaskReport& r) {
+  return {{"first_half", SliceJson(r.first_half)},
+          {"second_half", SliceJson(r.second_half)},
+          {"final_policy", SliceJson(r.final_policy)},
+          {"final_terms", r.final_terms},
+          {"env_steps", r.env_steps},
+          {"updates", r.updates},
+          {"seconds", r.seconds}};
+}
+
+void PrintReportRow(const collect::TaskReport& r) {
+  std::printf("%-26s %7lld %10.2f %6.3f %10.2f %6.3f %10.2f %6.3f %9lld %8.1f\n", r.task.c_str(),
+              static_cast<long long>(r.first_half.episodes + r.second_half.episodes),
+              r.first_half.mean_return, r.first_half.success_rate, r.second_half.mean_return,
+              r.second_half.success_rate, r.final_policy.mean_return, r.final_policy.success_rate,
+              static_cast<long long>(r.env_steps), r.seconds);
+  std::fflush(stdout);
+}
+
+void RunCollect(const CollectFlags& f) {
+  const envs::Family& fam = envs::FindFamily(f.env);
+  HARMODT_REQUIRE(!f.quality.empty(), "--quality: give near-optimal, sub-optimal or expert");
+  std::vector<collect::Quality> qualities;
+  for (const auto& q : SplitComma(f.quality)) qualities.push_back(collect::ParseQuality(q));
+  std::vector<std::string> outs;
+  for (auto q : qualities) outs.push_back(OutputPath(f.out, q, qualities.size()));
+  const collect::CollectorKind kind = collect::ResolveCollector(f.collector, fam);
+  bool want_expert = false;
+  for (auto q : qualities) want_expert = want_expert || q == collect::Quality::kExpert;
+  collect::CollectConfig cfg = MakeConfig(f, fam, kind, want_expert);
+  if (kind == collect::CollectorKind::kSac) {
+    cfg.log_path = f.log.empty() ? outs[0] + ".curve.jsonl" : f.log;
+    std::ofstream truncate(cfg.log_path, std::ios::trunc);
+    HARMODT_REQUIRE(truncate.good(), "--log {}: cannot open for writing", cfg.log_path);
+  }
+  if (!f.json) {
+    std::printf("%-26s %7s %10s %6s %10s %6s %10s %6s %9s %8s\n", "task", "episodes", "1st_return", "1st_sr",
+                "2nd_return", "2nd_sr", "final_ret", "fin_sr", "env_steps", "seconds");
+  }
+  auto tasks = collect::CollectFamily(fam, kind, cfg, [&](const collect::TaskCollection& c) {
+    if (!f.json) PrintReportRow(c.report);
+  });
+  nlohmann::json report = {{"family", fam.name},
+                           {"collector", collect::CollectorName(kind)},
+                           {"seed", f.seed},
+                           {"threads", cfg.threads},
+                           {"device", cfg.device},
+                           {"num_envs", cfg.num_envs},
+                           {"episodes_per_task", cfg.episodes_per_task},
+                           {"transitions_per_task", cfg.transitions_per_task},
+                           {"expert_episodes", cfg.expert_episodes},
+                           {"prompt_episodes", cfg.prompt_episodes},
+                           {"sac", core::GroupToJson(cfg.sac)},
+                           {"curriculum", core::GroupToJson(cfg.curriculum)},
+                           {"tasks", nlohmann::json::object()}};
+  for (const auto& c : tasks) report["tasks"][c.report.task] = ReportJson(c.report);
+  for (size_t i = 0; i < qualities.size(); ++i) {
+    data::WriteHdf5(outs[i], collect::AssembleDataset(fam, tasks, qualities[i], kind, f.seed));
+    report["outputs"][collect::QualityName(qualities[i])] = outs[i];
+    if (!f.json) std::printf("wrote %s (%s)\n", outs[i].c_str(), collect::QualityName(qualities[i]).c_str());
+  }
+  core::WriteFileAtomic(outs[0] + ".report.json", [&](std::ostream& os) { os << report.dump(2) << '\n'; });
+  if (f.json) std::printf("%s\n", report.dump(2).c_str());
+}
+
+}  // namespace
+
+void AddCollectCommand(CLI::App& app) {
+  auto* cmd =
+      app.add_subcommand("collect", "collect an offline dataset (SAC replay or scripted-expert curriculum)");
+  auto f = std::make_shared<CollectFlags>();
+  cmd->add_option("--env", f->env, "env family (harmodt envs list)")->required();
+  cmd->add_option("--quality", f->quality, "near-optimal, sub-optimal or expert (comma list allowed)")
+      ->required();
+  cmd->add_option("--out", f->out, "output .h5 file; may contain {quality}")->required();
+  cmd->add_option("--tasks", f->tasks, "comma-separated task names (default: all tasks of the family)");
+  cmd->add_option("--episodes-per-task", f->episodes, "run length in episodes per task");
+  cmd->add_option("--transitions-per-task", f->transitions, "run length in env steps per task");
+  cmd->add_option("--seed", f->seed, "run seed")->capture_default_str();
+  cmd->add_option("--threads", f->threads, "LibTorch/OpenMP threads")->capture_default_str();
+  cmd->add_option("--device", f->device, "SAC learner device: cpu or cuda[:N]")->capture_default_str();
+  cmd->add_option("--collector", f->collector, "auto, sac or scripted")->capture_default_str();
+  cmd->add_option("--num-envs", f->num_envs, "SAC: environments stepped together per task")
+      ->capture_default_str();
+  cmd->add_option("--prompt-episodes", f->prompt_episodes, "held-out expert prompt episodes per task")
+      ->capture_default_str();
+  cmd->add_option("--expert-episodes", f->expert_episodes,
+                  "final-policy episodes per task for quality expert (default: as many as the run)");
+  cmd->add_option("--log", f->log, "SAC learning curve jsonl (default: OUT.curve.jsonl)");
+  cmd->add_option("--set", f->sets, "override sac.KEY=VALUE or curriculum.KEY=VALUE (repeatable)");
+  cmd->add_flag("--json", f->json, "print the report as JSON instead of a table");
+  cmd->add_flag("--quiet", f->quiet, "no progress bar");
+  cmd->callback([f] { RunCollect(*f); });
+}
+
+}  // namespace harmodt::cli

@@ -1,0 +1,70 @@
+// Pieces shared by the SAC and scripted collectors: episode recording, seed streams, counter-based
+// noise, running expert rollouts. Internal to src/harmodt/collect.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <vector>
+
+#include "harmodt/collect/collector.h"
+#include "harmodt/core/rng.h"
+
+namespace harmodt::collect::internal {
+
+// Seed streams inside one task (DeriveSeed(task_seed, stream, index)).
+enum Stream : uint64_t { kRunEpisode = 1, kExpertEpisode = 2, kPromptEpisode = 3, kLearner = 4, kNoise = 5 };
+
+inline uint64_t TaskSeed(uint64_t seed, int task) { return core::DeriveSeed(seed, core::kTagCollect, task); }
+
+// Counter-based noise: draw k of a stream, independent of call order elsewhere.
+class CounterRng {
+ public:
+  explicit CounterRng(uint64_t seed) : seed_(seed) {}
+  float Uniform() { return core::HashToUnit(core::Mix64(seed_ ^ core::Mix64(count_++))); }  // [0, 1)
+  float Normal();                                                                           // Box-Muller
+  uint64_t count() const { return count_; }
+
+ private:
+  uint64_t seed_;
+  uint64_t count_ = 0;
+};
+
+// Appends steps to an Episode.
+class EpisodeBuilder {
+ public:
+  EpisodeBuilder() = default;
+  void Add(const std::vector<float>& obs, const std::vector<float>& action, const envs::StepResult& r);
+  bool Empty() const { return ep_.length == 0; }
+  int Length() const { return ep_.length; }
+  data::Episode Take();  // returns the episode and starts a new one
+  // Running sums of info.terms over the episode's steps.
+  const std::map<std::string, double>& TermSums() const { return term_sums_; }
+
+ private:
+  data::Episode ep_;
+  std::map<std::string, double> term_sums_;
+};
+
+// Maps a policy action in [-1, 1]^A onto the env's box.
+std::vector<float> ScaleToBox(const float* a, const envs::Box& box);
+// Maps an env action in the box to [-1, 1]^A (inverse of ScaleToBox, clipped).
+std::vector<float> ScaleFromBox(const std::vector<float>& a, const envs::Box& box);
+
+// Runs `episodes` episodes of `policy(obs) -> env action` on `env` with episode seeds
+// DeriveSeed(task_seed, stream, i); returns them and accumulates mean step terms into `terms`
+// (averaged over all steps) when non-null.
+using ActFn = std::function<std::vector<float>(const std::vector<float>& obs)>;
+std::vector<data::Episode> Rollouts(envs::Env& env, const ActFn& act, int64_t episodes, uint64_t task_seed,
+                                    uint64_t stream, std::map<std::string, double>* terms,
+                                    const std::function<void(uint64_t seed)>& on_reset = {});
+
+TaskCollection CollectSacTask(const envs::Family& family, int task, const CollectConfig& cfg);
+TaskCollection CollectScriptedTask(const envs::Family& family, int task, const CollectConfig& cfg);
+
+// Run length of a task in env steps and in episodes (exactly one is > 0).
+struct RunLength {
+  int64_t steps = 0, episodes = 0;
+};
+RunLength ResolveRunLength(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg);
+
+}  // namespace harmodt::collect::internal

@@ -1,0 +1,237 @@
+// Collector front end: configuration, run lengths, shared episode helpers and dataset assembly.
+#include "harmodt/collect/collector.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "harmodt/collect/collect_internal.h"
+#include "harmodt/core/error.h"
+#include "harmodt/train/torch_setup.h"
+
+namespace harmodt::collect {
+
+Quality ParseQuality(const std::string& text, const std::string& flag) {
+  if (text == "near-optimal") return Quality::kNearOptimal;
+  if (text == "sub-optimal") return Quality::kSubOptimal;
+  if (text == "expert") return Quality::kExpert;
+  core::FailUsage("{} {}: expected near-optimal, sub-optimal or expert", flag, text);
+}
+
+std::string QualityName(Quality q) {
+  switch (q) {
+    case Quality::kNearOptimal:
+      return "near-optimal";
+    case Quality::kSubOptimal:
+      return "sub-optimal";
+    case Quality::kExpert:
+      return "expert";
+  }
+  return "?";
+}
+
+CollectorKind ResolveCollector(const std::string& text, const envs::Family& family, const std::string& flag) {
+  if (text == "sac") return CollectorKind::kSac;
+  if (text == "scripted") {
+    HARMODT_REQUIRE(static_cast<bool>(family.expert), "{} scripted: family {} has no scripted expert", flag,
+                    family.name);
+    return CollectorKind::kScripted;
+  }
+  HARMODT_REQUIRE(text == "auto", "{} {}: expected auto, sac or scripted", flag, text);
+  if (family.eval.has_success && family.expert) return CollectorKind::kScripted;
+  return CollectorKind::kSac;
+}
+
+std::string CollectorName(CollectorKind k) { return k == CollectorKind::kSac ? "sac" : "scripted-expert"; }
+
+void CurriculumConfig::Validate() const {
+  HARMODT_REQUIRE(action_noise >= 0, "curriculum.action_noise must be >= 0 (got {})", action_noise);
+  HARMODT_REQUIRE(random_prob >= 0 && random_prob <= 1, "curriculum.random_prob must be in [0, 1] (got {})",
+                  random_prob);
+  HARMODT_REQUIRE(anneal_end > 0 && anneal_end <= 1, "curriculum.anneal_end must be in (0, 1] (got {})",
+                  anneal_end);
+}
+
+double CurriculumConfig::Scale(int64_t episode, int64_t episodes) const {
+  if (episodes <= 1) return 0.0;
+  double span = anneal_end * static_cast<double>(episodes - 1);
+  return std::max(0.0, 1.0 - static_cast<double>(episode) / span);
+}
+
+void CollectConfig::Validate() const {
+  HARMODT_REQUIRE(episodes_per_task >= 0, "--episodes-per-task must be >= 0 (got {})", episodes_per_task);
+  HARMODT_REQUIRE(transitions_per_task >= 0, "--transitions-per-task must be >= 0 (got {})",
+                  transitions_per_task);
+  HARMODT_REQUIRE(expert_episodes >= 0, "expert_episodes must be >= 0 (got {})", expert_episodes);
+  HARMODT_REQUIRE(prompt_episodes >= 1, "--prompt-episodes must be >= 1 (got {})", prompt_episodes);
+  HARMODT_REQUIRE(num_envs >= 1, "--num-envs must be >= 1 (got {})", num_envs);
+  sac.Validate();
+  curriculum.Validate();
+}
+
+int64_t CollectConfig::DefaultTransitions(const envs::Family& family, CollectorKind kind) {
+  // Sized so a whole family collects in about an hour on the 2-core machine (docs/collect.md);
+  // the paper's 1 M transitions per task are a flag away.
+  int horizon = family.eval.horizon > 0 ? family.eval.horizon : 200;
+  return kind == CollectorKind::kSac ? int64_t{200} * horizon : int64_t{100} * horizon;
+}
+
+SliceStats ComputeSliceStats(const std::vector<data::Episode>& eps, size_t begin, size_t end) {
+  SliceStats s;
+  end = std::min(end, eps.size());
+  for (size_t i = begin; i < end; ++i) {
+    ++s.episodes;
+    s.transitions += eps[i].length;
+    s.mean_return += eps[i].Return();
+    s.success_rate += eps[i].AnySuccess() ? 1.0 : 0.0;
+  }
+  if (s.episodes > 0) {
+    s.mean_return /= s.episodes;
+    s.success_rate /= s.episodes;
+  }
+  return s;
+}
+
+TaskCollection CollectTask(const envs::Family& family, int task, CollectorKind kind,
+                           const CollectConfig& cfg) {
+  HARMODT_REQUIRE(task >= 0 && task < static_cast<int>(family.tasks.size()),
+                  "task index {} out of range for {}", task, family.name);
+  cfg.Validate();
+  TaskCollection c = kind == CollectorKind::kSac ? internal::CollectSacTask(family, task, cfg)
+                                                 : internal::CollectScriptedTask(family, task, cfg);
+  c.run.name = family.tasks[task].name;
+  c.run.params = family.tasks[task].params;
+  const auto& eps = c.run.episodes;
+  c.report.task = c.run.name;
+  c.report.first_half = ComputeSliceStats(eps, 0, eps.size() / 2);
+  c.report.second_half = ComputeSliceStats(eps, eps.size() / 2, eps.size());
+  return c;
+}
+
+std::vector<TaskCollection> CollectFamily(const envs::Family& family, CollectorKind kind,
+                                          const CollectConfig& cfg,
+                                          const std::function<void(const TaskCollection&)>& on_task) {
+  cfg.Validate();
+  train::ConfigureTorch(cfg.threads);
+  std::vector<int> ids;
+  for (const auto& name : cfg.tasks) ids.push_back(family.TaskIndex(name));
+  if (cfg.tasks.empty()) {
+    for (int i = 0; i < static_cast<int>(family.tasks.size()); ++i) ids.push_back(i);
+  }
+  std::vector<TaskCollection> out;
+  for (int id : ids) {
+    out.push_back(CollectTask(family, id, kind, cfg));
+    if (on_task) on_task(out.back());
+  }
+  return out;
+}
+
+data::Dataset AssembleDataset(const envs::Family& family, const std::vector<TaskCollection>& tasks, Quality q,
+                              CollectorKind kind, uint64_t seed) {
+  data::Dataset ds;
+  ds.family = family.name;
+  ds.obs_dim = family.obs_dim;
+  ds.act_dim = family.act_dim;
+  ds.collector = CollectorName(kind);
+  ds.quality = QualityName(q);
+  ds.seed = seed;
+  ds.horizon = family.eval.horizon;
+  ds.return_scale = family.eval.return_scale;
+  ds.target_return = family.eval.target_return;
+  for (const auto& c : tasks) {
+    data::TaskData t;
+    t.name = c.run.name;
+    t.params = c.run.params;
+    t.prompts = c.run.prompts;
+    const auto& eps = c.run.episodes;
+    if (q == Quality::kNearOptimal) t.episodes = eps;
+    if (q == Quality::kSubOptimal) t.episodes.assign(eps.begin(), eps.begin() + eps.size() / 2);
+    if (q == Quality::kExpert) t.episodes = c.expert;
+    HARMODT_REQUIRE(!t.episodes.empty(), "task {}: no episodes for quality {} (run too short?)", t.name,
+                    QualityName(q));
+    ds.tasks.push_back(std::move(t));
+  }
+  return ds;
+}
+
+namespace internal {
+
+float CounterRng::Normal() {
+  float u1 = std::max(Uniform(), 1e-7f), u2 = Uniform();
+  return std::sqrt(-2.0f * std::log(u1)) * std::cos(6.2831853f * u2);
+}
+
+void EpisodeBuilder::Add(const std::vector<float>& obs, const std::vector<float>& action,
+                         const envs::StepResult& r) {
+  ep_.obs.insert(ep_.obs.end(), obs.begin(), obs.end());
+  ep_.actions.insert(ep_.actions.end(), action.begin(), action.end());
+  ep_.rewards.push_back(static_cast<float>(r.reward));
+  ep_.terminals.push_back(r.terminated ? 1 : 0);
+  ep_.truncations.push_back(!r.terminated && r.truncated ? 1 : 0);
+  ep_.success.push_back(r.info.success ? 1 : 0);
+  ++ep_.length;
+  for (const auto& [k, v] : r.info.terms) term_sums_[k] += v;
+}
+
+data::Episode EpisodeBuilder::Take() {
+  // An episode cut at the horizon by the caller still ends with a truncation flag.
+  if (ep_.length > 0 && !ep_.terminals.back()) ep_.truncations.back() = 1;
+  data::Episode e = std::move(ep_);
+  ep_ = data::Episode();
+  term_sums_.clear();
+  return e;
+}
+
+std::vector<float> ScaleToBox(const float* a, const envs::Box& box) {
+  std::vector<float> out(box.dim);
+  for (int i = 0; i < box.dim; ++i) {
+    float c = std::clamp(a[i], -1.0f, 1.0f);
+    out[i] = box.low[i] + 0.5f * (c + 1.0f) * (box.high[i] - box.low[i]);
+  }
+  return out;
+}
+
+std::vector<float> ScaleFromBox(const std::vector<float>& a, const envs::Box& box) {
+  std::vector<float> out(box.dim);
+  for (int i = 0; i < box.dim; ++i) {
+    float w = box.high[i] - box.low[i];
+    out[i] = w > 0 ? std::clamp(2.0f * (a[i] - box.low[i]) / w - 1.0f, -1.0f, 1.0f) : 0.0f;
+  }
+  return out;
+}
+
+std::vector<data::Episode> Rollouts(envs::Env& env, const ActFn& act, int64_t episodes, uint64_t task_seed,
+                                    uint64_t stream, std::map<std::string, double>* terms,
+                                    const std::function<void(uint64_t)>& on_reset) {
+  std::vector<data::Episode> out;
+  std::map<std::string, double> sums;
+  for (int64_t e = 0; e < episodes; ++e) {
+    uint64_t seed = core::DeriveSeed(task_seed, stream, e);
+    auto obs = env.Reset(seed);
+    if (on_reset) on_reset(seed);
+    EpisodeBuilder b;
+    for (int t = 0; t < env.MaxEpisodeSteps(); ++t) {
+      auto a = act(obs);
+      auto r = env.Step(a);
+      b.Add(obs, a, r);
+      obs = std::move(r.obs);
+      if (r.terminated || r.truncated) break;
+    }
+    for (const auto& [k, v] : b.TermSums()) sums[k] += v;
+    out.push_back(b.Take());
+  }
+  if (terms) {
+    int64_t n = 0;
+    for (const auto& e : out) n += e.length;
+    for (const auto& [k, v] : sums) (*terms)[k] = n > 0 ? v / n : 0.0;
+  }
+  return out;
+}
+
+RunLength ResolveRunLength(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg) {
+  if (cfg.episodes_per_task > 0) return {0, cfg.episodes_per_task};
+  if (cfg.transitions_per_task > 0) return {cfg.transitions_per_task, 0};
+  return {CollectConfig::DefaultTransitions(family, kind), 0};
+}
+
+}  // namespace internal
+}  // namespace harmodt::collect

@@ -1,0 +1,97 @@
+// Tests of `harmodt collect`: bad flags exit 2 naming the flag; a small scripted run writes
+// readable files for several qualities plus the report.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "harmodt/data/hdf5_io.h"
+
+namespace {
+
+struct Result {
+  int rc;
+  std::string out;
+};
+
+// Runs the harmodt binary (HARMODT_BIN, set by ctest) with `args`; captures stdout + stderr.
+Result RunCollect(const std::string& args) {
+  const char* bin = std::getenv("HARMODT_BIN");
+  std::string cmd = std::string(bin ? bin : "build/harmodt") + " collect " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (p && fgets(buf, sizeof buf, p)) out += buf;
+  int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string TempDir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("harmodt_collect_" + name + std::to_string(getpid()));
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+TEST(CollectCli, BadFlagsExitTwoNamingTheFlag) {
+  std::string d = TempDir("bad");
+  struct Case {
+    std::string args, needle;
+  } cases[] = {
+      {"--env nope --quality expert --out " + d + "/a.h5", "nope"},
+      {"--env cheetah-vel --quality great --out " + d + "/a.h5", "--quality"},
+      {"--env cheetah-vel --quality expert", "--out"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --tasks vel-99", "vel-99"},
+      {"--env cheetah-vel --quality expert --out " + d +
+           "/a.h5 --episodes-per-task 2 --transitions-per-task 9",
+       "--transitions-per-task"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --episodes-per-task -3",
+       "--episodes-per-task"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --set sac.nope=1", "sac.nope"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --set sac.gamma=2", "sac.gamma"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --collector ppo", "--collector"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --device tpu", "--device"},
+      {"--env cheetah-vel --quality expert,sub-optimal --out " + d + "/a.h5", "{quality}"},
+  };
+  for (const auto& c : cases) {
+    Result r = RunCollect(c.args);
+    EXPECT_EQ(r.rc, 2) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.needle), std::string::npos) << c.args << "\n" << r.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(d + "/a.h5"));
+  std::filesystem::remove_all(d);
+}
+
+TEST(CollectCli, ScriptedRunWritesEveryQuality) {
+  std::string d = TempDir("run");
+  Result r = RunCollect(
+      "--env cheetah-vel --collector scripted --tasks vel-05,vel-30 --episodes-per-task 4 "
+      "--prompt-episodes 2 --quality near-optimal,sub-optimal,expert --quiet --out " +
+      d + "/cv-{quality}.h5");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  auto near = harmodt::data::ReadHdf5(d + "/cv-near-optimal.h5");
+  auto sub = harmodt::data::ReadHdf5(d + "/cv-sub-optimal.h5");
+  auto exp = harmodt::data::ReadHdf5(d + "/cv-expert.h5");
+  ASSERT_EQ(near.tasks.size(), 2u);
+  EXPECT_EQ(near.tasks[1].name, "vel-30");
+  EXPECT_EQ(near.quality, "near-optimal");
+  EXPECT_EQ(near.collector, "scripted-expert");
+  EXPECT_EQ(near.tasks[0].episodes.size(), 4u);
+  EXPECT_EQ(sub.tasks[0].episodes.size(), 2u);
+  EXPECT_EQ(exp.tasks[0].episodes.size(), 4u);
+  EXPECT_EQ(near.tasks[0].prompts.size(), 2u);
+  EXPECT_EQ(near.tasks[0].Transitions(), 4 * 200);
+  EXPECT_EQ(sub.tasks[0].episodes[1].obs, near.tasks[0].episodes[1].obs);
+  std::ifstream rep(d + "/cv-near-optimal.h5.report.json");
+  auto j = nlohmann::json::parse(rep);
+  EXPECT_EQ(j["tasks"]["vel-05"]["first_half"]["episodes"], 2);
+  EXPECT_EQ(j["outputs"]["expert"], d + "/cv-expert.h5");
+  std::filesystem::remove_all(d);
+}
+
+}  // namespace

@@ -1,0 +1,155 @@
+// Tests of the collectors on the point family: dataset shape and quality split, prompts,
+// the curriculum's rising success, and determinism under the seed (and under task subsets).
+#include "harmodt/collect/collector.h"
+
+#include <gtest/gtest.h>
+
+#include "harmodt/core/error.h"
+#include "point_env.h"
+
+namespace harmodt::collect {
+namespace {
+
+CollectConfig ScriptedConfig(int64_t episodes) {
+  CollectConfig cfg;
+  cfg.episodes_per_task = episodes;
+  cfg.expert_episodes = 7;
+  cfg.prompt_episodes = 3;
+  cfg.seed = 5;
+  cfg.progress = false;
+  return cfg;
+}
+
+CollectConfig TinySacConfig() {
+  CollectConfig cfg;
+  cfg.transitions_per_task = 600;
+  cfg.expert_episodes = 2;
+  cfg.prompt_episodes = 2;
+  cfg.num_envs = 3;
+  cfg.seed = 9;
+  cfg.progress = false;
+  cfg.sac.hidden = 16;
+  cfg.sac.random_steps = 200;
+  cfg.sac.update_after = 100;
+  cfg.sac.batch_size = 16;
+  return cfg;
+}
+
+bool SameEpisodes(const std::vector<data::Episode>& a, const std::vector<data::Episode>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i].obs != b[i].obs || a[i].actions != b[i].actions || a[i].rewards != b[i].rewards ||
+        a[i].terminals != b[i].terminals || a[i].truncations != b[i].truncations) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(Curriculum, ScaleGoesFromOneToZero) {
+  CurriculumConfig c;
+  c.anneal_end = 0.5;
+  EXPECT_DOUBLE_EQ(c.Scale(0, 101), 1.0);
+  EXPECT_DOUBLE_EQ(c.Scale(25, 101), 0.5);
+  EXPECT_DOUBLE_EQ(c.Scale(50, 101), 0.0);
+  EXPECT_DOUBLE_EQ(c.Scale(100, 101), 0.0);
+}
+
+TEST(ScriptedCollector, SuccessRisesOverTheFile) {
+  envs::Family fam = testing::PointFamily(true);
+  TaskCollection c = CollectTask(fam, 0, CollectorKind::kScripted, ScriptedConfig(100));
+  const auto& eps = c.run.episodes;
+  ASSERT_EQ(eps.size(), 100u);
+  SliceStats first10 = ComputeSliceStats(eps, 0, 10), last20 = ComputeSliceStats(eps, 80, 100);
+  EXPECT_LT(c.report.first_half.success_rate, c.report.second_half.success_rate);
+  EXPECT_LT(c.report.first_half.mean_return, c.report.second_half.mean_return);
+  EXPECT_LE(first10.success_rate, 0.5);
+  EXPECT_GE(last20.success_rate, 0.95);  // noise is zero after 80% of the episodes
+  EXPECT_DOUBLE_EQ(c.report.final_policy.success_rate, 1.0);
+  EXPECT_EQ(c.expert.size(), 7u);
+}
+
+TEST(Collector, QualitiesSplitTheRunAndShareThePrompts) {
+  envs::Family fam = testing::PointFamily(true);
+  CollectConfig cfg = ScriptedConfig(11);
+  auto tasks = CollectFamily(fam, CollectorKind::kScripted, cfg);
+  ASSERT_EQ(tasks.size(), 2u);
+  auto near = AssembleDataset(fam, tasks, Quality::kNearOptimal, CollectorKind::kScripted, cfg.seed);
+  auto sub = AssembleDataset(fam, tasks, Quality::kSubOptimal, CollectorKind::kScripted, cfg.seed);
+  auto exp = AssembleDataset(fam, tasks, Quality::kExpert, CollectorKind::kScripted, cfg.seed);
+  for (const auto* ds : {&near, &sub, &exp}) {
+    EXPECT_NO_THROW(ds->Validate("test"));
+    EXPECT_EQ(ds->family, "point");
+    EXPECT_EQ(ds->collector, "scripted-expert");
+    EXPECT_EQ(ds->obs_dim, 2);
+    EXPECT_EQ(ds->horizon, testing::PointEnv::kHorizon);
+    ASSERT_EQ(ds->tasks.size(), 2u);
+    EXPECT_EQ(ds->tasks[1].name, "left");
+    EXPECT_EQ(ds->tasks[1].params.at("goal"), -0.5);
+    EXPECT_EQ(ds->tasks[0].prompts.size(), 3u);
+    EXPECT_TRUE(SameEpisodes(ds->tasks[0].prompts, near.tasks[0].prompts));
+  }
+  EXPECT_EQ(near.quality, "near-optimal");
+  EXPECT_EQ(near.tasks[0].episodes.size(), 11u);
+  EXPECT_EQ(near.tasks[0].Transitions(), 11 * testing::PointEnv::kHorizon);
+  ASSERT_EQ(sub.tasks[0].episodes.size(), 5u);
+  std::vector<data::Episode> prefix(near.tasks[0].episodes.begin(), near.tasks[0].episodes.begin() + 5);
+  EXPECT_TRUE(SameEpisodes(sub.tasks[0].episodes, prefix));
+  EXPECT_EQ(exp.tasks[0].episodes.size(), 7u);
+  const auto& e0 = near.tasks[0].episodes[0];
+  EXPECT_EQ(e0.obs.size(), size_t(e0.length) * 2);
+  EXPECT_EQ(e0.actions.size(), size_t(e0.length));
+  EXPECT_EQ(e0.truncations.back(), 1);
+  // Prompts are clean expert episodes, held out from (not equal to) the training episodes.
+  EXPECT_TRUE(near.tasks[0].prompts[0].AnySuccess());
+  EXPECT_NE(near.tasks[0].prompts[0].obs[0], near.tasks[0].episodes[0].obs[0]);
+}
+
+TEST(Collector, ExpertQualityWithoutExpertEpisodesIsAUsageError) {
+  envs::Family fam = testing::PointFamily(true);
+  CollectConfig cfg = ScriptedConfig(4);
+  cfg.expert_episodes = 0;
+  auto tasks = CollectFamily(fam, CollectorKind::kScripted, cfg);
+  EXPECT_THROW(AssembleDataset(fam, tasks, Quality::kExpert, CollectorKind::kScripted, 0), core::UsageError);
+}
+
+TEST(Collector, ScriptedIsDeterministicAndTaskSubsetsMatch) {
+  envs::Family fam = testing::PointFamily(true);
+  CollectConfig cfg = ScriptedConfig(6);
+  auto all = CollectFamily(fam, CollectorKind::kScripted, cfg);
+  cfg.tasks = {"left"};
+  auto one = CollectFamily(fam, CollectorKind::kScripted, cfg);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_TRUE(SameEpisodes(one[0].run.episodes, all[1].run.episodes));
+  EXPECT_TRUE(SameEpisodes(one[0].run.prompts, all[1].run.prompts));
+  cfg.seed = 6;
+  auto other = CollectFamily(fam, CollectorKind::kScripted, cfg);
+  EXPECT_FALSE(SameEpisodes(other[0].run.episodes, all[1].run.episodes));
+}
+
+TEST(Collector, SacIsDeterministicUnderTheSeed) {
+  envs::Family fam = testing::PointFamily(false);
+  CollectConfig cfg = TinySacConfig();
+  auto a = CollectTask(fam, 1, CollectorKind::kSac, cfg);
+  auto b = CollectTask(fam, 1, CollectorKind::kSac, cfg);
+  EXPECT_GT(a.report.updates, 0);
+  EXPECT_EQ(a.run.episodes.size(), 600u / testing::PointEnv::kHorizon);
+  EXPECT_TRUE(SameEpisodes(a.run.episodes, b.run.episodes));
+  EXPECT_TRUE(SameEpisodes(a.expert, b.expert));
+  cfg.seed = 10;
+  auto c = CollectTask(fam, 1, CollectorKind::kSac, cfg);
+  EXPECT_FALSE(SameEpisodes(a.run.episodes, c.run.episodes));
+}
+
+TEST(Collector, ResolveCollectorAndQualityNames) {
+  envs::Family manip = testing::PointFamily(true), loco = testing::PointFamily(false);
+  EXPECT_EQ(ResolveCollector("auto", manip), CollectorKind::kScripted);
+  EXPECT_EQ(ResolveCollector("auto", loco), CollectorKind::kSac);
+  EXPECT_EQ(ResolveCollector("sac", manip), CollectorKind::kSac);
+  EXPECT_THROW(ResolveCollector("ppo", manip), core::UsageError);
+  EXPECT_EQ(ParseQuality("sub-optimal"), Quality::kSubOptimal);
+  EXPECT_THROW(ParseQuality("great"), core::UsageError);
+}
+
+}  // namespace
+}  // namespace harmodt::collect
