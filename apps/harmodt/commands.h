@@ -8,4 +8,5 @@ void AddTrainCommand(CLI::App& app);  // cmd_train.cc
 void AddMasksCommand(CLI::App& app);  // cmd_masks.cc
 void AddCollectCommand(CLI::App& app);  // cmd_collect.cc
 void AddDataCommand(CLI::App& app);   // cmd_data.cc
+void AddEnvsCommand(CLI::App& app);   // cmd_envs.cc
 }  // namespace harmodt::cli

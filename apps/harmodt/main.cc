@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   harmodt::cli::AddMasksCommand(app);
   harmodt::cli::AddCollectCommand(app);
   harmodt::cli::AddDataCommand(app);
+  harmodt::cli::AddEnvsCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

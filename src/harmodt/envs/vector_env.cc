@@ -28,13 +28,15 @@ WorkerPool::~WorkerPool() {
 void WorkerPool::Drain() {
   for (;;) {
     int i;
+    const std::function<void(int)>* fn;
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (next_ >= n_) return;
       i = next_++;
+      fn = fn_;
     }
     try {
-      (*fn_)(i);
+      (*fn)(i);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mu_);
       if (!error_) error_ = std::current_exception();
