@@ -265,11 +265,15 @@ void CheckPlausible(const FileReader& r, hsize_t N, int S, const Where& w) {
              "the file may be corrupted");
 }
 
+// Reads the episode set `name` ("episodes" or "prompts"); an empty set is an error unless allowed.
 std::vector<Episode> ReadEpisodeSet(const FileReader& r, hid_t parent, const char* name, int S, int A,
-                                    const Where& task_w) {
+                                    const Where& task_w, bool allow_empty) {
   const Where w = task_w.Key(task_w.key + "/" + name);
   Handle g = h5::OpenGroup(parent, name, w);
   const std::vector<int64_t> o = ReadOffsets(r, g.get(), w);
+  if (o.size() == 1 && !allow_empty)
+    h5::Fail(w.Key(w.key + "/episode_offsets"), "the task has no episodes",
+             "collect data for it or leave the task out of the file");
   const hsize_t N = static_cast<hsize_t>(o.back());
   CheckPlausible(r, N, S + A, w);
   const Column obs = OpenColumn(r, g.get(), "observations", N, S, w);
@@ -306,11 +310,9 @@ TaskData ReadTask(const FileReader& r, hid_t tasks, const std::string& name, int
   for (const auto& a : h5::AttrNames(g.get(), w))
     if (!kReservedTaskAttrs.count(a))
       t.params[a] = h5::ReadDoubleAttr(g.get(), a.c_str(), w.Key(w.key + "@" + a));
-  t.episodes = ReadEpisodeSet(r, g.get(), "episodes", S, A, w);
-  if (t.episodes.empty())
-    h5::Fail(w.Key(w.key + "/episodes/episode_offsets"), "the task has no episodes",
-             "collect data for it or leave the task out of the file");
-  if (h5::HasLink(g.get(), "prompts")) t.prompts = ReadEpisodeSet(r, g.get(), "prompts", S, A, w);
+  t.episodes = ReadEpisodeSet(r, g.get(), "episodes", S, A, w, /*allow_empty=*/false);
+  if (h5::HasLink(g.get(), "prompts"))
+    t.prompts = ReadEpisodeSet(r, g.get(), "prompts", S, A, w, /*allow_empty=*/true);
   return t;
 }
 

@@ -165,7 +165,7 @@ Episode ReadNpzEpisode(const std::string& path, const std::string& task) {
   return e;
 }
 
-Dataset ImportNpzDir(const std::string& dir, const NpzImportOptions& opt) {
+static Dataset ImportDir(const std::string& dir, const NpzImportOptions& opt) {
   HARMODT_REQUIRE(opt.return_scale > 0, "--return-scale must be positive (got {})", opt.return_scale);
   HARMODT_REQUIRE(opt.horizon >= 0, "--horizon must not be negative (got {})", opt.horizon);
   Dataset ds;
@@ -199,6 +199,14 @@ Dataset ImportNpzDir(const std::string& dir, const NpzImportOptions& opt) {
   ds.horizon = opt.horizon > 0 ? opt.horizon : longest;
   ds.Validate(dir);
   return ds;
+}
+
+Dataset ImportNpzDir(const std::string& dir, const NpzImportOptions& opt) {
+  try {
+    return ImportDir(dir, opt);
+  } catch (const fs::filesystem_error& e) {
+    core::FailUsage("'{}': cannot read: {} (hint: {})", dir, e.what(), kLayoutHint);
+  }
 }
 
 }  // namespace harmodt::data

@@ -117,11 +117,11 @@ NpyHeader ParseHeaderDict(const std::string& text, const std::string& what) {
 
 // Parses a dtype string like "<f4", "|b1", ">i8" into kind, size and byte order.
 void ParseDescr(const std::string& d, const std::string& what, NpyArray* a, bool* swap) {
-  const bool shaped =
-      d.size() >= 3 && std::strchr("<>|=", d[0]) && std::isdigit(static_cast<unsigned char>(d[2]));
-  if (!shaped) core::FailUsage("{}: dtype '{}' is not supported (hint: {})", what, d, kNpyHint);
-  if (d[1] == 'O')
+  if (d.size() >= 2 && d[1] == 'O')
     core::FailUsage("{}: object (pickled) arrays are not supported (hint: {})", what, kNpyHint);
+  const bool shaped = d.size() >= 3 && d[0] != '\0' && std::strchr("<>|=", d[0]) &&
+                      std::isdigit(static_cast<unsigned char>(d[2]));
+  if (!shaped) core::FailUsage("{}: dtype '{}' is not supported (hint: {})", what, d, kNpyHint);
   a->kind = d[1];
   a->item_bytes = std::atoi(d.c_str() + 2);
   const int n = a->item_bytes;

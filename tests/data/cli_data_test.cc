@@ -1,0 +1,115 @@
+// End-to-end tests of `harmodt data stats | import-npz | reseal` through the built binary
+// (HARMODT_BIN): exit code 0 with correct output, exit code 2 and a named file on bad input.
+#include <hdf5.h>
+
+#include <nlohmann/json.hpp>
+
+#include "data_test_util.h"
+#include "harmodt/data/hdf5_io.h"
+
+namespace harmodt::data {
+namespace {
+
+using testing::TempDir;
+
+std::string Bin() {
+  const char* bin = std::getenv("HARMODT_BIN");
+  return bin ? bin : "";
+}
+
+// Runs `harmodt ARGS`, capturing stdout and stderr into files of `dir`; returns the exit code.
+int Harmodt(const TempDir& dir, const std::string& args, std::string* out = nullptr,
+            std::string* err = nullptr) {
+  const int rc = testing::Run(Bin() + " " + args + " >" + dir.File("out.txt") + " 2>" + dir.File("err.txt"));
+  if (out) *out = testing::ReadFile(dir.File("out.txt"));
+  if (err) *err = testing::ReadFile(dir.File("err.txt"));
+  return rc;
+}
+
+class CliData : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_FALSE(Bin().empty()) << "HARMODT_BIN is not set (run through ctest)"; }
+  TempDir dir_;
+};
+
+TEST_F(CliData, StatsJsonMatchesTheLibrary) {
+  const Dataset ds = testing::MakeDataset(41);
+  WriteHdf5(dir_.File("d.h5"), ds);
+  std::string out;
+  ASSERT_EQ(Harmodt(dir_, "data stats " + dir_.File("d.h5") + " --json", &out), 0);
+  const auto j = nlohmann::json::parse(out);
+  ASSERT_EQ(j.size(), 3u);
+  for (const auto& t : ds.tasks) {
+    const ReturnStats r = ComputeReturnStats(t);
+    ASSERT_TRUE(j.contains(t.name)) << out;
+    EXPECT_EQ(j[t.name]["episodes"].get<int64_t>(), r.episodes);
+    EXPECT_EQ(j[t.name]["transitions"].get<int64_t>(), r.transitions);
+    EXPECT_DOUBLE_EQ(j[t.name]["mean_return"].get<double>(), r.mean_return);
+    EXPECT_DOUBLE_EQ(j[t.name]["max_return"].get<double>(), r.max_return);
+    EXPECT_DOUBLE_EQ(j[t.name]["success_share"].get<double>(), r.success_share);
+  }
+  ASSERT_EQ(Harmodt(dir_, "data stats " + dir_.File("d.h5"), &out), 0);
+  EXPECT_NE(out.find("vel-0.5"), std::string::npos);
+  EXPECT_NE(out.find("mean_return"), std::string::npos);
+}
+
+TEST_F(CliData, BadInputExitsWithCodeTwo) {
+  std::string err;
+  EXPECT_EQ(Harmodt(dir_, "data stats " + dir_.File("nope.h5"), nullptr, &err), 2);
+  EXPECT_NE(err.find("nope.h5"), std::string::npos) << err;
+  EXPECT_NE(err.find("no such file"), std::string::npos) << err;
+  testing::WriteFile(dir_.File("text.h5"), "hello");
+  EXPECT_EQ(Harmodt(dir_, "data stats " + dir_.File("text.h5"), nullptr, &err), 2);
+  EXPECT_NE(err.find("not an HDF5 file"), std::string::npos) << err;
+  EXPECT_EQ(
+      Harmodt(dir_, "data import-npz " + dir_.File("nodir") + " --out " + dir_.File("x.h5"), nullptr, &err),
+      2);
+  EXPECT_NE(err.find("not a directory"), std::string::npos) << err;
+  EXPECT_EQ(Harmodt(dir_, "data import-npz " + dir_.path().string()), 2);  // --out missing
+  EXPECT_EQ(Harmodt(dir_, "data"), 2);
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("x.h5")));
+}
+
+TEST_F(CliData, ResealRepairsAnEditedFile) {
+  const std::string path = dir_.File("d.h5");
+  WriteHdf5(path, testing::MakeDataset(42));
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t a = H5Aopen(f, "return_scale", H5P_DEFAULT);
+  const double scale = 250;
+  H5Awrite(a, H5T_NATIVE_DOUBLE, &scale);
+  H5Aclose(a);
+  H5Fclose(f);
+  std::string err;
+  EXPECT_EQ(Harmodt(dir_, "data stats " + path, nullptr, &err), 2);
+  EXPECT_NE(err.find("checksum mismatch"), std::string::npos) << err;
+  EXPECT_EQ(Harmodt(dir_, "data reseal " + path), 0);
+  EXPECT_EQ(ReadHdf5(path).return_scale, 250);
+}
+
+TEST_F(CliData, ImportNpzWritesAReadableFile) {
+  std::filesystem::create_directories(dir_.path() / "npz" / "reach");
+  ASSERT_EQ(testing::RunPython(dir_,
+                               "import sys, numpy as np\n"
+                               "for i in range(3): np.savez_compressed(f'{sys.argv[1]}/{i}.npz', "
+                               "observations=np.ones((5, 39)), actions=np.zeros((5, 4)), "
+                               "rewards=np.full(5, 2.0), dones=np.zeros(5))\n",
+                               (dir_.path() / "npz" / "reach").string()),
+            0);
+  std::string out;
+  ASSERT_EQ(Harmodt(dir_,
+                    "data import-npz " + dir_.File("npz") + " --out " + dir_.File("mw.h5") +
+                        " --family metaworld --return-scale 1000 --target-return 4500 --horizon 500",
+                    &out),
+            0);
+  const Dataset ds = ReadHdf5(dir_.File("mw.h5"));
+  EXPECT_EQ(ds.family, "metaworld");
+  EXPECT_EQ(ds.obs_dim, 39);
+  EXPECT_EQ(ds.horizon, 500);
+  EXPECT_EQ(ds.return_scale, 1000);
+  EXPECT_EQ(ds.target_return, 4500);
+  EXPECT_EQ(ds.tasks[0].episodes.size(), 3u);
+  EXPECT_EQ(ds.tasks[0].episodes[2].Return(), 10.0);
+}
+
+}  // namespace
+}  // namespace harmodt::data
