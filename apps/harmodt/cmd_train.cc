@@ -1,6 +1,99 @@
-// harmodt train (being written).
+// harmodt train: trains one method on a dataset file (or the built-in synthetic tasks) into DIR,
+// resuming from DIR/checkpoint when present. Ctrl-C stops cleanly with a checkpoint.
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
+#include "harmodt/core/error.h"
+#include "harmodt/data/hdf5_io.h"
+#include "harmodt/data/synthetic.h"
+#include "harmodt/train/trainer.h"
 
 namespace harmodt::cli {
-void AddTrainCommand(CLI::App& app) { app.add_subcommand("train", "train (in progress)"); }
+namespace {
+
+struct TrainArgs {
+  std::string data = "synthetic", method = "harmodt-f", out, config_file, device;
+  std::vector<std::string> sets;
+  int64_t steps = -1, seed = -1, stop_at = 0;
+  int threads = -1, synthetic_tasks = 4;
+  bool help_config = false, quiet = false;
+};
+
+data::Dataset LoadDataset(const std::string& spec, int synthetic_tasks, uint64_t seed) {
+  if (spec == "synthetic") {
+    data::SyntheticConfig sc;
+    sc.tasks = synthetic_tasks;
+    sc.seed = seed;
+    return data::MakeSyntheticDataset(sc);
+  }
+  return data::ReadHdf5(spec);
+}
+
+void RunTrain(TrainArgs& a) {
+  train::RunConfig cfg;
+  if (!a.config_file.empty()) {
+    std::ifstream in(a.config_file);
+    HARMODT_REQUIRE(in.good(), "--config '{}': cannot open file", a.config_file);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      core::FailUsage("--config '{}': not valid JSON ({})", a.config_file, e.what());
+    }
+    cfg.ApplyJson(j);
+  }
+  cfg.method = a.method;
+  cfg.data = a.data;
+  cfg.ApplyOverrides(a.sets);
+  if (a.steps >= 0) cfg.train.steps = a.steps;
+  if (a.seed >= 0) cfg.train.seed = a.seed;
+  if (a.threads >= 0) cfg.train.threads = a.threads;
+  if (!a.device.empty()) cfg.train.device = a.device;
+  if (a.help_config) {
+    for (const auto& f : cfg.List()) std::printf("  %-26s %-12s %s\n", f.key.c_str(), f.value.c_str(), f.doc.c_str());
+    return;
+  }
+  HARMODT_REQUIRE(!a.out.empty(), "--out is required");
+  cfg.Validate();
+  const data::Dataset ds = LoadDataset(cfg.data, a.synthetic_tasks, static_cast<uint64_t>(cfg.train.seed));
+  train::Trainer trainer(cfg, ds);
+  std::fprintf(stderr, "%s on %s: %zu tasks, %lld transitions; model %lld parameters (%d layers, %d heads, %d embed)",
+               cfg.method.c_str(), cfg.data.c_str(), ds.tasks.size(), static_cast<long long>(ds.Transitions()),
+               static_cast<long long>(trainer.model()->NumParams()), cfg.model.layers, cfg.model.heads,
+               cfg.model.embed);
+  if (trainer.masked_set())
+    std::fprintf(stderr, "; masked set %lld entries, density %.4f", static_cast<long long>(trainer.masked_set()->size()),
+                 trainer.task_masks().Density(0));
+  std::fprintf(stderr, "\n");
+  std::signal(SIGINT, [](int) { train::Trainer::RequestStop(); });
+  trainer.Run(a.out, !a.quiet, a.stop_at);
+  std::signal(SIGINT, SIG_DFL);
+  std::printf("%s\n", a.out.c_str());
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app) {
+  auto a = std::make_shared<TrainArgs>();
+  auto* c = app.add_subcommand("train", "train HarmoDT or a baseline on a multi-task dataset");
+  c->add_option("--data", a->data, "dataset .h5 file, or 'synthetic' for built-in synthetic tasks")->capture_default_str();
+  c->add_option("--method", a->method, "harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt")->capture_default_str();
+  c->add_option("--out", a->out, "run folder (config.json, metrics.jsonl, checkpoint)");
+  c->add_option("--steps", a->steps, "total iterations (train.steps)");
+  c->add_option("--seed", a->seed, "run seed (train.seed)");
+  c->add_option("--stop-at", a->stop_at, "stop (with a checkpoint) after this many steps; rerun to continue");
+  c->add_option("--threads", a->threads, "intra-op threads, 0 = all cores (train.threads)");
+  c->add_option("--device", a->device, "cpu or cuda (train.device)");
+  c->add_option("--config", a->config_file, "JSON config file applied before --set");
+  c->add_option("--set", a->sets, "override group.key=value (e.g. model.preset=paper, masks.sparsity=0.3)");
+  c->add_option("--synthetic-tasks", a->synthetic_tasks, "number of tasks for --data synthetic")->capture_default_str();
+  c->add_flag("--help-config", a->help_config, "list every config key with its default and exit");
+  c->add_flag("--quiet", a->quiet, "no progress bar");
+  c->callback([a]() { RunTrain(*a); });
+}
+
 }  // namespace harmodt::cli

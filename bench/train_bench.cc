@@ -1,0 +1,130 @@
+// Training-speed benchmarks: ms per iteration (masked HarmoDT step and dense Prompt-DT step) at the
+// paper and small presets, seconds per mask update (N = 5 and 50) with the selection measured
+// apart from the gradient passes, and a plain fp32 matmul measured in the same run as the limit.
+// Batch 8, K = 20, K* = 5 (75 tokens), obs 39, act 4, as in the paper's Meta-World setting.
+#include <benchmark/benchmark.h>
+#include <torch/torch.h>
+
+#include <random>
+
+#include "harmodt/core/threads.h"
+#include "harmodt/data/synthetic.h"
+#include "harmodt/masks/mask_updater.h"
+#include "harmodt/train/torch_setup.h"
+#include "harmodt/train/trainer.h"
+
+namespace {
+using harmodt::train::RunConfig;
+using harmodt::train::Trainer;
+
+int Threads() {
+  const char* t = std::getenv("HARMODT_BENCH_THREADS");
+  return t ? std::atoi(t) : 2;
+}
+
+harmodt::data::Dataset& Data(int tasks) {
+  static std::map<int, harmodt::data::Dataset> cache;
+  auto it = cache.find(tasks);
+  if (it == cache.end()) {
+    harmodt::data::SyntheticConfig sc;
+    sc.tasks = tasks;
+    sc.obs_dim = 39;
+    sc.act_dim = 4;
+    sc.horizon = 100;
+    sc.episodes = 8;
+    it = cache.emplace(tasks, harmodt::data::MakeSyntheticDataset(sc)).first;
+  }
+  return it->second;
+}
+
+RunConfig Config(const std::string& preset, const std::string& method) {
+  RunConfig c;
+  c.method = method;
+  c.model.ApplyPreset(preset);
+  c.train.threads = Threads();
+  c.train.warmup = 10;
+  c.train.steps = 1000000;
+  return c;
+}
+
+void BM_Matmul(benchmark::State& st) {
+  harmodt::train::ConfigureTorch(Threads());
+  const int64_t n = st.range(0), k = st.range(1), m = st.range(2);
+  auto a = torch::randn({n, k}), b = torch::randn({k, m});
+  auto c = torch::empty({n, m});
+  for (auto _ : st) {
+    torch::mm_out(c, a, b);
+    benchmark::DoNotOptimize(c.data_ptr<float>());
+  }
+  st.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * k * m, benchmark::Counter::kIsIterationInvariantRate,
+                                               benchmark::Counter::kIs1000);
+  st.counters["GFLOP/s"].value /= 1e9;
+}
+BENCHMARK(BM_Matmul)->Args({1024, 1024, 1024})->Args({600, 256, 1024})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void TrainIteration(benchmark::State& st, const std::string& preset, const std::string& method) {
+  Trainer tr(Config(preset, method), Data(5));
+  for (int i = 0; i < 3; ++i) tr.TrainStep(i % 5);  // warm-up: allocator and caches
+  int task = 0;
+  for (auto _ : st) tr.TrainStep(task++ % 5);
+  // forward + backward = 3x the forward matmul FLOPs
+  const double flops = 3.0 * tr.model()->ForwardFlops(8);
+  st.counters["GFLOP"] = flops / 1e9;
+  st.counters["GFLOP/s"] = benchmark::Counter(flops / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+}
+void BM_TrainIterPaperMasked(benchmark::State& st) { TrainIteration(st, "paper", "harmodt-f"); }
+void BM_TrainIterPaperDense(benchmark::State& st) { TrainIteration(st, "paper", "prompt-dt"); }
+void BM_TrainIterSmallMasked(benchmark::State& st) { TrainIteration(st, "small", "harmodt-f"); }
+void BM_TrainIterSmallDense(benchmark::State& st) { TrainIteration(st, "small", "prompt-dt"); }
+BENCHMARK(BM_TrainIterPaperMasked)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
+BENCHMARK(BM_TrainIterPaperDense)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
+BENCHMARK(BM_TrainIterSmallMasked)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+BENCHMARK(BM_TrainIterSmallDense)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+
+// Full mask update: 2N gradient passes (masked and dense) plus scoring and selection.
+void MaskUpdateFull(benchmark::State& st, const std::string& preset) {
+  const int N = static_cast<int>(st.range(0));
+  Trainer tr(Config(preset, "harmodt-f"), Data(N));
+  tr.TrainStep(0);
+  for (auto _ : st) benchmark::DoNotOptimize(tr.UpdateMasks(/*t=*/500000).alpha);  // alpha_t = eta_max
+}
+void BM_MaskUpdatePaper(benchmark::State& st) { MaskUpdateFull(st, "paper"); }
+void BM_MaskUpdateSmall(benchmark::State& st) { MaskUpdateFull(st, "small"); }
+BENCHMARK(BM_MaskUpdatePaper)->Arg(5)->Arg(50)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_MaskUpdateSmall)->Arg(5)->Arg(50)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+// Selection only (g_hat, scores, prune, recover) on the paper-size masked set, gradients given.
+void BM_MaskSelectionPaper(benchmark::State& st) {
+  harmodt::train::ConfigureTorch(Threads());
+  const int N = static_cast<int>(st.range(0));
+  Trainer tr(Config("paper", "harmodt-f"), Data(1));
+  const int64_t n = tr.masked_set()->size();
+  harmodt::masks::TaskMasks masks(N, tr.masked_set()->layers());
+  masks.InitErk(0.2, 0);
+  std::vector<float> g_bar(static_cast<size_t>(N) * n), theta(n), dense(n);
+  std::mt19937 rng(0);
+  std::normal_distribution<float> nd;
+  for (auto& x : g_bar) x = nd(rng);
+  for (auto& x : theta) x = nd(rng);
+  for (auto& x : dense) x = nd(rng);
+  std::vector<double> loss(N, 0.5);
+  harmodt::masks::MaskUpdateInputs in;
+  in.theta = theta.data();
+  in.g_bar = g_bar.data();
+  in.loss = loss.data();
+  in.dense_grad = [&](int, std::vector<float>& g) { std::copy(dense.begin(), dense.end(), g.begin()); };
+  harmodt::masks::MaskUpdater up(harmodt::masks::MaskUpdateConfig{});
+  for (auto _ : st) benchmark::DoNotOptimize(up.Step(masks, in, 100).alpha);
+  st.counters["entries_per_task"] = static_cast<double>(n);
+}
+BENCHMARK(BM_MaskSelectionPaper)->Arg(5)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  harmodt::core::ConfigureMalloc();
+  harmodt::train::ConfigureTorch(Threads());
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

@@ -1,0 +1,87 @@
+// Binding of task masks to a model's parameters, and the masked AdamW step (paper eq. 9):
+//   forward with theta * M_i, gradient * M_i, and only entries with M_i = 1 change; entries
+//   outside M_i and their optimiser state stay bit-identical.
+// theta * M_i is written into one reused buffer per masked tensor (never a copy of the whole
+// parameter set per step); the forward uses those buffers, so their gradients are
+// grad L(theta * M_i), and the optimiser reads them only where M_i = 1.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <torch/types.h>
+
+#include "harmodt/masks/kernels.h"
+#include "harmodt/masks/task_masks.h"
+#include "harmodt/model/prompt_dt.h"
+
+namespace harmodt::masks {
+
+class MaskedParamSet {
+ public:
+  // `scope`: "blocks" masks every body tensor, "block_weights" only the 2-D block matrices.
+  MaskedParamSet(const std::vector<model::NamedParam>& body, const std::string& scope);
+
+  // The masked tensors as layers of one flat vector (what TaskMasks is indexed by).
+  const std::vector<LayerInfo>& layers() const { return layers_; }
+  int64_t size() const { return size_; }
+  // Body index -> masked layer index, or -1 when that body tensor is not masked.
+  int layer_of(int body_index) const { return layer_of_[body_index]; }
+  int body_size() const { return static_cast<int>(body_.size()); }
+
+  // Writes theta * M_task into the buffers and returns the body override for the forward pass.
+  // Gradients of the masked tensors then accumulate in the buffers (see Grad()).
+  const std::vector<torch::Tensor>& Bind(const uint64_t* row);
+  // Gradient buffer of masked layer l after a backward through Bind()'s override (may be undefined).
+  torch::Tensor Grad(int layer) const { return eff_[body_of_[layer]].grad(); }
+  // Drops the buffers' gradients (set to none, so the next backward writes them fresh).
+  void ZeroGrad();
+
+  // Copies layer values of `src(layer)` into flat `out` [size()], zeroing entries outside `row`
+  // (row == nullptr keeps everything). Used to gather theta, g_bar_i or g_i for the mask update.
+  void Gather(const std::function<torch::Tensor(int layer)>& src, const uint64_t* row, float* out) const;
+  // The parameter tensor of masked layer l.
+  const torch::Tensor& Param(int layer) const { return body_[body_of_[layer]].tensor; }
+
+ private:
+  std::vector<model::NamedParam> body_;
+  std::vector<LayerInfo> layers_;
+  std::vector<int> layer_of_, body_of_;
+  std::vector<torch::Tensor> eff_;  // per body tensor: the buffer (masked) or the parameter itself
+  int64_t size_ = 0;
+};
+
+class MaskedAdamW {
+ public:
+  struct Options {
+    double beta1 = 0.9, beta2 = 0.999, eps = 1e-8, weight_decay = 1e-4;
+  };
+  // `all` = model AllParams() (body first, in BodyParams() order); `set` may be null (no masks).
+  MaskedAdamW(std::vector<model::NamedParam> all, const MaskedParamSet* set, Options opt);
+
+  // One AdamW step at learning rate `lr` with gradient-norm clip `clip` (0 = off). With `row`,
+  // masked tensors use the set's gradient buffers and update only entries where the bit is set.
+  // Returns the (masked) gradient norm before clipping.
+  double Step(const uint64_t* row, double lr, double clip);
+  void ZeroGrad();
+
+  int64_t step() const { return step_; }
+  void set_step(int64_t s) { step_ = s; }
+  // Optimiser state tensors for checkpoints: exp_avg and exp_avg_sq per parameter.
+  std::vector<torch::Tensor>& exp_avg() { return m_; }
+  std::vector<torch::Tensor>& exp_avg_sq() { return v_; }
+  const std::vector<model::NamedParam>& params() const { return all_; }
+
+ private:
+  // Masked layer index of parameter k under `row`, or -1 when it updates densely.
+  int MaskedLayer(size_t k, const uint64_t* row) const;
+
+  std::vector<model::NamedParam> all_;
+  const MaskedParamSet* set_;
+  Options opt_;
+  std::vector<torch::Tensor> m_, v_;
+  int64_t step_ = 0;
+};
+
+}  // namespace harmodt::masks

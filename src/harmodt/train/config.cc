@@ -1,0 +1,96 @@
+#include "harmodt/train/config.h"
+
+#include <nlohmann/json.hpp>
+
+#include "harmodt/train/method.h"
+
+namespace harmodt::train {
+
+void MaskConfig::Validate() const {
+  HARMODT_REQUIRE(sparsity >= 0 && sparsity < 1, "masks.sparsity must be in [0, 1) (got {})", sparsity);
+  HARMODT_REQUIRE(interval >= 1, "masks.interval must be >= 1 (got {})", interval);
+  HARMODT_REQUIRE(eta_min >= 0 && eta_max >= eta_min, "masks.eta_min/eta_max: need 0 <= eta_min <= eta_max (got {}, {})",
+                  eta_min, eta_max);
+  HARMODT_REQUIRE(lambda >= 0, "masks.lambda must be >= 0 (got {})", lambda);
+  HARMODT_REQUIRE(scope == "blocks" || scope == "block_weights", "masks.scope '{}': expected blocks or block_weights",
+                  scope);
+  HARMODT_REQUIRE(grad_batches >= 1, "masks.grad_batches must be >= 1 (got {})", grad_batches);
+  HARMODT_REQUIRE(unseen_threshold >= 0, "masks.unseen_threshold must be >= 0");
+  HARMODT_REQUIRE(harmony_every >= 0, "masks.harmony_every must be >= 0");
+}
+
+void TrainConfig::Validate() const {
+  HARMODT_REQUIRE(steps >= 1, "train.steps must be >= 1 (got {})", steps);
+  HARMODT_REQUIRE(batch_size >= 1, "train.batch_size must be >= 1 (got {})", batch_size);
+  HARMODT_REQUIRE(lr > 0, "train.lr must be > 0 (got {})", lr);
+  HARMODT_REQUIRE(weight_decay >= 0, "train.weight_decay must be >= 0");
+  HARMODT_REQUIRE(warmup >= 0, "train.warmup must be >= 0");
+  HARMODT_REQUIRE(grad_clip >= 0, "train.grad_clip must be >= 0");
+  HARMODT_REQUIRE(task_order == "round_robin" || task_order == "uniform",
+                  "train.task_order '{}': expected round_robin or uniform", task_order);
+  HARMODT_REQUIRE(seed >= 0, "train.seed must be >= 0");
+  HARMODT_REQUIRE(threads >= 0, "train.threads must be >= 0");
+  HARMODT_REQUIRE(log_every >= 1 && checkpoint_every >= 1, "train.log_every and train.checkpoint_every must be >= 1");
+}
+
+nlohmann::json RunConfig::ToJson() {
+  nlohmann::json j;
+  j["method"] = method;
+  j["dataset"] = data;
+  j["model"] = core::GroupToJson(model);
+  j["masks"] = core::GroupToJson(masks);
+  j["train"] = core::GroupToJson(train);
+  j["data"] = core::GroupToJson(sampler);
+  return j;
+}
+
+void RunConfig::ApplyJson(const nlohmann::json& j) {
+  HARMODT_REQUIRE(j.is_object(), "config: the top level must be a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& k = it.key();
+    if (k == "method") method = it.value().get<std::string>();
+    else if (k == "dataset") data = it.value().get<std::string>();
+    else if (k == "model") {
+      if (it.value().contains("preset")) model.ApplyPreset(it.value()["preset"].get<std::string>());
+      core::GroupFromJson("model", it.value(), model);
+    } else if (k == "masks") core::GroupFromJson("masks", it.value(), masks);
+    else if (k == "train") core::GroupFromJson("train", it.value(), train);
+    else if (k == "data") core::GroupFromJson("data", it.value(), sampler);
+    else core::FailUsage("unknown config key '{}' (groups: method, data, model, masks, train, data_sampler)", k);
+  }
+}
+
+void RunConfig::ApplyOverrides(const std::vector<std::string>& sets) {
+  std::vector<core::Override> parsed;
+  for (const auto& s : sets) parsed.push_back(core::ParseOverride(s));
+  for (const auto& o : parsed)
+    if (o.group == "model" && o.name == "preset") model.ApplyPreset(o.value);
+  for (const auto& o : parsed) {
+    if (o.group == "model" && o.name == "preset") continue;
+    bool ok = false;
+    if (o.group == "model") ok = core::GroupSet("model", model, o.name, o.value);
+    else if (o.group == "masks") ok = core::GroupSet("masks", masks, o.name, o.value);
+    else if (o.group == "train") ok = core::GroupSet("train", train, o.name, o.value);
+    else if (o.group == "data") ok = core::GroupSet("data", sampler, o.name, o.value);
+    HARMODT_REQUIRE(ok, "--set {}.{}: unknown config key (see `harmodt train --help-config`)", o.group, o.name);
+  }
+}
+
+void RunConfig::Validate() const {
+  ParseMethod(method);
+  model.Validate();
+  masks.Validate();
+  train.Validate();
+  sampler.Validate();
+}
+
+std::vector<core::FieldInfo> RunConfig::List() {
+  std::vector<core::FieldInfo> out;
+  core::GroupList("model", model, out);
+  core::GroupList("masks", masks, out);
+  core::GroupList("train", train, out);
+  core::GroupList("data", sampler, out);
+  return out;
+}
+
+}  // namespace harmodt::train

@@ -1,0 +1,27 @@
+// What differs between the five methods of the harness: whether task masks are used, whether they
+// are updated (and with which importance score), and how the task is identified.
+//   harmodt-f: masks, updated with the Fisher importance   (paper HarmoDT-F)
+//   harmodt-m: masks, updated with the magnitude importance (HarmoDT-M)
+//   harmodt-r: masks fixed at their random ERK initialisation (HarmoDT-R)
+//   prompt-dt: no masks, trajectory prompt                  (Prompt-DT, Xu et al. 2022)
+//   mtdt:      no masks, no prompt, task-ID embedding concatenated to the state (MTDT)
+#pragma once
+#include <string>
+
+#include "harmodt/masks/mask_updater.h"
+
+namespace harmodt::train {
+
+struct MethodSpec {
+  std::string name;
+  bool masked = false;        // train with task masks theta * M_i
+  bool update_masks = false;  // run Algorithm 2 every t_m steps
+  masks::Importance importance = masks::Importance::kFisher;
+  bool prompt = true;         // condition on a trajectory prompt
+  bool task_id = false;       // condition on a task-ID embedding (MTDT)
+};
+
+// UsageError naming --method for unknown names.
+MethodSpec ParseMethod(const std::string& name);
+
+}  // namespace harmodt::train

@@ -1,0 +1,79 @@
+// The training loop of HarmoDT and its baselines (paper Algorithm 1). One task per iteration
+// (round robin or uniform), a masked AdamW step for masked methods (eq. 9), the mask update of
+// Algorithm 2 every t_m iterations with alpha_t from the cosine schedule, harmony metrics
+// (Definitions 3.1-3.2), metrics.jsonl, atomic checkpoints and exact resume.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "harmodt/data/dataset.h"
+#include "harmodt/data/sampler.h"
+#include "harmodt/masks/harmony.h"
+#include "harmodt/masks/mask_updater.h"
+#include "harmodt/masks/masked_params.h"
+#include "harmodt/masks/task_masks.h"
+#include "harmodt/model/prompt_dt.h"
+#include "harmodt/train/config.h"
+#include "harmodt/train/method.h"
+
+namespace harmodt::train {
+
+class Trainer {
+ public:
+  // Builds model, masks (ERK), optimiser and sampler; `ds` must outlive the trainer.
+  Trainer(RunConfig cfg, const data::Dataset& ds);
+
+  // Trains until `cfg.train.steps` (or until `stop_at` when 0 < stop_at < steps, e.g. to split a
+  // long run into sessions), writing into `out_dir` (config.json, metrics.jsonl, checkpoint).
+  // Resumes from out_dir/checkpoint when present. `show_progress` draws a bar.
+  void Run(const std::string& out_dir, bool show_progress = true, int64_t stop_at = 0);
+
+  // One training iteration (already counted in step()) on `task`; returns the loss.
+  double TrainStep(int task);
+  // Algorithm 2 at iteration t with alpha_t; returns the stats and logs harmony into `harmony`.
+  masks::MaskUpdateStats UpdateMasks(int64_t t, masks::HarmonyResult* harmony = nullptr);
+  // Averaged harmony score of the current parameters (masked gradients for masked methods).
+  masks::HarmonyResult Harmony();
+
+  void SaveCheckpoint(const std::string& path);
+  void LoadCheckpoint(const std::string& path);
+
+  int64_t step() const { return step_; }
+  int NextTask();
+  double LearningRate(int64_t t) const;
+  model::PromptDT& model() { return model_; }
+  masks::TaskMasks& task_masks() { return masks_; }
+  const masks::MaskedParamSet* masked_set() const { return set_.get(); }
+  const MethodSpec& method() const { return method_; }
+  masks::MaskedAdamW& optimizer() { return *opt_; }
+  const RunConfig& config() const { return cfg_; }
+  const data::SegmentSampler& sampler() const { return *sampler_; }
+  // Requests a clean stop (checkpoint, then return) at the next iteration (e.g. from SIGINT).
+  static void RequestStop();
+
+ private:
+  model::TensorBatch ToTensors(const data::Batch& b) const;
+  // Fills bank_ row i with task i's gradient over `batches` (masked or dense); returns mean loss.
+  double TaskGradient(int task, const std::vector<data::Batch>& batches, bool masked, float* out);
+  void EnsureBank();
+
+  RunConfig cfg_;
+  MethodSpec method_;
+  const data::Dataset& ds_;
+  torch::Device device_;
+  model::PromptDT model_{nullptr};
+  std::unique_ptr<data::SegmentSampler> sampler_;
+  std::unique_ptr<masks::MaskedParamSet> set_;
+  masks::TaskMasks masks_;
+  std::unique_ptr<masks::MaskedAdamW> opt_;
+  std::mt19937_64 rng_;
+  int64_t step_ = 0;
+  data::Batch batch_;             // reused sampling buffer
+  std::vector<float> bank_;       // [N, n] per-task gradients for mask updates / harmony
+};
+
+}  // namespace harmodt::train
