@@ -1,0 +1,9 @@
+<!-- Scene button_front (composed from pieces/ by the manipulation scene loader). -->
+<mujoco model="button_front">
+  <include file="mjcf/manipulation/pieces/common.xml"/>
+  <worldbody>
+    <include file="mjcf/manipulation/pieces/arena.xml"/>
+    <include file="mjcf/manipulation/pieces/table.xml"/>
+    <include file="mjcf/manipulation/pieces/button_front.xml"/>
+  </worldbody>
+</mujoco>

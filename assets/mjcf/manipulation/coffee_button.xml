@@ -1,0 +1,9 @@
+<!-- Scene coffee_button (composed from pieces/ by the manipulation scene loader). -->
+<mujoco model="coffee_button">
+  <include file="mjcf/manipulation/pieces/common.xml"/>
+  <worldbody>
+    <include file="mjcf/manipulation/pieces/arena.xml"/>
+    <include file="mjcf/manipulation/pieces/table.xml"/>
+    <include file="mjcf/manipulation/pieces/coffee_machine.xml"/>
+  </worldbody>
+</mujoco>

@@ -1,0 +1,9 @@
+<!-- Scene of task door (composed from pieces/ by the manipulation scene loader). -->
+<mujoco model="door">
+  <include file="mjcf/manipulation/pieces/common.xml"/>
+  <worldbody>
+    <include file="mjcf/manipulation/pieces/arena.xml"/>
+    <include file="mjcf/manipulation/pieces/table.xml"/>
+    <include file="mjcf/manipulation/pieces/door.xml"/>
+  </worldbody>
+</mujoco>

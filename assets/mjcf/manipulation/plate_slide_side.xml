@@ -1,0 +1,10 @@
+<!-- Scene plate_slide_side (composed from pieces/ by the manipulation scene loader). -->
+<mujoco model="plate_slide_side">
+  <include file="mjcf/manipulation/pieces/common.xml"/>
+  <worldbody>
+    <include file="mjcf/manipulation/pieces/arena.xml"/>
+    <include file="mjcf/manipulation/pieces/table.xml"/>
+    <include file="mjcf/manipulation/pieces/plate.xml"/>
+    <include file="mjcf/manipulation/pieces/plate_cabinet_side.xml"/>
+  </worldbody>
+</mujoco>
