@@ -1,0 +1,357 @@
+// The report writer (see report.h): a small document model rendered to Markdown and HTML.
+#include "harmodt/report/report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "harmodt/core/error.h"
+#include "harmodt/report/plot.h"
+#include "harmodt/report/tsne.h"
+
+namespace harmodt::report {
+namespace {
+
+struct Block {
+  enum Kind { kHeading, kPara, kTable, kImage };
+  Block(Kind k, std::string t, std::vector<std::vector<std::string>> r = {}, std::string s = "")
+      : kind(k), text(std::move(t)), rows(std::move(r)), src(std::move(s)) {}
+  Kind kind;
+  std::string text;                            // heading, paragraph or image caption
+  std::vector<std::vector<std::string>> rows;  // table: first row is the header
+  std::string src;                             // image file
+};
+
+int MethodRank(const std::string& m) {
+  static const std::vector<std::string> order = {"mtbc",      "mtdt",      "prompt-dt",
+                                                 "harmodt-r", "harmodt-m", "harmodt-f"};
+  auto it = std::find(order.begin(), order.end(), m);
+  return it == order.end() ? 100 : static_cast<int>(it - order.begin());
+}
+
+double Mean(const std::vector<double>& x) {
+  double s = 0;
+  for (double v : x) s += v;
+  return x.empty() ? std::nan("") : s / x.size();
+}
+double Std(const std::vector<double>& x) {
+  const double m = Mean(x);
+  double s = 0;
+  for (double v : x) s += (v - m) * (v - m);
+  return x.empty() ? std::nan("") : std::sqrt(s / x.size());
+}
+
+std::string Cell(const std::vector<double>& v) {
+  if (v.empty()) return "-";
+  if (v.size() == 1) return fmt::format("{:.3f} (1 seed)", v[0]);
+  return fmt::format("{:.3f} ± {:.3f} ({} seeds)", Mean(v), Std(v), v.size());
+}
+
+std::string FileSafe(std::string s) {
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  return s;
+}
+
+std::vector<std::vector<std::string>> TableRows(const ResultTable& t) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> head = {"method"};
+  head.insert(head.end(), t.columns.begin(), t.columns.end());
+  rows.push_back(head);
+  for (size_t m = 0; m < t.methods.size(); ++m) {
+    std::vector<std::string> r = {t.methods[m]};
+    for (size_t c = 0; c < t.columns.size(); ++c) {
+      // Best mean of the column in bold.
+      double best = -1e300;
+      for (size_t k = 0; k < t.methods.size(); ++k)
+        if (!t.values[k][c].empty()) best = std::max(best, Mean(t.values[k][c]));
+      std::string cell = Cell(t.values[m][c]);
+      if (!t.values[m][c].empty() && Mean(t.values[m][c]) == best && t.methods.size() > 1)
+        cell = "**" + cell + "**";
+      r.push_back(cell);
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::vector<std::vector<std::string>> RunRows(const std::vector<RunInfo>& runs) {
+  std::vector<std::vector<std::string>> rows = {
+      {"run", "method", "suite", "quality", "seed", "preset", "sparsity", "step", "train mean", "test mean"}};
+  for (const auto& r : runs) {
+    auto num = [](double x) { return std::isfinite(x) ? fmt::format("{:.4f}", x) : std::string("-"); };
+    const std::string step = r.has_eval() ? std::to_string(r.eval.value("step", int64_t{0})) : "-";
+    rows.push_back({r.name, r.method, r.suite, r.quality, std::to_string(r.seed), r.preset,
+                    r.masked ? fmt::format("{:.2f}", r.sparsity) : "-", step, num(r.SuiteMean("train")),
+                    num(r.SuiteMean("test"))});
+  }
+  return rows;
+}
+
+class Writer {
+ public:
+  Writer(const std::vector<RunInfo>& runs, const ReportOptions& opt) : runs_(runs), opt_(opt) {}
+
+  ReportSummary Write() {
+    blocks_.push_back({Block::kHeading, opt_.title});
+    blocks_.push_back(
+        {Block::kPara, fmt::format("{} runs. Metric: success rate (manipulation) or mean episode return "
+                                   "(locomotion) of the final checkpoint, from each run's eval.json.",
+                                   runs_.size())});
+    Tables();
+    Curves();
+    HarmonyFigure();
+    SparsityFigure();
+    MaskFigures();
+    RenderMarkdown();
+    RenderHtml();
+    return sum_;
+  }
+
+ private:
+  void Heading(const std::string& t) { blocks_.push_back({Block::kHeading, t}); }
+  void Para(const std::string& t) { blocks_.push_back({Block::kPara, t}); }
+  void Image(bool ok, const std::string& name, const std::string& caption, const std::string& err) {
+    if (ok) {
+      blocks_.push_back({Block::kImage, caption, {}, name + ".png"});
+      sum_.figures.push_back(name + ".png");
+    } else {
+      Para("Figure not made: " + err);
+      sum_.warnings.push_back(name + ": " + err);
+    }
+  }
+
+  void Tables() {
+    Heading("Results (Table 1/2 style)");
+    Para(
+        "Rows: methods; columns: suite / dataset quality; cells: mean ± std over training seeds (one run per "
+        "seed) "
+        "of the suite mean over the trained tasks. Best mean per column in bold.");
+    blocks_.push_back({Block::kTable, "", TableRows(BuildTable(runs_, "train"))});
+    const ResultTable test = BuildTable(runs_, "test");
+    bool any = false;
+    for (const auto& m : test.values)
+      for (const auto& c : m) any = any || !c.empty();
+    if (any) {
+      Heading("Unseen tasks (test split, voted mask eq. 14)");
+      blocks_.push_back({Block::kTable, "", TableRows(test)});
+    }
+    Heading("Runs");
+    blocks_.push_back({Block::kTable, "", RunRows(runs_)});
+  }
+
+  void Curves() {
+    Heading("Learning curves");
+    LinePlot p{"training loss", "step", "train/loss (action MSE)"};
+    for (const auto& r : runs_)
+      if (!r.loss.empty()) p.series.emplace_back(r.name, r.loss);
+    std::string err;
+    Image(PlotLines(p, opt_.out_dir, "loss", &err), "loss", "Training loss vs step (metrics.jsonl).", err);
+    LinePlot e{"evaluation during training", "step", "suite mean"};
+    for (const auto& r : runs_)
+      if (!r.eval_curve.empty()) e.series.emplace_back(r.name, r.eval_curve);
+    if (e.series.empty()) {
+      Para(
+          "No periodic evaluation (eval_history.jsonl) in these runs: only the final checkpoint was "
+          "evaluated.");
+      return;
+    }
+    Image(PlotLines(e, opt_.out_dir, "eval_curve", &err), "eval_curve",
+          "Suite mean of the periodic evaluations vs step (eval_history.jsonl).", err);
+  }
+
+  // Figure 2a: averaged harmony score over training, averaged over runs of each method.
+  void HarmonyFigure() {
+    Heading("Harmony score over training (Figure 2a)");
+    std::map<std::string, std::map<double, std::vector<double>>> by_method;
+    for (const auto& r : runs_)
+      for (const auto& [s, h] : r.harmony) by_method[r.method][s].push_back(h);
+    if (by_method.empty()) {
+      Para(
+          "No masks/harmony lines in metrics.jsonl (unmasked runs log them only with masks.harmony_every > "
+          "0).");
+      return;
+    }
+    LinePlot p{"averaged harmony score", "step", "harmony"};
+    for (const auto& [m, pts] : by_method) {
+      Series s{m + (m.rfind("harmodt", 0) == 0 ? " (with masks)" : " (without masks)")};
+      for (const auto& [step, v] : pts) s.points.push_back({step, Mean(v)});
+      p.series.push_back(s);
+    }
+    std::string err;
+    Image(PlotLines(p, opt_.out_dir, "harmony", &err), "harmony",
+          "Averaged harmony score (Definition 3.2) over training, mean over runs of each method.", err);
+  }
+
+  // Figure 2b: success vs sparsity when masked runs differ in masks.sparsity.
+  void SparsityFigure() {
+    std::map<std::string, std::map<double, std::vector<double>>> pts;
+    std::set<double> levels;
+    for (const auto& r : runs_)
+      if (r.masked && std::isfinite(r.SuiteMean("train"))) {
+        pts[r.method][r.sparsity].push_back(r.SuiteMean("train"));
+        levels.insert(r.sparsity);
+      }
+    if (levels.size() < 2) return;
+    Heading("Performance vs sparsity (Figure 2b)");
+    LinePlot p{"suite mean vs mask sparsity", "masks.sparsity", "suite mean"};
+    for (const auto& [m, by] : pts) {
+      Series s{m};
+      for (const auto& [sp, v] : by) s.points.push_back({sp, Mean(v)}), s.err.push_back(Std(v));
+      p.series.push_back(s);
+    }
+    std::string err;
+    Image(PlotLines(p, opt_.out_dir, "sparsity", &err), "sparsity",
+          "Suite mean (± std over seeds) of masked runs at each sparsity S.", err);
+  }
+
+  void MaskFigures() {
+    bool any = false;
+    for (const auto& r : runs_) {
+      const MaskRows& m = r.masks;
+      const int n = static_cast<int>(m.rows.size());
+      if (n == 0) continue;
+      if (!any) Heading("Task masks (Figure 5 and overlap)");
+      any = true;
+      std::vector<double> jac(size_t(n) * n), d2(size_t(n) * n);
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) {
+          jac[size_t(a) * n + b] = Jaccard(m.rows[a], m.rows[b]);
+          const double d =
+              static_cast<double>(Hamming(m.rows[a], m.rows[b])) / std::max<int64_t>(1, m.entries);
+          d2[size_t(a) * n + b] = d * d;
+        }
+      const std::string base = FileSafe(r.name);
+      std::string err;
+      Image(PlotHeatmap("mask overlap " + r.name, m.task_names, jac, opt_.out_dir, "overlap_" + base, &err),
+            "overlap_" + base,
+            "Pairwise Jaccard overlap |Ma ∧ Mb| / |Ma ∨ Mb| of the task masks of " + r.name + ".", err);
+      if (n < 3) {
+        Para("t-SNE of " + r.name + " skipped: it needs at least 3 tasks.");
+        continue;
+      }
+      TsneConfig tc;
+      tc.iterations = opt_.tsne_iterations;
+      const std::vector<double> y = Tsne(d2, n, tc);
+      Image(
+          PlotScatter("t-SNE of task masks, " + r.name, m.task_names, y, opt_.out_dir, "tsne_" + base, &err),
+          "tsne_" + base,
+          fmt::format("Exact t-SNE of the task masks of {} (Hamming distances, KL {:.3f}).", r.name,
+                      TsneKl(d2, n, y, tc.perplexity)),
+          err);
+    }
+  }
+
+  void RenderMarkdown() {
+    std::ofstream o(opt_.out_dir + "/report.md");
+    for (const Block& b : blocks_) {
+      if (b.kind == Block::kHeading) o << (&b == &blocks_[0] ? "# " : "## ") << b.text << "\n\n";
+      if (b.kind == Block::kPara) o << b.text << "\n\n";
+      if (b.kind == Block::kImage) o << "![" << b.text << "](" << b.src << ")\n\n*" << b.text << "*\n\n";
+      if (b.kind != Block::kTable) continue;
+      for (size_t i = 0; i < b.rows.size(); ++i) {
+        o << "|";
+        for (const auto& c : b.rows[i]) o << " " << c << " |";
+        o << "\n";
+        if (i == 0) {
+          o << "|";
+          for (size_t k = 0; k < b.rows[0].size(); ++k) o << "---|";
+          o << "\n";
+        }
+      }
+      o << "\n";
+    }
+  }
+
+  static std::string Html(const std::string& s) {
+    std::string o;
+    bool bold = false;
+    for (size_t i = 0; i < s.size(); ++i) {
+      if (s.compare(i, 2, "**") == 0) {
+        o += bold ? "</b>" : "<b>";
+        bold = !bold, ++i;
+      } else if (s[i] == '<')
+        o += "&lt;";
+      else if (s[i] == '>')
+        o += "&gt;";
+      else if (s[i] == '&')
+        o += "&amp;";
+      else
+        o += s[i];
+    }
+    return o;
+  }
+
+  void RenderHtml() {
+    std::ofstream o(opt_.out_dir + "/report.html");
+    o << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << Html(opt_.title)
+      << "</"
+         "title><style>body{font-family:sans-serif;max-width:1000px;margin:auto}table{border-collapse:"
+         "collapse}"
+         "td,th{border:1px solid #999;padding:3px 8px}img{max-width:100%}</style></head><body>\n";
+    for (const Block& b : blocks_) {
+      if (b.kind == Block::kHeading)
+        o << (&b == &blocks_[0] ? "<h1>" : "<h2>") << Html(b.text)
+          << (&b == &blocks_[0] ? "</h1>\n" : "</h2>\n");
+      if (b.kind == Block::kPara) o << "<p>" << Html(b.text) << "</p>\n";
+      if (b.kind == Block::kImage)
+        o << "<figure><img src=\"" << b.src << "\" alt=\"" << Html(b.text) << "\"><figcaption>"
+          << Html(b.text) << "</figcaption></figure>\n";
+      if (b.kind != Block::kTable) continue;
+      o << "<table>\n";
+      for (size_t i = 0; i < b.rows.size(); ++i) {
+        o << "<tr>";
+        for (const auto& c : b.rows[i]) o << (i ? "<td>" : "<th>") << Html(c) << (i ? "</td>" : "</th>");
+        o << "</tr>\n";
+      }
+      o << "</table>\n";
+    }
+    o << "</body></html>\n";
+  }
+
+  const std::vector<RunInfo>& runs_;
+  const ReportOptions& opt_;
+  std::vector<Block> blocks_;
+  ReportSummary sum_;
+};
+
+}  // namespace
+
+ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split) {
+  ResultTable t;
+  std::set<std::string> cols;
+  std::vector<std::string> methods;
+  for (const auto& r : runs) {
+    cols.insert(r.suite + " / " + r.quality);
+    if (std::find(methods.begin(), methods.end(), r.method) == methods.end()) methods.push_back(r.method);
+  }
+  std::stable_sort(methods.begin(), methods.end(),
+                   [](const std::string& a, const std::string& b) { return MethodRank(a) < MethodRank(b); });
+  t.columns.assign(cols.begin(), cols.end());
+  t.methods = methods;
+  t.values.assign(methods.size(), std::vector<std::vector<double>>(t.columns.size()));
+  for (const auto& r : runs) {
+    const double v = r.SuiteMean(split);
+    if (!std::isfinite(v)) continue;
+    const size_t m = std::find(methods.begin(), methods.end(), r.method) - methods.begin();
+    const size_t c =
+        std::find(t.columns.begin(), t.columns.end(), r.suite + " / " + r.quality) - t.columns.begin();
+    t.values[m][c].push_back(v);
+  }
+  return t;
+}
+
+ReportSummary WriteReport(const std::vector<RunInfo>& runs, const ReportOptions& opt) {
+  HARMODT_REQUIRE(!runs.empty(), "harmodt report: give at least one run folder");
+  std::error_code ec;
+  std::filesystem::create_directories(opt.out_dir, ec);
+  HARMODT_REQUIRE(!ec, "--out '{}': cannot create the folder ({})", opt.out_dir, ec.message());
+  return Writer(runs, opt).Write();
+}
+
+}  // namespace harmodt::report

@@ -1,0 +1,37 @@
+// harmodt report: from run folders (runs.h) to OUT/report.md and OUT/report.html with the paper's
+// comparisons at this project's scale: a Table 1/2-style table (methods x suites x quality, mean
+// +- std over training seeds), learning curves, the averaged harmony score with and without masks
+// (Figure 2a), success vs sparsity (Figure 2b), a t-SNE of the task masks (Figure 5) and per-task
+// mask overlap heatmaps. Torch-free.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "harmodt/report/runs.h"
+
+namespace harmodt::report {
+
+struct ReportOptions {
+  std::string out_dir;
+  std::string title = "harmodt report";
+  int tsne_iterations = 1000;
+};
+
+struct ReportSummary {
+  std::vector<std::string> figures;   // PNG file names written (relative to out_dir)
+  std::vector<std::string> warnings;  // figures that could not be made, and why
+};
+
+// Writes the report; UsageError when `runs` is empty or out_dir cannot be created.
+ReportSummary WriteReport(const std::vector<RunInfo>& runs, const ReportOptions& opt);
+
+// "mean +- std (n)" cells: runs grouped by method and by (suite, quality), values = suite means of
+// `split` per run (one run = one training seed). Rows in paper order (MTDT ... HarmoDT-F).
+struct ResultTable {
+  std::vector<std::string> columns;  // "suite / quality"
+  std::vector<std::string> methods;
+  std::vector<std::vector<std::vector<double>>> values;  // [method][column] -> per-run values
+};
+ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split);
+
+}  // namespace harmodt::report

@@ -1,0 +1,99 @@
+// Reading run folders for the report (see runs.h).
+#include "harmodt/report/runs.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "harmodt/core/error.h"
+
+namespace harmodt::report {
+namespace {
+
+nlohmann::json ReadJson(const std::string& path, bool required) {
+  std::ifstream in(path);
+  if (!in) {
+    HARMODT_REQUIRE(!required, "cannot open '{}' (is its folder a training run?)", path);
+    return nullptr;
+  }
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  HARMODT_REQUIRE(!j.is_discarded(), "'{}' is not valid JSON", path);
+  return j;
+}
+
+// Calls fn(line) for each parseable line of a JSON-lines file.
+template <class Fn>
+void ForEachLine(const std::string& path, Fn fn) {
+  std::ifstream in(path);
+  std::string line;
+  while (in && std::getline(in, line)) {
+    nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_discarded() && j.is_object()) fn(j);
+  }
+}
+
+// "near-optimal" / "sub-optimal" guessed from a dataset path when eval.json does not say.
+std::string QualityFromPath(const std::string& p) {
+  if (p.find("sub") != std::string::npos) return "sub-optimal";
+  if (p.find("near") != std::string::npos) return "near-optimal";
+  return "";
+}
+
+}  // namespace
+
+double RunInfo::SuiteMean(const std::string& split) const {
+  if (!has_eval() || !eval.contains("suite") || !eval["suite"].contains(split)) return std::nan("");
+  const auto& m = eval["suite"][split]["mean"];
+  return m.is_number() ? m.get<double>() : std::nan("");
+}
+
+RunInfo LoadRunInfo(const std::string& dir) {
+  RunInfo r;
+  r.dir = dir;
+  r.name = std::filesystem::path(dir).lexically_normal().filename().string();
+  if (r.name.empty())
+    r.name = std::filesystem::path(dir).lexically_normal().parent_path().filename().string();
+  const nlohmann::json cfg = ReadJson(dir + "/config.json", true);
+  r.method = cfg.value("method", "?");
+  const std::string data = cfg.value("data", "");
+  r.masked = r.method.rfind("harmodt", 0) == 0;
+  if (cfg.contains("masks")) r.sparsity = cfg["masks"].value("sparsity", 0.0);
+  if (cfg.contains("train")) r.seed = cfg["train"].value("seed", int64_t{0});
+  if (cfg.contains("model")) r.preset = cfg["model"].value("preset", "");
+  r.eval = ReadJson(dir + "/eval.json", false);
+  r.suite = r.has_eval() ? r.eval.value("family", "") : "";
+  if (r.suite.empty()) r.suite = std::filesystem::path(data).stem().string();
+  r.quality = r.has_eval() ? r.eval.value("quality", "") : "";
+  if (r.quality.empty()) r.quality = QualityFromPath(data);
+  if (r.quality.empty()) r.quality = "-";
+  ForEachLine(dir + "/metrics.jsonl", [&](const nlohmann::json& j) {
+    const double step = j.value("step", 0.0);
+    if (j.contains("train/loss") && j["train/loss"].is_number())
+      r.loss.push_back({step, j["train/loss"].get<double>()});
+    if (j.contains("masks/harmony") && j["masks/harmony"].is_number())
+      r.harmony.push_back({step, j["masks/harmony"].get<double>()});
+  });
+  ForEachLine(dir + "/eval_history.jsonl", [&](const nlohmann::json& j) {
+    if (j.value("split", "") == "train" && j["mean"].is_number())
+      r.eval_curve.push_back({j.value("step", 0.0), j["mean"].get<double>()});
+  });
+  return r;
+}
+
+double Jaccard(const std::vector<uint64_t>& a, const std::vector<uint64_t>& b) {
+  int64_t in = 0, un = 0;
+  for (size_t k = 0; k < a.size() && k < b.size(); ++k) {
+    in += __builtin_popcountll(a[k] & b[k]);
+    un += __builtin_popcountll(a[k] | b[k]);
+  }
+  return un ? static_cast<double>(in) / un : 1.0;
+}
+
+int64_t Hamming(const std::vector<uint64_t>& a, const std::vector<uint64_t>& b) {
+  int64_t d = 0;
+  for (size_t k = 0; k < a.size() && k < b.size(); ++k) d += __builtin_popcountll(a[k] ^ b[k]);
+  return d;
+}
+
+}  // namespace harmodt::report

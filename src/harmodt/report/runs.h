@@ -1,0 +1,43 @@
+// What the report reads from a run folder: config.json (method, data, masks.sparsity, seed, preset),
+// eval.json (suite means per split, quality), metrics.jsonl (loss, harmony) and eval_history.jsonl
+// (periodic evaluation). Torch-free; task masks are handed in by the caller as packed bit rows.
+#pragma once
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace harmodt::report {
+
+using Curve = std::vector<std::pair<double, double>>;  // (step, value)
+
+// A run's task masks: one packed row of `entries` bits per task.
+struct MaskRows {
+  std::vector<std::string> task_names;
+  int64_t entries = 0;
+  std::vector<std::vector<uint64_t>> rows;  // [N][ceil(entries / 64)]
+};
+
+struct RunInfo {
+  std::string dir, name;  // name: folder base name
+  std::string method, suite, quality, preset;
+  int64_t seed = 0;
+  double sparsity = 0;
+  bool masked = false;
+  nlohmann::json eval;              // eval.json (null when absent)
+  Curve loss, harmony, eval_curve;  // from metrics.jsonl / eval_history.jsonl
+  MaskRows masks;                   // empty unless the caller filled it
+  bool has_eval() const { return eval.is_object(); }
+  // Suite mean of `split` in eval.json, NaN when absent.
+  double SuiteMean(const std::string& split) const;
+};
+
+// Reads DIR's files; UsageError naming the file when config.json is missing or unreadable.
+RunInfo LoadRunInfo(const std::string& dir);
+
+// |a AND b| / |a OR b| and the Hamming distance between two packed rows of `entries` bits.
+double Jaccard(const std::vector<uint64_t>& a, const std::vector<uint64_t>& b);
+int64_t Hamming(const std::vector<uint64_t>& a, const std::vector<uint64_t>& b);
+
+}  // namespace harmodt::report
