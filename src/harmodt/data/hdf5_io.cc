@@ -258,8 +258,8 @@ std::vector<int64_t> ReadOffsets(const FileReader& r, hid_t g, const Where& set_
 }
 
 // Refuses shapes that cannot fit the file even at deflate's best ratio (corrupted metadata).
-void CheckPlausible(const FileReader& r, hsize_t N, int S, const Where& w) {
-  const double bytes = static_cast<double>(N) * (S + 1) * 4.0;
+void CheckPlausible(const FileReader& r, hsize_t N, int values_per_row, const Where& w) {
+  const double bytes = static_cast<double>(N) * (values_per_row + 1) * 4.0;
   if (bytes > 1100.0 * static_cast<double>(r.file_bytes) + 1e6)
     h5::Fail(w, fmt::format("claims {} rows, implausible for a file of {} bytes", N, r.file_bytes),
              "the file may be corrupted");
