@@ -34,6 +34,9 @@ class EpisodeBuilder {
  public:
   EpisodeBuilder() = default;
   void Add(const std::vector<float>& obs, const std::vector<float>& action, const envs::StepResult& r);
+  // Same from raw rows: obs [S], action [A] (batched runners).
+  void Add(const float* obs, int obs_dim, const float* action, int act_dim, double reward, bool terminated,
+           bool truncated, const envs::StepInfo& info);
   bool Empty() const { return ep_.length == 0; }
   int Length() const { return ep_.length; }
   data::Episode Take();  // returns the episode and starts a new one

@@ -162,14 +162,20 @@ float CounterRng::Normal() {
 
 void EpisodeBuilder::Add(const std::vector<float>& obs, const std::vector<float>& action,
                          const envs::StepResult& r) {
-  ep_.obs.insert(ep_.obs.end(), obs.begin(), obs.end());
-  ep_.actions.insert(ep_.actions.end(), action.begin(), action.end());
-  ep_.rewards.push_back(static_cast<float>(r.reward));
-  ep_.terminals.push_back(r.terminated ? 1 : 0);
-  ep_.truncations.push_back(!r.terminated && r.truncated ? 1 : 0);
-  ep_.success.push_back(r.info.success ? 1 : 0);
+  Add(obs.data(), static_cast<int>(obs.size()), action.data(), static_cast<int>(action.size()), r.reward,
+      r.terminated, r.truncated, r.info);
+}
+
+void EpisodeBuilder::Add(const float* obs, int obs_dim, const float* action, int act_dim, double reward,
+                         bool terminated, bool truncated, const envs::StepInfo& info) {
+  ep_.obs.insert(ep_.obs.end(), obs, obs + obs_dim);
+  ep_.actions.insert(ep_.actions.end(), action, action + act_dim);
+  ep_.rewards.push_back(static_cast<float>(reward));
+  ep_.terminals.push_back(terminated ? 1 : 0);
+  ep_.truncations.push_back(!terminated && truncated ? 1 : 0);
+  ep_.success.push_back(info.success ? 1 : 0);
   ++ep_.length;
-  for (const auto& [k, v] : r.info.terms) term_sums_[k] += v;
+  for (const auto& [k, v] : info.terms) term_sums_[k] += v;
 }
 
 data::Episode EpisodeBuilder::Take() {

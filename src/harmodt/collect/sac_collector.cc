@@ -1,23 +1,23 @@
-// Locomotion collector: trains one SAC on one task over `num_envs` environments stepped together
-// and records every trajectory of the run (random -> converged) plus final-policy rollouts.
+// Locomotion collector: trains one SAC on one task over `num_envs` instances of an envs::VectorEnv
+// (one batched actor call per step) and records every trajectory of the run (random -> converged) plus
+// final-policy rollouts.
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "harmodt/collect/collect_internal.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/progress.h"
+#include "harmodt/envs/vector_env.h"
 #include "harmodt/train/torch_setup.h"
 
 namespace harmodt::collect::internal {
 
 namespace {
 
-// One environment of the run and its episode in progress.
+// The episode in progress of one VectorEnv instance.
 struct Slot {
-  std::unique_ptr<envs::Env> env;
-  std::vector<float> obs;  // [S]
   EpisodeBuilder episode;
-  bool active = false;
+  bool running = false;  // inside an episode of the run (false once the budget is spent)
 };
 
 // Learning-curve writer: one JSON line per finished training episode.
@@ -43,10 +43,10 @@ class SacRun {
   TaskCollection Run();
 
  private:
-  bool StartEpisode(Slot& s);
-  void Step();  // one step of every active env, the replay insert and the gradient updates
-  void FinishEpisode(Slot& s);
-  torch::Tensor Actions(const std::vector<Slot*>& active);  // [n, A] in [-1, 1]
+  bool StartEpisode(int i);
+  void Step();  // one step of every running env, the replay insert and the gradient updates
+  void FinishEpisode(int i);
+  torch::Tensor Actions();  // [N, A] in [-1, 1]
   nlohmann::json Metrics() const;
 
   const envs::Family& family_;
@@ -54,7 +54,8 @@ class SacRun {
   const CollectConfig& cfg_;
   uint64_t task_seed_;
   torch::Device device_;
-  std::vector<Slot> slots_;
+  std::unique_ptr<envs::VectorEnv> venv_;  // N instances of the task, manual resets
+  std::vector<Slot> slots_;                // [N]
   int obs_dim_ = 0, act_dim_ = 0, horizon_ = 0;
   RunLength len_;
   std::unique_ptr<ReplayBuffer> buffer_;
@@ -77,12 +78,12 @@ SacRun::SacRun(const envs::Family& family, int task, const CollectConfig& cfg)
       len_(ResolveRunLength(family, CollectorKind::kSac, cfg)),
       rng_(core::DeriveSeed(task_seed_, kNoise)),
       curve_(cfg.log_path) {
+  venv_ = envs::VectorEnv::Make(family, std::vector<int>(cfg.num_envs, task),
+                                {/*num_threads=*/1, /*auto_reset=*/false});
   slots_.resize(cfg.num_envs);
-  for (auto& s : slots_) s.env = family.make(task);
-  const auto& env = *slots_[0].env;
-  obs_dim_ = env.ObservationSpace().dim;
-  act_dim_ = env.ActionSpace().dim;
-  horizon_ = env.MaxEpisodeSteps();
+  obs_dim_ = venv_->obs_dim();
+  act_dim_ = venv_->act_dim();
+  horizon_ = venv_->env(0).MaxEpisodeSteps();
   int64_t capacity =
       len_.steps > 0 ? len_.steps + int64_t{cfg.num_envs} * horizon_ : len_.episodes * horizon_;
   buffer_ = std::make_unique<ReplayBuffer>(capacity, obs_dim_, act_dim_, device_,
@@ -91,59 +92,64 @@ SacRun::SacRun(const envs::Family& family, int task, const CollectConfig& cfg)
       std::make_unique<Sac>(obs_dim_, act_dim_, cfg.sac, device_, core::DeriveSeed(task_seed_, kLearner, 0));
 }
 
-bool SacRun::StartEpisode(Slot& s) {
+bool SacRun::StartEpisode(int i) {
   bool more = len_.episodes > 0 ? started_ < len_.episodes : steps_ < len_.steps;
-  s.active = more;
-  if (more) s.obs = s.env->Reset(core::DeriveSeed(task_seed_, kRunEpisode, started_++));
+  slots_[i].running = more;
+  if (more) venv_->ResetOne(i, core::DeriveSeed(task_seed_, kRunEpisode, started_++));
   return more;
 }
 
-torch::Tensor SacRun::Actions(const std::vector<Slot*>& active) {
-  const int n = static_cast<int>(active.size());
+torch::Tensor SacRun::Actions() {
+  const int n = venv_->size();
   if (steps_ < cfg_.sac.random_steps) {
-    auto a = torch::empty({n, act_dim_});  // [n, A]
+    auto a = torch::empty({n, act_dim_});  // [N, A]
     float* p = a.data_ptr<float>();
     for (int64_t i = 0; i < int64_t{n} * act_dim_; ++i) p[i] = 2.0f * rng_.Uniform() - 1.0f;
     return a;
   }
-  auto obs = torch::empty({n, obs_dim_});  // [n, S]
-  for (int i = 0; i < n; ++i)
-    std::copy(active[i]->obs.begin(), active[i]->obs.end(), obs[i].data_ptr<float>());
-  return sac_->Act(obs, /*deterministic=*/false).contiguous();
+  auto obs = torch::from_blob(const_cast<float*>(venv_->observations()), {n, obs_dim_}, torch::kFloat32);
+  return sac_->Act(obs, /*deterministic=*/false).contiguous();  // [N, A]
 }
 
 void SacRun::Step() {
-  std::vector<Slot*> active;
-  for (auto& s : slots_) {
-    if (s.active) active.push_back(&s);
-  }
-  const int n = static_cast<int>(active.size());
-  torch::Tensor a = Actions(active);                                                            // [n, A]
-  std::vector<float> obs(int64_t{n} * obs_dim_), next(int64_t{n} * obs_dim_), rew(n), term(n);  // [n, S], [n]
-  const envs::Box& box = active[0]->env->ActionSpace();
+  const int n = venv_->size();
+  torch::Tensor a = Actions();                                                                   // [N, A]
+  std::vector<float> obs(venv_->observations(), venv_->observations() + int64_t{n} * obs_dim_);  // [N, S]
+  const envs::Box& box = venv_->env(0).ActionSpace();
   for (int i = 0; i < n; ++i) {
-    Slot& s = *active[i];
-    const float* ai = a.data_ptr<float>() + int64_t{i} * act_dim_;
-    auto env_a = ScaleToBox(ai, box);
-    auto r = s.env->Step(env_a);
-    s.episode.Add(s.obs, env_a, r);
-    std::copy(s.obs.begin(), s.obs.end(), obs.begin() + int64_t{i} * obs_dim_);
-    std::copy(r.obs.begin(), r.obs.end(), next.begin() + int64_t{i} * obs_dim_);
-    rew[i] = static_cast<float>(r.reward);
-    term[i] = r.terminated ? 1.0f : 0.0f;
-    s.obs = std::move(r.obs);
-    if (r.terminated || r.truncated || s.episode.Length() >= horizon_) s.active = false;  // finished below
+    auto env_a = ScaleToBox(a.data_ptr<float>() + int64_t{i} * act_dim_, box);
+    std::copy(env_a.begin(), env_a.end(), venv_->actions() + int64_t{i} * act_dim_);
   }
-  buffer_->Add(n, obs.data(), a.data_ptr<float>(), rew.data(), next.data(), term.data());
-  steps_ += n;
+  venv_->Step();
+  // Replay rows of the running instances: obs [m, S], a [m, A], r [m], next [m, S], terminated [m].
+  std::vector<float> r_obs, r_act, r_rew, r_next, r_term;
+  std::vector<int> ended;
+  for (int i = 0; i < n; ++i) {
+    Slot& s = slots_[i];
+    if (!s.running) continue;
+    const bool term = venv_->terminated()[i], trunc = venv_->truncated()[i];
+    const float* o = obs.data() + int64_t{i} * obs_dim_;
+    const float* ai = a.data_ptr<float>() + int64_t{i} * act_dim_;
+    const float* next =
+        (term || trunc ? venv_->final_observations() : venv_->observations()) + int64_t{i} * obs_dim_;
+    s.episode.Add(o, obs_dim_, venv_->actions() + int64_t{i} * act_dim_, act_dim_, venv_->rewards()[i], term,
+                  trunc, venv_->info(i));
+    r_obs.insert(r_obs.end(), o, o + obs_dim_);
+    r_act.insert(r_act.end(), ai, ai + act_dim_);
+    r_rew.push_back(static_cast<float>(venv_->rewards()[i]));
+    r_next.insert(r_next.end(), next, next + obs_dim_);
+    r_term.push_back(term ? 1.0f : 0.0f);
+    if (term || trunc || s.episode.Length() >= horizon_) ended.push_back(i);
+  }
+  const int m = static_cast<int>(r_rew.size());
+  buffer_->Add(m, r_obs.data(), r_act.data(), r_rew.data(), r_next.data(), r_term.data());
+  steps_ += m;
   if (steps_ >= cfg_.sac.update_after) {
-    for (update_credit_ += n * cfg_.sac.updates_per_step; update_credit_ >= 1.0; update_credit_ -= 1.0) {
+    for (update_credit_ += m * cfg_.sac.updates_per_step; update_credit_ >= 1.0; update_credit_ -= 1.0) {
       last_ = sac_->Update(buffer_->Sample(cfg_.sac.batch_size));
     }
   }
-  for (Slot* s : active) {
-    if (!s->active) FinishEpisode(*s);
-  }
+  for (int i : ended) FinishEpisode(i);
 }
 
 nlohmann::json SacRun::Metrics() const {
@@ -160,9 +166,9 @@ nlohmann::json SacRun::Metrics() const {
           {"time_s", secs}};
 }
 
-void SacRun::FinishEpisode(Slot& s) {
-  auto terms = s.episode.TermSums();
-  data::Episode ep = s.episode.Take();
+void SacRun::FinishEpisode(int i) {
+  auto terms = slots_[i].episode.TermSums();
+  data::Episode ep = slots_[i].episode.Take();
   nlohmann::json j = Metrics();
   j["episode"] = out_.run.episodes.size();
   j["charts/episode_return"] = ep.Return();
@@ -171,7 +177,7 @@ void SacRun::FinishEpisode(Slot& s) {
   for (const auto& [k, v] : terms) j["terms/" + k] = v / std::max(1, ep.length);  // per-step means
   curve_.Write(j);
   out_.run.episodes.push_back(std::move(ep));
-  StartEpisode(s);
+  StartEpisode(i);
 }
 
 TaskCollection SacRun::Run() {
@@ -179,8 +185,8 @@ TaskCollection SacRun::Run() {
   const int64_t total = len_.steps > 0 ? len_.steps : len_.episodes * horizon_;
   std::unique_ptr<core::Progress> bar;
   if (cfg_.progress) bar = std::make_unique<core::Progress>("collect " + family_.tasks[task_].name, total);
-  for (auto& s : slots_) StartEpisode(s);
-  while (std::any_of(slots_.begin(), slots_.end(), [](const Slot& s) { return s.active; })) {
+  for (int i = 0; i < venv_->size(); ++i) StartEpisode(i);
+  while (std::any_of(slots_.begin(), slots_.end(), [](const Slot& s) { return s.running; })) {
     Step();
     if (bar) {
       const auto& eps = out_.run.episodes;
@@ -194,9 +200,9 @@ TaskCollection SacRun::Run() {
   ActFn greedy = [&](const std::vector<float>& o) {
     auto t = torch::from_blob(const_cast<float*>(o.data()), {1, obs_dim_}, torch::kFloat32);
     auto a = sac_->Act(t, /*deterministic=*/true).contiguous();  // [1, A]
-    return ScaleToBox(a.data_ptr<float>(), slots_[0].env->ActionSpace());
+    return ScaleToBox(a.data_ptr<float>(), venv_->env(0).ActionSpace());
   };
-  envs::Env& env = *slots_[0].env;
+  envs::Env& env = venv_->env(0);
   std::map<std::string, double> prompt_terms;
   out_.run.prompts = Rollouts(env, greedy, cfg_.prompt_episodes, task_seed_, kPromptEpisode, &prompt_terms);
   out_.expert =
