@@ -74,6 +74,7 @@ const std::map<std::string, StateFn>& States() {
       {"box-close", FreeAtGoal("obj_joint", 0.08)},
       {"plate-slide", FreeAtGoal("obj_joint", 0.07)},
       {"plate-slide-side", FreeAtGoal("obj_joint", 0.07)},
+      {"plate-slide-back", FreeAtGoal("obj_joint", 0.07)},
       {"plate-slide-back-side", FreeAtGoal("obj_joint", 0.07)},
       {"coffee-push", FreeAtGoal("obj_joint", 0.07)},
       {"coffee-pull", FreeAtGoal("obj_joint", 0.07)},
@@ -84,6 +85,12 @@ const std::map<std::string, StateFn>& States() {
       {"pick-out-of-hole", FreeAtGoal("obj_joint", 0.03)},
       {"hand-insert", FreeAtGoal("obj_joint", 0.05)},
       {"peg-unplug-side", FreeAtGoal("peg_joint", 0.07)},
+      {"faucet-open", Joint("faucet_hinge", 1.5708, 0.5)},
+      {"faucet-close", Joint("faucet_hinge", -1.5708, -0.5)},
+      {"dial-turn", Joint("dial_hinge", 1.5708, 0.9)},
+      {"lever-pull", Joint("lever_hinge", 1.0472, 0.5)},
+      {"door-lock", Joint("lock_hinge", 1.5708, 0.8)},
+      {"door-unlock", Joint("lock_hinge", 0.0, 0.8)},
   };
   return states;
 }

@@ -16,6 +16,7 @@ const TaskTable& Catalog() {
     AddPegTasks(t);
     AddHandleTasks(t);
     AddObjectTasks(t);
+    AddRotaryTasks(t);
     return t;
   }();
   return table;

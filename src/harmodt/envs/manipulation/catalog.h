@@ -32,5 +32,6 @@ void AddButtonTasks(TaskTable& t);
 void AddPegTasks(TaskTable& t);
 void AddHandleTasks(TaskTable& t);
 void AddObjectTasks(TaskTable& t);
+void AddRotaryTasks(TaskTable& t);
 
 }  // namespace harmodt::envs::manip

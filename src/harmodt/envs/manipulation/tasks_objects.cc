@@ -77,10 +77,12 @@ void AddPlateTasks(TaskTable& t) {
   CarrySpec back =
       plate(Base(front, {-0.1, 0.85, 0.012}, {0.1, 0.9, 0.012}, {-0.1, 0.6, 0.015}, {0.1, 0.6, 0.015}, 0.07));
   back.at_obj = {{"cabinet", {0, 0, -0.012}}};
-  (void)back;  // plate-slide-back: expert below 0.9 (see docs/manipulation.md), not registered
+  back.carry_z = 0.07;  // lift clear of the cabinet walls before travelling
+  Add(t, "plate-slide-back", back);
   CarrySpec back_side = plate(
       Base(side, {-0.3, 0.54, 0.012}, {-0.25, 0.66, 0.012}, {-0.05, 0.6, 0.015}, {0.15, 0.6, 0.015}, 0.07));
   back_side.at_obj = {{"cabinet", {0, 0, -0.012}}};
+  back_side.carry_z = 0.07;
   Add(t, "plate-slide-back-side", back_side);
 }
 

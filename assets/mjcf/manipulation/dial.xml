@@ -1,0 +1,9 @@
+<!-- Scene dial (composed from pieces/ by the manipulation scene loader). -->
+<mujoco model="dial">
+  <include file="mjcf/manipulation/pieces/common.xml"/>
+  <worldbody>
+    <include file="mjcf/manipulation/pieces/arena.xml"/>
+    <include file="mjcf/manipulation/pieces/table.xml"/>
+    <include file="mjcf/manipulation/pieces/dial.xml"/>
+  </worldbody>
+</mujoco>

@@ -1,0 +1,9 @@
+<!-- Scene lever (composed from pieces/ by the manipulation scene loader). -->
+<mujoco model="lever">
+  <include file="mjcf/manipulation/pieces/common.xml"/>
+  <worldbody>
+    <include file="mjcf/manipulation/pieces/arena.xml"/>
+    <include file="mjcf/manipulation/pieces/table.xml"/>
+    <include file="mjcf/manipulation/pieces/lever.xml"/>
+  </worldbody>
+</mujoco>
