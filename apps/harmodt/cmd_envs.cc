@@ -34,7 +34,8 @@ const Family* FindFamilyOrNull(const std::string& name) {
 
 // A task given by name or index; UsageError naming `flag`.
 int ParseTask(const Family& f, const std::string& text, const char* flag) {
-  bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+  bool digits =
+      !text.empty() && text.size() <= 6 && text.find_first_not_of("0123456789") == std::string::npos;
   if (digits) {
     int t = std::stoi(text);
     HARMODT_REQUIRE(t < static_cast<int>(f.tasks.size()),

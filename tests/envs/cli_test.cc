@@ -23,7 +23,7 @@ struct Result {
   std::string out;
 };
 
-Result Run(const std::string& args) {
+Result RunCli(const std::string& args) {
   std::string cmd = Binary() + " " + args + " 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   Result r{-1, ""};
@@ -38,7 +38,7 @@ Result Run(const std::string& args) {
 
 TEST(EnvsCli, ListJson) {
   ASSERT_TRUE(std::filesystem::exists(Binary())) << Binary();
-  Result r = Run("envs list --json");
+  Result r = RunCli("envs list --json");
   ASSERT_EQ(r.rc, 0);
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["cheetah-vel"]["num_tasks"], 40);
@@ -48,7 +48,7 @@ TEST(EnvsCli, ListJson) {
 }
 
 TEST(EnvsCli, CheckJsonIsKeyedByTask) {
-  Result r = Run("envs check --env cheetah-dir --policy zero --episodes 2 --threads 2 --json");
+  Result r = RunCli("envs check --env cheetah-dir --policy zero --episodes 2 --threads 2 --json");
   ASSERT_EQ(r.rc, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.contains("forward") && j.contains("backward"));
@@ -57,7 +57,7 @@ TEST(EnvsCli, CheckJsonIsKeyedByTask) {
   EXPECT_TRUE(j["forward"]["success_rate"].is_null()) << "locomotion has no success metric";
   EXPECT_GT(j["forward"]["steps_per_s"].get<double>(), 0.0);
   // A single task by name; the same seed gives the same numbers.
-  Result one = Run("envs check --env cheetah-dir/forward --policy zero --episodes 2 --json");
+  Result one = RunCli("envs check --env cheetah-dir/forward --policy zero --episodes 2 --json");
   ASSERT_EQ(one.rc, 0);
   auto k = nlohmann::json::parse(one.out);
   EXPECT_EQ(k.size(), 1u);
@@ -65,23 +65,23 @@ TEST(EnvsCli, CheckJsonIsKeyedByTask) {
 }
 
 TEST(EnvsCli, BadInputExitsWithTwo) {
-  EXPECT_EQ(Run("envs check --env no-such-env --episodes 1").rc, 2);
-  EXPECT_EQ(Run("envs check --env cheetah-vel/vel-99 --episodes 1").rc, 2);
-  EXPECT_EQ(Run("envs check --env cheetah-dir --policy nonsense --episodes 1").rc, 2);
-  EXPECT_EQ(Run("envs check --env cheetah-dir --episodes 0").rc, 2);
-  EXPECT_EQ(Run("envs check --env cheetah-dir --threads 0 --episodes 1").rc, 2);
-  EXPECT_EQ(Run("envs check --env ant-dir --policy expert --episodes 1").rc, 2) << "ant-dir has no expert";
-  EXPECT_EQ(Run("envs check --episodes 1").rc, 2) << "--env is required";
-  EXPECT_EQ(Run("envs check --env cheetah-dir --bogus-flag").rc, 2);
-  EXPECT_EQ(Run("envs render --env cheetah-vel --policy zero --out x.gif").rc, 2) << "--task missing";
-  EXPECT_EQ(Run("envs render --env cheetah-vel --task 3 --out x.avi").rc, 2);
+  EXPECT_EQ(RunCli("envs check --env no-such-env --episodes 1").rc, 2);
+  EXPECT_EQ(RunCli("envs check --env cheetah-vel/vel-99 --episodes 1").rc, 2);
+  EXPECT_EQ(RunCli("envs check --env cheetah-dir --policy nonsense --episodes 1").rc, 2);
+  EXPECT_EQ(RunCli("envs check --env cheetah-dir --episodes 0").rc, 2);
+  EXPECT_EQ(RunCli("envs check --env cheetah-dir --threads 0 --episodes 1").rc, 2);
+  EXPECT_EQ(RunCli("envs check --env ant-dir --policy expert --episodes 1").rc, 2) << "ant-dir has no expert";
+  EXPECT_EQ(RunCli("envs check --episodes 1").rc, 2) << "--env is required";
+  EXPECT_EQ(RunCli("envs check --env cheetah-dir --bogus-flag").rc, 2);
+  EXPECT_EQ(RunCli("envs render --env cheetah-vel --policy zero --out x.gif").rc, 2) << "--task missing";
+  EXPECT_EQ(RunCli("envs render --env cheetah-vel --task 3 --out x.avi").rc, 2);
 }
 
 TEST(EnvsCli, RenderWritesPng) {
   auto out = std::filesystem::temp_directory_path() / "harmodt_cli_render.png";
   std::filesystem::remove(out);
-  Result r = Run("envs render --env cheetah-vel --task 3 --policy zero --width 64 --height 48 --out " +
-                 out.string());
+  Result r = RunCli("envs render --env cheetah-vel --task 3 --policy zero --width 64 --height 48 --out " +
+                    out.string());
   ASSERT_EQ(r.rc, 0) << r.out;
   EXPECT_GT(std::filesystem::file_size(out), 100u);
   std::filesystem::remove(out);
