@@ -23,7 +23,7 @@ RunConfig TinyConfig(const std::string& method) {
   c.train.batch_size = 4;
   c.train.warmup = 0;
   c.train.lr = 1e-2;
-  c.train.threads = 2;
+  c.train.threads = 1;
   c.masks.sparsity = 0.3;
   c.masks.interval = 10;
   c.masks.eta_max = 20;

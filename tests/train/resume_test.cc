@@ -23,7 +23,7 @@ RunConfig Tiny(const std::string& method, int64_t steps) {
   c.train.batch_size = 4;
   c.train.warmup = 5;
   c.train.lr = 3e-3;
-  c.train.threads = 2;
+  c.train.threads = 1;
   c.train.log_every = 5;
   c.train.checkpoint_every = 1000;
   c.masks.sparsity = 0.3;
