@@ -1,10 +1,12 @@
 // harmodt collect: builds an offline dataset for an env family (SAC replay for locomotion, the
 // scripted-expert noise curriculum for manipulation) and writes it with data::WriteHdf5.
 // Besides FILE.h5 it writes FILE.h5.report.json (resolved config + per-task halves) and, for
-// SAC, the learning curve FILE.h5.curve.jsonl (docs/collect.md).
+// SAC, the learning curve FILE.h5.curve.jsonl; finished tasks are checkpointed in FILE.h5.parts/
+// until the run completes (--resume reuses them; docs/collect.md).
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -28,7 +30,7 @@ struct CollectFlags {
   int64_t episodes = 0, transitions = 0, expert_episodes = -1;
   uint64_t seed = 0;
   int threads = 1, num_envs = 4, prompt_episodes = 5;
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, resume = false;
   std::vector<std::string> sets;
 };
 
@@ -76,6 +78,7 @@ collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam
   cfg.num_envs = f.num_envs;
   cfg.prompt_episodes = f.prompt_episodes;
   cfg.progress = !f.quiet;
+  cfg.resume = f.resume;
   ApplyOverrides(f.sets, cfg);
   if (f.expert_episodes >= 0) {
     cfg.expert_episodes = f.expert_episodes;
@@ -86,23 +89,6 @@ collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam
   }
   cfg.Validate();
   return cfg;
-}
-
-nlohmann::json SliceJson(const collect::SliceStats& s) {
-  return {{"episodes", s.episodes},
-          {"transitions", s.transitions},
-          {"mean_return", s.mean_return},
-          {"success_rate", s.success_rate}};
-}
-
-nlohmann::json ReportJson(const collect::TaskReport& r) {
-  return {{"first_half", SliceJson(r.first_half)},
-          {"second_half", SliceJson(r.second_half)},
-          {"final_policy", SliceJson(r.final_policy)},
-          {"final_terms", r.final_terms},
-          {"env_steps", r.env_steps},
-          {"updates", r.updates},
-          {"seconds", r.seconds}};
 }
 
 void PrintReportRow(const collect::TaskReport& r) {
@@ -125,9 +111,10 @@ void RunCollect(const CollectFlags& f) {
   bool want_expert = false;
   for (auto q : qualities) want_expert = want_expert || q == collect::Quality::kExpert;
   collect::CollectConfig cfg = MakeConfig(f, fam, kind, want_expert);
+  cfg.parts_dir = outs[0] + ".parts";
   if (kind == collect::CollectorKind::kSac) {
     cfg.log_path = f.log.empty() ? outs[0] + ".curve.jsonl" : f.log;
-    std::ofstream truncate(cfg.log_path, std::ios::trunc);
+    std::ofstream truncate(cfg.log_path, f.resume ? std::ios::app : std::ios::trunc);
     HARMODT_REQUIRE(truncate.good(), "--log {}: cannot open for writing", cfg.log_path);
   }
   if (!f.json) {
@@ -150,13 +137,14 @@ void RunCollect(const CollectFlags& f) {
                            {"sac", core::GroupToJson(cfg.sac)},
                            {"curriculum", core::GroupToJson(cfg.curriculum)},
                            {"tasks", nlohmann::json::object()}};
-  for (const auto& c : tasks) report["tasks"][c.report.task] = ReportJson(c.report);
+  for (const auto& c : tasks) report["tasks"][c.report.task] = collect::ToJson(c.report);
   for (size_t i = 0; i < qualities.size(); ++i) {
     data::WriteHdf5(outs[i], collect::AssembleDataset(fam, tasks, qualities[i], kind, f.seed));
     report["outputs"][collect::QualityName(qualities[i])] = outs[i];
     if (!f.json) std::printf("wrote %s (%s)\n", outs[i].c_str(), collect::QualityName(qualities[i]).c_str());
   }
   core::WriteFileAtomic(outs[0] + ".report.json", [&](std::ostream& os) { os << report.dump(2) << '\n'; });
+  std::filesystem::remove_all(cfg.parts_dir);  // the outputs are complete: drop the checkpoints
   if (f.json) std::printf("%s\n", report.dump(2).c_str());
 }
 
@@ -187,6 +175,8 @@ void AddCollectCommand(CLI::App& app) {
   cmd->add_option("--set", f->sets, "override sac.KEY=VALUE or curriculum.KEY=VALUE (repeatable)");
   cmd->add_flag("--json", f->json, "print the report as JSON instead of a table");
   cmd->add_flag("--quiet", f->quiet, "no progress bar");
+  cmd->add_flag("--resume", f->resume,
+                "reuse the finished tasks of an interrupted run with the same settings (OUT.parts/)");
   cmd->callback([f] { RunCollect(*f); });
 }
 

@@ -91,6 +91,7 @@ TEST(CollectCli, ScriptedRunWritesEveryQuality) {
   auto j = nlohmann::json::parse(rep);
   EXPECT_EQ(j["tasks"]["vel-05"]["first_half"]["episodes"], 2);
   EXPECT_EQ(j["outputs"]["expert"], d + "/cv-expert.h5");
+  EXPECT_FALSE(std::filesystem::exists(d + "/cv-near-optimal.h5.parts"));  // checkpoints dropped at the end
   std::filesystem::remove_all(d);
 }
 

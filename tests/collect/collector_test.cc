@@ -3,6 +3,9 @@
 #include "harmodt/collect/collector.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "harmodt/core/error.h"
 #include "point_env.h"
@@ -139,6 +142,27 @@ TEST(Collector, SacIsDeterministicUnderTheSeed) {
   cfg.seed = 10;
   auto c = CollectTask(fam, 1, CollectorKind::kSac, cfg);
   EXPECT_FALSE(SameEpisodes(a.run.episodes, c.run.episodes));
+}
+
+TEST(Collector, ResumeReusesFinishedTasksWithTheSameSettings) {
+  envs::Family fam = testing::PointFamily(true);
+  auto dir = std::filesystem::temp_directory_path() / ("harmodt_parts_" + std::to_string(getpid()));
+  CollectConfig cfg = ScriptedConfig(6);
+  cfg.parts_dir = dir.string();
+  auto first = CollectFamily(fam, CollectorKind::kScripted, cfg);
+  ASSERT_TRUE(std::filesystem::exists(dir / "left.json"));
+  cfg.resume = true;
+  auto again = CollectFamily(fam, CollectorKind::kScripted, cfg);
+  ASSERT_EQ(again.size(), 2u);
+  EXPECT_EQ(again[1].report.seconds, first[1].report.seconds);  // loaded, not rerun
+  EXPECT_TRUE(SameEpisodes(again[1].run.episodes, first[1].run.episodes));
+  EXPECT_TRUE(SameEpisodes(again[1].run.prompts, first[1].run.prompts));
+  EXPECT_TRUE(SameEpisodes(again[1].expert, first[1].expert));
+  EXPECT_EQ(again[1].run.params.at("goal"), -0.5);
+  cfg.seed = 77;  // other settings: the parts do not match and the tasks are collected again
+  auto other = CollectFamily(fam, CollectorKind::kScripted, cfg);
+  EXPECT_FALSE(SameEpisodes(other[1].run.episodes, first[1].run.episodes));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Collector, ResolveCollectorAndQualityNames) {

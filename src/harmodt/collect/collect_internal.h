@@ -68,6 +68,16 @@ TaskCollection CollectScriptedTask(const envs::Family& family, int task, const C
 struct RunLength {
   int64_t steps = 0, episodes = 0;
 };
+// The settings a task's data depend on (not threads, progress, logging or the task list).
+nlohmann::json Fingerprint(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg);
+// Writes dir/<task>.run.h5 (episodes + prompts), dir/<task>.expert.h5 (if any) and
+// dir/<task>.json (report + fingerprint, written last, so its presence marks a complete part).
+void SavePart(const std::string& dir, const envs::Family& family, const TaskCollection& c,
+              const nlohmann::json& fingerprint);
+// Loads the part of `task` if it is complete and has `fingerprint`; false otherwise.
+bool LoadPart(const std::string& dir, const envs::Family& family, int task, const nlohmann::json& fingerprint,
+              TaskCollection* out);
+
 RunLength ResolveRunLength(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg);
 
 }  // namespace harmodt::collect::internal

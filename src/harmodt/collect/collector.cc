@@ -117,9 +117,17 @@ std::vector<TaskCollection> CollectFamily(const envs::Family& family, CollectorK
   if (cfg.tasks.empty()) {
     for (int i = 0; i < static_cast<int>(family.tasks.size()); ++i) ids.push_back(i);
   }
+  const nlohmann::json fp = internal::Fingerprint(family, kind, cfg);
   std::vector<TaskCollection> out;
   for (int id : ids) {
-    out.push_back(CollectTask(family, id, kind, cfg));
+    TaskCollection c;
+    bool loaded =
+        cfg.resume && !cfg.parts_dir.empty() && internal::LoadPart(cfg.parts_dir, family, id, fp, &c);
+    if (!loaded) {
+      c = CollectTask(family, id, kind, cfg);
+      if (!cfg.parts_dir.empty()) internal::SavePart(cfg.parts_dir, family, c, fp);
+    }
+    out.push_back(std::move(c));
     if (on_task) on_task(out.back());
   }
   return out;

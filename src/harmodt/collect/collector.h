@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,10 @@ struct CollectConfig {
   std::string device = "cpu";        // SAC learner device: cpu, cuda, cuda:N
   std::string log_path;              // learning curve (jsonl, one line per episode); "" = none
   bool progress = true;              // progress bar with ETA per task on stderr
+  // Per-task checkpoints: each finished task is written (atomically) to parts_dir/<task>.*; with
+  // `resume`, a task whose part exists and was made with the same settings is loaded, not rerun.
+  std::string parts_dir;
+  bool resume = false;
   SacConfig sac;
   CurriculumConfig curriculum;
 
@@ -83,6 +88,9 @@ struct TaskReport {
   int64_t updates = 0;                        // SAC gradient updates
   double seconds = 0;                         // wall time of the task
 };
+
+nlohmann::json ToJson(const TaskReport& r);
+TaskReport TaskReportFromJson(const nlohmann::json& j);
 
 // Everything collected for one task; AssembleDataset picks what a quality needs.
 struct TaskCollection {

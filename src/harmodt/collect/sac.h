@@ -16,7 +16,7 @@
 namespace harmodt::collect {
 
 struct SacConfig {
-  int hidden = 256;               // width of every hidden layer (actor and critics)
+  int hidden = 128;               // width of every hidden layer (actor and critics); paper: 256
   int layers = 2;                 // hidden layers per network
   double gamma = 0.99;            // discount
   double tau = 0.005;             // Polyak rate of the target critics
@@ -25,8 +25,8 @@ struct SacConfig {
   double alpha_lr = 3e-4;         // Adam learning rate of log(alpha)
   double init_alpha = 0.1;        // initial entropy temperature (0.1: short runs, docs/collect.md)
   double target_entropy = 0.0;    // entropy target; 0 means -act_dim (the usual heuristic)
-  int batch_size = 256;           // minibatch per gradient update
-  int64_t random_steps = 5000;    // env steps (per task) with uniform random actions first
+  int batch_size = 128;           // minibatch per gradient update; paper: 256
+  int64_t random_steps = 2000;    // env steps (per task) with uniform random actions first
   int64_t update_after = 1000;    // env steps before the first gradient update
   double updates_per_step = 1.0;  // gradient updates per env step (fractions accumulate)
 
