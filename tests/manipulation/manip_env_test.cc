@@ -162,10 +162,10 @@ TEST(ManipRegistry, SuitesFollowTheFactsSheet) {
       EXPECT_TRUE(static_cast<bool>(one.expert));
     }
   }
-  // mt5 and mt30 are complete (the missing tasks are all past the paper's 30th).
+  // Every suite is complete.
   EXPECT_EQ(FindFamily("mt5").tasks.size(), 5u);
   EXPECT_EQ(FindFamily("mt30").tasks.size(), 30u);
-  EXPECT_GE(mt50.tasks.size(), 47u);
+  EXPECT_EQ(mt50.tasks.size(), 50u);
 }
 
 }  // namespace

@@ -91,6 +91,9 @@ const std::map<std::string, StateFn>& States() {
       {"lever-pull", Joint("lever_hinge", 1.0472, 0.5)},
       {"door-lock", Joint("lock_hinge", 1.5708, 0.8)},
       {"door-unlock", Joint("lock_hinge", 0.0, 0.8)},
+      {"hammer", Joint("nail_slide", 0.05, 0.02)},
+      {"stick-push", FreeAtGoal("obj_joint", 0.08)},
+      {"stick-pull", FreeAtGoal("obj_joint", 0.08)},
   };
   return states;
 }

@@ -17,6 +17,8 @@ const TaskTable& Catalog() {
     AddHandleTasks(t);
     AddObjectTasks(t);
     AddRotaryTasks(t);
+    AddHammerTask(t);
+    AddStickTasks(t);
     return t;
   }();
   return table;

@@ -33,5 +33,7 @@ void AddPegTasks(TaskTable& t);
 void AddHandleTasks(TaskTable& t);
 void AddObjectTasks(TaskTable& t);
 void AddRotaryTasks(TaskTable& t);
+void AddHammerTask(TaskTable& t);
+void AddStickTasks(TaskTable& t);
 
 }  // namespace harmodt::envs::manip
