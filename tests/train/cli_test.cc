@@ -18,7 +18,7 @@ struct Result {
   std::string out;
 };
 
-Result Run(const std::string& args) {
+Result RunCli(const std::string& args) {
   const char* bin = std::getenv("HARMODT_BIN");
   std::string cmd = std::string(bin ? bin : "build/harmodt") + " " + args + " 2>&1";
   Result r{0, ""};
@@ -39,13 +39,13 @@ std::string Tmp(const std::string& name) {
 const std::string kTiny = " --data synthetic --threads 1 --quiet --set model.preset=tiny --set model.context=4 ";
 
 TEST(TrainCli, UnknownConfigKeyNamesTheKey) {
-  auto r = Run("train --out " + Tmp("a") + kTiny + "--set masks.sparsty=0.3");
+  auto r = RunCli("train --out " + Tmp("a") + kTiny + "--set masks.sparsty=0.3");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("masks.sparsty"), std::string::npos) << r.out;
 }
 
 TEST(TrainCli, UnknownMethodNamesTheFlag) {
-  auto r = Run("train --out " + Tmp("b") + kTiny + "--method harmodt-x");
+  auto r = RunCli("train --out " + Tmp("b") + kTiny + "--method harmodt-x");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--method"), std::string::npos) << r.out;
 }
@@ -53,7 +53,7 @@ TEST(TrainCli, UnknownMethodNamesTheFlag) {
 TEST(TrainCli, OutOfRangeValuesNameTheKey) {
   for (const std::string& bad : {"masks.sparsity=1.0", "masks.sparsity=-0.1", "train.lr=0", "model.heads=3",
                                  "model.dropout=1.5", "train.task_order=random"}) {
-    auto r = Run("train --out " + Tmp("c") + kTiny + "--set " + bad);
+    auto r = RunCli("train --out " + Tmp("c") + kTiny + "--set " + bad);
     EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
     const std::string key = bad.substr(0, bad.find('='));
     EXPECT_NE(r.out.find(key), std::string::npos) << bad << ": " << r.out;
@@ -61,30 +61,30 @@ TEST(TrainCli, OutOfRangeValuesNameTheKey) {
 }
 
 TEST(TrainCli, BadValueTypeAndMissingFiles) {
-  auto r = Run("train --out " + Tmp("d") + kTiny + "--set train.steps=many");
+  auto r = RunCli("train --out " + Tmp("d") + kTiny + "--set train.steps=many");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("train.steps"), std::string::npos) << r.out;
-  r = Run("train --out " + Tmp("e") + " --data /nonexistent/file.h5 --quiet");
+  r = RunCli("train --out " + Tmp("e") + " --data /nonexistent/file.h5 --quiet");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("/nonexistent/file.h5"), std::string::npos) << r.out;
-  r = Run("train --out " + Tmp("f") + kTiny + "--config /nonexistent/cfg.json");
+  r = RunCli("train --out " + Tmp("f") + kTiny + "--config /nonexistent/cfg.json");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("/nonexistent/cfg.json"), std::string::npos) << r.out;
-  r = Run("masks /nonexistent/run");
+  r = RunCli("masks /nonexistent/run");
   EXPECT_EQ(r.code, 2);
 }
 
 TEST(TrainCli, ConfigFileUnknownKeyIsRejected) {
   const std::string cfg = Tmp("cfg.json");
   std::ofstream(cfg) << R"({"masks": {"sparsity": 0.3, "intervall": 5}})";
-  auto r = Run("train --out " + Tmp("g") + kTiny + "--config " + cfg);
+  auto r = RunCli("train --out " + Tmp("g") + kTiny + "--config " + cfg);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("masks.intervall"), std::string::npos) << r.out;
 }
 
 TEST(TrainCli, ShortRunWritesAllOutputsAndMasksCommandReadsThem) {
   const std::string out = Tmp("run");
-  auto r = Run("train --method harmodt-f --out " + out + kTiny +
+  auto r = RunCli("train --method harmodt-f --out " + out + kTiny +
                "--steps 12 --set masks.interval=4 --set masks.eta_max=10 --set train.log_every=4");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("parameters"), std::string::npos);  // prints the parameter count
@@ -101,15 +101,15 @@ TEST(TrainCli, ShortRunWritesAllOutputsAndMasksCommandReadsThem) {
   EXPECT_EQ(losses, 3);
   EXPECT_EQ(updates, 3);  // t = 4, 8, 12
   EXPECT_TRUE(std::filesystem::exists(out + "/checkpoint"));
-  r = Run("masks " + out + " --json");
+  r = RunCli("masks " + out + " --json");
   ASSERT_EQ(r.code, 0) << r.out;
   auto mj = nlohmann::json::parse(r.out);
   EXPECT_EQ(mj["overlap"].size(), 4u);
   EXPECT_NEAR(mj["tasks"]["task0"]["density"].get<double>(), 0.8, 0.01);
   // A Prompt-DT run has no masks: the masks command says so with exit code 2.
   const std::string dense = Tmp("dense");
-  ASSERT_EQ(Run("train --method prompt-dt --out " + dense + kTiny + "--steps 2").code, 0);
-  EXPECT_EQ(Run("masks " + dense).code, 2);
+  ASSERT_EQ(RunCli("train --method prompt-dt --out " + dense + kTiny + "--steps 2").code, 0);
+  EXPECT_EQ(RunCli("masks " + dense).code, 2);
 }
 
 }  // namespace
