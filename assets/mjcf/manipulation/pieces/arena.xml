@@ -2,7 +2,8 @@
      The tcp site (observation [0:3]) sits between the finger pads, 0.045 below the hand origin. -->
 <mujoco>
   <light pos="0 0.4 2.5" dir="0 0.2 -1" diffuse=".6 .6 .6" castshadow="true"/>
-  <camera name="corner" pos="1.1 -0.25 0.85" xyaxes="0.6 0.8 0 -0.35 0.26 0.9"/>
+  <!-- "track" is the camera harmodt envs render uses: a corner view of the workspace. -->
+  <camera name="track" pos="0.75 0.1 0.7" xyaxes="0.655 0.756 0 -0.391 0.339 0.856"/>
   <camera name="front" pos="0 -0.45 0.7" xyaxes="1 0 0 0 0.6 0.8"/>
   <camera name="top" pos="0 0.65 1.6" xyaxes="1 0 0 0 1 0"/>
   <geom name="floor" type="plane" pos="0 0.6 -0.75" size="3 3 0.1" material="floor" class="visual"/>
