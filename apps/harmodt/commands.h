@@ -9,4 +9,6 @@ void AddMasksCommand(CLI::App& app);  // cmd_masks.cc
 void AddCollectCommand(CLI::App& app);  // cmd_collect.cc
 void AddDataCommand(CLI::App& app);   // cmd_data.cc
 void AddEnvsCommand(CLI::App& app);   // cmd_envs.cc
+void AddEvalCommand(CLI::App& app);   // cmd_eval.cc
+void AddReportCommand(CLI::App& app);  // cmd_report.cc
 }  // namespace harmodt::cli

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   harmodt::cli::AddCollectCommand(app);
   harmodt::cli::AddDataCommand(app);
   harmodt::cli::AddEnvsCommand(app);
+  harmodt::cli::AddEvalCommand(app);
+  harmodt::cli::AddReportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

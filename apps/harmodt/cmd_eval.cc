@@ -1,0 +1,104 @@
+// harmodt eval DIR: online evaluation of a run's final checkpoint (eval/evaluator.h), written to
+// DIR/eval.json; --json also prints it. Best-over-training comes from DIR/eval_history.jsonl.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.h"
+#include "harmodt/core/atomic_file.h"
+#include "harmodt/core/error.h"
+#include "harmodt/data/hdf5_io.h"
+#include "harmodt/eval/results.h"
+#include "harmodt/train/run_loader.h"
+#include "harmodt/train/torch_setup.h"
+
+namespace harmodt::cli {
+namespace {
+
+struct EvalArgs {
+  std::string dir, seeds = "0", prompt_data, out;
+  eval::EvalOptions opt;
+  int threads = 0;
+  double unseen_threshold = -1;
+  bool json = false, no_batch = false, no_cache = false;
+};
+
+std::vector<uint64_t> ParseSeeds(const std::string& text) {
+  std::vector<uint64_t> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      out.push_back(std::stoull(item, &used));
+      HARMODT_REQUIRE(used == item.size(), "--seeds '{}': '{}' is not a number", text, item);
+    } catch (const std::logic_error&) {
+      core::FailUsage("--seeds '{}': '{}' is not a number", text, item);
+    }
+  }
+  return out;
+}
+
+void RunEval(EvalArgs& a) {
+  a.opt.seeds = ParseSeeds(a.seeds);
+  a.opt.batched = !a.no_batch;
+  a.opt.prompt_cache = !a.no_cache;
+  a.opt.threads = train::ConfigureTorch(a.threads);
+  a.opt.Validate();
+  train::LoadedRun run = train::LoadRun(a.dir);
+  eval::PolicyView view = eval::ViewOf(run);
+  if (a.unseen_threshold >= 0) view.cfg.masks.unseen_threshold = a.unseen_threshold;
+  const std::string data_path = a.prompt_data.empty() ? run.cfg.data : a.prompt_data;
+  HARMODT_REQUIRE(data_path != "synthetic",
+                  "run '{}' was trained on synthetic data, which has no environment", a.dir);
+  const data::Dataset ds = data::ReadHdf5(data_path);
+  const eval::EvalResult r = eval::Evaluate(view, ds, a.opt);
+  const nlohmann::json j = eval::EvalJson(r, a.opt, a.dir, "final");
+  const std::string out = a.out.empty() ? a.dir + "/eval.json" : a.out;
+  core::WriteFileAtomic(out, [&](std::ostream& o) { o << j.dump(2) << "\n"; });
+  if (a.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("%s on %s (final checkpoint, step %lld): %s over %d episodes x %zu seeds\n", r.method.c_str(),
+              r.family.c_str(), static_cast<long long>(r.step), r.metric.c_str(), r.episodes_per_seed,
+              r.seeds.size());
+  for (const auto& t : r.tasks)
+    std::printf("  %-28s %-5s %-10s %10.4f\n", t.name.c_str(), t.split.c_str(), t.conditioning.c_str(),
+                t.metric);
+  for (const char* s : {"train", "test"})
+    if (j["suite"].contains(s))
+      std::printf(
+          "suite %-5s mean %.4f +- %.4f (std over seeds)\n", s, j["suite"][s]["mean"].get<double>(),
+          j["suite"][s]["std_over_seeds"].is_number() ? j["suite"][s]["std_over_seeds"].get<double>() : 0.0);
+  std::printf("%lld policy steps in %.1f s (%.0f steps/s); wrote %s\n",
+              static_cast<long long>(r.policy_steps), r.wall_s,
+              r.wall_s > 0 ? r.policy_steps / r.wall_s : 0.0, out.c_str());
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  auto* c = app.add_subcommand("eval", "evaluate a run online and write DIR/eval.json");
+  c->add_option("DIR", a->dir, "run folder")->required();
+  c->add_option("--episodes", a->opt.episodes, "episodes per task and seed")->capture_default_str();
+  c->add_option("--split", a->opt.split, "train (trained tasks), test (unseen tasks, voted mask) or all")
+      ->capture_default_str();
+  c->add_option("--seeds", a->seeds, "comma-separated evaluation seeds, e.g. 0,1,2")->capture_default_str();
+  c->add_option("--threads", a->threads, "threads for the model and the environments (0 = all cores)");
+  c->add_option("--max-steps", a->opt.max_steps, "steps per episode (0 = the family's horizon)");
+  c->add_option("--prompt-data", a->prompt_data,
+                "dataset holding the prompt episodes (default: the run's dataset)");
+  c->add_option("--unseen-threshold", a->unseen_threshold,
+                "eq. 14 vote threshold (default: masks.unseen_threshold)");
+  c->add_option("--wave-tasks", a->opt.wave_tasks, "tasks whose episodes step together")
+      ->capture_default_str();
+  c->add_option("--out", a->out, "output file (default DIR/eval.json)");
+  c->add_flag("--no-batch", a->no_batch, "one episode at a time (for comparison)");
+  c->add_flag("--no-prompt-cache", a->no_cache, "recompute the prompt every step (for comparison)");
+  c->add_flag("--json", a->json, "print the eval.json object");
+  c->callback([a]() { RunEval(*a); });
+}
+
+}  // namespace harmodt::cli

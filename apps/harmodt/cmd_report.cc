@@ -1,0 +1,62 @@
+// harmodt report DIR... --out OUT: tables and figures from run folders (report/report.h). This file
+// reads each masked run's checkpoint (LibTorch) and hands the task masks to the torch-free report
+// library as packed bit rows.
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.h"
+#include "harmodt/core/error.h"
+#include "harmodt/report/report.h"
+#include "harmodt/train/run_loader.h"
+
+namespace harmodt::cli {
+namespace {
+
+struct ReportArgs {
+  std::vector<std::string> dirs;
+  report::ReportOptions opt;
+  bool no_masks = false;
+};
+
+report::MaskRows ReadMasks(const std::string& dir) {
+  const train::LoadedRun run = train::LoadRun(dir);
+  report::MaskRows m;
+  if (!run.method.masked) return m;
+  m.task_names = run.task_names;
+  m.entries = run.masks.size();
+  for (int i = 0; i < run.masks.num_tasks(); ++i)
+    m.rows.emplace_back(run.masks.row(i), run.masks.row(i) + run.masks.words_per_task());
+  return m;
+}
+
+void RunReport(ReportArgs& a) {
+  HARMODT_REQUIRE(!a.opt.out_dir.empty(), "--out is required");
+  std::vector<report::RunInfo> runs;
+  for (const auto& d : a.dirs) {
+    report::RunInfo r = report::LoadRunInfo(d);
+    if (!r.has_eval())
+      std::fprintf(stderr, "note: %s has no eval.json (run `harmodt eval %s` first)\n", d.c_str(), d.c_str());
+    if (r.masked && !a.no_masks && std::filesystem::exists(d + "/checkpoint")) r.masks = ReadMasks(d);
+    runs.push_back(std::move(r));
+  }
+  const report::ReportSummary s = report::WriteReport(runs, a.opt);
+  for (const auto& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  std::printf("%s/report.md (%zu figures)\n", a.opt.out_dir.c_str(), s.figures.size());
+}
+
+}  // namespace
+
+void AddReportCommand(CLI::App& app) {
+  auto a = std::make_shared<ReportArgs>();
+  auto* c =
+      app.add_subcommand("report", "write OUT/report.md and report.html with tables and figures from runs");
+  c->add_option("DIR", a->dirs, "run folders (config.json, metrics.jsonl, eval.json, checkpoint)")
+      ->required();
+  c->add_option("--out", a->opt.out_dir, "output folder")->required();
+  c->add_option("--title", a->opt.title, "report title")->capture_default_str();
+  c->add_option("--tsne-iterations", a->opt.tsne_iterations, "t-SNE iterations")->capture_default_str();
+  c->add_flag("--no-masks", a->no_masks, "skip the mask figures (do not read checkpoints)");
+  c->callback([a]() { RunReport(*a); });
+}
+
+}  // namespace harmodt::cli

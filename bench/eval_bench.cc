@@ -1,0 +1,125 @@
+// Evaluation speed: policy-steps/s for 10 tasks x 10 episodes at the paper and small presets,
+// batched (one forward per mask group per step, prompt K/V cached) vs one episode at a time
+// (batch-1 forward of the full prompt + left-padded K context every step, the reference's way).
+// Untrained weights (speed does not depend on them); cheetah-vel envs (K = 20, K* = 5: 75 tokens).
+// HARMODT_BENCH_STEPS (default 60) steps per episode, HARMODT_BENCH_THREADS (default 2).
+#include <benchmark/benchmark.h>
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+
+#include "harmodt/envs/env.h"
+#include "harmodt/eval/evaluator.h"
+#include "harmodt/masks/masked_params.h"
+#include "harmodt/train/method.h"
+#include "harmodt/train/torch_setup.h"
+
+namespace {
+using namespace harmodt;
+
+int EnvInt(const char* name, int def) {
+  const char* v = std::getenv(name);
+  return v ? std::atoi(v) : def;
+}
+
+// Random-action prompt data for the first `n` trained cheetah-vel tasks.
+data::Dataset PromptData(const envs::Family& f, int n) {
+  data::Dataset ds;
+  ds.family = f.name, ds.obs_dim = f.obs_dim, ds.act_dim = f.act_dim, ds.horizon = 30;
+  ds.return_scale = f.eval.return_scale;
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (int k = 0; k < n; ++k) {
+    const int ti = f.train_tasks[k];
+    data::TaskData td;
+    td.name = f.tasks[ti].name;
+    auto env = f.make(ti);
+    for (int e = 0; e < 2; ++e) {
+      data::Episode ep;
+      std::vector<float> obs = env->Reset(e);
+      for (int t = 0; t < ds.horizon; ++t, ++ep.length) {
+        std::vector<float> a(f.act_dim);
+        for (float& x : a) x = u(rng);
+        ep.obs.insert(ep.obs.end(), obs.begin(), obs.end());
+        ep.actions.insert(ep.actions.end(), a.begin(), a.end());
+        auto r = env->Step(a);
+        ep.rewards.push_back(static_cast<float>(r.reward));
+        ep.terminals.push_back(0), ep.truncations.push_back(0), ep.success.push_back(0);
+        obs = r.obs;
+      }
+      td.episodes.push_back(std::move(ep));
+    }
+    ds.tasks.push_back(std::move(td));
+  }
+  return ds;
+}
+
+struct Setup {
+  model::PromptDT model{nullptr};
+  std::unique_ptr<masks::MaskedParamSet> set;
+  masks::TaskMasks masks;
+  eval::PolicyView view;
+};
+
+std::unique_ptr<Setup> MakeSetup(const envs::Family& f, const data::Dataset& ds, const std::string& preset,
+                                 const std::string& method) {
+  auto s = std::make_unique<Setup>();
+  train::RunConfig cfg;
+  cfg.method = method;
+  cfg.model.ApplyPreset(preset);
+  const int N = static_cast<int>(ds.tasks.size());
+  s->model = model::PromptDT(cfg.model, f.obs_dim, f.act_dim, N);
+  s->model->eval();
+  s->view.model = s->model.get();
+  s->view.method = train::ParseMethod(method);
+  if (s->view.method.masked) {
+    s->set = std::make_unique<masks::MaskedParamSet>(s->model->BodyParams(), cfg.masks.scope);
+    s->masks = masks::TaskMasks(N, s->set->layers());
+    s->masks.InitErk(cfg.masks.sparsity, 0);
+    s->view.set = s->set.get(), s->view.masks = &s->masks;
+  }
+  s->view.cfg = cfg;
+  for (const auto& t : ds.tasks) {
+    s->view.task_names.push_back(t.name);
+    s->view.stats.push_back(data::ComputeStateStats(ds, s->view.task_names.size() - 1));
+  }
+  s->view.family = f.name, s->view.return_scale = f.eval.return_scale;
+  return s;
+}
+
+double Rate(const Setup& s, const data::Dataset& ds, bool batched, bool cache, int episodes, int steps,
+            int threads) {
+  eval::EvalOptions o;
+  o.episodes = episodes, o.max_steps = steps, o.threads = threads;
+  o.batched = batched, o.prompt_cache = cache, o.pad_context = !cache;
+  const eval::EvalResult r = eval::Evaluate(s.view, ds, o);
+  return r.policy_steps / r.wall_s;
+}
+
+}  // namespace
+
+int main() {
+  const int threads = EnvInt("HARMODT_BENCH_THREADS", 2), steps = EnvInt("HARMODT_BENCH_STEPS", 60);
+  train::ConfigureTorch(threads);
+  const envs::Family& f = envs::FindFamily("cheetah-vel");
+  const data::Dataset ds = PromptData(f, 10);
+  std::printf("eval_bench: 10 tasks, %d steps per episode, %d threads (policy-steps/s)\n", steps, threads);
+  std::printf("%-7s %-10s %14s %14s %14s %14s %8s\n", "preset", "method", "single+plain", "single+cache",
+              "batch10+plain", "batch10+cache", "speedup");
+  for (const char* preset : {"small", "paper"}) {
+    for (const char* method : {"harmodt-f", "prompt-dt"}) {
+      auto s = MakeSetup(f, ds, preset, method);
+      // One episode at a time: 1 episode per task is enough for a rate (10 x steps policy steps).
+      const double single_plain = Rate(*s, ds, false, false, 1, steps, threads);
+      const double single_cache = Rate(*s, ds, false, true, 1, steps, threads);
+      const double batch_plain = Rate(*s, ds, true, false, 10, steps, threads);
+      const double batch_cache = Rate(*s, ds, true, true, 10, steps, threads);
+      std::printf("%-7s %-10s %14.1f %14.1f %14.1f %14.1f %7.2fx\n", preset, method, single_plain,
+                  single_cache, batch_plain, batch_cache, batch_cache / single_plain);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,454 @@
+// The evaluator: task selection (train / unseen test tasks), seeded rows, waves of rows stepping
+// through one VectorEnv, one batched forward per mask group per step, and aggregation.
+#include "harmodt/eval/evaluator.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <memory>
+
+#include "harmodt/core/error.h"
+#include "harmodt/core/rng.h"
+#include "harmodt/data/sampler.h"
+#include "harmodt/envs/vector_env.h"
+
+namespace harmodt::eval {
+namespace {
+
+// One task to evaluate: how it is conditioned and where its prompt and statistics come from.
+struct Job {
+  std::string name, split, conditioning;
+  int family_index = 0;
+  int trained = -1;        // index into PolicyView::task_names, -1 for unseen tasks
+  int task_id = 0;         // MTDT task id (nearest trained task for unseen tasks)
+  int group = 0;           // mask group: trained index (masked methods), -1 voted mask, 0 unmasked
+  data::StateStats stats;  // empty = no normalisation
+  std::vector<float> p_states, p_actions, p_rtg, p_mask;  // [P, S] [P, A] [P] [P]
+  std::vector<int64_t> p_time;                            // [P]
+};
+
+// One episode: a (task, seed, episode) triple and its derived env seed.
+struct Row {
+  int job = 0, episode = 0;
+  uint64_t seed = 0, env_seed = 0;
+};
+
+const envs::Family& FamilyOf(const std::string& name) {
+  HARMODT_REQUIRE(
+      !name.empty() && name != "synthetic",
+      "run has family '{}', which has no environment to evaluate in (train on a collected dataset)", name);
+  return envs::FindFamily(name.substr(0, name.find('/')));
+}
+
+double ParamDistance(const envs::TaskSpec& a, const envs::TaskSpec& b) {
+  double d = 0;
+  for (const auto& [k, x] : a.params) {
+    auto it = b.params.find(k);
+    if (it != b.params.end()) d += (x - it->second) * (x - it->second);
+  }
+  return d;
+}
+
+// MTDT on an unseen task: the id of the trained task whose parameters are nearest (documented choice).
+int NearestTrained(const envs::Family& f, const std::vector<int>& trained_fi, int fi) {
+  int best = 0;
+  for (size_t i = 1; i < trained_fi.size(); ++i)
+    if (ParamDistance(f.tasks[fi], f.tasks[trained_fi[i]]) <
+        ParamDistance(f.tasks[fi], f.tasks[trained_fi[best]]))
+      best = static_cast<int>(i);
+  return best;
+}
+
+std::vector<Job> SelectJobs(const PolicyView& v, const envs::Family& f, const std::string& split) {
+  std::vector<int> trained_fi;
+  for (const auto& n : v.task_names) trained_fi.push_back(f.TaskIndex(n));
+  std::vector<Job> jobs;
+  auto add_trained = [&](int i) {
+    Job j;
+    j.name = v.task_names[i], j.split = "train", j.family_index = trained_fi[i], j.trained = i, j.task_id = i;
+    j.conditioning = v.method.masked ? "own-mask" : "dense";
+    j.group = v.method.masked ? i : 0;
+    jobs.push_back(j);
+  };
+  if (split != "test")
+    for (size_t i = 0; i < trained_fi.size(); ++i) add_trained(static_cast<int>(i));
+  for (int fi : f.test_tasks) {
+    auto it = std::find(trained_fi.begin(), trained_fi.end(), fi);
+    if (it != trained_fi.end()) {  // a test task that was trained on (e.g. cheetah-dir): its own conditioning
+      if (split == "test") add_trained(static_cast<int>(it - trained_fi.begin()));
+      continue;
+    }
+    if (split == "train") continue;
+    Job j;
+    j.name = f.tasks[fi].name, j.split = "test", j.family_index = fi;
+    j.task_id = NearestTrained(f, trained_fi, fi);
+    j.conditioning = v.method.masked ? "voted-mask" : "dense";
+    j.group = v.method.masked ? -1 : 0;
+    jobs.push_back(j);
+  }
+  HARMODT_REQUIRE(!jobs.empty(), "split '{}' has no tasks for family '{}'", split, f.name);
+  return jobs;
+}
+
+// Fills each job's normalisation statistics and prompt (held-out best-return episode, normalised
+// with the job's statistics exactly as in training).
+void PreparePrompts(const PolicyView& v, const data::Dataset& ds, std::vector<Job>& jobs) {
+  const int K = v.cfg.model.context, P = v.cfg.model.prompt_length;
+  data::SamplerConfig sc = v.cfg.sampler;
+  const std::string norm = sc.normalization;
+  sc.normalization = "none";  // normalise below with the run's statistics
+  sc.max_ep_len = v.cfg.model.max_ep_len;
+  std::unique_ptr<data::SegmentSampler> sampler;
+  for (Job& j : jobs) {
+    const int di = ds.TaskIndex(j.name);
+    const bool need = P > 0 || (j.trained < 0 && norm == "per_task");
+    HARMODT_REQUIRE(
+        di >= 0 || !need,
+        "prompt data has no task '{}' (needed for its prompt); HINT: pass --prompt-data FILE holding "
+        "episodes of that task",
+        j.name);
+    if (j.trained >= 0)
+      j.stats = v.stats[j.trained];
+    else if (norm == "per_task")
+      j.stats = data::ComputeStateStats(ds, di);
+    else if (norm == "global")
+      j.stats = v.stats.at(0);
+    if (norm == "none") j.stats = {};
+    if (P == 0) continue;
+    if (!sampler) sampler = std::make_unique<data::SegmentSampler>(ds, sc, K, P);
+    data::Batch b;
+    b.Resize(1, K, P, ds.obs_dim, ds.act_dim);
+    sampler->WritePrompt(di, 0, nullptr, &b);
+    const int S = ds.obs_dim;
+    for (int k = 0; k < P && !j.stats.mean.empty(); ++k)
+      if (b.prompt_mask[k] > 0)
+        for (int d = 0; d < S; ++d)
+          b.prompt_states[k * S + d] = (b.prompt_states[k * S + d] - j.stats.mean[d]) / j.stats.std[d];
+    j.p_states = b.prompt_states, j.p_actions = b.prompt_actions, j.p_rtg = b.prompt_rtg;
+    j.p_mask = b.prompt_mask, j.p_time = b.prompt_timesteps;
+  }
+}
+
+torch::Tensor FromVec(std::vector<float>& x, std::vector<int64_t> shape) {
+  return torch::from_blob(x.data(), shape, torch::kFloat);
+}
+torch::Tensor FromVec(std::vector<int64_t>& x, std::vector<int64_t> shape) {
+  return torch::from_blob(x.data(), shape, torch::kLong);
+}
+
+// Runs a set of rows to the end of their episodes together.
+class Wave {
+ public:
+  Wave(const PolicyView& v, const BatchPolicy& pol, const envs::Family& f, const std::vector<Job>& jobs,
+       const std::vector<Row>& rows, const EvalOptions& opt, double target,
+       std::map<int, std::vector<torch::Tensor>>& bodies)
+      : v_(v),
+        pol_(pol),
+        jobs_(jobs),
+        rows_(rows),
+        opt_(opt),
+        R_(static_cast<int>(rows.size())),
+        S_(f.obs_dim),
+        A_(f.act_dim),
+        K_(v.cfg.model.context),
+        P_(v.cfg.model.prompt_length) {
+    H_ = opt.max_steps > 0 ? opt.max_steps : f.eval.horizon;
+    std::vector<int> tasks;
+    std::vector<uint64_t> seeds;
+    for (const Row& r : rows) tasks.push_back(jobs[r.job].family_index), seeds.push_back(r.env_seed);
+    envs::VectorEnvConfig vc;
+    vc.num_threads = std::max(1, std::min(opt.threads, R_));
+    vc.auto_reset = false;
+    env_ = envs::VectorEnv::Make(f, tasks, vc);
+    env_->Reset(seeds);
+    s_hist_.assign(size_t(R_) * (H_ + 1) * S_, 0.0f);
+    a_hist_.assign(size_t(R_) * (H_ + 1) * A_, 0.0f);
+    rtg_hist_.assign(size_t(R_) * (H_ + 1), static_cast<float>(target / v.return_scale));
+    for (int i = 0; i < R_; ++i) Normalise(i, 0);
+    MakeSegments(bodies);
+  }
+
+  void Run(std::vector<EpisodeResult>* out, int64_t* policy_steps, int64_t* forwards) {
+    res_.assign(R_, {});
+    for (int i = 0; i < R_; ++i) {
+      res_[i].task = rows_[i].job, res_[i].seed = rows_[i].seed;
+      res_[i].episode = rows_[i].episode, res_[i].env_seed = rows_[i].env_seed;
+    }
+    std::vector<uint8_t> live(R_, 1);
+    for (int t = 0; t < H_ && std::count(live.begin(), live.end(), 1) > 0; ++t) {
+      *forwards += Decide(t);
+      for (int i = 0; i < R_; ++i) *policy_steps += live[i];
+      env_->Step();
+      Record(t, live);
+    }
+    out->insert(out->end(), res_.begin(), res_.end());
+  }
+
+ private:
+  struct Segment {  // contiguous rows sharing one body (mask group)
+    int start = 0, count = 0;
+    const std::vector<torch::Tensor>* body = nullptr;
+    model::TensorBatch prompt;  // [count, P, .]
+    PromptCache cache;
+  };
+
+  void Normalise(int i, int t) {
+    const float* o = env_->observations() + size_t(i) * S_;
+    float* d = &s_hist_[(size_t(i) * (H_ + 1) + t) * S_];
+    const auto& st = jobs_[rows_[i].job].stats;
+    for (int k = 0; k < S_; ++k) d[k] = st.mean.empty() ? o[k] : (o[k] - st.mean[k]) / st.std[k];
+  }
+
+  void MakeSegments(std::map<int, std::vector<torch::Tensor>>& bodies) {
+    for (int i = 0; i < R_;) {
+      const int g = jobs_[rows_[i].job].group;
+      int e = i;
+      while (e < R_ && jobs_[rows_[e].job].group == g) ++e;
+      Segment s;
+      s.start = i, s.count = e - i, s.body = &bodies.at(g);
+      if (P_ > 0) s.prompt = PromptTensors(i, e);
+      if (opt_.prompt_cache && P_ > 0) s.cache = pol_.EncodePrompt(s.prompt, *s.body);
+      segs_.push_back(std::move(s));
+      i = e;
+    }
+  }
+
+  model::TensorBatch PromptTensors(int b, int e) {
+    const int n = e - b;
+    std::vector<float> ps, pa, pr, pm;
+    std::vector<int64_t> pt;
+    for (int i = b; i < e; ++i) {
+      const Job& j = jobs_[rows_[i].job];
+      ps.insert(ps.end(), j.p_states.begin(), j.p_states.end());
+      pa.insert(pa.end(), j.p_actions.begin(), j.p_actions.end());
+      pr.insert(pr.end(), j.p_rtg.begin(), j.p_rtg.end());
+      pm.insert(pm.end(), j.p_mask.begin(), j.p_mask.end());
+      pt.insert(pt.end(), j.p_time.begin(), j.p_time.end());
+    }
+    model::TensorBatch tb;
+    tb.prompt_states = FromVec(ps, {n, P_, S_}).clone();
+    tb.prompt_actions = FromVec(pa, {n, P_, A_}).clone();
+    tb.prompt_rtg = FromVec(pr, {n, P_, 1}).clone();
+    tb.prompt_mask = FromVec(pm, {n, P_}).clone();
+    tb.prompt_timesteps = FromVec(pt, {n, P_}).clone();
+    return tb;
+  }
+
+  // Context of the last L steps (L = min(t + 1, K), or K left-padded) into the batch buffers.
+  int BuildContext(int t) {
+    const bool pad = opt_.pad_context && !opt_.prompt_cache;
+    const int L = pad ? K_ : std::min(t + 1, K_);
+    states_.assign(size_t(R_) * L * S_, 0.0f);
+    actions_.assign(size_t(R_) * L * A_, -10.0f);
+    rtg_.assign(size_t(R_) * L, 0.0f);
+    mask_.assign(size_t(R_) * L, 0.0f);
+    time_.assign(size_t(R_) * L, 0);
+    ids_.assign(R_, 0);
+    for (int i = 0; i < R_; ++i) {
+      ids_[i] = jobs_[rows_[i].job].task_id;
+      for (int k = 0; k < L; ++k) {
+        const int tau = t - L + 1 + k;
+        if (tau < 0) continue;  // left padding
+        const size_t h = size_t(i) * (H_ + 1) + tau, o = size_t(i) * L + k;
+        std::copy_n(&s_hist_[h * S_], S_, &states_[o * S_]);
+        if (tau < t)
+          std::copy_n(&a_hist_[h * A_], A_, &actions_[o * A_]);
+        else
+          std::fill_n(&actions_[o * A_], A_, 0.0f);  // a_t is not known yet (never attended to)
+        rtg_[o] = rtg_hist_[h];
+        time_[o] = std::min(tau, v_.cfg.model.max_ep_len - 1);
+        mask_[o] = 1.0f;
+      }
+    }
+    return L;
+  }
+
+  // One batched forward per segment; writes the actions into the VectorEnv. Returns forwards.
+  int Decide(int t) {
+    const int L = BuildContext(t);
+    auto st = FromVec(states_, {R_, L, S_}), ac = FromVec(actions_, {R_, L, A_});
+    auto rt = FromVec(rtg_, {R_, L, 1}), mk = FromVec(mask_, {R_, L});
+    auto tm = FromVec(time_, {R_, L}), id = FromVec(ids_, {R_});
+    for (const Segment& s : segs_) {
+      model::TensorBatch b = s.prompt;
+      b.states = st.narrow(0, s.start, s.count), b.actions = ac.narrow(0, s.start, s.count);
+      b.rtg = rt.narrow(0, s.start, s.count), b.mask = mk.narrow(0, s.start, s.count);
+      b.timesteps = tm.narrow(0, s.start, s.count), b.task_ids = id.narrow(0, s.start, s.count);
+      const PromptCache* c = opt_.prompt_cache ? (P_ > 0 ? &s.cache : &no_prompt_) : nullptr;
+      torch::Tensor a = pol_.Act(b, *s.body, c).contiguous();  // [count, A]
+      std::copy_n(a.data_ptr<float>(), size_t(s.count) * A_, env_->actions() + size_t(s.start) * A_);
+    }
+    for (int i = 0; i < R_; ++i)
+      std::copy_n(env_->actions() + size_t(i) * A_, A_, &a_hist_[(size_t(i) * (H_ + 1) + t) * A_]);
+    return static_cast<int>(segs_.size());
+  }
+
+  void Record(int t, std::vector<uint8_t>& live) {
+    for (int i = 0; i < R_; ++i) {
+      if (!live[i]) continue;
+      EpisodeResult& r = res_[i];
+      const double rew = env_->rewards()[i];
+      r.ret += rew, ++r.length;
+      r.success = r.success || env_->info(i).success;
+      const float* a = &a_hist_[(size_t(i) * (H_ + 1) + t) * A_];
+      if (opt_.record_actions) r.actions.insert(r.actions.end(), a, a + A_);
+      const size_t h = size_t(i) * (H_ + 1) + t;
+      rtg_hist_[h + 1] =
+          static_cast<float>(rtg_hist_[h] - rew / v_.return_scale);  // RTG decreases by r/scale
+      if (env_->terminated()[i] || env_->truncated()[i] || t + 1 >= H_)
+        live[i] = 0;
+      else
+        Normalise(i, t + 1);
+    }
+  }
+
+  const PolicyView& v_;
+  const BatchPolicy& pol_;
+  const std::vector<Job>& jobs_;
+  const std::vector<Row>& rows_;
+  const EvalOptions& opt_;
+  int R_, S_, A_, K_, P_, H_ = 0;
+  std::unique_ptr<envs::VectorEnv> env_;
+  std::vector<Segment> segs_;
+  const PromptCache no_prompt_{};  // MTDT: no prompt tokens
+  std::vector<EpisodeResult> res_;
+  std::vector<float> s_hist_, a_hist_, rtg_hist_;     // [R, H+1, S] [R, H+1, A] [R, H+1]
+  std::vector<float> states_, actions_, rtg_, mask_;  // [R, L, S] [R, L, A] [R, L] [R, L]
+  std::vector<int64_t> time_, ids_;                   // [R, L] [R]
+};
+
+double Mean(const std::vector<double>& x) {
+  if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double s = 0;
+  for (double a : x) s += a;
+  return s / x.size();
+}
+double Std(const std::vector<double>& x) {  // population std (0 for one value)
+  if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const double m = Mean(x);
+  double s = 0;
+  for (double a : x) s += (a - m) * (a - m);
+  return std::sqrt(s / x.size());
+}
+
+void Aggregate(const std::vector<Job>& jobs, bool success_metric, EvalResult* r) {
+  for (size_t k = 0; k < jobs.size(); ++k) {
+    TaskResult& t = r->tasks[k];
+    std::vector<double> rets, succ;
+    std::map<uint64_t, std::vector<double>> by_seed;
+    for (const auto& e : r->episodes) {
+      if (e.task != static_cast<int>(k)) continue;
+      rets.push_back(e.ret), succ.push_back(e.success ? 1.0 : 0.0);
+      by_seed[e.seed].push_back(success_metric ? (e.success ? 1.0 : 0.0) : e.ret);
+    }
+    t.episodes = static_cast<int>(rets.size());
+    t.return_mean = Mean(rets), t.return_std = Std(rets), t.success_rate = Mean(succ);
+    t.metric = success_metric ? t.success_rate : t.return_mean;
+    for (uint64_t s : r->seeds) t.per_seed.push_back(Mean(by_seed[s]));
+  }
+}
+
+}  // namespace
+
+void EvalOptions::Validate() const {
+  HARMODT_REQUIRE(split == "train" || split == "test" || split == "all",
+                  "--split '{}': expected train, test or all", split);
+  HARMODT_REQUIRE(episodes >= 1, "--episodes must be >= 1 (got {})", episodes);
+  HARMODT_REQUIRE(!seeds.empty(), "--seeds: give at least one seed");
+  HARMODT_REQUIRE(max_steps >= 0, "--max-steps must be >= 0");
+  HARMODT_REQUIRE(wave_tasks >= 1, "--wave-tasks must be >= 1");
+}
+
+double EvalResult::SuiteMean(const std::string& s) const {
+  std::vector<double> m;
+  for (const auto& t : tasks)
+    if (s == "all" || t.split == s) m.push_back(t.metric);
+  return Mean(m);
+}
+
+double EvalResult::SuiteStd(const std::string& s) const {
+  std::vector<double> per_seed;
+  for (size_t k = 0; k < seeds.size(); ++k) {
+    std::vector<double> m;
+    for (const auto& t : tasks)
+      if (s == "all" || t.split == s) m.push_back(t.per_seed[k]);
+    if (!m.empty()) per_seed.push_back(Mean(m));
+  }
+  return Std(per_seed);
+}
+
+EvalResult Evaluate(const PolicyView& v, const data::Dataset& prompt_data, const EvalOptions& opt) {
+  opt.Validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  torch::NoGradGuard ng;
+  const bool was_training = v.model->is_training();
+  v.model->eval();
+  const envs::Family& f = FamilyOf(v.family);
+  std::vector<Job> jobs = SelectJobs(v, f, opt.split);
+  PreparePrompts(v, prompt_data, jobs);
+  EvalResult r;
+  r.family = v.family, r.method = v.method.name, r.split = opt.split, r.step = v.step;
+  r.quality = prompt_data.quality;
+  r.metric = f.eval.has_success ? "success" : "return";
+  r.episodes_per_seed = opt.episodes, r.seeds = opt.seeds;
+  for (const Job& j : jobs) {
+    TaskResult t;
+    t.name = j.name, t.family_index = j.family_index, t.split = j.split, t.conditioning = j.conditioning;
+    t.task_id = v.method.task_id ? j.task_id : -1;
+    r.tasks.push_back(t);
+  }
+
+  // eq. 14 voted mask for unseen tasks (one shared mask group).
+  std::vector<uint64_t> voted;
+  const bool any_unseen = std::any_of(jobs.begin(), jobs.end(), [](const Job& j) { return j.group < 0; });
+  if (v.method.masked && any_unseen) {
+    voted = masks::VoteMask(*v.masks, v.cfg.masks.unseen_threshold);
+    const int64_t on = masks::CountBits(voted.data(), 0, v.masks->size());
+    r.voted_density = static_cast<double>(on) / std::max<int64_t>(1, v.masks->size());
+    HARMODT_REQUIRE(on > 0,
+                    "masks.unseen_threshold {} keeps no entry with {} trained tasks; HINT: evaluate with "
+                    "--unseen-threshold below {}",
+                    v.cfg.masks.unseen_threshold, v.masks->num_tasks(), v.masks->num_tasks());
+  }
+  // The body of mask group g: theta * M_g (trained task g), theta * M_vote (g = -1) or theta.
+  auto body_of = [&](int g) {
+    const uint64_t* row = !v.method.masked ? nullptr : g >= 0 ? v.masks->row(g) : voted.data();
+    return MaskedBody(v, row);
+  };
+
+  std::vector<Row> all_rows;
+  for (size_t k = 0; k < jobs.size(); ++k)
+    for (uint64_t s : opt.seeds)
+      for (int e = 0; e < opt.episodes; ++e) {
+        const uint64_t es =
+            core::DeriveSeed(core::DeriveSeed(s, core::kTagEval, jobs[k].family_index), core::kTagEval, e);
+        all_rows.push_back({static_cast<int>(k), e, s, es});
+      }
+  const double target = opt.override_target ? opt.target_return : v.target_return;
+  BatchPolicy pol(*v.model);
+  std::map<int, std::vector<torch::Tensor>> bodies;  // per mask group of the current wave
+  // Waves: `wave_tasks` tasks at a time (batched) or a single episode (one at a time).
+  for (size_t b = 0; b < all_rows.size();) {
+    size_t e = b + 1;
+    if (opt.batched)
+      while (e < all_rows.size() && all_rows[e].job < all_rows[b].job + opt.wave_tasks) ++e;
+    std::vector<Row> rows(all_rows.begin() + b, all_rows.begin() + e);
+    // Bodies of this wave's groups only (theta * M_i is made once per wave, never per step).
+    for (auto it = bodies.begin(); it != bodies.end();) it = it->first < 0 ? std::next(it) : bodies.erase(it);
+    for (const Row& row : rows)
+      if (!bodies.count(jobs[row.job].group)) bodies[jobs[row.job].group] = body_of(jobs[row.job].group);
+    Wave(v, pol, f, jobs, rows, opt, target, bodies).Run(&r.episodes, &r.policy_steps, &r.forwards);
+    b = e;
+  }
+  Aggregate(jobs, f.eval.has_success, &r);
+  if (was_training) v.model->train();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace harmodt::eval

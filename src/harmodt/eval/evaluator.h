@@ -1,0 +1,81 @@
+// Online evaluation of a trained run (method-facts "Evaluation protocol"): per task, episodes from
+// seeded goals, RTG starting at target/scale and decreasing by r/scale, the last K steps as
+// context, the task's held-out best-return prompt episode, success at any step (manipulation) or
+// the episode return (locomotion). Unseen tasks use the voted mask (paper eq. 14).
+//
+// Batched: the episodes of several tasks step together through one envs::VectorEnv; per step there
+// is one batched forward per mask group (one group per task for masked methods, one shared group
+// for all voted-mask tasks, a single group for unmasked methods), each reusing the prompt K/V
+// computed once per episode (policy.h).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "harmodt/data/dataset.h"
+#include "harmodt/eval/policy.h"
+
+namespace harmodt::eval {
+
+struct EvalOptions {
+  std::string split = "train";        // train | test | all
+  int episodes = 10;                  // per task and seed
+  std::vector<uint64_t> seeds = {0};  // evaluation seeds (goals and initial states derive from them)
+  int threads = 1;                    // env stepping threads (torch threads are set by the caller)
+  int max_steps = 0;                  // steps per episode (0 = the family's horizon)
+  bool prompt_cache = true;           // prompt K/V once per episode (false: full forward every step)
+  bool batched = true;                // false: one episode at a time (the reference's way)
+  bool pad_context = false;           // plain path only: always K steps, left-padded (reference style)
+  int wave_tasks = 10;                // tasks whose episodes step together
+  bool record_actions = false;        // keep every action of every episode (tests)
+  double target_return = 0;           // used when override_target is set (else the run's)
+  bool override_target = false;
+  void Validate() const;
+};
+
+struct EpisodeResult {
+  int task = 0;           // index into EvalResult::tasks
+  uint64_t seed = 0;      // evaluation seed
+  int episode = 0;        // index within (task, seed)
+  uint64_t env_seed = 0;  // derived seed given to Env::Reset
+  double ret = 0;
+  bool success = false;  // success at any step
+  int length = 0;
+  std::vector<float> actions;  // [length, A] when record_actions
+};
+
+struct TaskResult {
+  std::string name;
+  int family_index = 0;
+  std::string split;         // "train" (a trained task) or "test" (unseen)
+  std::string conditioning;  // "own-mask", "voted-mask" or "dense"
+  int task_id = -1;          // MTDT id used (nearest trained task for unseen tasks), else -1
+  double metric = 0;         // success rate or mean return, over all episodes
+  double success_rate = 0, return_mean = 0, return_std = 0;
+  std::vector<double> per_seed;  // metric per evaluation seed
+  int episodes = 0;
+};
+
+struct EvalResult {
+  std::string family, method, metric;  // metric: "success" or "return"
+  std::string quality;                 // dataset quality of the prompt data ("near-optimal", ...)
+  std::string split;
+  int64_t step = 0;
+  int episodes_per_seed = 0;
+  std::vector<uint64_t> seeds;
+  std::vector<TaskResult> tasks;
+  std::vector<EpisodeResult> episodes;
+  double voted_density = -1;  // density of the eq. 14 mask when used
+  double wall_s = 0;
+  int64_t policy_steps = 0;  // actions computed for live episodes
+  int64_t forwards = 0;      // batched forward calls
+  // Mean over tasks of `split` ("train", "test" or "all") and its std over seeds; NaN if none.
+  double SuiteMean(const std::string& split) const;
+  double SuiteStd(const std::string& split) const;
+};
+
+// Evaluates `v` on the tasks of opt.split. Prompts (and unseen tasks' state statistics) come from
+// `prompt_data`, matched by task name. Deterministic for fixed seeds, any batching or threads.
+EvalResult Evaluate(const PolicyView& v, const data::Dataset& prompt_data, const EvalOptions& opt);
+
+}  // namespace harmodt::eval

@@ -1,0 +1,297 @@
+// Evaluation: eval.json schema, determinism under seeds, batched = one episode at a time, the
+// prompt K/V cache = the plain forward, and the voted mask (eq. 14) on unseen tasks. Tiny models
+// trained a few steps on random-action cheetah-vel episodes made here.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "harmodt/data/hdf5_io.h"
+#include "harmodt/envs/env.h"
+#include "harmodt/eval/evaluator.h"
+#include "harmodt/eval/policy.h"
+#include "harmodt/eval/results.h"
+#include "harmodt/train/run_loader.h"
+#include "harmodt/train/trainer.h"
+
+namespace harmodt::eval {
+namespace {
+
+std::string TmpDir(const std::string& name) {
+  auto d = std::filesystem::path(::testing::TempDir()) / ("eval_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+// Random-action episodes of cheetah-vel tasks `tasks` (family indices).
+data::Dataset RandomData(const std::vector<int>& tasks, int episodes, int T) {
+  const envs::Family& f = envs::FindFamily("cheetah-vel");
+  data::Dataset ds;
+  ds.family = f.name, ds.obs_dim = f.obs_dim, ds.act_dim = f.act_dim, ds.collector = "random";
+  ds.quality = "random", ds.horizon = T, ds.return_scale = f.eval.return_scale;
+  ds.target_return = f.eval.target_return;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (int ti : tasks) {
+    data::TaskData td;
+    td.name = f.tasks[ti].name, td.params = f.tasks[ti].params;
+    auto env = f.make(ti);
+    for (int e = 0; e < episodes; ++e) {
+      data::Episode ep;
+      std::vector<float> obs = env->Reset(100 * ti + e);
+      for (int t = 0; t < T; ++t) {
+        std::vector<float> a(f.act_dim);
+        for (float& x : a) x = u(rng);
+        ep.obs.insert(ep.obs.end(), obs.begin(), obs.end());
+        ep.actions.insert(ep.actions.end(), a.begin(), a.end());
+        envs::StepResult r = env->Step(a);
+        ep.rewards.push_back(static_cast<float>(r.reward));
+        ep.terminals.push_back(r.terminated), ep.truncations.push_back(t + 1 == T), ep.success.push_back(0);
+        obs = r.obs;
+        ++ep.length;
+      }
+      td.episodes.push_back(std::move(ep));
+    }
+    ds.tasks.push_back(std::move(td));
+  }
+  return ds;
+}
+
+train::RunConfig Tiny(const std::string& method) {
+  train::RunConfig c;
+  c.method = method;
+  c.model.ApplyPreset("tiny");
+  c.model.context = 4, c.model.prompt_length = 3, c.model.max_ep_len = 64;
+  c.train.steps = 12, c.train.batch_size = 4, c.train.warmup = 2, c.train.lr = 3e-3, c.train.threads = 2;
+  c.train.log_every = 6, c.train.checkpoint_every = 1000;
+  c.masks.sparsity = 0.3, c.masks.interval = 6, c.masks.eta_max = 30, c.masks.unseen_threshold = 1;
+  return c;
+}
+
+const std::vector<int> kTrain = {0, 1, 3};  // cheetah-vel test tasks are {2, 7, 15, 23, 26}
+
+struct Fixture {
+  data::Dataset train_data = RandomData(kTrain, 4, 12);
+  data::Dataset prompt_data = RandomData({0, 1, 3, 2, 7, 15, 23, 26}, 2, 12);
+  std::map<std::string, std::unique_ptr<train::LoadedRun>> runs;
+  std::string data_path;
+  Fixture() {
+    const std::string d = TmpDir("data");
+    data_path = d + "/cv.h5";
+    data::WriteHdf5(data_path, train_data);
+    for (const char* m : {"harmodt-f", "prompt-dt", "mtdt"}) {
+      const std::string dir = TmpDir(m);
+      train::RunConfig cfg = Tiny(m);
+      cfg.data = data_path;
+      train::Trainer(cfg, train_data).Run(dir, false);
+      runs[m] = std::make_unique<train::LoadedRun>(train::LoadRun(dir));
+      runs[m]->header["run_dir"] = dir;
+    }
+  }
+};
+Fixture& F() {
+  static Fixture f;
+  return f;
+}
+
+EvalOptions Quick(int episodes = 2) {
+  EvalOptions o;
+  o.episodes = episodes, o.max_steps = 10, o.threads = 2, o.record_actions = true;
+  return o;
+}
+
+double MaxActionDiff(const EvalResult& a, const EvalResult& b) {
+  EXPECT_EQ(a.episodes.size(), b.episodes.size());
+  double d = 0;
+  for (size_t i = 0; i < a.episodes.size() && i < b.episodes.size(); ++i) {
+    EXPECT_EQ(a.episodes[i].env_seed, b.episodes[i].env_seed);
+    EXPECT_EQ(a.episodes[i].actions.size(), b.episodes[i].actions.size());
+    for (size_t k = 0; k < a.episodes[i].actions.size() && k < b.episodes[i].actions.size(); ++k)
+      d = std::max(d, static_cast<double>(std::fabs(a.episodes[i].actions[k] - b.episodes[i].actions[k])));
+  }
+  return d;
+}
+
+TEST(Eval, JsonSchemaAndHistory) {
+  auto& run = *F().runs["harmodt-f"];
+  const std::string dir = run.header["run_dir"];
+  EvalOptions o = Quick();
+  o.seeds = {0, 1};
+  const EvalResult r = Evaluate(ViewOf(run), F().prompt_data, o);
+  nlohmann::json j = EvalJson(r, o, dir);
+  EXPECT_EQ(j["format"], "harmodt-eval");
+  EXPECT_EQ(j["version"], kEvalJsonVersion);
+  EXPECT_EQ(j["checkpoint"], "final");
+  EXPECT_EQ(j["method"], "harmodt-f");
+  EXPECT_EQ(j["family"], "cheetah-vel");
+  EXPECT_EQ(j["metric"], "return");
+  EXPECT_EQ(j["step"], 12);
+  EXPECT_EQ(j["episodes_per_seed"], 2);
+  EXPECT_EQ(j["seeds"], nlohmann::json({0, 1}));
+  ASSERT_EQ(j["tasks"].size(), 3u);
+  for (const auto& t : j["tasks"]) {
+    EXPECT_EQ(t["split"], "train");
+    EXPECT_EQ(t["conditioning"], "own-mask");
+    EXPECT_EQ(t["episodes"], 4);
+    EXPECT_EQ(t["per_seed"].size(), 2u);
+    EXPECT_TRUE(t["metric"].is_number());
+    EXPECT_DOUBLE_EQ(t["metric"].get<double>(), t["return_mean"].get<double>());
+  }
+  ASSERT_TRUE(j["suite"].contains("train"));
+  EXPECT_FALSE(j["suite"].contains("test"));
+  EXPECT_TRUE(j["best_over_training"].is_null());
+  EXPECT_GT(j["timing"]["policy_steps"].get<int64_t>(), 0);
+  // 3 tasks x 2 seeds x 2 episodes x 10 steps (random cheetah episodes never terminate early).
+  EXPECT_EQ(r.policy_steps, 3 * 2 * 2 * 10);
+
+  EvalResult lo = r, hi = r;
+  lo.step = 4, hi.step = 8;
+  for (auto& t : lo.tasks) t.metric = -100;
+  for (auto& t : hi.tasks) t.metric = 5;
+  AppendEvalHistory(dir, lo);
+  AppendEvalHistory(dir, hi);
+  nlohmann::json best = BestOverTraining(dir, "train");
+  ASSERT_FALSE(best.is_null());
+  EXPECT_EQ(best["step"], 8);
+  EXPECT_DOUBLE_EQ(best["mean"].get<double>(), 5.0);
+  EXPECT_EQ(EvalJson(r, o, dir)["best_over_training"]["step"], 8);
+  std::filesystem::remove(dir + "/eval_history.jsonl");
+}
+
+TEST(Eval, CommandWritesEvalJson) {
+  const char* bin = std::getenv("HARMODT_BIN");
+  if (!bin) GTEST_SKIP() << "HARMODT_BIN not set (run through ctest)";
+  const std::string dir = F().runs["prompt-dt"]->header["run_dir"];
+  const std::string cmd = std::string(bin) + " eval " + dir +
+                          " --episodes 1 --max-steps 5 --seeds 3,4 --threads 1 > " + dir + "/eval.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(dir + "/eval.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["method"], "prompt-dt");
+  EXPECT_EQ(j["seeds"], nlohmann::json({3, 4}));
+  EXPECT_EQ(j["tasks"].size(), 3u);
+  EXPECT_EQ(j["quality"], "random");
+  const std::string bad = std::string(bin) + " eval " + dir + " --split nope > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
+}
+
+TEST(Eval, DeterministicUnderSeeds) {
+  for (const char* m : {"harmodt-f", "mtdt"}) {
+    PolicyView v = ViewOf(*F().runs[m]);
+    EvalOptions o = Quick();
+    o.seeds = {0, 1};
+    const EvalResult a = Evaluate(v, F().prompt_data, o), b = Evaluate(v, F().prompt_data, o);
+    EXPECT_EQ(MaxActionDiff(a, b), 0.0) << m;
+    for (size_t i = 0; i < a.episodes.size(); ++i) EXPECT_EQ(a.episodes[i].ret, b.episodes[i].ret) << m;
+    o.seeds = {5, 6};
+    const EvalResult c = Evaluate(v, F().prompt_data, o);
+    EXPECT_NE(a.episodes[0].env_seed, c.episodes[0].env_seed);
+    EXPECT_NE(a.episodes[0].ret, c.episodes[0].ret) << m;
+  }
+}
+
+TEST(Eval, BatchedMatchesOneEpisodeAtATime) {
+  for (const char* m : {"harmodt-f", "prompt-dt", "mtdt"}) {
+    PolicyView v = ViewOf(*F().runs[m]);
+    EvalOptions o = Quick(2);
+    const EvalResult batched = Evaluate(v, F().prompt_data, o);
+    o.batched = false;
+    const EvalResult single = Evaluate(v, F().prompt_data, o);
+    EXPECT_LT(MaxActionDiff(batched, single), 1e-5) << m;
+    EXPECT_GT(single.forwards, batched.forwards);
+    if (std::string(m) == "prompt-dt") continue;  // the variants below: masked and MTDT suffice
+    o.batched = true, o.prompt_cache = false;     // the plain forward, every step
+    EXPECT_LT(MaxActionDiff(batched, Evaluate(v, F().prompt_data, o)), 1e-5) << m;
+    o.pad_context = true;  // reference style: always K steps, left-padded and masked
+    EXPECT_LT(MaxActionDiff(batched, Evaluate(v, F().prompt_data, o)), 1e-5) << m;
+  }
+}
+
+TEST(Eval, PromptCacheMatchesPlainForward) {
+  torch::manual_seed(3);
+  model::ModelConfig mc;
+  mc.ApplyPreset("tiny");
+  mc.context = 6, mc.prompt_length = 4, mc.max_ep_len = 50, mc.heads = 4;
+  model::PromptDT m(mc, 5, 2, 1);
+  m->eval();
+  const int64_t B = 3, L = 6, P = 4;
+  model::TensorBatch b;
+  b.states = torch::randn({B, L, 5}), b.actions = torch::rand({B, L, 2}) * 2 - 1,
+  b.rtg = torch::randn({B, L, 1});
+  b.timesteps = torch::randint(0, 50, {B, L}, torch::kLong), b.mask = torch::ones({B, L}),
+  b.task_ids = torch::zeros({B}, torch::kLong);
+  b.prompt_states = torch::randn({B, P, 5}), b.prompt_actions = torch::rand({B, P, 2}),
+  b.prompt_rtg = torch::randn({B, P, 1});
+  b.prompt_timesteps = torch::randint(0, 50, {B, P}, torch::kLong), b.prompt_mask = torch::ones({B, P});
+  b.prompt_mask[1][0] = 0;  // a padded prompt step in row 1
+  std::vector<torch::Tensor> body;
+  for (const auto& p : m->BodyParams()) body.push_back(p.tensor);
+  torch::NoGradGuard ng;
+  const torch::Tensor ref = m->Forward(b, &body).select(1, L - 1);  // [B, A]
+  BatchPolicy pol(*m);
+  const PromptCache c = pol.EncodePrompt(b, body);
+  const torch::Tensor got = pol.Act(b, body, &c);
+  EXPECT_LT((ref - got).abs().max().item<double>(), 1e-5);
+  EXPECT_LT((ref - pol.Act(b, body, nullptr)).abs().max().item<double>(), 1e-6);
+}
+
+TEST(Eval, UnseenTasksUseTheVotedMask) {
+  auto& run = *F().runs["harmodt-f"];
+  PolicyView v = ViewOf(run);
+  EvalOptions o = Quick();
+  o.split = "test";
+  const EvalResult r = Evaluate(v, F().prompt_data, o);
+  ASSERT_EQ(r.tasks.size(), 5u);  // cheetah-vel's five unseen tasks
+  for (const auto& t : r.tasks) EXPECT_EQ(t.conditioning, "voted-mask");
+  const auto voted = masks::VoteMask(run.masks, 1.0);
+  EXPECT_DOUBLE_EQ(r.voted_density, static_cast<double>(masks::CountBits(voted.data(), 0, run.masks.size())) /
+                                        run.masks.size());
+  EXPECT_GT(r.voted_density, 0.0);
+  EXPECT_LT(r.voted_density, 1.0);
+
+  // All-ones task masks make the voted mask all ones: the unseen tasks then act like theta itself.
+  masks::TaskMasks ones(run.masks.num_tasks(), run.masks.layers());
+  PolicyView vo = v;
+  vo.masks = &ones;
+  PolicyView dense = v;
+  dense.method.masked = false, dense.set = nullptr, dense.masks = nullptr;
+  const EvalResult a = Evaluate(vo, F().prompt_data, o), d = Evaluate(dense, F().prompt_data, o);
+  EXPECT_DOUBLE_EQ(a.voted_density, 1.0);
+  EXPECT_LT(MaxActionDiff(a, d), 1e-6);
+  EXPECT_GT(MaxActionDiff(r, d), 1e-4);  // the real voted mask changes the actions
+
+  PolicyView strict = v;
+  strict.cfg.masks.unseen_threshold = 3;  // no entry has more than 3 of 3 votes
+  EXPECT_THROW(Evaluate(strict, F().prompt_data, o), core::UsageError);
+  // "all" = the trained tasks (own masks) and the unseen ones (voted mask).
+  o.split = "all";
+  EXPECT_EQ(Evaluate(v, F().prompt_data, o).tasks.size(), 8u);
+}
+
+TEST(Eval, MtdtUnseenTasksUseTheNearestTrainedTaskId) {
+  PolicyView v = ViewOf(*F().runs["mtdt"]);
+  EvalOptions o = Quick(1);
+  o.split = "test";
+  const EvalResult r = Evaluate(v, F().prompt_data, o);
+  const envs::Family& f = envs::FindFamily("cheetah-vel");
+  for (const auto& t : r.tasks) {
+    ASSERT_GE(t.task_id, 0);
+    const double goal = f.tasks[t.family_index].params.begin()->second;
+    double best = 1e300;
+    int want = -1;
+    for (size_t i = 0; i < kTrain.size(); ++i) {
+      const double d = std::fabs(f.tasks[kTrain[i]].params.begin()->second - goal);
+      if (d < best) best = d, want = static_cast<int>(i);
+    }
+    EXPECT_EQ(t.task_id, want) << t.name;
+  }
+}
+
+}  // namespace
+}  // namespace harmodt::eval
