@@ -55,8 +55,12 @@ RunInfo LoadRunInfo(const std::string& dir) {
   if (r.name.empty())
     r.name = std::filesystem::path(dir).lexically_normal().parent_path().filename().string();
   const nlohmann::json cfg = ReadJson(dir + "/config.json", true);
+  HARMODT_REQUIRE(cfg.is_object(), "'{}/config.json' is not a JSON object", dir);
   r.method = cfg.value("method", "?");
-  const std::string data = cfg.value("data", "");
+  // The dataset path is "dataset" (the "data" group holds the sampler settings).
+  std::string data;
+  for (const char* k : {"dataset", "data"})
+    if (data.empty() && cfg.contains(k) && cfg[k].is_string()) data = cfg[k].get<std::string>();
   r.masked = r.method.rfind("harmodt", 0) == 0;
   if (cfg.contains("masks")) r.sparsity = cfg["masks"].value("sparsity", 0.0);
   if (cfg.contains("train")) r.seed = cfg["train"].value("seed", int64_t{0});
