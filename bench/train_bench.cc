@@ -57,10 +57,14 @@ void BM_Matmul(benchmark::State& st) {
     benchmark::DoNotOptimize(c.data_ptr<float>());
   }
   st.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * k * m, benchmark::Counter::kIsIterationInvariantRate,
-                                               benchmark::Counter::kIs1000);
+                                              benchmark::Counter::kIs1000);
   st.counters["GFLOP/s"].value /= 1e9;
 }
-BENCHMARK(BM_Matmul)->Args({1024, 1024, 1024})->Args({600, 256, 1024})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Matmul)
+    ->Args({1024, 1024, 1024})
+    ->Args({600, 256, 1024})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void TrainIteration(benchmark::State& st, const std::string& preset, const std::string& method) {
   Trainer tr(Config(preset, method), Data(5));

@@ -1,7 +1,6 @@
 // harmodt masks DIR: per task the density of the masked set and of each layer, and the pairwise
 // overlap (Jaccard) of the tasks' masks; --json prints one object (what the report's figures use).
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -22,7 +21,8 @@ nlohmann::json MasksJson(const train::LoadedRun& run) {
   nlohmann::json tasks = nlohmann::json::object();
   for (int i = 0; i < m.num_tasks(); ++i) {
     nlohmann::json per_layer = nlohmann::json::object();
-    for (size_t l = 0; l < m.layers().size(); ++l) per_layer[m.layers()[l].name] = m.LayerDensity(i, static_cast<int>(l));
+    for (size_t l = 0; l < m.layers().size(); ++l)
+      per_layer[m.layers()[l].name] = m.LayerDensity(i, static_cast<int>(l));
     tasks[run.task_names[i]] = {{"density", m.Density(i)}, {"layers", per_layer}};
   }
   j["tasks"] = tasks;
@@ -42,7 +42,8 @@ void PrintTable(const train::LoadedRun& run) {
   std::printf("%s: %d tasks, %lld masked entries per task\n\n", run.cfg.method.c_str(), m.num_tasks(),
               static_cast<long long>(m.size()));
   std::printf("%-28s %8s\n", "task", "density");
-  for (int i = 0; i < m.num_tasks(); ++i) std::printf("%-28s %8.4f\n", run.task_names[i].c_str(), m.Density(i));
+  for (int i = 0; i < m.num_tasks(); ++i)
+    std::printf("%-28s %8.4f\n", run.task_names[i].c_str(), m.Density(i));
   std::printf("\nper-layer density (rows: layers, columns: tasks)\n");
   for (size_t l = 0; l < m.layers().size(); ++l) {
     std::printf("%-28s", m.layers()[l].name.c_str());
@@ -64,14 +65,17 @@ void PrintTable(const train::LoadedRun& run) {
 void AddMasksCommand(CLI::App& app) {
   auto dir = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  auto* c = app.add_subcommand("masks", "show the task masks of a run: densities per layer and pairwise overlap");
+  auto* c =
+      app.add_subcommand("masks", "show the task masks of a run: densities per layer and pairwise overlap");
   c->add_option("DIR", *dir, "run folder or checkpoint file")->required();
   c->add_flag("--json", *json, "print one JSON object");
   c->callback([dir, json]() {
     const train::LoadedRun run = train::LoadRun(*dir);
     HARMODT_REQUIRE(run.method.masked, "'{}' is a {} run, which has no task masks", *dir, run.cfg.method);
-    if (*json) std::printf("%s\n", MasksJson(run).dump(2).c_str());
-    else PrintTable(run);
+    if (*json)
+      std::printf("%s\n", MasksJson(run).dump(2).c_str());
+    else
+      PrintTable(run);
   });
 }
 

@@ -3,7 +3,6 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -54,20 +53,22 @@ void RunTrain(TrainArgs& a) {
   if (a.threads >= 0) cfg.train.threads = a.threads;
   if (!a.device.empty()) cfg.train.device = a.device;
   if (a.help_config) {
-    for (const auto& f : cfg.List()) std::printf("  %-26s %-12s %s\n", f.key.c_str(), f.value.c_str(), f.doc.c_str());
+    for (const auto& f : cfg.List())
+      std::printf("  %-26s %-12s %s\n", f.key.c_str(), f.value.c_str(), f.doc.c_str());
     return;
   }
   HARMODT_REQUIRE(!a.out.empty(), "--out is required");
   cfg.Validate();
   const data::Dataset ds = LoadDataset(cfg.data, a.synthetic_tasks, static_cast<uint64_t>(cfg.train.seed));
   train::Trainer trainer(cfg, ds);
-  std::fprintf(stderr, "%s on %s: %zu tasks, %lld transitions; model %lld parameters (%d layers, %d heads, %d embed)",
-               cfg.method.c_str(), cfg.data.c_str(), ds.tasks.size(), static_cast<long long>(ds.Transitions()),
-               static_cast<long long>(trainer.model()->NumParams()), cfg.model.layers, cfg.model.heads,
-               cfg.model.embed);
+  std::fprintf(stderr,
+               "%s on %s: %zu tasks, %lld transitions; model %lld parameters (%d layers, %d heads, %d embed)",
+               cfg.method.c_str(), cfg.data.c_str(), ds.tasks.size(),
+               static_cast<long long>(ds.Transitions()), static_cast<long long>(trainer.model()->NumParams()),
+               cfg.model.layers, cfg.model.heads, cfg.model.embed);
   if (trainer.masked_set())
-    std::fprintf(stderr, "; masked set %lld entries, density %.4f", static_cast<long long>(trainer.masked_set()->size()),
-                 trainer.task_masks().Density(0));
+    std::fprintf(stderr, "; masked set %lld entries, density %.4f",
+                 static_cast<long long>(trainer.masked_set()->size()), trainer.task_masks().Density(0));
   std::fprintf(stderr, "\n");
   std::signal(SIGINT, [](int) { train::Trainer::RequestStop(); });
   trainer.Run(a.out, !a.quiet, a.stop_at);
@@ -80,8 +81,10 @@ void RunTrain(TrainArgs& a) {
 void AddTrainCommand(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   auto* c = app.add_subcommand("train", "train HarmoDT or a baseline on a multi-task dataset");
-  c->add_option("--data", a->data, "dataset .h5 file, or 'synthetic' for built-in synthetic tasks")->capture_default_str();
-  c->add_option("--method", a->method, "harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt")->capture_default_str();
+  c->add_option("--data", a->data, "dataset .h5 file, or 'synthetic' for built-in synthetic tasks")
+      ->capture_default_str();
+  c->add_option("--method", a->method, "harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt")
+      ->capture_default_str();
   c->add_option("--out", a->out, "run folder (config.json, metrics.jsonl, checkpoint)");
   c->add_option("--steps", a->steps, "total iterations (train.steps)");
   c->add_option("--seed", a->seed, "run seed (train.seed)");
@@ -90,7 +93,8 @@ void AddTrainCommand(CLI::App& app) {
   c->add_option("--device", a->device, "cpu or cuda (train.device)");
   c->add_option("--config", a->config_file, "JSON config file applied before --set");
   c->add_option("--set", a->sets, "override group.key=value (e.g. model.preset=paper, masks.sparsity=0.3)");
-  c->add_option("--synthetic-tasks", a->synthetic_tasks, "number of tasks for --data synthetic")->capture_default_str();
+  c->add_option("--synthetic-tasks", a->synthetic_tasks, "number of tasks for --data synthetic")
+      ->capture_default_str();
   c->add_flag("--help-config", a->help_config, "list every config key with its default and exit");
   c->add_flag("--quiet", a->quiet, "no progress bar");
   c->callback([a]() { RunTrain(*a); });

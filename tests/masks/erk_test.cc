@@ -51,7 +51,8 @@ TEST(Erk, PaperBodyDensitiesMatchClosedForm) {
   // One paper-size block (D = 256) + final LN at S = 0.2. Closed form, computed independently: the
   // dense layers are the k largest raw_l; take the smallest k for which the next layer stays < 1.
   const int64_t D = 256;
-  auto layers = Layers({{D}, {D}, {3 * D, D}, {3 * D}, {D, D}, {D}, {D}, {D}, {4 * D, D}, {4 * D}, {D, 4 * D}, {D}, {D}, {D}});
+  auto layers = Layers(
+      {{D}, {D}, {3 * D, D}, {3 * D}, {D, D}, {D}, {D}, {D}, {4 * D, D}, {4 * D}, {D, 4 * D}, {D}, {D}, {D}});
   auto sol = SolveErk(layers, 0.2);
   std::vector<std::pair<double, size_t>> by_raw;
   int64_t n = 0;
@@ -69,8 +70,10 @@ TEST(Erk, PaperBodyDensitiesMatchClosedForm) {
     double dense_n = 0, sparse = 0;
     for (size_t q = 0; q < by_raw.size(); ++q) {
       const auto& L = layers[by_raw[q].second];
-      if (q < k) dense_n += L.numel;
-      else sparse += by_raw[q].first * L.numel;
+      if (q < k)
+        dense_n += L.numel;
+      else
+        sparse += by_raw[q].first * L.numel;
     }
     eps = (target - dense_n) / sparse;
     if (k == by_raw.size() || eps * by_raw[k].first < 1.0) break;

@@ -22,9 +22,9 @@ TaskMasks Toy(const std::vector<std::vector<int>>& on) {
 
 TEST(Schedule, AlphaMatchesFormula) {
   const int64_t E = 1000000;
-  EXPECT_EQ(AlphaT(0, E, 0, 100), 0);            // ceil(eta_min)
-  EXPECT_EQ(AlphaT(E / 4, E, 0, 100), 50);       // cos(pi/2) = 0 -> (eta_max + eta_min) / 2
-  EXPECT_EQ(AlphaT(E / 2, E, 0, 100), 100);      // cos(pi) = -1 -> eta_max
+  EXPECT_EQ(AlphaT(0, E, 0, 100), 0);        // ceil(eta_min)
+  EXPECT_EQ(AlphaT(E / 4, E, 0, 100), 50);   // cos(pi/2) = 0 -> (eta_max + eta_min) / 2
+  EXPECT_EQ(AlphaT(E / 2, E, 0, 100), 100);  // cos(pi) = -1 -> eta_max
   EXPECT_EQ(AlphaT(E, E, 0, 100), 0);
   EXPECT_EQ(AlphaT(E / 4, E, 10, 100), 55);
   // t = E/8: 100 - 50 (1 + cos(pi/4)) = 14.64... -> 15
@@ -47,10 +47,11 @@ TEST(MaskUpdate, HandComputedMagnitudeCase) {
   // Task 1: j2: 0.25 + 0.05 = 0.3; j3: 0.45 + 0.3 = 0.75; j4: 2 + 0.01 = 2.01; j5: 0.02 + 0.02 = 0.04
   //   -> prune 1 = {5}.
   MaskUpdater up(cfg);
-  auto p0 = up.PruneSet(m.row(0), 6, g_bar[0], std::vector<float>{0.5f, -1, 0.5f, -0.45f, 1, 0.1f}.data(), theta, 1.0, 2);
+  auto p0 = up.PruneSet(m.row(0), 6, g_bar[0], std::vector<float>{0.5f, -1, 0.5f, -0.45f, 1, 0.1f}.data(),
+                        theta, 1.0, 2);
   EXPECT_EQ(p0, (std::vector<int64_t>{3, 2}));
-  // Dense gradients for recovery: task 0 g = {.., .., .., .., 3, -1}: g * g_hat on inactive {4,5} = {3, -0.1} -> recover 4.
-  // Task 1 g = {-1, 2, ...}: g * g_hat on inactive {0,1} = {-0.5, -2} -> recover 0 (largest).
+  // Dense gradients for recovery: task 0 g = {.., .., .., .., 3, -1}: g * g_hat on inactive {4,5} = {3, -0.1}
+  // -> recover 4. Task 1 g = {-1, 2, ...}: g * g_hat on inactive {0,1} = {-0.5, -2} -> recover 0 (largest).
   const float dense[2][6] = {{9, 9, 9, 9, 3, -1}, {-1, 2, 9, 9, 9, 9}};
   MaskUpdateInputs in;
   in.theta = theta;

@@ -1,9 +1,9 @@
 // The Prompt Decision Transformer: parameter count at the paper preset, causality, padding and
 // loss masking, prompt conditioning, MTDT task-ID conditioning, and the body override.
+#include "harmodt/model/prompt_dt.h"
+
 #include <gtest/gtest.h>
 #include <torch/torch.h>
-
-#include "harmodt/model/prompt_dt.h"
 
 namespace harmodt::model {
 namespace {
@@ -42,8 +42,10 @@ TEST(PromptDT, PaperPresetParameterCount) {
   c.ApplyPreset("paper");
   PromptDT m(c, /*obs=*/39, /*act=*/4, /*tasks=*/50);
   const int64_t D = 256, L = 6;
-  const int64_t block = 2 * D + (3 * D * D + 3 * D) + (D * D + D) + 2 * D + (4 * D * D + 4 * D) + (4 * D * D + D);
-  const int64_t emb = (D * 39 + D) + (D * 4 + D) + (D + D) + 1000 * D + 2 * D;  // state, action, return, time, LN
+  const int64_t block =
+      2 * D + (3 * D * D + 3 * D) + (D * D + D) + 2 * D + (4 * D * D + 4 * D) + (4 * D * D + D);
+  const int64_t emb =
+      (D * 39 + D) + (D * 4 + D) + (D + D) + 1000 * D + 2 * D;  // state, action, return, time, LN
   const int64_t prompt = (D * 39 + D) + (D * 4 + D) + (D + D) + 1000 * D;
   const int64_t head = 4 * D + 4;
   EXPECT_EQ(m->NumParams(), L * block + 2 * D + emb + prompt + head);

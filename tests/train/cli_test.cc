@@ -7,9 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace {
 
@@ -36,7 +35,8 @@ std::string Tmp(const std::string& name) {
   return d.string();
 }
 
-const std::string kTiny = " --data synthetic --threads 1 --quiet --set model.preset=tiny --set model.context=4 ";
+const std::string kTiny =
+    " --data synthetic --threads 1 --quiet --set model.preset=tiny --set model.context=4 ";
 
 TEST(TrainCli, UnknownConfigKeyNamesTheKey) {
   auto r = RunCli("train --out " + Tmp("a") + kTiny + "--set masks.sparsty=0.3");
@@ -85,7 +85,7 @@ TEST(TrainCli, ConfigFileUnknownKeyIsRejected) {
 TEST(TrainCli, ShortRunWritesAllOutputsAndMasksCommandReadsThem) {
   const std::string out = Tmp("run");
   auto r = RunCli("train --method harmodt-f --out " + out + kTiny +
-               "--steps 12 --set masks.interval=4 --set masks.eta_max=10 --set train.log_every=4");
+                  "--steps 12 --set masks.interval=4 --set masks.eta_max=10 --set train.log_every=4");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("parameters"), std::string::npos);  // prints the parameter count
   auto cfg = nlohmann::json::parse(std::ifstream(out + "/config.json"));

@@ -60,8 +60,10 @@ TEST(MaskedStep, OnlyActiveEntriesAndTheirMomentsChange) {
         changed_inside += BitEqual(now, was, j) ? 0 : 1;
       } else {
         ASSERT_TRUE(BitEqual(now, was, j)) << L.name << "[" << j << "] changed outside the mask";
-        ASSERT_TRUE(BitEqual(tr.optimizer().exp_avg()[l], m0[l], j)) << L.name << " exp_avg moved outside the mask";
-        ASSERT_TRUE(BitEqual(tr.optimizer().exp_avg_sq()[l], v0[l], j)) << L.name << " exp_avg_sq moved outside";
+        ASSERT_TRUE(BitEqual(tr.optimizer().exp_avg()[l], m0[l], j))
+            << L.name << " exp_avg moved outside the mask";
+        ASSERT_TRUE(BitEqual(tr.optimizer().exp_avg_sq()[l], v0[l], j))
+            << L.name << " exp_avg_sq moved outside";
         ++checked_outside;
       }
     }
@@ -92,7 +94,8 @@ TEST(MaskedStep, MomentsOutsideTheMaskAreUntouched) {
 }
 
 TEST(MaskedStep, CpuKernelsMatchTorchOps) {
-  auto p = torch::randn({4097}), g = torch::randn({4097}), m = torch::randn({4097}) * 0.1, v = torch::rand({4097}) * 0.1;
+  auto p = torch::randn({4097}), g = torch::randn({4097}), m = torch::randn({4097}) * 0.1,
+       v = torch::rand({4097}) * 0.1;
   std::vector<uint64_t> row(70);
   std::mt19937_64 rng(3);
   for (auto& w : row) w = rng();

@@ -1,10 +1,10 @@
 // Errors: UsageError is bad input (a file, key or flag the user gave); the CLI maps it to exit
 // code 2. Anything else that escapes is a bug and exits 1.
 #pragma once
+#include <fmt/format.h>
+
 #include <stdexcept>
 #include <string>
-
-#include <fmt/format.h>
 
 namespace harmodt::core {
 
@@ -22,7 +22,7 @@ template <typename... Args>
 }  // namespace harmodt::core
 
 // Checks user-facing input; on failure throws UsageError with the formatted message.
-#define HARMODT_REQUIRE(cond, ...)                  \
-  do {                                              \
+#define HARMODT_REQUIRE(cond, ...)                        \
+  do {                                                    \
     if (!(cond)) ::harmodt::core::FailUsage(__VA_ARGS__); \
   } while (0)

@@ -1,10 +1,9 @@
 #include "harmodt/core/progress.h"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cstdio>
-
-#include <fmt/format.h>
 
 namespace harmodt::core {
 
@@ -50,9 +49,9 @@ void Progress::Draw(bool final) {
   constexpr int kWidth = 24;
   int filled = static_cast<int>(frac * kWidth + 0.5);
   std::string bar = std::string(filled, '#') + std::string(kWidth - filled, '.');
-  std::string line = fmt::format("{} [{}] {}/{} {:.1f}/s {} {}{}", label_, bar, done_, total_, rate,
-                                 final ? "took" : "ETA", FormatDuration(final ? elapsed : eta),
-                                 metrics_.empty() ? "" : "  ", metrics_);
+  std::string line =
+      fmt::format("{} [{}] {}/{} {:.1f}/s {} {}{}", label_, bar, done_, total_, rate, final ? "took" : "ETA",
+                  FormatDuration(final ? elapsed : eta), metrics_.empty() ? "" : "  ", metrics_);
   if (tty_) {
     std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), final ? "\n" : "");
   } else {

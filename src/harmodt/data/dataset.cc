@@ -36,17 +36,25 @@ int Dataset::TaskIndex(const std::string& name) const {
   return -1;
 }
 
-static void ValidateEpisode(const std::string& origin, const std::string& task, const char* set,
-                            size_t idx, const Episode& e, int S, int A) {
-  const auto where = [&](const char* key) { return fmt::format("'{}': task '{}', {}[{}], key '{}'", origin, task, set, idx, key); };
+static void ValidateEpisode(const std::string& origin, const std::string& task, const char* set, size_t idx,
+                            const Episode& e, int S, int A) {
+  const auto where = [&](const char* key) {
+    return fmt::format("'{}': task '{}', {}[{}], key '{}'", origin, task, set, idx, key);
+  };
   HARMODT_REQUIRE(e.length > 0, "{}: empty episode", where("length"));
   const size_t T = static_cast<size_t>(e.length);
-  HARMODT_REQUIRE(e.obs.size() == T * S, "{}: has {} values, expected {} x {}", where("observations"), e.obs.size(), T, S);
-  HARMODT_REQUIRE(e.actions.size() == T * A, "{}: has {} values, expected {} x {}", where("actions"), e.actions.size(), T, A);
-  HARMODT_REQUIRE(e.rewards.size() == T, "{}: has {} values, expected {}", where("rewards"), e.rewards.size(), T);
-  HARMODT_REQUIRE(e.terminals.size() == T, "{}: has {} values, expected {}", where("terminals"), e.terminals.size(), T);
-  HARMODT_REQUIRE(e.truncations.size() == T, "{}: has {} values, expected {}", where("truncations"), e.truncations.size(), T);
-  HARMODT_REQUIRE(e.success.size() == T, "{}: has {} values, expected {}", where("success"), e.success.size(), T);
+  HARMODT_REQUIRE(e.obs.size() == T * S, "{}: has {} values, expected {} x {}", where("observations"),
+                  e.obs.size(), T, S);
+  HARMODT_REQUIRE(e.actions.size() == T * A, "{}: has {} values, expected {} x {}", where("actions"),
+                  e.actions.size(), T, A);
+  HARMODT_REQUIRE(e.rewards.size() == T, "{}: has {} values, expected {}", where("rewards"), e.rewards.size(),
+                  T);
+  HARMODT_REQUIRE(e.terminals.size() == T, "{}: has {} values, expected {}", where("terminals"),
+                  e.terminals.size(), T);
+  HARMODT_REQUIRE(e.truncations.size() == T, "{}: has {} values, expected {}", where("truncations"),
+                  e.truncations.size(), T);
+  HARMODT_REQUIRE(e.success.size() == T, "{}: has {} values, expected {}", where("success"), e.success.size(),
+                  T);
   auto finite = [](const std::vector<float>& v) {
     return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
   };
@@ -56,16 +64,18 @@ static void ValidateEpisode(const std::string& origin, const std::string& task, 
 }
 
 void Dataset::Validate(const std::string& origin) const {
-  HARMODT_REQUIRE(format_version == kFormatVersion, "'{}': unknown format version {} (this build reads {})", origin,
-                  format_version, kFormatVersion);
-  HARMODT_REQUIRE(obs_dim > 0 && act_dim > 0, "'{}': obs_dim and act_dim must be positive (got {}, {})", origin,
-                  obs_dim, act_dim);
+  HARMODT_REQUIRE(format_version == kFormatVersion, "'{}': unknown format version {} (this build reads {})",
+                  origin, format_version, kFormatVersion);
+  HARMODT_REQUIRE(obs_dim > 0 && act_dim > 0, "'{}': obs_dim and act_dim must be positive (got {}, {})",
+                  origin, obs_dim, act_dim);
   HARMODT_REQUIRE(!tasks.empty(), "'{}': the dataset has no tasks", origin);
   HARMODT_REQUIRE(return_scale > 0, "'{}': return_scale must be positive", origin);
   for (const auto& t : tasks) {
     HARMODT_REQUIRE(!t.episodes.empty(), "'{}': task '{}' has no episodes", origin, t.name);
-    for (size_t i = 0; i < t.episodes.size(); ++i) ValidateEpisode(origin, t.name, "episodes", i, t.episodes[i], obs_dim, act_dim);
-    for (size_t i = 0; i < t.prompts.size(); ++i) ValidateEpisode(origin, t.name, "prompts", i, t.prompts[i], obs_dim, act_dim);
+    for (size_t i = 0; i < t.episodes.size(); ++i)
+      ValidateEpisode(origin, t.name, "episodes", i, t.episodes[i], obs_dim, act_dim);
+    for (size_t i = 0; i < t.prompts.size(); ++i)
+      ValidateEpisode(origin, t.name, "prompts", i, t.prompts[i], obs_dim, act_dim);
   }
 }
 
@@ -98,7 +108,9 @@ static StateStats StatsOver(const Dataset& ds, int first, int last) {
 }
 
 StateStats ComputeStateStats(const Dataset& ds, int task) { return StatsOver(ds, task, task + 1); }
-StateStats ComputeGlobalStateStats(const Dataset& ds) { return StatsOver(ds, 0, static_cast<int>(ds.tasks.size())); }
+StateStats ComputeGlobalStateStats(const Dataset& ds) {
+  return StatsOver(ds, 0, static_cast<int>(ds.tasks.size()));
+}
 
 ReturnStats ComputeReturnStats(const TaskData& task) {
   ReturnStats r;

@@ -14,10 +14,10 @@ namespace harmodt::data {
 constexpr int kFormatVersion = 1;
 
 struct Episode {
-  int length = 0;                 // T
-  std::vector<float> obs;         // [T, S] row-major: the observation at which action t was taken
-  std::vector<float> actions;     // [T, A]
-  std::vector<float> rewards;     // [T]
+  int length = 0;                    // T
+  std::vector<float> obs;            // [T, S] row-major: the observation at which action t was taken
+  std::vector<float> actions;        // [T, A]
+  std::vector<float> rewards;        // [T]
   std::vector<uint8_t> terminals;    // [T] 1 where the MDP ended after step t
   std::vector<uint8_t> truncations;  // [T] 1 where the time limit ended the episode after step t
   std::vector<uint8_t> success;      // [T] info.success at step t (all 0 where undefined)
@@ -38,11 +38,11 @@ struct TaskData {
 };
 
 struct Dataset {
-  std::string family;        // env family name ("cheetah-vel", "mt10", "synthetic", ...)
-  int obs_dim = 0;           // S
-  int act_dim = 0;           // A
-  std::string collector;     // "sac", "scripted-expert", "npz-import", "synthetic"
-  std::string quality;       // "near-optimal", "sub-optimal", "expert", ""
+  std::string family;     // env family name ("cheetah-vel", "mt10", "synthetic", ...)
+  int obs_dim = 0;        // S
+  int act_dim = 0;        // A
+  std::string collector;  // "sac", "scripted-expert", "npz-import", "synthetic"
+  std::string quality;    // "near-optimal", "sub-optimal", "expert", ""
   uint64_t seed = 0;
   int horizon = 0;           // max episode length
   double return_scale = 1;   // RTG scale of the suite

@@ -97,7 +97,8 @@ void SegmentSampler::WritePrompt(int task, int b, std::mt19937_64* rng, Batch* o
   for (int k = 0; k < len; ++k) {
     const int t = start + k, row = b * P_ + pad + k;
     Normalise(task, &e.obs[static_cast<size_t>(t) * S], &out->prompt_states[static_cast<size_t>(row) * S]);
-    std::copy_n(&e.actions[static_cast<size_t>(t) * A], A, &out->prompt_actions[static_cast<size_t>(row) * A]);
+    std::copy_n(&e.actions[static_cast<size_t>(t) * A], A,
+                &out->prompt_actions[static_cast<size_t>(row) * A]);
     out->prompt_rtg[row] = static_cast<float>(rtg[t] / ds_.return_scale);
     out->prompt_timesteps[row] = std::min(t, cfg_.max_ep_len - 1);
     out->prompt_mask[row] = 1.0f;

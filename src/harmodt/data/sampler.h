@@ -16,14 +16,15 @@ namespace harmodt::data {
 
 struct SamplerConfig {
   std::string normalization = "per_task";  // per_task (HarmoDT reference) | global (Prompt-DT) | none
-  int prompt_holdout = 5;       // when a task has no prompt episodes: hold out this many top-return episodes
+  int prompt_holdout = 5;  // when a task has no prompt episodes: hold out this many top-return episodes
   std::string prompt_position = "last";  // last: the last P steps before the final one; random: any window
-  int max_ep_len = 1000;        // timesteps are clipped to max_ep_len - 1
+  int max_ep_len = 1000;                 // timesteps are clipped to max_ep_len - 1
 
   template <class V>
   void Visit(V& v) {
     v("normalization", normalization, "state normalisation: per_task, global or none");
-    v("prompt_holdout", prompt_holdout, "top-return episodes held out per task for prompts when the file has none");
+    v("prompt_holdout", prompt_holdout,
+      "top-return episodes held out per task for prompts when the file has none");
     v("prompt_position", prompt_position, "prompt window: last (before the final step) or random");
   }
   void Validate() const;
@@ -32,11 +33,11 @@ struct SamplerConfig {
 // A batch in plain arrays (row-major), ready to be wrapped as tensors.
 struct Batch {
   int B = 0, K = 0, P = 0, S = 0, A = 0;
-  std::vector<float> states, actions, rtg, mask;          // [B,K,S] [B,K,A] [B,K] [B,K]
-  std::vector<int64_t> timesteps;                         // [B,K]
+  std::vector<float> states, actions, rtg, mask;                              // [B,K,S] [B,K,A] [B,K] [B,K]
+  std::vector<int64_t> timesteps;                                             // [B,K]
   std::vector<float> prompt_states, prompt_actions, prompt_rtg, prompt_mask;  // [B,P,S] [B,P,A] [B,P] [B,P]
-  std::vector<int64_t> prompt_timesteps;                  // [B,P]
-  std::vector<int64_t> task_ids;                          // [B]
+  std::vector<int64_t> prompt_timesteps;                                      // [B,P]
+  std::vector<int64_t> task_ids;                                              // [B]
   void Resize(int b, int k, int p, int s, int a);
 };
 
@@ -51,7 +52,9 @@ class SegmentSampler {
   // the best-return prompt episode).
   void WritePrompt(int task, int b, std::mt19937_64* rng, Batch* out) const;
 
-  const StateStats& stats(int task) const { return cfg_.normalization == "global" ? global_ : per_task_[task]; }
+  const StateStats& stats(int task) const {
+    return cfg_.normalization == "global" ? global_ : per_task_[task];
+  }
   // Training episode indices of `task` (prompt hold-outs removed).
   const std::vector<int>& train_episodes(int task) const { return train_eps_[task]; }
   const std::vector<const Episode*>& prompt_episodes(int task) const { return prompt_eps_[task]; }
@@ -65,9 +68,9 @@ class SegmentSampler {
   int K_, P_;
   std::vector<StateStats> per_task_;
   StateStats global_;
-  std::vector<std::vector<int>> train_eps_;                 // per task
-  std::vector<std::vector<int64_t>> cum_len_;               // per task: cumulative lengths of train_eps_
-  std::vector<std::vector<const Episode*>> prompt_eps_;     // per task, best return first
+  std::vector<std::vector<int>> train_eps_;              // per task
+  std::vector<std::vector<int64_t>> cum_len_;            // per task: cumulative lengths of train_eps_
+  std::vector<std::vector<const Episode*>> prompt_eps_;  // per task, best return first
 };
 
 // Undiscounted suffix sums of `rewards` (the returns-to-go), unscaled.

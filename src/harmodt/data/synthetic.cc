@@ -33,7 +33,8 @@ Dataset MakeSyntheticDataset(const SyntheticConfig& cfg) {
     task.params["sigma"] = sigma;
     std::vector<float> W(shared.size());
     for (size_t k = 0; k < W.size(); ++k)
-      W[k] = sigma * (shared[k] + static_cast<float>(cfg.task_noise) * normal(rng) / std::sqrt(static_cast<float>(S)));
+      W[k] = sigma * (shared[k] +
+                      static_cast<float>(cfg.task_noise) * normal(rng) / std::sqrt(static_cast<float>(S)));
     for (int e = 0; e < cfg.episodes; ++e) {
       const float noise = cfg.episodes > 1 ? static_cast<float>(e) / (cfg.episodes - 1) : 0.0f;  // 0 = expert
       Episode ep;

@@ -13,8 +13,8 @@ namespace harmodt::data {
 
 struct SyntheticConfig {
   int tasks = 4;
-  int episodes = 24;      // per task
-  int horizon = 40;       // steps per episode
+  int episodes = 24;  // per task
+  int horizon = 40;   // steps per episode
   int obs_dim = 6;
   int act_dim = 3;
   double task_noise = 0.3;  // spread of W_i around the shared W

@@ -10,9 +10,9 @@
 namespace harmodt::masks {
 
 struct HarmonyResult {
-  double averaged = 0;              // Definition 3.2 over all tasks
-  std::vector<double> per_task;     // the same average for each task
-  double defined_fraction = 0;      // share of (i, j) terms that were defined
+  double averaged = 0;           // Definition 3.2 over all tasks
+  std::vector<double> per_task;  // the same average for each task
+  double defined_fraction = 0;   // share of (i, j) terms that were defined
 };
 
 // g: [N, n] row-major task gradients.

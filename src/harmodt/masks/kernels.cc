@@ -48,8 +48,8 @@ double MaskedSumSquares(const torch::Tensor& g, const uint64_t* row, int64_t off
   return total;
 }
 
-void AdamWKernel(torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m, torch::Tensor& v, const uint64_t* row,
-                 int64_t off, const AdamWScalars& s) {
+void AdamWKernel(torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m, torch::Tensor& v,
+                 const uint64_t* row, int64_t off, const AdamWScalars& s) {
   float* P = p.data_ptr<float>();
   const float* G = g.data_ptr<float>();
   float* M = m.data_ptr<float>();
@@ -59,7 +59,8 @@ void AdamWKernel(torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m, tor
   const float b1 = static_cast<float>(s.beta1), b2 = static_cast<float>(s.beta2);
   const float c1 = static_cast<float>(1.0 - s.beta1), c2 = static_cast<float>(1.0 - s.beta2);
   const float step_size = static_cast<float>(s.lr / (1.0 - std::pow(s.beta1, static_cast<double>(s.step))));
-  const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(1.0 - std::pow(s.beta2, static_cast<double>(s.step))));
+  const float inv_sqrt_bc2 =
+      static_cast<float>(1.0 / std::sqrt(1.0 - std::pow(s.beta2, static_cast<double>(s.step))));
   const float eps = static_cast<float>(s.eps), gs = static_cast<float>(s.grad_scale);
   at::parallel_for(0, n, kGrain, [&](int64_t b, int64_t e) {
     for (int64_t j = b; j < e; ++j) {

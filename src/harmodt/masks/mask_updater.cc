@@ -57,8 +57,9 @@ std::vector<int64_t> SmallestK(int64_t n, int64_t k, Want want, Score score) {
 
 }  // namespace
 
-std::vector<int64_t> MaskUpdater::PruneSet(const uint64_t* row, int64_t n, const float* g_bar_i, const float* g_hat,
-                                           const float* theta, double loss_i, int64_t alpha) const {
+std::vector<int64_t> MaskUpdater::PruneSet(const uint64_t* row, int64_t n, const float* g_bar_i,
+                                           const float* g_hat, const float* theta, double loss_i,
+                                           int64_t alpha) const {
   const double lam = cfg_.lambda, w = cfg_.agreement_weight;
   const double inv_loss = loss_i > 0 ? 1.0 / loss_i : 0.0;
   auto active = [&](int64_t j) { return Bit(row, j); };
@@ -75,8 +76,8 @@ std::vector<int64_t> MaskUpdater::PruneSet(const uint64_t* row, int64_t n, const
   });
 }
 
-std::vector<int64_t> MaskUpdater::RecoverSet(const uint64_t* row, int64_t n, const float* g_i, const float* g_hat,
-                                             int64_t alpha) {
+std::vector<int64_t> MaskUpdater::RecoverSet(const uint64_t* row, int64_t n, const float* g_i,
+                                             const float* g_hat, int64_t alpha) {
   return SmallestK(
       n, alpha, [&](int64_t j) { return !Bit(row, j); },
       [&](int64_t j) { return -static_cast<double>(g_i[j]) * g_hat[j]; });

@@ -3,10 +3,10 @@
 //   g_i     = grad L_i(theta)                        (dense gradient, for recovery)
 //   g_hat   = mean_i g_bar_i
 //   A_i     = g_bar_i * g_hat                        (agreement score, Definition 4.1)
-//   I_i     = |theta * M_i|  (HarmoDT-M)  or  (grad log L_i(theta * M_i) * M_i)^2 = (g_bar_i / L_i)^2 (HarmoDT-F)
-//   H_i     = A_i + lambda I_i where M_i = 1, +inf where M_i = 0 (eq. 11)
-//   M_i    -= ArgBtmK_alpha(H_i)                    (weights masking, eq. 12)
-//   M_i    += ArgTopK_alpha(g_i * g_hat) over entries inactive before this update (weights recovery, eq. 13)
+//   I_i     = |theta * M_i|  (HarmoDT-M)  or  (grad log L_i(theta * M_i) * M_i)^2 = (g_bar_i / L_i)^2
+//   (HarmoDT-F) H_i     = A_i + lambda I_i where M_i = 1, +inf where M_i = 0 (eq. 11) M_i    -=
+//   ArgBtmK_alpha(H_i)                    (weights masking, eq. 12) M_i    += ArgTopK_alpha(g_i * g_hat) over
+//   entries inactive before this update (weights recovery, eq. 13)
 // "Inactive before this update" follows the text ("recover previously masked parameters"): an entry
 // pruned in this update cannot come back in the same update. Prune and recover counts are equal
 // (min(alpha, active, inactive)), so every task's density stays exactly constant. Ties break on the

@@ -8,9 +8,10 @@
 
 namespace harmodt::masks {
 
-MaskedParamSet::MaskedParamSet(const std::vector<model::NamedParam>& body, const std::string& scope) : body_(body) {
-  HARMODT_REQUIRE(scope == "blocks" || scope == "block_weights", "masks.scope '{}': expected blocks or block_weights",
-                  scope);
+MaskedParamSet::MaskedParamSet(const std::vector<model::NamedParam>& body, const std::string& scope)
+    : body_(body) {
+  HARMODT_REQUIRE(scope == "blocks" || scope == "block_weights",
+                  "masks.scope '{}': expected blocks or block_weights", scope);
   layer_of_.assign(body_.size(), -1);
   for (size_t k = 0; k < body_.size(); ++k) {
     const auto& bp = body_[k];
@@ -89,9 +90,10 @@ double MaskedAdamW::Step(const uint64_t* row, double lr, double clip) {
     if (grads[k].device().is_cpu()) {
       sumsq += MaskedSumSquares(grads[k], l >= 0 ? row : nullptr, l >= 0 ? set_->layers()[l].offset : 0);
     } else {
-      auto g = l >= 0 ? grads[k] * UnpackMask(row, set_->layers()[l].offset, grads[k].numel(), grads[k].device())
-                                      .view(grads[k].sizes())
-                      : grads[k];
+      auto g = l >= 0
+                   ? grads[k] * UnpackMask(row, set_->layers()[l].offset, grads[k].numel(), grads[k].device())
+                                    .view(grads[k].sizes())
+                   : grads[k];
       sumsq += g.pow(2).sum().item<double>();
     }
   }
@@ -107,7 +109,8 @@ double MaskedAdamW::Step(const uint64_t* row, double lr, double clip) {
     const int l = MaskedLayer(k, row);
     torch::Tensor p = all_[k].tensor;
     if (p.device().is_cpu()) {
-      AdamWKernel(p, grads[k], m_[k], v_[k], l >= 0 ? row : nullptr, l >= 0 ? set_->layers()[l].offset : 0, s);
+      AdamWKernel(p, grads[k], m_[k], v_[k], l >= 0 ? row : nullptr, l >= 0 ? set_->layers()[l].offset : 0,
+                  s);
     } else {
       auto mask = l >= 0 ? UnpackMask(row, set_->layers()[l].offset, p.numel(), p.device())
                          : torch::ones({p.numel()}, p.options());

@@ -5,12 +5,12 @@
 // parameter set per step); the forward uses those buffers, so their gradients are
 // grad L(theta * M_i), and the optimiser reads them only where M_i = 1.
 #pragma once
+#include <torch/types.h>
+
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <torch/types.h>
 
 #include "harmodt/masks/kernels.h"
 #include "harmodt/masks/task_masks.h"

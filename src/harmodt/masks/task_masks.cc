@@ -28,8 +28,10 @@ ErkSolution SolveErk(const std::vector<LayerInfo>& layers, double sparsity) {
   for (;;) {  // solve eps with the current dense set; make layers with density >= 1 dense; repeat
     double dense_n = 0, sparse_raw = 0;
     for (size_t l = 0; l < L; ++l) {
-      if (dense[l]) dense_n += static_cast<double>(layers[l].numel);
-      else sparse_raw += raw[l] * static_cast<double>(layers[l].numel);
+      if (dense[l])
+        dense_n += static_cast<double>(layers[l].numel);
+      else
+        sparse_raw += raw[l] * static_cast<double>(layers[l].numel);
     }
     sol.eps = sparse_raw > 0 ? (static_cast<double>(target) - dense_n) / sparse_raw : 0.0;
     bool changed = false;
@@ -85,8 +87,10 @@ void TaskMasks::InitErk(double sparsity, uint64_t seed) {
       if (k * 4 < n) {
         for (int64_t j = n - k; j < n; ++j) {
           int64_t r = std::uniform_int_distribution<int64_t>(0, j)(rng);
-          if (Get(t, off + r)) Set(t, off + j, true);
-          else Set(t, off + r, true);
+          if (Get(t, off + r))
+            Set(t, off + j, true);
+          else
+            Set(t, off + r, true);
         }
       } else {
         std::vector<int64_t> idx(n);

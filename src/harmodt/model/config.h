@@ -7,16 +7,16 @@
 namespace harmodt::model {
 
 struct ModelConfig {
-  std::string preset = "small";  // applied before other model.* overrides
-  int layers = 3;                // transformer blocks
-  int heads = 1;                 // attention heads (embed % heads == 0)
-  int embed = 128;               // embedding size D
-  int context = 20;              // K: recent steps in the main sequence
-  int prompt_length = 5;         // K*: steps of the trajectory prompt (0 = no prompt)
-  double dropout = 0.1;          // on embeddings, attention probabilities and residual paths
+  std::string preset = "small";     // applied before other model.* overrides
+  int layers = 3;                   // transformer blocks
+  int heads = 1;                    // attention heads (embed % heads == 0)
+  int embed = 128;                  // embedding size D
+  int context = 20;                 // K: recent steps in the main sequence
+  int prompt_length = 5;            // K*: steps of the trajectory prompt (0 = no prompt)
+  double dropout = 0.1;             // on embeddings, attention probabilities and residual paths
   std::string activation = "relu";  // relu | gelu (MLP nonlinearity)
-  int max_ep_len = 1000;         // rows of the timestep embedding tables
-  int task_embed_dim = 0;        // MTDT: size of the task-ID embedding concatenated to the state (0 = none)
+  int max_ep_len = 1000;            // rows of the timestep embedding tables
+  int task_embed_dim = 0;  // MTDT: size of the task-ID embedding concatenated to the state (0 = none)
 
   template <class V>
   void Visit(V& v) {

@@ -3,9 +3,9 @@
 // CPU (about a third of a forward pass at the paper size); this is parallel, independent of the
 // thread count, and resumes exactly from a step counter. Other devices use torch::dropout.
 #pragma once
-#include <cstdint>
-
 #include <torch/types.h>
+
+#include <cstdint>
 
 namespace harmodt::model {
 

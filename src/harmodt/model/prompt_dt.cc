@@ -1,9 +1,9 @@
 #include "harmodt/model/prompt_dt.h"
 
+#include <torch/torch.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <torch/torch.h>
 
 namespace harmodt::model {
 namespace {
@@ -13,7 +13,8 @@ torch::Tensor Normal(std::vector<int64_t> shape) { return torch::randn(shape) * 
 
 }  // namespace
 
-torch::Tensor PromptDTImpl::AddParam(const std::string& name, torch::Tensor init, bool body, bool block_weight) {
+torch::Tensor PromptDTImpl::AddParam(const std::string& name, torch::Tensor init, bool body,
+                                     bool block_weight) {
   std::string reg = name;  // torch module parameter names may not contain dots
   std::replace(reg.begin(), reg.end(), '.', '_');
   auto t = register_parameter(reg, init);
@@ -75,7 +76,6 @@ PromptDTImpl::PromptDTImpl(const ModelConfig& cfg, int obs_dim, int act_dim, int
   }
   head_w_ = AddParam("predict_action.weight", Normal({act_dim, D}), false);
   head_b_ = AddParam("predict_action.bias", torch::zeros({act_dim}), false);
-
 }
 
 int64_t PromptDTImpl::NumParams() const {
@@ -94,33 +94,36 @@ torch::Tensor PromptDTImpl::Embed(const TensorBatch& b) {
   const int64_t B = b.states.size(0), K = b.states.size(1), D = cfg_.embed;
   torch::Tensor s_in = b.states;
   if (cfg_.task_embed_dim > 0) {
-    auto z = F::embedding(b.task_ids, task_embed_).unsqueeze(1).expand({B, K, cfg_.task_embed_dim});  // [B,K,dz]
+    auto z =
+        F::embedding(b.task_ids, task_embed_).unsqueeze(1).expand({B, K, cfg_.task_embed_dim});  // [B,K,dz]
     s_in = torch::cat({b.states, z}, -1);
   }
-  auto time = F::embedding(b.timesteps, timestep_);                              // [B, K, D]
-  auto r = torch::linear(b.rtg, w_return_, b_return_) + time;                     // [B, K, D]
-  auto s = torch::linear(s_in, w_state_, b_state_) + time;                        // [B, K, D]
-  auto a = torch::linear(b.actions, w_action_, b_action_) + time;                 // [B, K, D]
-  auto x = torch::stack({r, s, a}, 2).reshape({B, 3 * K, D});                     // [B, 3K, D]
+  auto time = F::embedding(b.timesteps, timestep_);                // [B, K, D]
+  auto r = torch::linear(b.rtg, w_return_, b_return_) + time;      // [B, K, D]
+  auto s = torch::linear(s_in, w_state_, b_state_) + time;         // [B, K, D]
+  auto a = torch::linear(b.actions, w_action_, b_action_) + time;  // [B, K, D]
+  auto x = torch::stack({r, s, a}, 2).reshape({B, 3 * K, D});      // [B, 3K, D]
   x = torch::layer_norm(x, {D}, embed_ln_w_, embed_ln_b_, 1e-5);
   if (cfg_.prompt_length > 0 && b.prompt_states.defined()) {
     const int64_t P = b.prompt_states.size(1);
-    auto pt = F::embedding(b.prompt_timesteps, ptimestep_);                       // [B, P, D]
+    auto pt = F::embedding(b.prompt_timesteps, ptimestep_);  // [B, P, D]
     auto pr = torch::linear(b.prompt_rtg, pw_return_, pb_return_) + pt;
     auto ps = torch::linear(b.prompt_states, pw_state_, pb_state_) + pt;
     auto pa = torch::linear(b.prompt_actions, pw_action_, pb_action_) + pt;
-    auto px = torch::stack({pr, ps, pa}, 2).reshape({B, 3 * P, D});               // [B, 3P, D]
-    x = torch::cat({px, x}, 1);                                                   // [B, T, D]
+    auto px = torch::stack({pr, ps, pa}, 2).reshape({B, 3 * P, D});  // [B, 3P, D]
+    x = torch::cat({px, x}, 1);                                      // [B, T, D]
   }
   return dropout_(x, is_training());
 }
 
-torch::Tensor PromptDTImpl::Block(const torch::Tensor& x_in, const torch::Tensor& attn_bias, const BlockIdx& ix,
-                                  const std::vector<torch::Tensor>& p) {
+torch::Tensor PromptDTImpl::Block(const torch::Tensor& x_in, const torch::Tensor& attn_bias,
+                                  const BlockIdx& ix, const std::vector<torch::Tensor>& p) {
   const int64_t B = x_in.size(0), T = x_in.size(1), D = cfg_.embed, H = cfg_.heads, hd = D / H;
   auto h = torch::layer_norm(x_in, {D}, p[ix.ln1_w], p[ix.ln1_b], 1e-5);
-  auto qkv = torch::linear(h, p[ix.attn_w], p[ix.attn_b]).view({B, T, 3, H, hd}).permute({2, 0, 3, 1, 4});  // [3,B,H,T,hd]
-  auto q = qkv[0], k = qkv[1], v = qkv[2];                                       // [B, H, T, hd]
+  auto qkv = torch::linear(h, p[ix.attn_w], p[ix.attn_b])
+                 .view({B, T, 3, H, hd})
+                 .permute({2, 0, 3, 1, 4});  // [3,B,H,T,hd]
+  auto q = qkv[0], k = qkv[1], v = qkv[2];   // [B, H, T, hd]
   auto att = torch::baddbmm(attn_bias.expand({B, H, T, T}).reshape({B * H, T, T}), q.reshape({B * H, T, hd}),
                             k.reshape({B * H, T, hd}).transpose(1, 2), /*beta=*/1.0,
                             /*alpha=*/1.0 / std::sqrt(static_cast<double>(hd)));  // [B*H, T, T]
@@ -128,7 +131,7 @@ torch::Tensor PromptDTImpl::Block(const torch::Tensor& x_in, const torch::Tensor
   auto y = torch::bmm(att, v.reshape({B * H, T, hd})).view({B, H, T, hd}).transpose(1, 2).reshape({B, T, D});
   auto x = x_in + dropout_(torch::linear(y, p[ix.proj_w], p[ix.proj_b]), is_training());
   h = torch::layer_norm(x, {D}, p[ix.ln2_w], p[ix.ln2_b], 1e-5);
-  h = torch::linear(h, p[ix.fc_w], p[ix.fc_b]);                                  // [B, T, 4D]
+  h = torch::linear(h, p[ix.fc_w], p[ix.fc_b]);  // [B, T, 4D]
   h = cfg_.activation == "gelu" ? torch::gelu(h) : torch::relu(h);
   return x + dropout_(torch::linear(h, p[ix.fc2_w], p[ix.fc2_b]), is_training());
 }
@@ -146,21 +149,21 @@ torch::Tensor PromptDTImpl::Forward(const TensorBatch& b, const std::vector<torc
   const int64_t B = x.size(0), T = x.size(1), K = b.states.size(1), D = cfg_.embed;
   // Additive attention bias [B, 1, T, T]: causal, and padded keys (mask 0) excluded. A large finite
   // negative keeps rows whose keys are all padding finite (their outputs are never used).
-  auto key_valid = b.mask.repeat_interleave(3, 1);  // [B, 3K]
+  auto key_valid = b.mask.repeat_interleave(3, 1);                                               // [B, 3K]
   if (T > 3 * K) key_valid = torch::cat({b.prompt_mask.repeat_interleave(3, 1), key_valid}, 1);  // [B, T]
-  auto causal = torch::ones({T, T}, x.options()).tril();                                          // [T, T]
-  auto allowed = causal.unsqueeze(0) * key_valid.unsqueeze(1);                                    // [B, T, T]
-  auto attn_bias = ((1.0 - allowed) * -1e9).unsqueeze(1);                                         // [B, 1, T, T]
+  auto causal = torch::ones({T, T}, x.options()).tril();                                         // [T, T]
+  auto allowed = causal.unsqueeze(0) * key_valid.unsqueeze(1);                                   // [B, T, T]
+  auto attn_bias = ((1.0 - allowed) * -1e9).unsqueeze(1);  // [B, 1, T, T]
 
   for (const auto& ix : blocks_) x = Block(x, attn_bias, ix, p);
   x = torch::layer_norm(x, {D}, p[lnf_w_], p[lnf_b_], 1e-5);
   auto state_tokens = x.narrow(1, T - 3 * K, 3 * K).view({B, K, 3, D}).select(2, 1);  // [B, K, D]
-  return torch::tanh(torch::linear(state_tokens, head_w_, head_b_));                   // [B, K, A]
+  return torch::tanh(torch::linear(state_tokens, head_w_, head_b_));                  // [B, K, A]
 }
 
 torch::Tensor PromptDTImpl::Loss(const torch::Tensor& pred, const TensorBatch& b) {
-  auto m = b.mask.unsqueeze(-1);                               // [B, K, 1]
-  auto se = (pred - b.actions).pow(2) * m;                      // [B, K, A]
+  auto m = b.mask.unsqueeze(-1);            // [B, K, 1]
+  auto se = (pred - b.actions).pow(2) * m;  // [B, K, A]
   auto denom = (m.sum() * pred.size(-1)).clamp_min(1.0);
   return se.sum() / denom;
 }

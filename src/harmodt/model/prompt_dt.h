@@ -12,11 +12,11 @@
 // `body_override` (same order as BodyParams()), e.g. theta * M_i computed into reused buffers.
 // No parameter is ever copied by the model itself.
 #pragma once
-#include <string>
-#include <vector>
-
 #include <torch/nn/module.h>
 #include <torch/types.h>
+
+#include <string>
+#include <vector>
 
 #include "harmodt/model/config.h"
 #include "harmodt/model/dropout.h"

@@ -1,12 +1,11 @@
 #include "harmodt/train/checkpoint.h"
 
+#include <fmt/ranges.h>
 #include <torch/torch.h>
 
 #include <fstream>
 #include <istream>
 #include <ostream>
-
-#include <fmt/ranges.h>
 
 #include "harmodt/core/error.h"
 
@@ -50,7 +49,8 @@ void CheckpointWriter::Tensor(const std::string& name, const torch::Tensor& t) {
   WriteStr(out, name);
   WriteU64(out, static_cast<uint64_t>(c.dim()));
   for (int64_t d : c.sizes()) WriteU64(out, static_cast<uint64_t>(d));
-  out.write(reinterpret_cast<const char*>(c.data_ptr<float>()), static_cast<std::streamsize>(c.numel() * sizeof(float)));
+  out.write(reinterpret_cast<const char*>(c.data_ptr<float>()),
+            static_cast<std::streamsize>(c.numel() * sizeof(float)));
 }
 
 void CheckpointWriter::Words(const std::string& name, const std::vector<uint64_t>& words) {
@@ -66,8 +66,9 @@ nlohmann::json CheckpointReader::Header() {
                   "'{}' is not a harmodt checkpoint (bad magic)", path);
   uint32_t v = 0;
   in.read(reinterpret_cast<char*>(&v), sizeof v);
-  HARMODT_REQUIRE(in.good() && v == kCheckpointVersion, "checkpoint '{}': unknown format version {} (this build reads {})",
-                  path, v, kCheckpointVersion);
+  HARMODT_REQUIRE(in.good() && v == kCheckpointVersion,
+                  "checkpoint '{}': unknown format version {} (this build reads {})", path, v,
+                  kCheckpointVersion);
   try {
     return nlohmann::json::parse(ReadStr(in, path));
   } catch (const nlohmann::json::exception& e) {
@@ -77,16 +78,18 @@ nlohmann::json CheckpointReader::Header() {
 
 void CheckpointReader::Tensor(const std::string& name, torch::Tensor& dst) {
   const std::string got = ReadStr(in, path, 4096);
-  HARMODT_REQUIRE(got == name, "checkpoint '{}': expected tensor '{}', found '{}' (different model config?)", path,
-                  name, got);
+  HARMODT_REQUIRE(got == name, "checkpoint '{}': expected tensor '{}', found '{}' (different model config?)",
+                  path, name, got);
   const uint64_t nd = ReadU64(in, path);
   HARMODT_REQUIRE(nd <= 8, "checkpoint '{}': tensor '{}' is corrupt", path, name);
   std::vector<int64_t> shape(nd);
   for (auto& d : shape) d = static_cast<int64_t>(ReadU64(in, path));
-  HARMODT_REQUIRE(shape == dst.sizes().vec(), "checkpoint '{}': tensor '{}' has shape {}, the model expects {}", path,
-                  name, fmt::format("{}", fmt::join(shape, "x")), fmt::format("{}", fmt::join(dst.sizes().vec(), "x")));
+  HARMODT_REQUIRE(
+      shape == dst.sizes().vec(), "checkpoint '{}': tensor '{}' has shape {}, the model expects {}", path,
+      name, fmt::format("{}", fmt::join(shape, "x")), fmt::format("{}", fmt::join(dst.sizes().vec(), "x")));
   auto tmp = torch::empty(shape, torch::kFloat);
-  in.read(reinterpret_cast<char*>(tmp.data_ptr<float>()), static_cast<std::streamsize>(tmp.numel() * sizeof(float)));
+  in.read(reinterpret_cast<char*>(tmp.data_ptr<float>()),
+          static_cast<std::streamsize>(tmp.numel() * sizeof(float)));
   HARMODT_REQUIRE(in.good(), "checkpoint '{}' is truncated (in tensor '{}')", path, name);
   torch::NoGradGuard ng;
   dst.copy_(tmp);

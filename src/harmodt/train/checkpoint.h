@@ -2,13 +2,13 @@
 // state, normalisation, dims), then named float32 tensors and the packed task masks. Written
 // atomically; reading checks magic, version, names and shapes and names the file on any error.
 #pragma once
+#include <torch/types.h>
+
 #include <cstdint>
 #include <iosfwd>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
-#include <torch/types.h>
 
 namespace harmodt::train {
 

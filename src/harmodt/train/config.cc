@@ -9,11 +9,11 @@ namespace harmodt::train {
 void MaskConfig::Validate() const {
   HARMODT_REQUIRE(sparsity >= 0 && sparsity < 1, "masks.sparsity must be in [0, 1) (got {})", sparsity);
   HARMODT_REQUIRE(interval >= 1, "masks.interval must be >= 1 (got {})", interval);
-  HARMODT_REQUIRE(eta_min >= 0 && eta_max >= eta_min, "masks.eta_min/eta_max: need 0 <= eta_min <= eta_max (got {}, {})",
-                  eta_min, eta_max);
+  HARMODT_REQUIRE(eta_min >= 0 && eta_max >= eta_min,
+                  "masks.eta_min/eta_max: need 0 <= eta_min <= eta_max (got {}, {})", eta_min, eta_max);
   HARMODT_REQUIRE(lambda >= 0, "masks.lambda must be >= 0 (got {})", lambda);
-  HARMODT_REQUIRE(scope == "blocks" || scope == "block_weights", "masks.scope '{}': expected blocks or block_weights",
-                  scope);
+  HARMODT_REQUIRE(scope == "blocks" || scope == "block_weights",
+                  "masks.scope '{}': expected blocks or block_weights", scope);
   HARMODT_REQUIRE(grad_batches >= 1, "masks.grad_batches must be >= 1 (got {})", grad_batches);
   HARMODT_REQUIRE(unseen_threshold >= 0, "masks.unseen_threshold must be >= 0");
   HARMODT_REQUIRE(harmony_every >= 0, "masks.harmony_every must be >= 0");
@@ -30,7 +30,8 @@ void TrainConfig::Validate() const {
                   "train.task_order '{}': expected round_robin or uniform", task_order);
   HARMODT_REQUIRE(seed >= 0, "train.seed must be >= 0");
   HARMODT_REQUIRE(threads >= 0, "train.threads must be >= 0");
-  HARMODT_REQUIRE(log_every >= 1 && checkpoint_every >= 1, "train.log_every and train.checkpoint_every must be >= 1");
+  HARMODT_REQUIRE(log_every >= 1 && checkpoint_every >= 1,
+                  "train.log_every and train.checkpoint_every must be >= 1");
 }
 
 nlohmann::json RunConfig::ToJson() {
@@ -48,15 +49,21 @@ void RunConfig::ApplyJson(const nlohmann::json& j) {
   HARMODT_REQUIRE(j.is_object(), "config: the top level must be a JSON object");
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
-    if (k == "method") method = it.value().get<std::string>();
-    else if (k == "dataset") data = it.value().get<std::string>();
+    if (k == "method")
+      method = it.value().get<std::string>();
+    else if (k == "dataset")
+      data = it.value().get<std::string>();
     else if (k == "model") {
       if (it.value().contains("preset")) model.ApplyPreset(it.value()["preset"].get<std::string>());
       core::GroupFromJson("model", it.value(), model);
-    } else if (k == "masks") core::GroupFromJson("masks", it.value(), masks);
-    else if (k == "train") core::GroupFromJson("train", it.value(), train);
-    else if (k == "data") core::GroupFromJson("data", it.value(), sampler);
-    else core::FailUsage("unknown config key '{}' (groups: method, data, model, masks, train, data_sampler)", k);
+    } else if (k == "masks")
+      core::GroupFromJson("masks", it.value(), masks);
+    else if (k == "train")
+      core::GroupFromJson("train", it.value(), train);
+    else if (k == "data")
+      core::GroupFromJson("data", it.value(), sampler);
+    else
+      core::FailUsage("unknown config key '{}' (groups: method, data, model, masks, train, data_sampler)", k);
   }
 }
 
@@ -68,11 +75,16 @@ void RunConfig::ApplyOverrides(const std::vector<std::string>& sets) {
   for (const auto& o : parsed) {
     if (o.group == "model" && o.name == "preset") continue;
     bool ok = false;
-    if (o.group == "model") ok = core::GroupSet("model", model, o.name, o.value);
-    else if (o.group == "masks") ok = core::GroupSet("masks", masks, o.name, o.value);
-    else if (o.group == "train") ok = core::GroupSet("train", train, o.name, o.value);
-    else if (o.group == "data") ok = core::GroupSet("data", sampler, o.name, o.value);
-    HARMODT_REQUIRE(ok, "--set {}.{}: unknown config key (see `harmodt train --help-config`)", o.group, o.name);
+    if (o.group == "model")
+      ok = core::GroupSet("model", model, o.name, o.value);
+    else if (o.group == "masks")
+      ok = core::GroupSet("masks", masks, o.name, o.value);
+    else if (o.group == "train")
+      ok = core::GroupSet("train", train, o.name, o.value);
+    else if (o.group == "data")
+      ok = core::GroupSet("data", sampler, o.name, o.value);
+    HARMODT_REQUIRE(ok, "--set {}.{}: unknown config key (see `harmodt train --help-config`)", o.group,
+                    o.name);
   }
 }
 

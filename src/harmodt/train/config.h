@@ -3,10 +3,9 @@
 // overrides and help from them). Written beside the run as DIR/config.json.
 #pragma once
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "harmodt/core/config.h"
 #include "harmodt/data/sampler.h"
@@ -21,10 +20,11 @@ struct MaskConfig {
   double eta_max = 100;         // alpha_t upper bound
   double lambda = 10;           // balance factor of the harmony score (eq. 11)
   double agreement_weight = 1;  // weight on the agreement term (the reference code's gamma)
-  std::string scope = "blocks";  // blocks (every block tensor + final LN) | block_weights (2-D block matrices)
-  int grad_batches = 1;         // batches per task for the mask-update gradients
+  std::string scope =
+      "blocks";          // blocks (every block tensor + final LN) | block_weights (2-D block matrices)
+  int grad_batches = 1;  // batches per task for the mask-update gradients
   double unseen_threshold = 25;  // eq. 14 vote threshold for unseen tasks
-  int64_t harmony_every = 0;    // also log the averaged harmony score every n steps (0 = only at mask updates)
+  int64_t harmony_every = 0;  // also log the averaged harmony score every n steps (0 = only at mask updates)
 
   template <class V>
   void Visit(V& v) {
@@ -43,15 +43,15 @@ struct MaskConfig {
 };
 
 struct TrainConfig {
-  int64_t steps = 2000;        // E: total iterations (one task per iteration)
+  int64_t steps = 2000;  // E: total iterations (one task per iteration)
   int batch_size = 8;
   double lr = 1e-4;
   double weight_decay = 1e-4;
-  int64_t warmup = 10000;      // linear learning-rate warm-up steps
-  double grad_clip = 0.25;     // gradient-norm clip (0 = off)
+  int64_t warmup = 10000;                  // linear learning-rate warm-up steps
+  double grad_clip = 0.25;                 // gradient-norm clip (0 = off)
   std::string task_order = "round_robin";  // round_robin | uniform
   int64_t seed = 0;
-  int threads = 0;             // intra-op threads (0 = all cores)
+  int threads = 0;  // intra-op threads (0 = all cores)
   std::string device = "cpu";
   int64_t log_every = 100;
   int64_t checkpoint_every = 1000;

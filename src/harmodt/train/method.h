@@ -17,8 +17,8 @@ struct MethodSpec {
   bool masked = false;        // train with task masks theta * M_i
   bool update_masks = false;  // run Algorithm 2 every t_m steps
   masks::Importance importance = masks::Importance::kFisher;
-  bool prompt = true;         // condition on a trajectory prompt
-  bool task_id = false;       // condition on a task-ID embedding (MTDT)
+  bool prompt = true;    // condition on a trajectory prompt
+  bool task_id = false;  // condition on a task-ID embedding (MTDT)
 };
 
 // UsageError naming --method for unknown names.

@@ -32,7 +32,8 @@ LoadedRun LoadRun(const std::string& path) {
   }
   run.method = ParseMethod(run.cfg.method);
   const int N = static_cast<int>(run.task_names.size());
-  run.model = model::PromptDT(run.cfg.model, run.header.at("obs_dim").get<int>(), run.header.at("act_dim").get<int>(), N);
+  run.model = model::PromptDT(run.cfg.model, run.header.at("obs_dim").get<int>(),
+                              run.header.at("act_dim").get<int>(), N);
   for (const auto& p : run.model->AllParams()) {
     torch::Tensor t = p.tensor;
     r.Tensor(p.name, t);
@@ -47,8 +48,9 @@ LoadedRun LoadRun(const std::string& path) {
     run.set = std::make_unique<masks::MaskedParamSet>(run.model->BodyParams(), run.cfg.masks.scope);
     run.masks = masks::TaskMasks(N, run.set->layers());
     auto words = r.Words("masks");
-    HARMODT_REQUIRE(words.size() == run.masks.bits().size(), "checkpoint '{}': masks have {} words, expected {}", file,
-                    words.size(), run.masks.bits().size());
+    HARMODT_REQUIRE(words.size() == run.masks.bits().size(),
+                    "checkpoint '{}': masks have {} words, expected {}", file, words.size(),
+                    run.masks.bits().size());
     run.masks.mutable_bits() = std::move(words);
   }
   run.model->eval();

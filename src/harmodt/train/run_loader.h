@@ -3,10 +3,9 @@
 // The optimiser state is skipped.
 #pragma once
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "harmodt/data/dataset.h"
 #include "harmodt/masks/masked_params.h"
@@ -19,13 +18,13 @@ namespace harmodt::train {
 
 struct LoadedRun {
   nlohmann::json header;
-  RunConfig cfg;   // as resolved by the trainer (method conditioning applied)
+  RunConfig cfg;  // as resolved by the trainer (method conditioning applied)
   MethodSpec method;
   model::PromptDT model{nullptr};
   std::unique_ptr<masks::MaskedParamSet> set;  // null for unmasked methods
   masks::TaskMasks masks;                      // empty for unmasked methods
   std::vector<std::string> task_names;
-  std::vector<data::StateStats> stats;         // per task
+  std::vector<data::StateStats> stats;  // per task
 };
 
 // `path` is a run folder (reads path/checkpoint) or a checkpoint file. UsageError naming the file.

@@ -25,7 +25,8 @@ int ConfigureTorch(int threads) {
 c10::Device ParseDevice(const std::string& text, const std::string& flag) {
   if (text == "cpu") return torch::kCPU;
   if (text.rfind("cuda", 0) == 0) {
-    HARMODT_REQUIRE(torch::cuda::is_available(), "{} {}: this build of LibTorch has no CUDA device", flag, text);
+    HARMODT_REQUIRE(torch::cuda::is_available(), "{} {}: this build of LibTorch has no CUDA device", flag,
+                    text);
     try {
       return c10::Device(text);
     } catch (const std::exception&) {

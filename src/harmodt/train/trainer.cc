@@ -51,7 +51,10 @@ void TruncateMetrics(const std::string& path, int64_t step) {
 void Trainer::RequestStop() { g_stop = true; }
 
 Trainer::Trainer(RunConfig cfg, const data::Dataset& ds)
-    : cfg_(std::move(cfg)), method_(ParseMethod(cfg_.method)), ds_(ds), device_(ParseDevice(cfg_.train.device)) {
+    : cfg_(std::move(cfg)),
+      method_(ParseMethod(cfg_.method)),
+      ds_(ds),
+      device_(ParseDevice(cfg_.train.device)) {
   cfg_.Validate();
   ConfigureTorch(cfg_.train.threads);
   // Method-specific conditioning: MTDT has no prompt and a task-ID embedding.
@@ -64,7 +67,8 @@ Trainer::Trainer(RunConfig cfg, const data::Dataset& ds)
   torch::manual_seed(core::DeriveSeed(cfg_.train.seed, core::kTagInit));
   model_ = model::PromptDT(cfg_.model, ds_.obs_dim, ds_.act_dim, N);
   model_->to(device_);
-  sampler_ = std::make_unique<data::SegmentSampler>(ds_, cfg_.sampler, cfg_.model.context, cfg_.model.prompt_length);
+  sampler_ =
+      std::make_unique<data::SegmentSampler>(ds_, cfg_.sampler, cfg_.model.context, cfg_.model.prompt_length);
   if (method_.masked) {
     set_ = std::make_unique<masks::MaskedParamSet>(model_->BodyParams(), cfg_.masks.scope);
     masks_ = masks::TaskMasks(N, set_->layers());
@@ -171,7 +175,8 @@ masks::MaskUpdateStats Trainer::UpdateMasks(int64_t t, masks::HarmonyResult* har
     for (auto& b : batches[i]) sampler_->Sample(i, cfg_.train.batch_size, rng_, &b);
   }
   std::vector<double> loss(N);
-  for (int i = 0; i < N; ++i) loss[i] = TaskGradient(i, batches[i], /*masked=*/true, &bank_[static_cast<size_t>(i) * n]);
+  for (int i = 0; i < N; ++i)
+    loss[i] = TaskGradient(i, batches[i], /*masked=*/true, &bank_[static_cast<size_t>(i) * n]);
   if (harmony) *harmony = masks::HarmonyScore(bank_.data(), N, n);
   std::vector<float> theta(n);
   set_->Gather([&](int l) { return set_->Param(l); }, nullptr, theta.data());
@@ -184,7 +189,9 @@ masks::MaskUpdateStats Trainer::UpdateMasks(int64_t t, masks::HarmonyResult* har
   in.theta = theta.data();
   in.g_bar = bank_.data();
   in.loss = loss.data();
-  in.dense_grad = [&](int i, std::vector<float>& g) { TaskGradient(i, batches[i], /*masked=*/false, g.data()); };
+  in.dense_grad = [&](int i, std::vector<float>& g) {
+    TaskGradient(i, batches[i], /*masked=*/false, g.data());
+  };
   const int64_t alpha = masks::AlphaT(t, cfg_.train.steps, cfg_.masks.eta_min, cfg_.masks.eta_max);
   return masks::MaskUpdater(mc).Step(masks_, in, alpha);
 }
@@ -258,8 +265,8 @@ void Trainer::LoadCheckpoint(const std::string& path) {
   for (size_t k = 0; k < ps.size(); ++k) r.Tensor("adam.v." + ps[k].name, opt_->exp_avg_sq()[k]);
   if (method_.masked) {
     auto words = r.Words("masks");
-    HARMODT_REQUIRE(words.size() == masks_.bits().size(), "checkpoint '{}': masks have {} words, expected {}", path,
-                    words.size(), masks_.bits().size());
+    HARMODT_REQUIRE(words.size() == masks_.bits().size(), "checkpoint '{}': masks have {} words, expected {}",
+                    path, words.size(), masks_.bits().size());
     masks_.mutable_bits() = std::move(words);
   }
   step_ = h.at("step").get<int64_t>();
@@ -279,7 +286,8 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
   } else {
     std::remove(metrics_path.c_str());
   }
-  core::WriteFileAtomic(out_dir + "/config.json", [&](std::ostream& o) { o << cfg_.ToJson().dump(2) << "\n"; });
+  core::WriteFileAtomic(out_dir + "/config.json",
+                        [&](std::ostream& o) { o << cfg_.ToJson().dump(2) << "\n"; });
   std::ofstream metrics(metrics_path, std::ios::app);
   const int64_t E = cfg_.train.steps;
   const int64_t until = (stop_at > 0 && stop_at < E) ? stop_at : E;
@@ -299,8 +307,11 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
       auto st = UpdateMasks(t, &hr);
       int64_t changed = 0;
       for (auto c : st.changed) changed += c;
-      metrics << nlohmann::json{{"step", t}, {"masks/alpha", st.alpha}, {"masks/changed", changed},
-                                {"masks/harmony", hr.averaged}, {"masks/density", masks_.Density(0)}}
+      metrics << nlohmann::json{{"step", t},
+                                {"masks/alpha", st.alpha},
+                                {"masks/changed", changed},
+                                {"masks/harmony", hr.averaged},
+                                {"masks/density", masks_.Density(0)}}
                      .dump()
               << "\n";
     } else if (cfg_.masks.harmony_every > 0 && t % cfg_.masks.harmony_every == 0) {
@@ -312,7 +323,10 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
       const double ips = dt > 0 ? (t - step_last) / dt : 0;
       t_last = now, step_last = t;
       const double mean_loss = loss_acc / std::max<int64_t>(1, loss_n);
-      metrics << nlohmann::json{{"step", t}, {"task", task}, {"train/loss", mean_loss}, {"train/lr", LearningRate(t)},
+      metrics << nlohmann::json{{"step", t},
+                                {"task", task},
+                                {"train/loss", mean_loss},
+                                {"train/lr", LearningRate(t)},
                                 {"perf/it_per_s", ips}}
                      .dump()
               << "\n";
@@ -328,7 +342,9 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
   metrics.flush();
   SaveCheckpoint(ckpt);
   if (show_progress) bar.Finish();
-  if (g_stop) std::fprintf(stderr, "stopped at step %lld; checkpoint written, rerun to resume\n", static_cast<long long>(step_));
+  if (g_stop)
+    std::fprintf(stderr, "stopped at step %lld; checkpoint written, rerun to resume\n",
+                 static_cast<long long>(step_));
 }
 
 }  // namespace harmodt::train

@@ -72,8 +72,8 @@ class Trainer {
   std::unique_ptr<masks::MaskedAdamW> opt_;
   std::mt19937_64 rng_;
   int64_t step_ = 0;
-  data::Batch batch_;             // reused sampling buffer
-  std::vector<float> bank_;       // [N, n] per-task gradients for mask updates / harmony
+  data::Batch batch_;        // reused sampling buffer
+  std::vector<float> bank_;  // [N, n] per-task gradients for mask updates / harmony
 };
 
 }  // namespace harmodt::train
