@@ -5,7 +5,7 @@ set -euo pipefail
 PKGS=(
   build-essential cmake ninja-build pkg-config clang-format
   libtorch-dev libopenblas0-openmp
-  libmujoco-dev libqhull-dev libegl-dev libegl-mesa0 libgl-dev
+  libmujoco-dev libqhull-dev libegl-dev libegl-mesa0 libgl-dev libopengl-dev
   libhdf5-dev zlib1g-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
