@@ -198,7 +198,6 @@ masks::MaskUpdateStats Trainer::UpdateMasks(int64_t t, masks::HarmonyResult* har
 
 masks::HarmonyResult Trainer::Harmony() {
   const int N = sampler_->num_tasks();
-  std::unique_ptr<masks::MaskedParamSet> tmp_set;
   if (!set_) {  // unmasked methods: score over the same body tensors
     set_ = std::make_unique<masks::MaskedParamSet>(model_->BodyParams(), cfg_.masks.scope);
   }
