@@ -9,6 +9,7 @@
 #include "harmodt/core/error.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/data/synthetic.h"
+#include "harmodt/eval/periodic.h"
 #include "harmodt/train/trainer.h"
 
 namespace harmodt::cli {
@@ -70,6 +71,15 @@ void RunTrain(TrainArgs& a) {
     std::fprintf(stderr, "; masked set %lld entries, density %.4f",
                  static_cast<long long>(trainer.masked_set()->size()), trainer.task_masks().Density(0));
   std::fprintf(stderr, "\n");
+  if (cfg.train.eval_every > 0) {
+    HARMODT_REQUIRE(cfg.data != "synthetic",
+                    "train.eval_every: synthetic data has no environment to evaluate in (set it to 0)");
+    eval::EvalOptions opt;
+    opt.episodes = cfg.train.eval_episodes;
+    opt.threads = std::max(1, cfg.train.threads);
+    opt.Validate();
+    trainer.SetEvalHook(eval::PeriodicEval(ds, opt, a.out));
+  }
   std::signal(SIGINT, [](int) { train::Trainer::RequestStop(); });
   trainer.Run(a.out, !a.quiet, a.stop_at);
   std::signal(SIGINT, SIG_DFL);

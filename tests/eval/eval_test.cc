@@ -14,6 +14,7 @@
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/envs/env.h"
 #include "harmodt/eval/evaluator.h"
+#include "harmodt/eval/periodic.h"
 #include "harmodt/eval/policy.h"
 #include "harmodt/eval/results.h"
 #include "harmodt/train/run_loader.h"
@@ -291,6 +292,52 @@ TEST(Eval, MtdtUnseenTasksUseTheNearestTrainedTaskId) {
     }
     EXPECT_EQ(t.task_id, want) << t.name;
   }
+}
+
+// Periodic evaluation during training (train.eval_every): one history line per interval and at the
+// last step, the same numbers as evaluating the saved weights, and training itself unchanged
+// (bit-identical final parameters and masks with and without the hook).
+TEST(Eval, PeriodicEvaluationDuringTraining) {
+  train::RunConfig cfg = Tiny("harmodt-f");
+  cfg.data = F().data_path;
+  cfg.train.steps = 10, cfg.train.eval_every = 4;
+  EvalOptions o = Quick(1);
+  o.record_actions = false;
+  const std::string with = TmpDir("periodic_with"), without = TmpDir("periodic_without");
+  {
+    train::Trainer t(cfg, F().train_data);
+    t.SetEvalHook(PeriodicEval(F().prompt_data, o, with));
+    t.Run(with, false);
+  }
+  train::Trainer(cfg, F().train_data).Run(without, false);
+
+  std::ifstream in(with + "/eval_history.jsonl");
+  std::vector<int64_t> steps;
+  nlohmann::json last;
+  for (std::string line; std::getline(in, line);) {
+    last = nlohmann::json::parse(line);
+    steps.push_back(last["step"].get<int64_t>());
+    EXPECT_EQ(last["split"], "train");
+    EXPECT_EQ(last["tasks"].size(), 3u);
+  }
+  EXPECT_EQ(steps, (std::vector<int64_t>{4, 8, 10}));
+  EXPECT_FALSE(std::filesystem::exists(without + "/eval_history.jsonl"));
+  // metrics.jsonl carries the suite mean at the same steps.
+  std::ifstream mf(with + "/metrics.jsonl");
+  int eval_lines = 0;
+  for (std::string line; std::getline(mf, line);) eval_lines += nlohmann::json::parse(line).contains("eval/mean");
+  EXPECT_EQ(eval_lines, 3);
+
+  train::LoadedRun a = train::LoadRun(with), b = train::LoadRun(without);
+  const auto& pa = a.model->AllParams();
+  const auto& pb = b.model->AllParams();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t k = 0; k < pa.size(); ++k) EXPECT_TRUE(torch::equal(pa[k].tensor, pb[k].tensor)) << pa[k].name;
+  for (int i = 0; i < a.masks.num_tasks(); ++i)
+    for (int64_t w = 0; w < a.masks.words_per_task(); ++w) ASSERT_EQ(a.masks.row(i)[w], b.masks.row(i)[w]);
+  // The last line is the evaluation of the final weights.
+  const EvalResult r = Evaluate(ViewOf(a), F().prompt_data, o);
+  EXPECT_DOUBLE_EQ(last["mean"].get<double>(), r.SuiteMean("train"));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "harmodt/core/error.h"
 #include "harmodt/masks/kernels.h"
 #include "harmodt/train/run_loader.h"
+#include "harmodt/train/trainer.h"
 
 namespace harmodt::eval {
 namespace {
@@ -51,6 +52,25 @@ PolicyView ViewOf(train::LoadedRun& run) {
   v.return_scale = run.header.value("return_scale", 1.0);
   v.target_return = run.header.value("target_return", 0.0);
   v.step = run.header.value("step", int64_t{0});
+  return v;
+}
+
+PolicyView ViewOf(train::Trainer& t) {
+  PolicyView v;
+  const data::Dataset& ds = t.dataset();
+  v.model = t.model().get();
+  v.set = t.masked_set();
+  v.masks = t.method().masked ? &t.task_masks() : nullptr;
+  v.method = t.method();
+  v.cfg = t.config();
+  for (int i = 0; i < static_cast<int>(ds.tasks.size()); ++i) {
+    v.task_names.push_back(ds.tasks[i].name);
+    v.stats.push_back(t.sampler().stats(i));
+  }
+  v.family = ds.family;
+  v.return_scale = ds.return_scale;
+  v.target_return = ds.target_return;
+  v.step = t.step();
   return v;
 }
 

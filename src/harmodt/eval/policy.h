@@ -21,7 +21,8 @@
 
 namespace harmodt::train {
 struct LoadedRun;
-}
+class Trainer;
+}  // namespace harmodt::train
 
 namespace harmodt::eval {
 
@@ -40,6 +41,8 @@ struct PolicyView {
   int64_t step = 0;  // training step of the weights
 };
 PolicyView ViewOf(train::LoadedRun& run);
+// The live weights of a trainer (periodic evaluation during training); valid until its next step.
+PolicyView ViewOf(train::Trainer& t);
 
 // theta * M for one packed mask row (or theta when row == nullptr), in BodyParams() order.
 // Unmasked body tensors are the parameters themselves; masked ones are fresh tensors.

@@ -32,6 +32,8 @@ void TrainConfig::Validate() const {
   HARMODT_REQUIRE(threads >= 0, "train.threads must be >= 0");
   HARMODT_REQUIRE(log_every >= 1 && checkpoint_every >= 1,
                   "train.log_every and train.checkpoint_every must be >= 1");
+  HARMODT_REQUIRE(eval_every >= 0, "train.eval_every must be >= 0 (got {})", eval_every);
+  HARMODT_REQUIRE(eval_episodes >= 1, "train.eval_episodes must be >= 1 (got {})", eval_episodes);
 }
 
 nlohmann::json RunConfig::ToJson() {

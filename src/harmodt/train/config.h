@@ -55,6 +55,8 @@ struct TrainConfig {
   std::string device = "cpu";
   int64_t log_every = 100;
   int64_t checkpoint_every = 1000;
+  int64_t eval_every = 0;  // online evaluation interval in steps (0 = off)
+  int eval_episodes = 5;   // episodes per task for the periodic evaluation
 
   template <class V>
   void Visit(V& v) {
@@ -70,6 +72,8 @@ struct TrainConfig {
     v("device", device, "cpu or cuda");
     v("log_every", log_every, "metrics.jsonl and progress interval in steps");
     v("checkpoint_every", checkpoint_every, "checkpoint interval in steps");
+    v("eval_every", eval_every, "online evaluation every n steps into eval_history.jsonl (0 = off)");
+    v("eval_episodes", eval_episodes, "episodes per task (seed 0) for the periodic evaluation");
   }
   void Validate() const;
 };

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "harmodt/core/atomic_file.h"
@@ -278,24 +279,29 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
   namespace fs = std::filesystem;
   fs::create_directories(out_dir);
   const std::string ckpt = out_dir + "/checkpoint", metrics_path = out_dir + "/metrics.jsonl";
+  const std::string history_path = out_dir + "/eval_history.jsonl";
   if (fs::exists(ckpt)) {
     LoadCheckpoint(ckpt);
     TruncateMetrics(metrics_path, step_);
+    TruncateMetrics(history_path, step_);
     std::fprintf(stderr, "resuming %s from step %lld\n", out_dir.c_str(), static_cast<long long>(step_));
   } else {
     std::remove(metrics_path.c_str());
+    std::remove(history_path.c_str());
   }
   core::WriteFileAtomic(out_dir + "/config.json",
                         [&](std::ostream& o) { o << cfg_.ToJson().dump(2) << "\n"; });
   std::ofstream metrics(metrics_path, std::ios::app);
   const int64_t E = cfg_.train.steps;
   const int64_t until = (stop_at > 0 && stop_at < E) ? stop_at : E;
-  core::Progress bar("train " + cfg_.method, until);
+  std::optional<core::Progress> bar;  // none when show_progress is false (tests, --quiet)
+  if (show_progress) bar.emplace("train " + cfg_.method, until);
   double loss_acc = 0;
   int64_t loss_n = 0;
   auto t_last = std::chrono::steady_clock::now();
   int64_t step_last = step_;
   g_stop = false;
+  std::string eval_note;  // latest periodic evaluation, shown on the bar
   while (step_ < until && !g_stop) {
     const int task = NextTask();
     const double loss = TrainStep(task);
@@ -316,6 +322,12 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
     } else if (cfg_.masks.harmony_every > 0 && t % cfg_.masks.harmony_every == 0) {
       metrics << nlohmann::json{{"step", t}, {"masks/harmony", Harmony().averaged}}.dump() << "\n";
     }
+    const int64_t ev = cfg_.train.eval_every;
+    if (eval_hook_ && ev > 0 && (t % ev == 0 || t == E)) {
+      const double mean = eval_hook_(*this);
+      metrics << nlohmann::json{{"step", t}, {"eval/mean", mean}}.dump() << "\n";
+      eval_note = fmt::format(" eval {:.3f}", mean);
+    }
     if (t % cfg_.train.log_every == 0 || t == until) {
       auto now = std::chrono::steady_clock::now();
       const double dt = std::chrono::duration<double>(now - t_last).count();
@@ -330,7 +342,8 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
                      .dump()
               << "\n";
       metrics.flush();
-      if (show_progress) bar.Update(t, fmt::format("loss {:.4f} lr {:.2e}", mean_loss, LearningRate(t)));
+      if (bar)
+        bar->Update(t, fmt::format("loss {:.4f} lr {:.2e}{}", mean_loss, LearningRate(t), eval_note));
       loss_acc = 0, loss_n = 0;
     }
     if (t % cfg_.train.checkpoint_every == 0 && t < E) {
@@ -340,7 +353,7 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
   }
   metrics.flush();
   SaveCheckpoint(ckpt);
-  if (show_progress) bar.Finish();
+  if (bar) bar->Finish();
   if (g_stop)
     std::fprintf(stderr, "stopped at step %lld; checkpoint written, rerun to resume\n",
                  static_cast<long long>(step_));

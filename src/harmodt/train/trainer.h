@@ -31,6 +31,12 @@ class Trainer {
   // long run into sessions), writing into `out_dir` (config.json, metrics.jsonl, checkpoint).
   // Resumes from out_dir/checkpoint when present. `show_progress` draws a bar.
   void Run(const std::string& out_dir, bool show_progress = true, int64_t stop_at = 0);
+  // Periodic online evaluation (train.eval_every > 0): Run calls `hook` every eval_every steps and
+  // at the last step, logs {"step", "eval/mean"} with the returned suite mean into metrics.jsonl
+  // and shows it on the progress bar. The hook (the CLI's, which owns the environments) writes
+  // DIR/eval_history.jsonl; Run truncates that file with metrics.jsonl on resume.
+  using EvalHook = std::function<double(Trainer&)>;
+  void SetEvalHook(EvalHook hook) { eval_hook_ = std::move(hook); }
 
   // One training iteration (already counted in step()) on `task`; returns the loss.
   double TrainStep(int task);
@@ -52,6 +58,7 @@ class Trainer {
   masks::MaskedAdamW& optimizer() { return *opt_; }
   const RunConfig& config() const { return cfg_; }
   const data::SegmentSampler& sampler() const { return *sampler_; }
+  const data::Dataset& dataset() const { return ds_; }
   // Requests a clean stop (checkpoint, then return) at the next iteration (e.g. from SIGINT).
   static void RequestStop();
 
@@ -74,6 +81,7 @@ class Trainer {
   int64_t step_ = 0;
   data::Batch batch_;        // reused sampling buffer
   std::vector<float> bank_;  // [N, n] per-task gradients for mask updates / harmony
+  EvalHook eval_hook_;
 };
 
 }  // namespace harmodt::train
