@@ -56,6 +56,13 @@ target_include_directories(harmodt_nn PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(harmodt_nn PRIVATE ${HARMODT_WARNINGS})
 target_link_libraries(harmodt_nn PUBLIC harmodt_base ${TORCH_LIBRARIES})
 target_precompile_headers(harmodt_nn PRIVATE <torch/torch.h>)
+# Hot element kernels: vectorised loops (target_clones) that must round like the scalar formula on
+# every CPU (no FMA contraction) and may vectorise sqrt (no errno). Their flags differ from the
+# precompiled header's, so they compile without it.
+set(HARMODT_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/harmodt/masks/kernels.cc
+                           ${PROJECT_SOURCE_DIR}/src/harmodt/masks/select.cc)
+set_source_files_properties(${HARMODT_KERNEL_SOURCES} PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno" SKIP_PRECOMPILE_HEADERS ON)
 
 # Embedded assets (MJCF models): every file under assets/ becomes a string in the binary.
 file(GLOB_RECURSE asset_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/*)

@@ -116,7 +116,7 @@ void BM_MaskSelectionPaper(benchmark::State& st) {
   in.theta = theta.data();
   in.g_bar = g_bar.data();
   in.loss = loss.data();
-  in.dense_grad = [&](int, std::vector<float>& g) { std::copy(dense.begin(), dense.end(), g.begin()); };
+  in.dense_grad = [&](int) { return dense.data(); };  // the gradient passes are not timed here
   harmodt::masks::MaskUpdater up(harmodt::masks::MaskUpdateConfig{});
   for (auto _ : st) benchmark::DoNotOptimize(up.Step(masks, in, 100).alpha);
   st.counters["entries_per_task"] = static_cast<double>(n);

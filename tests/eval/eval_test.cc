@@ -325,7 +325,8 @@ TEST(Eval, PeriodicEvaluationDuringTraining) {
   // metrics.jsonl carries the suite mean at the same steps.
   std::ifstream mf(with + "/metrics.jsonl");
   int eval_lines = 0;
-  for (std::string line; std::getline(mf, line);) eval_lines += nlohmann::json::parse(line).contains("eval/mean");
+  for (std::string line; std::getline(mf, line);)
+    eval_lines += nlohmann::json::parse(line).contains("eval/mean");
   EXPECT_EQ(eval_lines, 3);
 
   train::LoadedRun a = train::LoadRun(with), b = train::LoadRun(without);

@@ -57,7 +57,7 @@ TEST(MaskUpdate, HandComputedMagnitudeCase) {
   in.theta = theta;
   in.g_bar = &g_bar[0][0];
   in.loss = loss;
-  in.dense_grad = [&](int i, std::vector<float>& g) { g.assign(dense[i], dense[i] + 6); };
+  in.dense_grad = [&](int i) { return dense[i]; };
   auto st = up.Step(m, in, 1);
   EXPECT_EQ(st.changed, (std::vector<int64_t>{1, 1}));
   const int want0[6] = {1, 1, 1, 0, 1, 0}, want1[6] = {1, 0, 1, 1, 1, 0};
@@ -99,7 +99,8 @@ TEST(MaskUpdate, RecoverNeverPicksEntriesPrunedInTheSameUpdate) {
   in.theta = theta;
   in.g_bar = g_bar;
   in.loss = loss;
-  in.dense_grad = [](int, std::vector<float>& g) { g = {-100, 0, 1, 2}; };  // g*g_hat = {500, 0, 0, 0}
+  static const float dense[4] = {-100, 0, 1, 2};  // g*g_hat = {500, 0, 0, 0}
+  in.dense_grad = [](int) { return dense; };
   MaskUpdater(cfg).Step(m, in, 1);
   EXPECT_FALSE(m.Get(0, 0));
   EXPECT_TRUE(m.Get(0, 1));
@@ -128,8 +129,10 @@ TEST(MaskUpdate, DensityConstantOverManyUpdates) {
     in.theta = theta.data();
     in.g_bar = g_bar.data();
     in.loss = loss.data();
-    in.dense_grad = [&](int, std::vector<float>& g) {
-      for (auto& x : g) x = nd(rng);
+    std::vector<float> dense(n);
+    in.dense_grad = [&](int) {
+      for (auto& x : dense) x = nd(rng);
+      return dense.data();
     };
     auto st = up.Step(m, in, 100);
     for (int t = 0; t < N; ++t) {

@@ -4,18 +4,6 @@
 
 namespace harmodt::masks {
 
-std::vector<float> MeanGradient(const float* g, int N, int64_t n) {
-  std::vector<float> out(n, 0.0f);
-  at::parallel_for(0, n, 1 << 15, [&](int64_t b, int64_t e) {
-    for (int64_t j = b; j < e; ++j) {
-      double acc = 0;  // fixed summation order over tasks
-      for (int i = 0; i < N; ++i) acc += g[static_cast<int64_t>(i) * n + j];
-      out[j] = static_cast<float>(acc / N);
-    }
-  });
-  return out;
-}
-
 HarmonyResult HarmonyScore(const float* g, int N, int64_t n) {
   const std::vector<float> ghat = MeanGradient(g, N, n);
   HarmonyResult r;

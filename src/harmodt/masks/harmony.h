@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "harmodt/masks/select.h"  // MeanGradient
+
 namespace harmodt::masks {
 
 struct HarmonyResult {
@@ -17,8 +19,5 @@ struct HarmonyResult {
 
 // g: [N, n] row-major task gradients.
 HarmonyResult HarmonyScore(const float* g, int N, int64_t n);
-
-// g_hat = mean over the N rows of g: [n].
-std::vector<float> MeanGradient(const float* g, int N, int64_t n);
 
 }  // namespace harmodt::masks

@@ -5,12 +5,81 @@
 
 #include <cmath>
 
+#include "harmodt/masks/bits.h"
+
 namespace harmodt::masks {
 namespace {
 
-constexpr int64_t kGrain = 1 << 15;
+constexpr int64_t kGrain = 1 << 15;  // a multiple of 64
 
 inline bool Bit(const uint64_t* row, int64_t j) { return (row[j >> 6] >> (j & 63)) & 1ull; }
+
+// The `cnt` (<= 64) mask bits starting at bit `pos` of `row`, as the low bits of one word (all ones
+// when row == nullptr). Reads the next word only when the window crosses into it.
+inline uint64_t Window(const uint64_t* row, int64_t pos, int cnt) {
+  if (row == nullptr) return ~0ull;
+  const int64_t w = pos >> 6;
+  const int sh = static_cast<int>(pos & 63);
+  uint64_t bits = row[w] >> sh;
+  if (sh != 0 && sh + cnt > 64) bits |= row[w + 1] << (64 - sh);
+  return bits;
+}
+
+// Each loop below handles one block of <= 64 entries and one mask word, branch-free (a select per
+// entry), so the compiler vectorises it; target_clones builds AVX-512, AVX2 and baseline versions
+// picked at load time. kernels.cc is compiled with -ffp-contract=off, so every version rounds
+// exactly like the scalar formula and the result does not depend on the CPU.
+#define HARMODT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+
+HARMODT_CLONES void MaskBlock(const float* __restrict__ s, const int32_t* __restrict__ on, int cnt,
+                              float* __restrict__ d) {
+  for (int i = 0; i < cnt; ++i) d[i] = on[i] ? s[i] : 0.0f;
+}
+
+// Sum of x^2 over set bits, in 8 double lanes (a fixed order, so the same for any thread count).
+HARMODT_CLONES void SumSquaresBlock(const float* __restrict__ x, const int32_t* __restrict__ on, int cnt,
+                                    double* __restrict__ lanes) {
+  int b = 0;
+  for (; b + 8 <= cnt; b += 8)
+    for (int l = 0; l < 8; ++l) {
+      const double v = on[b + l] ? static_cast<double>(x[b + l]) : 0.0;
+      lanes[l] += v * v;
+    }
+  for (; b < cnt; ++b) {
+    const double v = on[b] ? static_cast<double>(x[b]) : 0.0;
+    lanes[b & 7] += v * v;
+  }
+}
+
+struct AdamWConst {
+  float decay, b1, b2, c1, c2, step_size, inv_sqrt_bc2, eps, gs;
+};
+
+HARMODT_CLONES void AdamWBlock(float* __restrict__ P, const float* __restrict__ G, float* __restrict__ M,
+                               float* __restrict__ V, const int32_t* __restrict__ on, int cnt,
+                               const AdamWConst& kc) {
+  const AdamWConst k = kc;  // a local copy: no aliasing with the arrays
+  for (int i = 0; i < cnt; ++i) {
+    const float g = G[i] * k.gs;
+    const float m = k.b1 * M[i] + k.c1 * g;
+    const float v = k.b2 * V[i] + k.c2 * g * g;
+    const float p = P[i] * k.decay - k.step_size * m / (__builtin_sqrtf(v) * k.inv_sqrt_bc2 + k.eps);
+    M[i] = on[i] ? m : M[i];
+    V[i] = on[i] ? v : V[i];
+    P[i] = on[i] ? p : P[i];
+  }
+}
+
+// Calls f(j, on, cnt) for consecutive blocks of <= 64 entries of [b, e), on = the block's lane masks.
+template <typename F>
+inline void ForBlocks(const uint64_t* row, int64_t off, int64_t b, int64_t e, F f) {
+  alignas(64) int32_t on[64];
+  for (int64_t j = b; j < e; j += 64) {
+    const int cnt = static_cast<int>(std::min<int64_t>(64, e - j));
+    ExpandBits(Window(row, off + j, cnt), on);
+    f(j, on, cnt);
+  }
+}
 
 }  // namespace
 
@@ -24,7 +93,8 @@ void ApplyMaskRaw(const float* s, const uint64_t* row, int64_t off, int64_t n, f
     return;
   }
   at::parallel_for(0, n, kGrain, [&](int64_t b, int64_t e) {
-    for (int64_t j = b; j < e; ++j) d[j] = Bit(row, off + j) ? s[j] : 0.0f;
+    ForBlocks(row, off, b, e,
+              [&](int64_t j, const int32_t* on, int cnt) { MaskBlock(s + j, on, cnt, d + j); });
   });
 }
 
@@ -36,10 +106,11 @@ double MaskedSumSquares(const torch::Tensor& g, const uint64_t* row, int64_t off
   std::vector<double> part(chunks, 0.0);
   at::parallel_for(0, chunks, 1, [&](int64_t cb, int64_t ce) {
     for (int64_t c = cb; c < ce; ++c) {
+      double lanes[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+      ForBlocks(row, off, c * kGrain, std::min(n, (c + 1) * kGrain),
+                [&](int64_t j, const int32_t* on, int cnt) { SumSquaresBlock(x + j, on, cnt, lanes); });
       double acc = 0;
-      const int64_t e = std::min(n, (c + 1) * kGrain);
-      for (int64_t j = c * kGrain; j < e; ++j)
-        if (row == nullptr || Bit(row, off + j)) acc += static_cast<double>(x[j]) * x[j];
+      for (double v : lanes) acc += v;
       part[c] = acc;
     }
   });
@@ -55,22 +126,17 @@ void AdamWKernel(torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m, tor
   float* M = m.data_ptr<float>();
   float* V = v.data_ptr<float>();
   const int64_t n = p.numel();
-  const float decay = static_cast<float>(1.0 - s.lr * s.weight_decay);
-  const float b1 = static_cast<float>(s.beta1), b2 = static_cast<float>(s.beta2);
-  const float c1 = static_cast<float>(1.0 - s.beta1), c2 = static_cast<float>(1.0 - s.beta2);
-  const float step_size = static_cast<float>(s.lr / (1.0 - std::pow(s.beta1, static_cast<double>(s.step))));
-  const float inv_sqrt_bc2 =
-      static_cast<float>(1.0 / std::sqrt(1.0 - std::pow(s.beta2, static_cast<double>(s.step))));
-  const float eps = static_cast<float>(s.eps), gs = static_cast<float>(s.grad_scale);
+  AdamWConst k;
+  k.decay = static_cast<float>(1.0 - s.lr * s.weight_decay);
+  k.b1 = static_cast<float>(s.beta1), k.b2 = static_cast<float>(s.beta2);
+  k.c1 = static_cast<float>(1.0 - s.beta1), k.c2 = static_cast<float>(1.0 - s.beta2);
+  k.step_size = static_cast<float>(s.lr / (1.0 - std::pow(s.beta1, static_cast<double>(s.step))));
+  k.inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(1.0 - std::pow(s.beta2, static_cast<double>(s.step))));
+  k.eps = static_cast<float>(s.eps), k.gs = static_cast<float>(s.grad_scale);
   at::parallel_for(0, n, kGrain, [&](int64_t b, int64_t e) {
-    for (int64_t j = b; j < e; ++j) {
-      if (row != nullptr && !Bit(row, off + j)) continue;
-      const float gj = G[j] * gs;
-      P[j] *= decay;
-      M[j] = b1 * M[j] + c1 * gj;
-      V[j] = b2 * V[j] + c2 * gj * gj;
-      P[j] -= step_size * M[j] / (std::sqrt(V[j]) * inv_sqrt_bc2 + eps);
-    }
+    ForBlocks(row, off, b, e, [&](int64_t j, const int32_t* on, int cnt) {
+      AdamWBlock(P + j, G + j, M + j, V + j, on, cnt, k);
+    });
   });
 }
 

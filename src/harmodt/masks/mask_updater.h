@@ -16,6 +16,7 @@
 #include <functional>
 #include <vector>
 
+#include "harmodt/masks/select.h"
 #include "harmodt/masks/task_masks.h"
 
 namespace harmodt::masks {
@@ -32,8 +33,8 @@ struct MaskUpdateInputs {
   const float* theta = nullptr;  // [n] current parameters of the masked set (flat)
   const float* g_bar = nullptr;  // [N, n] masked gradients (zero outside M_i)
   const double* loss = nullptr;  // [N] task losses L_i(theta * M_i), for the Fisher importance
-  // Fills g (size n) with the dense gradient g_i = grad L_i(theta) of task i.
-  std::function<void(int task, std::vector<float>& g)> dense_grad;
+  // The dense gradient g_i = grad L_i(theta) of task i: n floats, valid until the next call.
+  std::function<const float*(int task)> dense_grad;
 };
 
 struct MaskUpdateStats {
@@ -53,6 +54,12 @@ class MaskUpdater {
   // The alpha entries with the largest g_i * g_hat among inactive entries of `row`.
   static std::vector<int64_t> RecoverSet(const uint64_t* row, int64_t n, const float* g_i, const float* g_hat,
                                          int64_t alpha);
+
+  // The harmony score H_i = w A_i + lambda I_i (eq. 11) and the recovery score -g_i * g_hat (eq. 13)
+  // as selection scores (smallest first).
+  ScoreSpec HarmonyScoreSpec(const float* g_bar_i, const float* g_hat, const float* theta,
+                             double loss_i) const;
+  static ScoreSpec RecoveryScoreSpec(const float* g_i, const float* g_hat);
 
  private:
   MaskUpdateConfig cfg_;

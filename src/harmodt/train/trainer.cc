@@ -190,8 +190,10 @@ masks::MaskUpdateStats Trainer::UpdateMasks(int64_t t, masks::HarmonyResult* har
   in.theta = theta.data();
   in.g_bar = bank_.data();
   in.loss = loss.data();
-  in.dense_grad = [&](int i, std::vector<float>& g) {
-    TaskGradient(i, batches[i], /*masked=*/false, g.data());
+  std::vector<float> dense(set_->size());
+  in.dense_grad = [&](int i) {
+    TaskGradient(i, batches[i], /*masked=*/false, dense.data());
+    return dense.data();
   };
   const int64_t alpha = masks::AlphaT(t, cfg_.train.steps, cfg_.masks.eta_min, cfg_.masks.eta_max);
   return masks::MaskUpdater(mc).Step(masks_, in, alpha);
@@ -342,8 +344,7 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
                      .dump()
               << "\n";
       metrics.flush();
-      if (bar)
-        bar->Update(t, fmt::format("loss {:.4f} lr {:.2e}{}", mean_loss, LearningRate(t), eval_note));
+      if (bar) bar->Update(t, fmt::format("loss {:.4f} lr {:.2e}{}", mean_loss, LearningRate(t), eval_note));
       loss_acc = 0, loss_n = 0;
     }
     if (t % cfg_.train.checkpoint_every == 0 && t < E) {
