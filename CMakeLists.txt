@@ -54,7 +54,9 @@ target_include_directories(harmodt_base PUBLIC ${HDF5_INCLUDE_DIRS})
 add_library(harmodt_nn STATIC ${nn_sources})
 target_include_directories(harmodt_nn PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(harmodt_nn PRIVATE ${HARMODT_WARNINGS})
-target_link_libraries(harmodt_nn PUBLIC harmodt_base ${TORCH_LIBRARIES})
+# The attention kernel calls sgemm_ of the BLAS LibTorch uses (libblas.so.3 -> OpenBLAS).
+find_library(HARMODT_BLAS NAMES blas REQUIRED)
+target_link_libraries(harmodt_nn PUBLIC harmodt_base ${TORCH_LIBRARIES} ${HARMODT_BLAS})
 target_precompile_headers(harmodt_nn PRIVATE <torch/torch.h>)
 # Hot element kernels: vectorised loops (target_clones) that must round like the scalar formula on
 # every CPU (no FMA contraction) and may vectorise sqrt (no errno). Their flags differ from the

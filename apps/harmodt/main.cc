@@ -1,5 +1,5 @@
 // harmodt: command-line entry point. Thin: parses flags, dispatches to a subcommand, and maps
-// errors to exit codes (0 ok, 2 bad input, 1 internal error).
+// errors to exit codes (0 ok, 2 bad input, 1 failed work or internal error).
 #include <cstdio>
 #include <exception>
 
@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   harmodt::cli::AddEnvsCommand(app);
   harmodt::cli::AddEvalCommand(app);
   harmodt::cli::AddReportCommand(app);
+  harmodt::cli::AddSweepCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -27,6 +28,9 @@ int main(int argc, char** argv) {
   } catch (const harmodt::core::UsageError& e) {
     std::fprintf(stderr, "harmodt: error: %s\n", e.what());
     return 2;
+  } catch (const harmodt::cli::CommandFailed& e) {
+    std::fprintf(stderr, "harmodt: error: %s\n", e.what());
+    return e.code();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "harmodt: internal error: %s\n", e.what());
     return 1;

@@ -1,5 +1,6 @@
 // The report: the exact t-SNE separates clusters and lowers its KL divergence; a report built from
-// tiny runs holds the results table and every figure it references (files exist, are PNGs).
+// tiny runs holds the results table and every figure it references (files exist, are PNGs); sweep
+// runs (sweep_point.json) get their own table rows and the Section 5.3 ablation figures.
 #include "harmodt/report/report.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <regex>
 #include <sstream>
@@ -171,6 +173,113 @@ TEST(Report, CommandWritesReport) {
   EXPECT_TRUE(Has(imgs, "overlap_report_f50.png"));
   const std::string bad = std::string(bin) + " report /nonexistent --out " + out + " > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
+}
+
+// A hand-written run folder: config.json, metrics.jsonl, eval.json with suite mean `mean` and, when
+// `point` is an object, sweep_point.json with it and `grid`.
+void FakeRun(const std::string& dir, const std::string& method, int seed, double sparsity, double mean,
+             const nlohmann::json& point = nullptr, const nlohmann::json& grid = nullptr) {
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/config.json") << nlohmann::json{
+      {"method", method},
+      {"dataset", "runs/mt-test-near.h5"},
+      {"masks", {{"sparsity", sparsity}}},
+      {"train", {{"seed", seed}}},
+      {"model", {{"preset", "small"}}}}.dump();
+  std::ofstream(dir + "/metrics.jsonl") << R"({"step": 1, "train/loss": 1.0})"
+                                        << "\n"
+                                        << R"({"step": 2, "train/loss": 0.5})"
+                                        << "\n";
+  std::ofstream(dir + "/eval.json") << nlohmann::json{
+      {"family", "mt-test"},
+      {"quality", "near-optimal"},
+      {"step", 2},
+      {"suite",
+       {{"train", {{"mean", mean}}}}}}.dump();
+  if (point.is_object())
+    std::ofstream(dir + "/sweep_point.json")
+        << nlohmann::json{{"sweep", "sw"}, {"point", point}, {"grid", grid}}.dump();
+}
+
+TEST(Report, SweepRunsGetTheirOwnRowsAndAblationFigures) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string base = TmpDir("sweep_runs");
+  std::vector<std::string> dirs;
+  // Two default-config runs: the plain harmodt-f cell.
+  for (int s : {0, 1}) {
+    dirs.push_back(base + "/plain-s" + std::to_string(s));
+    FakeRun(dirs.back(), "harmodt-f", s, 0.2, s ? 0.7 : 0.5);
+  }
+  // Sweep A: masks.sparsity (2 values) x masks.lambda (1 value) x 2 methods x 2 seeds.
+  const nlohmann::json grid_a = {{"masks.sparsity", {0.2, 0.5}}, {"masks.lambda", {1}}};
+  for (const std::string m : {"harmodt-f", "harmodt-m"})
+    for (double sp : {0.2, 0.5})
+      for (int s : {0, 1}) {
+        const double mean = m == "harmodt-f" ? (sp < 0.3 ? 0.3 : 0.6) + 0.2 * s : (sp < 0.3 ? 0.2 : 0.4);
+        dirs.push_back(fmt::format("{}/a/{}/masks.sparsity={},masks.lambda=1/s{}", base, m, sp, s));
+        FakeRun(dirs.back(), m, s, sp, mean, {{"masks.sparsity", sp}, {"masks.lambda", 1}}, grid_a);
+      }
+  // Sweep B: a non-numeric key, given "small,paper" but listed here in folder (alphabetical) order.
+  for (const std::string p : {"paper", "small"}) {
+    dirs.push_back(base + "/b/harmodt-f/model.preset=" + p + "/s0");
+    FakeRun(dirs.back(), "harmodt-f", 0, 0.2, p == "small" ? 0.45 : 0.55, {{"model.preset", p}},
+            {{"model.preset", {"small", "paper"}}});
+  }
+  std::vector<RunInfo> runs;
+  for (const auto& d : dirs) runs.push_back(LoadRunInfo(d));
+  EXPECT_TRUE(runs[0].sweep_point.empty());
+  EXPECT_EQ(runs[2].sweep_point.at("masks.sparsity"), "0.2");
+  EXPECT_EQ(runs[2].sweep_point.at("masks.lambda"), "1");
+  EXPECT_EQ(runs[2].name, "harmodt-f/masks.sparsity=0.2,masks.lambda=1/s0");
+  EXPECT_EQ(runs.back().sweep_grid.at("model.preset"), (std::vector<std::string>{"small", "paper"}));
+
+  const ResultTable t = BuildTable(runs, "train");
+  ASSERT_EQ(t.columns.size(), 1u);
+  const std::vector<std::string> rows = {"harmodt-m [masks.lambda=1, masks.sparsity=0.2]",
+                                         "harmodt-m [masks.lambda=1, masks.sparsity=0.5]",
+                                         "harmodt-f",
+                                         "harmodt-f [masks.lambda=1, masks.sparsity=0.2]",
+                                         "harmodt-f [masks.lambda=1, masks.sparsity=0.5]",
+                                         "harmodt-f [model.preset=small]",
+                                         "harmodt-f [model.preset=paper]"};
+  EXPECT_EQ(t.methods, rows);
+  EXPECT_EQ(t.values[2][0], (std::vector<double>{0.5, 0.7}));  // only the default runs
+
+  const std::string out = TmpDir("sweep_out");
+  ReportOptions o;
+  o.out_dir = out;
+  const ReportSummary s = WriteReport(runs, o);
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
+  const std::string md = Slurp(out + "/report.md");
+  EXPECT_NE(md.find("| harmodt-f | 0.600 ± 0.100 (2 seeds) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| harmodt-f [masks.lambda=1, masks.sparsity=0.2] | 0.400 ± 0.100 (2 seeds) |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| harmodt-f [masks.lambda=1, masks.sparsity=0.5] | **0.700 ± 0.100 (2 seeds)** |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| harmodt-f [model.preset=small] | 0.450 (1 seed) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("## Ablations (Section 5.3)"), std::string::npos) << md;
+  // Ablation tables: masks.lambda does not vary, so it is not in the line labels.
+  EXPECT_NE(md.find("| harmodt-f | 0.400 ± 0.100 (2 seeds) | 0.700 ± 0.100 (2 seeds) |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| harmodt-m | 0.200 ± 0.000 (2 seeds) | 0.400 ± 0.000 (2 seeds) |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| line | model.preset=small | model.preset=paper |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| harmodt-f/masks.sparsity=0.5,masks.lambda=1/s1 |"), std::string::npos) << md;
+  const auto imgs = CheckImages(out);
+  for (const char* f : {"ablation_masks_sparsity.png", "ablation_model_preset.png", "sparsity.png"})
+    EXPECT_TRUE(Has(imgs, f)) << f;
+  EXPECT_FALSE(Has(imgs, "ablation_masks_lambda.png"));         // a single value
+  EXPECT_FALSE(Has(imgs, "ablation_masks_sparsity_test.png"));  // no run has the test split
+  EXPECT_NE(Slurp(out + "/ablation_model_preset.gp").find(R"(set xtics ("small" 0, "paper" 1))"),
+            std::string::npos);
+  // Without sweep runs there is no ablation section.
+  const std::vector<RunInfo> plain(runs.begin(), runs.begin() + 2);
+  const std::string out2 = TmpDir("sweep_out_plain");
+  o.out_dir = out2;
+  WriteReport(plain, o);
+  EXPECT_EQ(Slurp(out2 + "/report.md").find("Ablations"), std::string::npos);
 }
 
 }  // namespace

@@ -9,9 +9,20 @@ namespace harmodt::model {
 
 torch::Tensor HashDropout::operator()(const torch::Tensor& x, bool training) {
   if (!training || p_ <= 0.0) return x;
+  if (!x.device().is_cpu()) {
+    ++site_;
+    return torch::dropout(x, p_, /*train=*/true);
+  }
+  return x * ScaleMask(x.sizes(), x.options(), training);
+}
+
+torch::Tensor HashDropout::ScaleMask(at::IntArrayRef sizes, const torch::TensorOptions& options,
+                                     bool training) {
+  if (!training || p_ <= 0.0) return torch::Tensor();
   const uint64_t site_seed = core::DeriveSeed(stream_, site_++);
-  if (!x.device().is_cpu()) return torch::dropout(x, p_, /*train=*/true);
-  auto scale_mask = torch::empty_like(x, torch::TensorOptions().dtype(torch::kFloat));  // same shape as x
+  if (!options.device().is_cpu())
+    return torch::empty(sizes, options.dtype(torch::kFloat)).bernoulli_(1.0 - p_).div_(1.0 - p_);
+  auto scale_mask = torch::empty(sizes, options.dtype(torch::kFloat));
   float* m = scale_mask.data_ptr<float>();
   const int64_t n = scale_mask.numel();
   const uint32_t threshold = static_cast<uint32_t>(p_ * 65536.0 + 0.5);  // drop if 16-bit draw < threshold
@@ -29,7 +40,7 @@ torch::Tensor HashDropout::operator()(const torch::Tensor& x, bool training) {
       }
     }
   });
-  return x * scale_mask;
+  return scale_mask;
 }
 
 }  // namespace harmodt::model

@@ -22,6 +22,9 @@ class HashDropout {
   }
   // x * keep / (1 - p) when training and p > 0; x otherwise.
   torch::Tensor operator()(const torch::Tensor& x, bool training);
+  // The scale mask (0 or 1 / (1 - p)) the next call would multiply by, for kernels that apply it
+  // themselves (fused attention); undefined when not training or p = 0. Uses one site, like a call.
+  torch::Tensor ScaleMask(at::IntArrayRef sizes, const torch::TensorOptions& options, bool training);
 
  private:
   double p_;

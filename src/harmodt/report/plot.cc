@@ -66,6 +66,16 @@ bool PlotLines(const LinePlot& p, const std::string& out_dir, const std::string&
   s << "set title " << Quote(p.title) << "\nset xlabel " << Quote(p.xlabel) << "\nset ylabel "
     << Quote(p.ylabel) << "\nset key outside right\nset grid\n";
   if (p.logy) s << "set logscale y\n";
+  if (p.logx) s << "set logscale x\n";
+  if (!p.xtic_labels.empty()) {
+    s << "set xtics (";
+    for (size_t i = 0; i < p.xtic_labels.size(); ++i)
+      s << (i ? ", " : "") << Quote(p.xtic_labels[i]) << " " << i;
+    s << ")\nset xrange [-0.5:" << p.xtic_labels.size() - 0.5 << "]\n";
+  }
+  if (p.margin > 0)  // widens autoscaled axes only
+    s << "set offsets graph " << p.margin << ", graph " << p.margin << ", graph " << p.margin << ", graph "
+      << p.margin << "\n";
   s << "plot ";
   for (size_t i = 0; i < p.series.size(); ++i) {
     const Series& se = p.series[i];

@@ -26,6 +26,9 @@ struct LinePlot {
   std::vector<Series> series;
   bool points_only = false;
   bool logy = false;
+  bool logx = false;
+  std::vector<std::string> xtic_labels;  // categorical x axis: label i at x = i
+  double margin = 0;  // empty space around the data on autoscaled axes, as a share of the graph
 };
 
 // Writes OUT_DIR/NAME.png (and NAME.dat / NAME.gp); false (and a reason in *err) when gnuplot fails.

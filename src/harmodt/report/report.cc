@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -58,6 +59,75 @@ std::string FileSafe(std::string s) {
   return s;
 }
 
+// Parses `s` in full as a finite number.
+bool ParseNumber(const std::string& s, double* out) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || !end || *end != '\0' || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+// The values one sweep key takes among the runs, in axis order: ascending when all are numeric,
+// else in the order given to --grid (sweep_grid), then in order of appearance.
+struct KeyAxis {
+  std::vector<std::string> values;
+  bool numeric = true;
+  // Position of `v` in `values` (values.size() when absent).
+  int Rank(const std::string& v) const {
+    return static_cast<int>(std::find(values.begin(), values.end(), v) - values.begin());
+  }
+};
+
+std::map<std::string, KeyAxis> SweepAxes(const std::vector<RunInfo>& runs) {
+  std::map<std::string, KeyAxis> axes;
+  std::map<std::string, std::vector<std::string>> grid;  // the first --grid order seen per key
+  for (const auto& r : runs) {
+    for (const auto& [k, v] : r.sweep_point) {
+      KeyAxis& a = axes[k];
+      if (std::find(a.values.begin(), a.values.end(), v) == a.values.end()) a.values.push_back(v);
+      double x = 0;
+      a.numeric = a.numeric && ParseNumber(v, &x);
+    }
+    for (const auto& [k, vs] : r.sweep_grid)
+      if (!grid.count(k)) grid[k] = vs;
+  }
+  for (auto& [k, a] : axes) {
+    if (a.numeric) {
+      std::sort(a.values.begin(), a.values.end(), [](const std::string& x, const std::string& y) {
+        double u = 0, w = 0;
+        ParseNumber(x, &u), ParseNumber(y, &w);
+        return u < w;
+      });
+      continue;
+    }
+    const std::vector<std::string>& g = grid[k];
+    auto pos = [&](const std::string& v) {
+      return static_cast<size_t>(std::find(g.begin(), g.end(), v) - g.begin());
+    };
+    std::stable_sort(a.values.begin(), a.values.end(),
+                     [&](const std::string& x, const std::string& y) { return pos(x) < pos(y); });
+  }
+  return axes;
+}
+
+// Row label of a run in the results tables: "method", or "method [k=v, ...]" for a sweep point.
+std::string RowLabel(const RunInfo& r) {
+  return r.sweep_point.empty() ? r.method : r.method + " [" + r.PointLabel() + "]";
+}
+
+// The paper's names for the keys of its Section 5.3 ablations (axis labels).
+std::string KeyTitle(const std::string& key) {
+  static const std::map<std::string, std::string> names = {
+      {"masks.sparsity", "S, mask sparsity"},
+      {"masks.eta_max", "eta_max, upper bound of alpha_t"},
+      {"masks.lambda", "lambda, balance factor of eq. 11"},
+      {"masks.interval", "t_m, iterations between mask updates"},
+      {"model.preset", "model size"}};
+  auto it = names.find(key);
+  return it == names.end() ? key : key + " (" + it->second + ")";
+}
+
 std::vector<std::vector<std::string>> TableRows(const ResultTable& t) {
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head = {"method"};
@@ -107,6 +177,7 @@ class Writer {
     Curves();
     HarmonyFigure();
     SparsityFigure();
+    AblationFigures();
     MaskFigures();
     RenderMarkdown();
     RenderHtml();
@@ -129,9 +200,9 @@ class Writer {
   void Tables() {
     Heading("Results (Table 1/2 style)");
     Para(
-        "Rows: methods; columns: suite / dataset quality; cells: mean ± std over training seeds (one run per "
-        "seed) "
-        "of the suite mean over the trained tasks. Best mean per column in bold.");
+        "Rows: methods, and one row per sweep point (method [key=value, ...]) for runs of `harmodt sweep`; "
+        "columns: suite / dataset quality; cells: mean ± std over training seeds (one run per seed) of the "
+        "suite mean over the trained tasks. Best mean per column in bold.");
     blocks_.push_back({Block::kTable, "", TableRows(BuildTable(runs_, "train"))});
     const ResultTable test = BuildTable(runs_, "test");
     bool any = false;
@@ -210,6 +281,95 @@ class Writer {
           "Suite mean (± std over seeds) of masked runs at each sparsity S.", err);
   }
 
+  // Section 5.3: one figure (and table) per swept key that takes >= 2 values among the runs.
+  void AblationFigures() {
+    const std::map<std::string, KeyAxis> axes = SweepAxes(runs_);
+    if (axes.empty()) return;
+    Heading("Ablations (Section 5.3)");
+    Para(
+        "Runs of `harmodt sweep` (sweep_point.json): for each swept key, the suite mean (± std over training "
+        "seeds) against the key's value, one line per method; other swept keys, and the suite, appear in the "
+        "line label when they vary.");
+    bool any = false;
+    for (const auto& [key, axis] : axes) {
+      if (axis.values.size() < 2) continue;
+      any = true;
+      for (const char* split : {"train", "test"}) AblationFigure(key, axis, split);
+    }
+    if (!any) Para("No swept key takes two or more values among these runs.");
+  }
+
+  void AblationFigure(const std::string& key, const KeyAxis& axis, const std::string& split) {
+    std::vector<const RunInfo*> rs;
+    for (const auto& r : runs_)
+      if (r.sweep_point.count(key) && std::isfinite(r.SuiteMean(split))) rs.push_back(&r);
+    if (rs.empty()) return;
+    // Which of the other swept keys (missing = "-") and suites vary among these runs.
+    std::map<std::string, std::set<std::string>> others;
+    std::set<std::string> suites;
+    for (const RunInfo* r : rs) {
+      suites.insert(r->suite + " / " + r->quality);
+      for (const auto& [k, v] : r->sweep_point)
+        if (k != key) others[k];
+    }
+    for (const RunInfo* r : rs)
+      for (auto& [k, vals] : others) vals.insert(r->sweep_point.count(k) ? r->sweep_point.at(k) : "-");
+    auto label = [&](const RunInfo& r) {
+      std::string l = r.method;
+      if (suites.size() > 1) l += " " + r.suite + " / " + r.quality;
+      std::string rest;
+      for (const auto& [k, vals] : others)
+        if (vals.size() > 1)
+          rest += (rest.empty() ? "" : ", ") + k + "=" + (r.sweep_point.count(k) ? r.sweep_point.at(k) : "-");
+      return rest.empty() ? l : l + " [" + rest + "]";
+    };
+    std::map<std::string, std::map<int, std::vector<double>>> lines;  // label -> value rank -> per seed
+    std::map<std::string, int> rank;                                  // label -> method rank
+    for (const RunInfo* r : rs) {
+      lines[label(*r)][axis.Rank(r->sweep_point.at(key))].push_back(r->SuiteMean(split));
+      rank[label(*r)] = MethodRank(r->method);
+    }
+    std::vector<std::string> order;
+    for (const auto& [l, pts] : lines) order.push_back(l);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](const std::string& a, const std::string& b) { return rank[a] < rank[b]; });
+    const bool test = split == "test";
+    LinePlot p{fmt::format("suite mean vs {}{}", key, test ? " (unseen tasks)" : ""), KeyTitle(key),
+               test ? "suite mean, unseen tasks" : "suite mean"};
+    p.margin = 0.05;
+    std::vector<double> xs;
+    for (const auto& v : axis.values) {
+      double x = 0;
+      xs.push_back(axis.numeric && ParseNumber(v, &x) ? x : static_cast<double>(xs.size()));
+    }
+    if (!axis.numeric) p.xtic_labels = axis.values;
+    p.logx = axis.numeric && xs.front() > 0 && xs.back() / xs.front() >= 50;
+    std::vector<std::vector<std::string>> table = {{"line"}};
+    for (const auto& v : axis.values) table[0].push_back(key + "=" + v);
+    for (const auto& l : order) {
+      Series se{l};
+      std::vector<std::string> row = {l};
+      for (size_t i = 0; i < axis.values.size(); ++i) {
+        auto it = lines[l].find(static_cast<int>(i));
+        row.push_back(it == lines[l].end() ? "-" : Cell(it->second));
+        if (it == lines[l].end()) continue;
+        se.points.push_back({xs[i], Mean(it->second)});
+        se.err.push_back(Std(it->second));
+      }
+      p.series.push_back(se);
+      table.push_back(row);
+    }
+    const std::string name = "ablation_" + FileSafe(key) + (test ? "_test" : "");
+    Para(fmt::format("**{}**{}: {} runs.", KeyTitle(key), test ? " on unseen tasks (test split)" : "",
+                     rs.size()));
+    blocks_.push_back({Block::kTable, "", table});
+    std::string err;
+    Image(PlotLines(p, opt_.out_dir, name, &err), name,
+          fmt::format("Suite mean{} (± std over training seeds) vs {}, one line per method.",
+                      test ? " on unseen tasks" : "", key),
+          err);
+  }
+
   void MaskFigures() {
     bool any = false;
     for (const auto& r : runs_) {
@@ -226,7 +386,9 @@ class Writer {
               static_cast<double>(Hamming(m.rows[a], m.rows[b])) / std::max<int64_t>(1, m.entries);
           d2[size_t(a) * n + b] = d * d;
         }
-      const std::string base = FileSafe(r.name);
+      std::string base = FileSafe(r.name);  // unique file names when two runs share a name
+      for (int k = 2; !used_bases_.insert(base).second; ++k)
+        base = FileSafe(r.name) + "_" + std::to_string(k);
       std::string err;
       Image(PlotHeatmap("mask overlap " + r.name, m.task_names, jac, opt_.out_dir, "overlap_" + base, &err),
             "overlap_" + base,
@@ -318,6 +480,7 @@ class Writer {
   const ReportOptions& opt_;
   std::vector<Block> blocks_;
   ReportSummary sum_;
+  std::set<std::string> used_bases_;
 };
 
 }  // namespace
@@ -325,20 +488,32 @@ class Writer {
 ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split) {
   ResultTable t;
   std::set<std::string> cols;
-  std::vector<std::string> methods;
+  // One row per method and sweep point, in paper order, then by the points' values (axis order).
+  const std::map<std::string, KeyAxis> axes = SweepAxes(runs);
+  auto point_key = [&](const RunInfo& r) {
+    std::vector<std::pair<std::string, int>> k;
+    for (const auto& [key, v] : r.sweep_point) k.push_back({key, axes.at(key).Rank(v)});
+    return k;
+  };
+  std::vector<const RunInfo*> firsts;  // the first run of each row
   for (const auto& r : runs) {
     cols.insert(r.suite + " / " + r.quality);
-    if (std::find(methods.begin(), methods.end(), r.method) == methods.end()) methods.push_back(r.method);
+    if (std::find(t.methods.begin(), t.methods.end(), RowLabel(r)) != t.methods.end()) continue;
+    t.methods.push_back(RowLabel(r));
+    firsts.push_back(&r);
   }
-  std::stable_sort(methods.begin(), methods.end(),
-                   [](const std::string& a, const std::string& b) { return MethodRank(a) < MethodRank(b); });
+  std::stable_sort(firsts.begin(), firsts.end(), [&](const RunInfo* a, const RunInfo* b) {
+    if (MethodRank(a->method) != MethodRank(b->method)) return MethodRank(a->method) < MethodRank(b->method);
+    if (a->method != b->method) return a->method < b->method;
+    return point_key(*a) < point_key(*b);
+  });
+  for (size_t i = 0; i < firsts.size(); ++i) t.methods[i] = RowLabel(*firsts[i]);
   t.columns.assign(cols.begin(), cols.end());
-  t.methods = methods;
-  t.values.assign(methods.size(), std::vector<std::vector<double>>(t.columns.size()));
+  t.values.assign(t.methods.size(), std::vector<std::vector<double>>(t.columns.size()));
   for (const auto& r : runs) {
     const double v = r.SuiteMean(split);
     if (!std::isfinite(v)) continue;
-    const size_t m = std::find(methods.begin(), methods.end(), r.method) - methods.begin();
+    const size_t m = std::find(t.methods.begin(), t.methods.end(), RowLabel(r)) - t.methods.begin();
     const size_t c =
         std::find(t.columns.begin(), t.columns.end(), r.suite + " / " + r.quality) - t.columns.begin();
     t.values[m][c].push_back(v);

@@ -1,8 +1,9 @@
 // harmodt report: from run folders (runs.h) to OUT/report.md and OUT/report.html with the paper's
 // comparisons at this project's scale: a Table 1/2-style table (methods x suites x quality, mean
 // +- std over training seeds), learning curves, the averaged harmony score with and without masks
-// (Figure 2a), success vs sparsity (Figure 2b), a t-SNE of the task masks (Figure 5) and per-task
-// mask overlap heatmaps. Torch-free.
+// (Figure 2a), success vs sparsity (Figure 2b), the Section 5.3 ablations from `harmodt sweep` runs
+// (suite mean vs each swept key), a t-SNE of the task masks (Figure 5) and per-task mask overlap
+// heatmaps. Torch-free.
 #pragma once
 #include <string>
 #include <vector>
@@ -25,11 +26,12 @@ struct ReportSummary {
 // Writes the report; UsageError when `runs` is empty or out_dir cannot be created.
 ReportSummary WriteReport(const std::vector<RunInfo>& runs, const ReportOptions& opt);
 
-// "mean +- std (n)" cells: runs grouped by method and by (suite, quality), values = suite means of
-// `split` per run (one run = one training seed). Rows in paper order (MTDT ... HarmoDT-F).
+// "mean +- std (n)" cells: runs grouped by method (and sweep point) and by (suite, quality), values =
+// suite means of `split` per run (one run = one training seed). Rows in paper order (MTDT ...
+// HarmoDT-F); a method's sweep points follow its plain row, ordered by their values.
 struct ResultTable {
   std::vector<std::string> columns;  // "suite / quality"
-  std::vector<std::string> methods;
+  std::vector<std::string> methods;  // row labels: "method" or "method [k=v, ...]" for a sweep point
   std::vector<std::vector<std::vector<double>>> values;  // [method][column] -> per-run values
 };
 ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split);

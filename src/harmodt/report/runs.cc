@@ -48,12 +48,22 @@ double RunInfo::SuiteMean(const std::string& split) const {
   return m.is_number() ? m.get<double>() : std::nan("");
 }
 
+std::string RunInfo::PointLabel() const {
+  std::string s;
+  for (const auto& [k, v] : sweep_point) s += (s.empty() ? "" : ", ") + k + "=" + v;
+  return s;
+}
+
+std::string SweepValueText(const nlohmann::json& v) {
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
 RunInfo LoadRunInfo(const std::string& dir) {
   RunInfo r;
   r.dir = dir;
-  r.name = std::filesystem::path(dir).lexically_normal().filename().string();
-  if (r.name.empty())
-    r.name = std::filesystem::path(dir).lexically_normal().parent_path().filename().string();
+  std::filesystem::path norm = std::filesystem::path(dir).lexically_normal();
+  if (norm.filename().empty()) norm = norm.parent_path();  // "run/" -> "run"
+  r.name = norm.filename().string();
   const nlohmann::json cfg = ReadJson(dir + "/config.json", true);
   HARMODT_REQUIRE(cfg.is_object(), "'{}/config.json' is not a JSON object", dir);
   r.method = cfg.value("method", "?");
@@ -71,6 +81,23 @@ RunInfo LoadRunInfo(const std::string& dir) {
   r.quality = r.has_eval() ? r.eval.value("quality", "") : "";
   if (r.quality.empty()) r.quality = QualityFromPath(data);
   if (r.quality.empty()) r.quality = "-";
+  const nlohmann::json sp = ReadJson(dir + "/sweep_point.json", false);
+  if (!sp.is_null()) {
+    HARMODT_REQUIRE(sp.is_object() && sp.contains("point") && sp["point"].is_object(),
+                    "'{}/sweep_point.json': expected {{\"sweep\": DIR, \"point\": {{KEY: VALUE, ...}}}}",
+                    dir);
+    r.sweep = sp.value("sweep", "");
+    for (auto it = sp["point"].begin(); it != sp["point"].end(); ++it)
+      r.sweep_point[it.key()] = SweepValueText(it.value());
+    if (sp.contains("grid") && sp["grid"].is_object())
+      for (auto it = sp["grid"].begin(); it != sp["grid"].end(); ++it)
+        if (it.value().is_array())
+          for (const auto& v : it.value()) r.sweep_grid[it.key()].push_back(SweepValueText(v));
+    const std::string point = norm.parent_path().filename().string();
+    const std::string method = norm.parent_path().parent_path().filename().string();
+    if (!r.sweep_point.empty() && !point.empty() && !method.empty())
+      r.name = method + "/" + point + "/" + r.name;
+  }
   ForEachLine(dir + "/metrics.jsonl", [&](const nlohmann::json& j) {
     const double step = j.value("step", 0.0);
     if (j.contains("train/loss") && j["train/loss"].is_number())

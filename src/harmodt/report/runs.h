@@ -1,8 +1,10 @@
 // What the report reads from a run folder: config.json (method, data, masks.sparsity, seed, preset),
-// eval.json (suite means per split, quality), metrics.jsonl (loss, harmony) and eval_history.jsonl
-// (periodic evaluation). Torch-free; task masks are handed in by the caller as packed bit rows.
+// eval.json (suite means per split, quality), metrics.jsonl (loss, harmony), eval_history.jsonl
+// (periodic evaluation) and sweep_point.json (the grid point of a `harmodt sweep` run). Torch-free;
+// task masks are handed in by the caller as packed bit rows.
 #pragma once
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -28,13 +30,26 @@ struct RunInfo {
   nlohmann::json eval;              // eval.json (null when absent)
   Curve loss, harmony, eval_curve;  // from metrics.jsonl / eval_history.jsonl
   MaskRows masks;                   // empty unless the caller filled it
+  // sweep_point.json (harmodt sweep): the swept keys and their values as text, e.g.
+  // {"masks.sparsity": "0.2"}; empty for runs outside a sweep. `sweep_grid` holds each key's values
+  // in the order given to --grid (orders non-numeric values on the ablation figures).
+  std::string sweep;
+  std::map<std::string, std::string> sweep_point;
+  std::map<std::string, std::vector<std::string>> sweep_grid;
   bool has_eval() const { return eval.is_object(); }
+  // "k=v, k2=v2" of the sweep point ("" outside a sweep).
+  std::string PointLabel() const;
   // Suite mean of `split` in eval.json, NaN when absent.
   double SuiteMean(const std::string& split) const;
 };
 
-// Reads DIR's files; UsageError naming the file when config.json is missing or unreadable.
+// Reads DIR's files; UsageError naming the file when config.json is missing or unreadable (or
+// sweep_point.json, when present, is not valid). A sweep run is named "<method>/<point>/s<seed>"
+// after the last three parts of its folder, so that runs of one sweep get distinct names.
 RunInfo LoadRunInfo(const std::string& dir);
+
+// A sweep_point.json value as text: strings as they are, numbers as JSON writes them.
+std::string SweepValueText(const nlohmann::json& v);
 
 // |a AND b| / |a OR b| and the Hamming distance between two packed rows of `entries` bits.
 double Jaccard(const std::vector<uint64_t>& a, const std::vector<uint64_t>& b);
