@@ -39,16 +39,19 @@ HARMODT_CLONES void MaskBlock(const float* __restrict__ s, const int32_t* __rest
 // Sum of x^2 over set bits, in 8 double lanes (a fixed order, so the same for any thread count).
 HARMODT_CLONES void SumSquaresBlock(const float* __restrict__ x, const int32_t* __restrict__ on, int cnt,
                                     double* __restrict__ lanes) {
+  double acc[8];
+  for (int l = 0; l < 8; ++l) acc[l] = lanes[l];
   int b = 0;
   for (; b + 8 <= cnt; b += 8)
     for (int l = 0; l < 8; ++l) {
-      const double v = on[b + l] ? static_cast<double>(x[b + l]) : 0.0;
-      lanes[l] += v * v;
+      const double v = static_cast<double>(x[b + l]);
+      acc[l] += on[b + l] ? v * v : 0.0;
     }
   for (; b < cnt; ++b) {
-    const double v = on[b] ? static_cast<double>(x[b]) : 0.0;
-    lanes[b & 7] += v * v;
+    const double v = static_cast<double>(x[b]);
+    acc[b & 7] += on[b] ? v * v : 0.0;
   }
+  for (int l = 0; l < 8; ++l) lanes[l] = acc[l];
 }
 
 struct AdamWConst {
