@@ -94,6 +94,7 @@ if(HARMODT_BUILD_TESTS)
       if(srcs)
         add_executable(harmodt_${mod}_tests ${srcs})
         target_compile_options(harmodt_${mod}_tests PRIVATE ${HARMODT_WARNINGS})
+        target_include_directories(harmodt_${mod}_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/
         target_link_libraries(harmodt_${mod}_tests PRIVATE harmodt_nn GTest::gtest_main GTest::gmock)
         target_precompile_headers(harmodt_${mod}_tests REUSE_FROM harmodt_nn)
         gtest_discover_tests(harmodt_${mod}_tests

@@ -14,27 +14,14 @@
 #include <string>
 
 #include "harmodt/report/runs.h"
+#include "support/cli.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result RunCli(const std::string& args) {
-  const char* bin = std::getenv("HARMODT_BIN");
-  std::string cmd = std::string(bin ? bin : "build/harmodt") + " " + args + " 2>&1";
-  Result r{0, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using harmodt::testing::RunCli;
+using Result = harmodt::testing::CliResult;
 
 std::string Tmp(const std::string& name) {
   auto d = fs::path(::testing::TempDir()) / ("sweep_" + name);

@@ -1,5 +1,7 @@
 // The train and masks commands on bad input: exit code 2 and a message naming the key or flag;
 // and a short real run whose outputs (config.json, metrics.jsonl, checkpoint, masks) are complete.
+#include "support/cli.h"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -12,22 +14,8 @@
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result RunCli(const std::string& args) {
-  const char* bin = std::getenv("HARMODT_BIN");
-  std::string cmd = std::string(bin ? bin : "build/harmodt") + " " + args + " 2>&1";
-  Result r{0, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using harmodt::testing::RunCli;
+using Result = harmodt::testing::CliResult;
 
 std::string Tmp(const std::string& name) {
   auto d = std::filesystem::path(::testing::TempDir()) / name;
@@ -51,8 +39,8 @@ TEST(TrainCli, UnknownMethodNamesTheFlag) {
 }
 
 TEST(TrainCli, OutOfRangeValuesNameTheKey) {
-  for (const std::string& bad : {"masks.sparsity=1.0", "masks.sparsity=-0.1", "train.lr=0", "model.heads=3",
-                                 "model.dropout=1.5", "train.task_order=random"}) {
+  for (const std::string bad : {"masks.sparsity=1.0", "masks.sparsity=-0.1", "train.lr=0", "model.heads=3",
+                                "model.dropout=1.5", "train.task_order=random"}) {
     auto r = RunCli("train --out " + Tmp("c") + kTiny + "--set " + bad);
     EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
     const std::string key = bad.substr(0, bad.find('='));
