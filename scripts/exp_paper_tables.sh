@@ -98,6 +98,41 @@ report() {
     "$BIN" masks "$d" --json >"$dst/masks.json" 2>/dev/null || rm -f "$dst/masks.json"
   done
   "$BIN" report "${dirs[@]}" --out "$RES/report" --title "harmodt: MT10 and cheetah-vel at the 2-core scale"
+  summary
+}
+
+# results/paper-tables/summary.md: final-checkpoint suite means (and the periodic evaluations'
+# best, which used 3 episodes per task) as mean +- std over training seeds, from the eval.json files.
+summary() {
+  /usr/bin/env python3 - "$RES" <<'PY'
+import glob, json, os, statistics as st, sys
+res = sys.argv[1]
+rows = {}
+for f in sorted(glob.glob(res + "/runs/*/*/eval.json")):
+    j = json.load(open(f))
+    group = os.path.basename(os.path.dirname(os.path.dirname(f)))
+    for split, sj in j["suite"].items():
+        if split == "all":
+            continue
+        best = j.get("best_over_training") or {}
+        rows.setdefault((group, split), {}).setdefault(j["method"], []).append(
+            (sj["mean"], best.get("mean") if split == "train" else None))
+order = ["mtdt", "prompt-dt", "harmodt-r", "harmodt-m", "harmodt-f"]
+def ms(v):
+    v = [x for x in v if x is not None]
+    if not v:
+        return "-"
+    return f"{st.mean(v):.3f} ± {st.pstdev(v):.3f}" if len(v) > 1 else f"{v[0]:.3f}"
+with open(res + "/summary.md", "w") as out:
+    for (group, split), by_m in sorted(rows.items()):
+        metric = "success rate" if group.startswith("mt10") else "return"
+        out.write(f"\n#### {group}, {split} tasks ({metric}; mean ± population std over training seeds)\n\n")
+        out.write("| method | final checkpoint | best periodic evaluation | seeds |\n|---|---|---|---|\n")
+        for m in sorted(by_m, key=lambda m: order.index(m) if m in order else 99):
+            v = by_m[m]
+            out.write(f"| {m} | {ms([x[0] for x in v])} | {ms([x[1] for x in v])} | {len(v)} |\n")
+print(open(res + "/summary.md").read())
+PY
 }
 
 case "$WHAT" in
@@ -105,5 +140,6 @@ case "$WHAT" in
   mt10) collect; jobs_mt10 | run_jobs ;;
   cheetah-vel) collect; jobs_cv | run_jobs ;;
   report) report ;;
+  summary) summary ;;
   *) echo "unknown target '$WHAT' (all|mt10|cheetah-vel|report)" >&2; exit 2 ;;
 esac
