@@ -8,6 +8,20 @@
 
 namespace harmodt::masks {
 
+// Vectorised element loops are built for AVX-512, AVX2 and the baseline, picked at load time.
+#define HARMODT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+
+// The `cnt` (<= 64) mask bits starting at bit `pos` of `row`, as the low bits of one word (all ones
+// when row == nullptr). Reads the next word only when the window crosses into it.
+inline uint64_t Window(const uint64_t* row, int64_t pos, int cnt) {
+  if (row == nullptr) return ~0ull;
+  const int64_t w = pos >> 6;
+  const int sh = static_cast<int>(pos & 63);
+  uint64_t bits = row[w] >> sh;
+  if (sh != 0 && sh + cnt > 64) bits |= row[w + 1] << (64 - sh);
+  return bits;
+}
+
 // kByteLanes[b][i] = -1 if bit i of b is set, else 0.
 inline const std::array<std::array<int32_t, 8>, 256>& ByteLanes() {
   static const auto table = [] {

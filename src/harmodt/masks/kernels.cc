@@ -14,23 +14,10 @@ constexpr int64_t kGrain = 1 << 15;  // a multiple of 64
 
 inline bool Bit(const uint64_t* row, int64_t j) { return (row[j >> 6] >> (j & 63)) & 1ull; }
 
-// The `cnt` (<= 64) mask bits starting at bit `pos` of `row`, as the low bits of one word (all ones
-// when row == nullptr). Reads the next word only when the window crosses into it.
-inline uint64_t Window(const uint64_t* row, int64_t pos, int cnt) {
-  if (row == nullptr) return ~0ull;
-  const int64_t w = pos >> 6;
-  const int sh = static_cast<int>(pos & 63);
-  uint64_t bits = row[w] >> sh;
-  if (sh != 0 && sh + cnt > 64) bits |= row[w + 1] << (64 - sh);
-  return bits;
-}
-
 // Each loop below handles one block of <= 64 entries and one mask word, branch-free (a select per
 // entry), so the compiler vectorises it; target_clones builds AVX-512, AVX2 and baseline versions
 // picked at load time. kernels.cc is compiled with -ffp-contract=off, so every version rounds
 // exactly like the scalar formula and the result does not depend on the CPU.
-#define HARMODT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-
 HARMODT_CLONES void MaskBlock(const float* __restrict__ s, const int32_t* __restrict__ on, int cnt,
                               float* __restrict__ d) {
   for (int i = 0; i < cnt; ++i) d[i] = on[i] ? s[i] : 0.0f;

@@ -16,8 +16,6 @@ namespace {
 using Scored = std::pair<double, int64_t>;  // (score, index): ordered lexicographically
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-#define HARMODT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-
 // Scores of entries [j, j + cnt) into out; entries whose bit != want, and NaN scores, get +inf.
 // Returns the block's smallest score. Compiled with -ffp-contract=off: the same doubles as the
 // scalar formula on every CPU.
@@ -62,11 +60,6 @@ HARMODT_CLONES double ScoreBlock(const ScoreSpec& sp, int64_t j, const int32_t* 
   return BlockMin(out, cnt);
 }
 
-inline uint64_t Word(const uint64_t* row, int64_t j, int cnt) {  // bits j .. j+cnt-1, j % 64 == 0
-  const uint64_t w = row[j >> 6];
-  return cnt == 64 ? w : (w & ((1ull << cnt) - 1));
-}
-
 }  // namespace
 
 std::vector<std::vector<int64_t>> SmallestK(const uint64_t* row, int64_t n,
@@ -85,7 +78,7 @@ std::vector<std::vector<int64_t>> SmallestK(const uint64_t* row, int64_t n,
       const int64_t e = std::min(n, (c + 1) * kChunk);
       for (int64_t j = c * kChunk; j < e; j += 64) {
         const int cnt = static_cast<int>(std::min<int64_t>(64, e - j));
-        const uint64_t bits = Word(row, j, cnt);
+        const uint64_t bits = Window(row, j, cnt);  // only the low cnt bits are read
         ExpandBits(bits, on);
         ExpandBits(~bits, off);
         for (size_t q = 0; q < S; ++q) {  // the block's data stay in cache across selections
