@@ -62,9 +62,10 @@ target_precompile_headers(harmodt_nn PRIVATE <torch/torch.h>)
 # every CPU (no FMA contraction) and may vectorise sqrt (no errno). Their flags differ from the
 # precompiled header's, so they compile without it.
 set(HARMODT_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/harmodt/masks/kernels.cc
+                           ${PROJECT_SOURCE_DIR}/src/harmodt/model/row_kernels.cc
                            ${PROJECT_SOURCE_DIR}/src/harmodt/masks/select.cc)
 set_source_files_properties(${HARMODT_KERNEL_SOURCES} PROPERTIES
-  COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno" SKIP_PRECOMPILE_HEADERS ON)
+  COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-Wno-psabi" SKIP_PRECOMPILE_HEADERS ON)
 
 # Embedded assets (MJCF models): every file under assets/ becomes a string in the binary.
 file(GLOB_RECURSE asset_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/*)

@@ -4,7 +4,16 @@ BUILD ?= build
 JOBS ?= 2
 THREADS ?= 2
 export OMP_NUM_THREADS ?= $(THREADS)
-export OPENBLAS_CORETYPE ?= Haswell
+# OpenBLAS picks the kernels for this CPU itself (on this AVX-512 machine its AVX-512 kernels run the
+# paper-size training step about 1.5x faster than the Haswell ones). An OPENBLAS_CORETYPE inherited
+# from the environment is dropped so it cannot pin slower kernels; BLAS_CORE=NAME pins one on purpose
+# (e.g. `make bench BLAS_CORE=Haswell`).
+BLAS_CORE ?=
+ifeq ($(BLAS_CORE),)
+unexport OPENBLAS_CORETYPE
+else
+export OPENBLAS_CORETYPE := $(BLAS_CORE)
+endif
 
 .PHONY: deps configure build demo test bench format clean
 

@@ -128,6 +128,7 @@ BENCHMARK(BM_MaskSelectionPaper)->Arg(5)->Arg(50)->Unit(benchmark::kMillisecond)
 int main(int argc, char** argv) {
   harmodt::core::ConfigureMalloc();
   harmodt::train::ConfigureTorch(Threads());
+  benchmark::AddCustomContext("blas_kernels", harmodt::train::BlasCore());
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   return 0;

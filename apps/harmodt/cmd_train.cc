@@ -10,6 +10,7 @@
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/data/synthetic.h"
 #include "harmodt/eval/periodic.h"
+#include "harmodt/train/torch_setup.h"
 #include "harmodt/train/trainer.h"
 
 namespace harmodt::cli {
@@ -70,7 +71,8 @@ void RunTrain(TrainArgs& a) {
   if (trainer.masked_set())
     std::fprintf(stderr, "; masked set %lld entries, density %.4f",
                  static_cast<long long>(trainer.masked_set()->size()), trainer.task_masks().Density(0));
-  std::fprintf(stderr, "\n");
+  std::fprintf(stderr, "; %s, %d threads, BLAS kernels %s\n", cfg.train.device.c_str(),
+               torch::get_num_threads(), train::BlasCore().c_str());
   if (cfg.train.eval_every > 0) {
     HARMODT_REQUIRE(cfg.data != "synthetic",
                     "train.eval_every: synthetic data has no environment to evaluate in (set it to 0)");

@@ -1,15 +1,19 @@
 // The CPU attention kernel (model/attention.h) against the same formula in plain torch ops:
-// outputs and gradients with causal and padding bias, with and without a dropout mask.
+// outputs and gradients with causal and padding bias, with and without a dropout pattern.
 #include "harmodt/model/attention.h"
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "harmodt/model/dropout.h"
+
 namespace harmodt::model {
 namespace {
 
 struct Case {
-  torch::Tensor qkv, bias, drop, up;
+  torch::Tensor qkv, bias, up;
+  DropPattern drop;
+  torch::Tensor drop_mask;  // the same pattern as a tensor, for the reference
 };
 
 Case MakeCase(int64_t B, int64_t T, int64_t D, int64_t H, bool with_drop) {
@@ -19,14 +23,19 @@ Case MakeCase(int64_t B, int64_t T, int64_t D, int64_t H, bool with_drop) {
   auto allowed = torch::ones({T, T}).tril().unsqueeze(0).repeat({B, 1, 1});  // causal
   allowed.index_put_({0, torch::indexing::Slice(), 0}, 0);                   // batch 0: key 0 padded
   c.bias = ((1.0 - allowed) * -1e9).unsqueeze(1);                            // [B, 1, T, T]
-  if (with_drop) c.drop = (torch::rand({B * H, T, T}) > 0.3).to(torch::kFloat) / 0.7;
+  if (with_drop) {
+    HashDropout d(0.3);
+    d.Begin(17);
+    c.drop = d.Next(true);
+    c.drop_mask = HashDropout::Materialise(c.drop, {B * H, T, T});
+  }
   c.up = torch::randn({B, T, D});
   return c;
 }
 
 void ExpectSame(const Case& c, int64_t H) {
   auto a = c.qkv.clone().requires_grad_(true), b = c.qkv.clone().requires_grad_(true);
-  auto ya = Attention(a, c.bias, c.drop, H), yb = AttentionReference(b, c.bias, c.drop, H);
+  auto ya = Attention(a, c.bias, c.drop, H), yb = AttentionReference(b, c.bias, c.drop_mask, H);
   ASSERT_EQ(ya.sizes(), yb.sizes());
   EXPECT_LT((ya - yb).abs().max().item<double>(), 1e-5);
   (ya * c.up).sum().backward();

@@ -13,7 +13,7 @@ int HardwareThreads();
 int SetOmpThreads(int n);
 
 // Keeps freed large blocks in the heap instead of returning them to the OS, so per-step
-// temporaries do not pay for newly touched pages on every step (see docs/performance.md).
+// temporaries do not pay for newly touched pages on every step (README "Training speed").
 void ConfigureMalloc();
 
 }  // namespace harmodt::core

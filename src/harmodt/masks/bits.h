@@ -6,10 +6,9 @@
 #include <cstdint>
 #include <cstring>
 
-namespace harmodt::masks {
+#include "harmodt/core/simd.h"
 
-// Vectorised element loops are built for AVX-512, AVX2 and the baseline, picked at load time.
-#define HARMODT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+namespace harmodt::masks {
 
 // The `cnt` (<= 64) mask bits starting at bit `pos` of `row`, as the low bits of one word (all ones
 // when row == nullptr). Reads the next word only when the window crosses into it.

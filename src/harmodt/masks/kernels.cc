@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "harmodt/masks/bits.h"
 
@@ -23,22 +24,29 @@ HARMODT_CLONES void MaskBlock(const float* __restrict__ s, const int32_t* __rest
   for (int i = 0; i < cnt; ++i) d[i] = on[i] ? s[i] : 0.0f;
 }
 
-// Sum of x^2 over set bits, in 8 double lanes (a fixed order, so the same for any thread count).
+// Sum of x^2 over set bits, in 8 double lanes (a fixed order, so the same for any thread count and
+// every clone). Written with vector types: the plain loop stayed scalar, with a branch per entry.
+typedef double V8d __attribute__((vector_size(64)));
+typedef float V8f __attribute__((vector_size(32)));
+typedef int32_t V8i __attribute__((vector_size(32)));
+
 HARMODT_CLONES void SumSquaresBlock(const float* __restrict__ x, const int32_t* __restrict__ on, int cnt,
                                     double* __restrict__ lanes) {
-  double acc[8];
-  for (int l = 0; l < 8; ++l) acc[l] = lanes[l];
+  V8d acc;
+  std::memcpy(&acc, lanes, sizeof acc);
   int b = 0;
-  for (; b + 8 <= cnt; b += 8)
-    for (int l = 0; l < 8; ++l) {
-      const double v = static_cast<double>(x[b + l]);
-      acc[l] += on[b + l] ? v * v : 0.0;
-    }
-  for (; b < cnt; ++b) {
-    const double v = static_cast<double>(x[b]);
-    acc[b & 7] += on[b] ? v * v : 0.0;
+  for (; b + 8 <= cnt; b += 8) {
+    V8i bits, keep;
+    std::memcpy(&bits, x + b, sizeof bits);
+    std::memcpy(&keep, on + b, sizeof keep);
+    const V8d v = __builtin_convertvector((V8f)(bits & keep), V8d);  // x or +0 where the bit is clear
+    acc += v * v;
   }
-  for (int l = 0; l < 8; ++l) lanes[l] = acc[l];
+  std::memcpy(lanes, &acc, sizeof acc);
+  for (; b < cnt; ++b) {
+    const double v = static_cast<double>(on[b] ? x[b] : 0.0f);
+    lanes[b & 7] += v * v;
+  }
 }
 
 struct AdamWConst {

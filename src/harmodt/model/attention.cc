@@ -4,6 +4,9 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <vector>
+
+#include "harmodt/model/row_kernels.h"
 
 // The BLAS LibTorch itself uses (OpenBLAS through libblas.so.3); called from inside a parallel
 // region it runs single-threaded.
@@ -33,76 +36,91 @@ struct Shape {
   int64_t Y(int64_t bh) const { return (bh / H) * T * D + (bh % H) * hd; }  // in [B, T, D]; rows D apart
 };
 
+DropPattern PatternOf(torch::autograd::AutogradContext* ctx) {
+  DropPattern d;
+  d.seed = static_cast<uint64_t>(ctx->saved_data["seed"].toInt());
+  d.threshold = static_cast<uint32_t>(ctx->saved_data["threshold"].toInt());
+  d.keep_scale = static_cast<float>(ctx->saved_data["keep"].toDouble());
+  return d;
+}
+
+// Everything for one (batch, head) pair happens in one task on [T, T] blocks that stay in cache:
+// the two BLAS products, the softmax with the bias, and the dropout pattern (applied inline and
+// regenerated in the backward pass). Only the probabilities are kept for the backward pass.
 class AttentionFn : public torch::autograd::Function<AttentionFn> {
  public:
-  // `drop` is an empty tensor for "no dropout" (autograd inputs must be defined).
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& qkv_in,
-                               const torch::Tensor& bias, const torch::Tensor& drop, int64_t heads) {
-    const torch::Tensor qkv = qkv_in.contiguous();
-    const Shape s(qkv, heads);
-    const int64_t T = s.T, BH = s.B * s.H;
-    const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(s.hd)));
-    // scores = scale q k^T + bias, one [T, T] per pair.
-    auto scores = bias.expand({s.B, s.H, T, T}).reshape({BH, T, T}).contiguous();
-    const float* x = qkv.data_ptr<float>();
-    float* sc = scores.data_ptr<float>();
-    at::parallel_for(0, BH, 1, [&](int64_t b0, int64_t b1) {
-      for (int64_t bh = b0; bh < b1; ++bh)
-        RowGemm(false, true, T, T, s.hd, scale, x + s.Qkv(bh, 0), 3 * s.D, x + s.Qkv(bh, 1), 3 * s.D, 1.0f,
-                sc + bh * T * T, T);
-    });
-    const torch::Tensor probs = torch::softmax(scores, -1);
-    const torch::Tensor pd = drop.numel() > 0 ? probs * drop : probs;
-    auto y = torch::empty({s.B, T, s.D}, qkv.options());
-    const float* p = pd.data_ptr<float>();
-    float* yo = y.data_ptr<float>();
-    at::parallel_for(0, BH, 1, [&](int64_t b0, int64_t b1) {
-      for (int64_t bh = b0; bh < b1; ++bh)
-        RowGemm(false, false, T, s.hd, T, 1.0f, p + bh * T * T, T, x + s.Qkv(bh, 2), 3 * s.D, 0.0f,
-                yo + s.Y(bh), s.D);
-    });
-    ctx->save_for_backward({qkv, probs, drop});
+                               const torch::Tensor& bias_in, int64_t heads, int64_t seed, int64_t threshold,
+                               double keep) {
+    const torch::Tensor qkv = qkv_in.contiguous(), bias = bias_in.contiguous();
     ctx->saved_data["heads"] = heads;
+    ctx->saved_data["seed"] = seed;
+    ctx->saved_data["threshold"] = threshold;
+    ctx->saved_data["keep"] = keep;
+    const DropPattern drop = PatternOf(ctx);
+    const Shape s(qkv, heads);
+    const int64_t T = s.T, TT = T * T, BH = s.B * s.H;
+    const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(s.hd)));
+    auto probs = torch::empty({BH, T, T}, qkv.options());
+    auto y = torch::empty({s.B, T, s.D}, qkv.options());
+    const float *x = qkv.data_ptr<float>(), *bs = bias.data_ptr<float>();
+    float *pr = probs.data_ptr<float>(), *yo = y.data_ptr<float>();
+    at::parallel_for(0, BH, 1, [&](int64_t b0, int64_t b1) {
+      std::vector<float> dropped(drop.active() ? TT : 0);
+      for (int64_t bh = b0; bh < b1; ++bh) {
+        float* P = pr + bh * TT;
+        // P = softmax(scale q k^T + bias); y = (P * drop) v
+        RowGemm(false, true, T, T, s.hd, scale, x + s.Qkv(bh, 0), 3 * s.D, x + s.Qkv(bh, 1), 3 * s.D, 0.0f, P,
+                T);
+        SoftmaxRows(P, bs + (bh / s.H) * TT, T, T);
+        const float* A = P;
+        if (drop.active()) {
+          DropApply(drop, bh * TT, TT, P, dropped.data());
+          A = dropped.data();
+        }
+        RowGemm(false, false, T, s.hd, T, 1.0f, A, T, x + s.Qkv(bh, 2), 3 * s.D, 0.0f, yo + s.Y(bh), s.D);
+      }
+    });
+    ctx->save_for_backward({qkv, probs});
     return y;
   }
 
   static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
                                                torch::autograd::tensor_list grads) {
     const auto saved = ctx->get_saved_variables();
-    const torch::Tensor &qkv = saved[0], &probs = saved[1], &drop = saved[2];
+    const torch::Tensor &qkv = saved[0], &probs = saved[1];
+    const DropPattern drop = PatternOf(ctx);
     const Shape s(qkv, ctx->saved_data["heads"].toInt());
-    const int64_t T = s.T, BH = s.B * s.H;
+    const int64_t T = s.T, TT = T * T, BH = s.B * s.H;
     const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(s.hd)));
     const torch::Tensor dy = grads[0].contiguous();
-    const bool dropped = drop.numel() > 0;
-    const torch::Tensor pd = dropped ? probs * drop : probs;
     auto dqkv = torch::empty_like(qkv);
-    auto dpd = torch::empty({BH, T, T}, qkv.options());
-    const float *x = qkv.data_ptr<float>(), *g = dy.data_ptr<float>(), *p = pd.data_ptr<float>();
-    float *dx = dqkv.data_ptr<float>(), *dp = dpd.data_ptr<float>();
-    // d(pd) = dy v^T and dv = pd^T dy.
+    const float *x = qkv.data_ptr<float>(), *g = dy.data_ptr<float>(), *pr = probs.data_ptr<float>();
+    float* dx = dqkv.data_ptr<float>();
     at::parallel_for(0, BH, 1, [&](int64_t b0, int64_t b1) {
+      std::vector<float> dp(TT), dropped(drop.active() ? TT : 0);
       for (int64_t bh = b0; bh < b1; ++bh) {
-        RowGemm(false, true, T, T, s.hd, 1.0f, g + s.Y(bh), s.D, x + s.Qkv(bh, 2), 3 * s.D, 0.0f,
-                dp + bh * T * T, T);
-        RowGemm(true, false, T, s.hd, T, 1.0f, p + bh * T * T, T, g + s.Y(bh), s.D, 0.0f, dx + s.Qkv(bh, 2),
-                3 * s.D);
-      }
-    });
-    const torch::Tensor dprobs = dropped ? dpd * drop : dpd;
-    const torch::Tensor dscores =
-        torch::_softmax_backward_data(dprobs, probs, -1, torch::kFloat).contiguous();
-    const float* ds = dscores.data_ptr<float>();
-    // dq = scale ds k and dk = scale ds^T q.
-    at::parallel_for(0, BH, 1, [&](int64_t b0, int64_t b1) {
-      for (int64_t bh = b0; bh < b1; ++bh) {
-        RowGemm(false, false, T, s.hd, T, scale, ds + bh * T * T, T, x + s.Qkv(bh, 1), 3 * s.D, 0.0f,
+        const float* P = pr + bh * TT;
+        const float* A = P;  // the probabilities after dropout
+        if (drop.active()) {
+          DropApply(drop, bh * TT, TT, P, dropped.data());
+          A = dropped.data();
+        }
+        // d(P * drop) = dy v^T; dv = (P * drop)^T dy
+        RowGemm(false, true, T, T, s.hd, 1.0f, g + s.Y(bh), s.D, x + s.Qkv(bh, 2), 3 * s.D, 0.0f, dp.data(),
+                T);
+        RowGemm(true, false, T, s.hd, T, 1.0f, A, T, g + s.Y(bh), s.D, 0.0f, dx + s.Qkv(bh, 2), 3 * s.D);
+        // dP = d(P * drop) * drop; d scores = P (dP - rowsum(dP P))
+        if (drop.active()) DropApply(drop, bh * TT, TT, dp.data(), dp.data());
+        SoftmaxBackwardRows(P, dp.data(), T, T);
+        // dq = scale dS k; dk = scale dS^T q
+        RowGemm(false, false, T, s.hd, T, scale, dp.data(), T, x + s.Qkv(bh, 1), 3 * s.D, 0.0f,
                 dx + s.Qkv(bh, 0), 3 * s.D);
-        RowGemm(true, false, T, s.hd, T, scale, ds + bh * T * T, T, x + s.Qkv(bh, 0), 3 * s.D, 0.0f,
+        RowGemm(true, false, T, s.hd, T, scale, dp.data(), T, x + s.Qkv(bh, 0), 3 * s.D, 0.0f,
                 dx + s.Qkv(bh, 1), 3 * s.D);
       }
     });
-    return {dqkv, torch::Tensor(), torch::Tensor(), torch::Tensor()};
+    return {dqkv, torch::Tensor(), torch::Tensor(), torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };
 
@@ -121,12 +139,14 @@ torch::Tensor AttentionReference(const torch::Tensor& qkv, const torch::Tensor& 
   return torch::bmm(att, v).view({B, heads, T, hd}).transpose(1, 2).reshape({B, T, D});
 }
 
-torch::Tensor Attention(const torch::Tensor& qkv, const torch::Tensor& bias, const torch::Tensor& drop,
+torch::Tensor Attention(const torch::Tensor& qkv, const torch::Tensor& bias, const DropPattern& drop,
                         int64_t heads) {
-  if (!qkv.device().is_cpu() || qkv.scalar_type() != torch::kFloat)
-    return AttentionReference(qkv, bias, drop, heads);
-  return AttentionFn::apply(qkv, bias.contiguous(), drop.defined() ? drop : torch::empty({0}, qkv.options()),
-                            heads);
+  TORCH_CHECK(qkv.device().is_cpu() && qkv.scalar_type() == torch::kFloat,
+              "Attention: the fused kernel is for float CPU tensors (use AttentionReference)");
+  TORCH_CHECK(bias.dim() == 4 && bias.size(1) == 1, "Attention: bias must be [B, 1, T, T]");
+  return AttentionFn::apply(qkv, bias.expand({qkv.size(0), 1, qkv.size(1), qkv.size(1)}), heads,
+                            static_cast<int64_t>(drop.seed), static_cast<int64_t>(drop.threshold),
+                            static_cast<double>(drop.keep_scale));
 }
 
 }  // namespace harmodt::model

@@ -1,22 +1,27 @@
 // The attention core of a GPT-2 block on the fused q|k|v projection, for training and inference:
 //   y = (softmax(q k^T / sqrt(hd) + bias) * drop) v, heads concatenated.
-// On CPU a custom autograd function runs one (batch, head) pair per task with BLAS calls that read
+// On CPU a custom autograd function runs one (batch, head) pair per task: BLAS calls that read
 // q, k, v in place from the [B, T, 3, H, hd] projection and write y and dqkv in place (no
-// permute/reshape copies, no per-matrix dispatch of bmm); the softmax and its backward are single
-// vectorised torch ops over all pairs. Other devices use the same formula in plain torch ops
-// (AttentionReference), which the tests compare against.
+// permute/reshape copies, no per-matrix dispatch of bmm), with the bias, the softmax, its backward
+// and the hashed dropout pattern applied to that pair's [T, T] block while it is in cache
+// (row_kernels.h). Other devices use the same formula in plain torch ops (AttentionReference),
+// which the tests compare against.
 #pragma once
 #include <torch/types.h>
 
 #include <cstdint>
 
+#include "harmodt/model/row_kernels.h"
+
 namespace harmodt::model {
 
-// qkv: [B, T, 3D] (q | k | v, each [H, hd]); bias: [B, 1, T, T] additive (causal and padding);
-// drop: [B*H, T, T] dropout scale mask (0 or 1/(1-p)), or undefined for none. Returns [B, T, D].
-torch::Tensor Attention(const torch::Tensor& qkv, const torch::Tensor& bias, const torch::Tensor& drop,
+// qkv: [B, T, 3D] (q | k | v, each [H, hd]); bias: [B, 1, T, T] additive (causal and padding; batch
+// 1 broadcasts); drop: the pattern over the [B*H, T, T] probabilities (inactive for none).
+// Float CPU tensors only. Returns [B, T, D].
+torch::Tensor Attention(const torch::Tensor& qkv, const torch::Tensor& bias, const DropPattern& drop,
                         int64_t heads);
-// The same in plain torch ops (any device).
+// The same in plain torch ops (any device), with the dropout as a scale-mask tensor [B*H, T, T]
+// (0 or 1/(1-p)) or undefined for none.
 torch::Tensor AttentionReference(const torch::Tensor& qkv, const torch::Tensor& bias,
                                  const torch::Tensor& drop, int64_t heads);
 

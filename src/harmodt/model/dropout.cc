@@ -6,41 +6,80 @@
 #include "harmodt/core/rng.h"
 
 namespace harmodt::model {
+namespace {
+
+constexpr int64_t kGrain = 1 << 14;
+
+DropPattern FromSaved(torch::autograd::AutogradContext* ctx) {
+  DropPattern d;
+  d.seed = static_cast<uint64_t>(ctx->saved_data["seed"].toInt());
+  d.threshold = static_cast<uint32_t>(ctx->saved_data["threshold"].toInt());
+  d.keep_scale = static_cast<float>(ctx->saved_data["keep"].toDouble());
+  return d;
+}
+
+torch::Tensor Apply(const DropPattern& d, const torch::Tensor& x_in) {
+  const torch::Tensor x = x_in.contiguous();
+  auto y = torch::empty_like(x);
+  const float* xs = x.data_ptr<float>();
+  float* ys = y.data_ptr<float>();
+  at::parallel_for(0, x.numel(), kGrain,
+                   [&](int64_t b, int64_t e) { DropApply(d, b, e - b, xs + b, ys + b); });
+  return y;
+}
+
+// y = x * scale(i); the backward regenerates the same scales from the pattern.
+class DropoutFn : public torch::autograd::Function<DropoutFn> {
+ public:
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, int64_t seed,
+                               int64_t threshold, double keep) {
+    ctx->saved_data["seed"] = seed;
+    ctx->saved_data["threshold"] = threshold;
+    ctx->saved_data["keep"] = keep;
+    return Apply(FromSaved(ctx), x);
+  }
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grads) {
+    return {Apply(FromSaved(ctx), grads[0]), torch::Tensor(), torch::Tensor(), torch::Tensor()};
+  }
+};
+
+}  // namespace
+
+DropPattern HashDropout::Next(bool training) {
+  if (!training || p_ <= 0.0) return {};
+  DropPattern d;
+  d.seed = core::DeriveSeed(stream_, site_++);
+  d.threshold = static_cast<uint32_t>(p_ * 65536.0 + 0.5);  // drop if the 16-bit draw < threshold
+  d.keep_scale = static_cast<float>(1.0 / (1.0 - d.threshold / 65536.0));
+  return d;
+}
 
 torch::Tensor HashDropout::operator()(const torch::Tensor& x, bool training) {
   if (!training || p_ <= 0.0) return x;
-  if (!x.device().is_cpu()) {
+  if (!x.device().is_cpu() || x.scalar_type() != torch::kFloat) {
     ++site_;
     return torch::dropout(x, p_, /*train=*/true);
   }
-  return x * ScaleMask(x.sizes(), x.options(), training);
+  const DropPattern d = Next(training);
+  return DropoutFn::apply(x, static_cast<int64_t>(d.seed), static_cast<int64_t>(d.threshold),
+                          static_cast<double>(d.keep_scale));
 }
 
 torch::Tensor HashDropout::ScaleMask(at::IntArrayRef sizes, const torch::TensorOptions& options,
                                      bool training) {
   if (!training || p_ <= 0.0) return torch::Tensor();
-  const uint64_t site_seed = core::DeriveSeed(stream_, site_++);
+  const DropPattern d = Next(training);
   if (!options.device().is_cpu())
     return torch::empty(sizes, options.dtype(torch::kFloat)).bernoulli_(1.0 - p_).div_(1.0 - p_);
-  auto scale_mask = torch::empty(sizes, options.dtype(torch::kFloat));
-  float* m = scale_mask.data_ptr<float>();
-  const int64_t n = scale_mask.numel();
-  const uint32_t threshold = static_cast<uint32_t>(p_ * 65536.0 + 0.5);  // drop if 16-bit draw < threshold
-  const float keep_scale = static_cast<float>(1.0 / (1.0 - threshold / 65536.0));
-  // Each 64-bit hash yields four 16-bit draws; chunks of 4 elements are independent.
-  const int64_t chunks = (n + 3) / 4;
-  at::parallel_for(0, chunks, 4096, [&](int64_t b, int64_t e) {
-    for (int64_t c = b; c < e; ++c) {
-      uint64_t h = core::Mix64(site_seed ^ (static_cast<uint64_t>(c) * 0x9E3779B97F4A7C15ull));
-      for (int k = 0; k < 4; ++k) {
-        int64_t i = c * 4 + k;
-        if (i >= n) break;
-        uint32_t draw = static_cast<uint32_t>((h >> (16 * k)) & 0xFFFF);
-        m[i] = draw < threshold ? 0.0f : keep_scale;
-      }
-    }
-  });
-  return scale_mask;
+  return Materialise(d, sizes);
+}
+
+torch::Tensor HashDropout::Materialise(const DropPattern& d, at::IntArrayRef sizes) {
+  auto mask = torch::empty(sizes, torch::kFloat);
+  float* m = mask.data_ptr<float>();
+  at::parallel_for(0, mask.numel(), kGrain, [&](int64_t b, int64_t e) { DropScales(d, b, e - b, m + b); });
+  return mask;
 }
 
 }  // namespace harmodt::model

@@ -1,11 +1,14 @@
-// Counter-based dropout: the keep/drop pattern is a hash of (stream seed, site, element index),
-// drawn in parallel into a reused buffer. LibTorch 1.13 draws dropout's random numbers serially on
-// CPU (about a third of a forward pass at the paper size); this is parallel, independent of the
-// thread count, and resumes exactly from a step counter. Other devices use torch::dropout.
+// Counter-based dropout: the keep/drop pattern is a hash of (stream seed, site, element index)
+// (row_kernels.h DropPattern). LibTorch 1.13 draws dropout's random numbers serially on CPU (about
+// a third of a forward pass at the paper size); this is parallel, independent of the thread count,
+// and resumes exactly from a step counter. On CPU the pattern is applied inline and regenerated in
+// the backward pass, so no mask tensor is stored. Other devices use torch::dropout.
 #pragma once
 #include <torch/types.h>
 
 #include <cstdint>
+
+#include "harmodt/model/row_kernels.h"
 
 namespace harmodt::model {
 
@@ -20,11 +23,17 @@ class HashDropout {
     stream_ = stream;
     site_ = 0;
   }
-  // x * keep / (1 - p) when training and p > 0; x otherwise.
+  // x * keep / (1 - p) when training and p > 0; x otherwise. Uses one site.
   torch::Tensor operator()(const torch::Tensor& x, bool training);
-  // The scale mask (0 or 1 / (1 - p)) the next call would multiply by, for kernels that apply it
-  // themselves (fused attention); undefined when not training or p = 0. Uses one site, like a call.
+  // The pattern the next call would apply (inactive when not training or p = 0), for kernels that
+  // apply it themselves (fused attention). Uses one site, like a call.
+  DropPattern Next(bool training);
+  // The next site's pattern as a scale-mask tensor (0 or 1 / (1 - p)); undefined when not training
+  // or p = 0. On other devices than the CPU it is a torch bernoulli draw. Uses one site.
   torch::Tensor ScaleMask(at::IntArrayRef sizes, const torch::TensorOptions& options, bool training);
+
+  // A pattern as a CPU scale-mask tensor of `sizes` (elements in row-major order).
+  static torch::Tensor Materialise(const DropPattern& d, at::IntArrayRef sizes);
 
  private:
   double p_;

@@ -124,8 +124,11 @@ torch::Tensor PromptDTImpl::Block(const torch::Tensor& x_in, const torch::Tensor
   auto h = torch::layer_norm(x_in, {D}, p[ix.ln1_w], p[ix.ln1_b], 1e-5);
   auto qkv = torch::linear(h, p[ix.attn_w], p[ix.attn_b]);  // [B, T, 3D] = q | k | v
   // Attention-probability dropout, then softmax(q k^T / sqrt(hd) + bias) v (attention.h).
-  const auto drop = dropout_.ScaleMask({B * H, T, T}, x_in.options(), is_training());
-  auto y = Attention(qkv, attn_bias, drop, H);  // [B, T, D]
+  const torch::Tensor y =  // [B, T, D]
+      x_in.device().is_cpu()
+          ? Attention(qkv, attn_bias, dropout_.Next(is_training()), H)
+          : AttentionReference(qkv, attn_bias,
+                               dropout_.ScaleMask({B * H, T, T}, x_in.options(), is_training()), H);
   auto x = x_in + dropout_(torch::linear(y, p[ix.proj_w], p[ix.proj_b]), is_training());
   h = torch::layer_norm(x, {D}, p[ix.ln2_w], p[ix.ln2_b], 1e-5);
   h = torch::linear(h, p[ix.fc_w], p[ix.fc_b]);  // [B, T, 4D]

@@ -1,5 +1,6 @@
 #include "harmodt/train/torch_setup.h"
 
+#include <dlfcn.h>
 #include <torch/torch.h>
 
 #include "harmodt/core/error.h"
@@ -20,6 +21,14 @@ int ConfigureTorch(int threads) {
     }
   }
   return n;
+}
+
+std::string BlasCore() {
+  // Looked up at run time: present when the BLAS LibTorch loaded is OpenBLAS.
+  using CoreName = char* (*)();
+  auto fn = reinterpret_cast<CoreName>(dlsym(RTLD_DEFAULT, "openblas_get_corename"));
+  const char* name = fn ? fn() : nullptr;
+  return name ? name : "unknown";
 }
 
 c10::Device ParseDevice(const std::string& text, const std::string& flag) {
