@@ -66,6 +66,36 @@ BENCHMARK(BM_Matmul)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The matmuls of one paper-size iteration's linear layers alone, at their own shapes (600 token
+// rows): forward addmm, input gradient and weight gradient of the qkv, projection and two MLP
+// linears, times 6 layers. Their rate is the limit the whole iteration can approach.
+void BM_PaperIterationLinearsOnly(benchmark::State& st) {
+  harmodt::train::ConfigureTorch(Threads());
+  const int64_t M = 8 * 75, D = 256;
+  struct Lin {
+    torch::Tensor x, w, b, dy, y, dx, dw;
+  };
+  std::vector<Lin> lins;
+  double flops = 0;
+  for (auto [in, out] :
+       std::vector<std::pair<int64_t, int64_t>>{{D, 3 * D}, {D, D}, {D, 4 * D}, {4 * D, D}}) {
+    lins.push_back({torch::randn({M, in}), torch::randn({out, in}), torch::randn({out}),
+                    torch::randn({M, out}), torch::empty({M, out}), torch::empty({M, in}),
+                    torch::empty({out, in})});
+    flops += 3 * 2.0 * M * in * out;
+  }
+  for (auto _ : st)
+    for (int layer = 0; layer < 6; ++layer)
+      for (auto& l : lins) {
+        torch::addmm_out(l.y, l.b, l.x, l.w.t());
+        torch::mm_out(l.dx, l.dy, l.w);
+        torch::mm_out(l.dw, l.dy.t(), l.x);
+      }
+  st.counters["GFLOP"] = 6 * flops / 1e9;
+  st.counters["GFLOP/s"] = benchmark::Counter(6 * flops / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PaperIterationLinearsOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void TrainIteration(benchmark::State& st, const std::string& preset, const std::string& method) {
   Trainer tr(Config(preset, method), Data(5));
   for (int i = 0; i < 3; ++i) tr.TrainStep(i % 5);  // warm-up: allocator and caches

@@ -19,15 +19,13 @@
 #include "harmodt/eval/results.h"
 #include "harmodt/train/run_loader.h"
 #include "harmodt/train/trainer.h"
+#include "support/temp_dir.h"
 
 namespace harmodt::eval {
 namespace {
 
 std::string TmpDir(const std::string& name) {
-  auto d = std::filesystem::path(::testing::TempDir()) / ("eval_" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d.string();
+  return harmodt::testing::FreshTempDir("eval_" + name, harmodt::testing::Create::kYes);
 }
 
 // Random-action episodes of cheetah-vel tasks `tasks` (family indices).

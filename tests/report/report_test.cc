@@ -21,15 +21,13 @@
 #include "harmodt/report/tsne.h"
 #include "harmodt/train/run_loader.h"
 #include "harmodt/train/trainer.h"
+#include "support/temp_dir.h"
 
 namespace harmodt::report {
 namespace {
 
 std::string TmpDir(const std::string& name) {
-  auto d = std::filesystem::path(::testing::TempDir()) / ("report_" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d.string();
+  return harmodt::testing::FreshTempDir("report_" + name, harmodt::testing::Create::kYes);
 }
 
 std::string Slurp(const std::string& path) {

@@ -15,6 +15,7 @@
 
 #include "harmodt/report/runs.h"
 #include "support/cli.h"
+#include "support/temp_dir.h"
 
 namespace {
 
@@ -23,11 +24,7 @@ namespace fs = std::filesystem;
 using harmodt::testing::RunCli;
 using Result = harmodt::testing::CliResult;
 
-std::string Tmp(const std::string& name) {
-  auto d = fs::path(::testing::TempDir()) / ("sweep_" + name);
-  fs::remove_all(d);
-  return d.string();
-}
+std::string Tmp(const std::string& name) { return harmodt::testing::FreshTempDir("sweep_" + name); }
 
 size_t Count(const std::string& s, const std::string& what) {
   size_t n = 0;

@@ -12,16 +12,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "support/temp_dir.h"
+
 namespace {
 
 using harmodt::testing::RunCli;
 using Result = harmodt::testing::CliResult;
 
-std::string Tmp(const std::string& name) {
-  auto d = std::filesystem::path(::testing::TempDir()) / name;
-  std::filesystem::remove_all(d);
-  return d.string();
-}
+std::string Tmp(const std::string& name) { return harmodt::testing::FreshTempDir(name); }
 
 const std::string kTiny =
     " --data synthetic --threads 1 --quiet --set model.preset=tiny --set model.context=4 ";

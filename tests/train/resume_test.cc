@@ -8,6 +8,7 @@
 
 #include "harmodt/data/synthetic.h"
 #include "harmodt/train/trainer.h"
+#include "support/temp_dir.h"
 
 namespace harmodt::train {
 namespace {
@@ -32,11 +33,7 @@ RunConfig Tiny(const std::string& method, int64_t steps) {
   return c;
 }
 
-std::string TmpDir(const std::string& name) {
-  auto d = std::filesystem::path(::testing::TempDir()) / name;
-  std::filesystem::remove_all(d);
-  return d.string();
-}
+std::string TmpDir(const std::string& name) { return harmodt::testing::FreshTempDir(name); }
 
 void ExpectSameParams(Trainer& a, Trainer& b) {
   const auto& pa = a.model()->AllParams();
