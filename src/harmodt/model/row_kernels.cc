@@ -54,8 +54,9 @@ HARMODT_CLONES void HashChunks(uint64_t seed, int64_t c0, int count, uint64_t* _
     h[k] = core::Mix64(seed ^ (static_cast<uint64_t>(c0 + k) * 0x9E3779B97F4A7C15ull));
 }
 
+// y may equal x (in-place dropout of a gradient), so neither is __restrict__.
 HARMODT_CLONES void ScalesFromDraws(const uint16_t* __restrict__ draw, int64_t n, uint32_t threshold,
-                                    float keep, const float* __restrict__ x, float* __restrict__ y) {
+                                    float keep, const float* x, float* y) {
   if (x == nullptr) {
     for (int64_t k = 0; k < n; ++k) y[k] = draw[k] < threshold ? 0.0f : keep;
   } else {
