@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <cstring>
+#include <random>
 
 #include "harmodt/data/synthetic.h"
 #include "harmodt/masks/kernels.h"
@@ -35,7 +36,7 @@ bool BitEqual(const torch::Tensor& a, const torch::Tensor& b, int64_t j) {
   return std::memcmp(&x, &y, sizeof x) == 0;
 }
 
-TEST(MaskedStep, OnlyActiveEntriesAndTheirMomentsChange) {
+void ExpectOnlyActiveEntriesAndTheirMomentsChange() {
   data::SyntheticConfig sc;
   sc.tasks = 3;
   auto ds = data::MakeSyntheticDataset(sc);
@@ -73,6 +74,49 @@ TEST(MaskedStep, OnlyActiveEntriesAndTheirMomentsChange) {
   // Dense tensors (embeddings, head) are shared and always trained.
   const auto& all = tr.model()->AllParams();
   EXPECT_FALSE(torch::equal(all.back().tensor, p0.back()));
+}
+
+TEST(MaskedStep, OnlyActiveEntriesAndTheirMomentsChange) { ExpectOnlyActiveEntriesAndTheirMomentsChange(); }
+
+// The torch-op path (what CUDA runs: packed words uploaded, unpacked with torch ops), forced on CPU.
+struct TorchOpsOnCpu {
+  TorchOpsOnCpu() { masks::SetTorchOpsOnCpu(true); }
+  ~TorchOpsOnCpu() { masks::SetTorchOpsOnCpu(false); }
+};
+
+TEST(MaskedStep, TorchOpPathKeepsInactiveEntriesToo) {
+  TorchOpsOnCpu on;
+  ExpectOnlyActiveEntriesAndTheirMomentsChange();
+}
+
+TEST(MaskedStep, TorchOpPathTrainsLikeTheCpuKernels) {
+  data::SyntheticConfig sc;
+  sc.tasks = 3;
+  auto ds = data::MakeSyntheticDataset(sc);
+  Trainer a(TinyConfig("harmodt-f"), ds), b(TinyConfig("harmodt-f"), ds);
+  for (int t = 0; t < 6; ++t) a.TrainStep(t % 3);
+  {
+    TorchOpsOnCpu on;
+    for (int t = 0; t < 6; ++t) b.TrainStep(t % 3);
+  }
+  const auto &pa = a.model()->AllParams(), &pb = b.model()->AllParams();
+  for (size_t k = 0; k < pa.size(); ++k)
+    EXPECT_TRUE(torch::allclose(pa[k].tensor, pb[k].tensor, 1e-4, 1e-6)) << pa[k].name;
+}
+
+TEST(MaskedStep, DeviceUnpackOfUploadedWordsMatchesTheHostUnpack) {
+  std::vector<uint64_t> row(40);
+  std::mt19937_64 rng(9);
+  for (auto& w : row) w = rng();
+  row[3] = ~0ull;  // a word with the sign bit set
+  const torch::Tensor words = masks::UploadBits(row.data(), 40 * 64, torch::kCPU);
+  for (int64_t off : {0, 1, 63, 64, 200}) {
+    for (int64_t n : {1, 64, 700}) {
+      EXPECT_TRUE(
+          torch::equal(masks::UnpackBits(words, off, n), masks::UnpackMask(row.data(), off, n, torch::kCPU)))
+          << "off " << off << " n " << n;
+    }
+  }
 }
 
 TEST(MaskedStep, MomentsOutsideTheMaskAreUntouched) {

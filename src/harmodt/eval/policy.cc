@@ -79,6 +79,7 @@ std::vector<torch::Tensor> MaskedBody(const PolicyView& v, const uint64_t* row) 
   const auto& body = v.model->BodyParams();
   std::vector<torch::Tensor> out;
   out.reserve(body.size());
+  torch::Tensor words;  // torch-op path: the row's packed words on the model's device, uploaded once
   for (size_t k = 0; k < body.size(); ++k) {
     const torch::Tensor& p = body[k].tensor;
     const int l = (row && v.set) ? v.set->layer_of(static_cast<int>(k)) : -1;
@@ -87,12 +88,13 @@ std::vector<torch::Tensor> MaskedBody(const PolicyView& v, const uint64_t* row) 
       continue;
     }
     const auto& L = v.set->layers()[l];
-    if (p.device().is_cpu()) {
+    if (masks::UsesCpuKernels(p)) {
       torch::Tensor e = torch::empty_like(p);
       masks::ApplyMask(p.detach(), row, L.offset, e);
       out.push_back(e);
     } else {
-      out.push_back(p.detach() * masks::UnpackMask(row, L.offset, L.numel, p.device()).view(p.sizes()));
+      if (!words.defined()) words = masks::UploadBits(row, v.set->size(), p.device());
+      out.push_back(p.detach() * masks::UnpackBits(words, L.offset, L.numel).view(p.sizes()));
     }
   }
   return out;

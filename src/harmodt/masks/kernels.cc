@@ -145,10 +145,34 @@ torch::Tensor UnpackMask(const uint64_t* row, int64_t off, int64_t numel, torch:
   return out.to(device);
 }
 
+torch::Tensor UploadBits(const uint64_t* row, int64_t nbits, torch::Device device) {
+  const int64_t words = (nbits + 63) / 64;
+  // int64 and uint64 share their bits; the unpacking below only reads single bits.
+  auto host = torch::from_blob(const_cast<uint64_t*>(row), {words}, torch::kLong);
+  return device.is_cpu() ? host.clone() : host.to(device);
+}
+
+torch::Tensor UnpackBits(const torch::Tensor& words, int64_t off, int64_t numel) {
+  torch::NoGradGuard ng;
+  auto j = torch::arange(off, off + numel, words.options());
+  // (w >> b) & 1 reads bit b whatever the sign fill of the arithmetic shift.
+  auto w = words.index_select(0, j.bitwise_right_shift(6));
+  return w.bitwise_right_shift(j.bitwise_and(63)).bitwise_and(1).to(torch::kFloat);
+}
+
+namespace {
+bool g_torch_ops_on_cpu = false;
+}
+
+bool UsesCpuKernels(const torch::Tensor& t) {
+  return t.device().is_cpu() && t.scalar_type() == torch::kFloat && !g_torch_ops_on_cpu;
+}
+
+void SetTorchOpsOnCpu(bool on) { g_torch_ops_on_cpu = on; }
+
 void AdamWKernelTorch(torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m, torch::Tensor& v,
                       const torch::Tensor& mask01, const AdamWScalars& s) {
   torch::NoGradGuard ng;
-  auto on = mask01.view(p.sizes()).to(torch::kBool);
   auto gj = g * s.grad_scale;
   auto m_new = m * s.beta1 + gj * (1.0 - s.beta1);
   auto v_new = v * s.beta2 + gj * gj * (1.0 - s.beta2);
@@ -156,6 +180,13 @@ void AdamWKernelTorch(torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m
   const double bc2 = std::sqrt(1.0 - std::pow(s.beta2, static_cast<double>(s.step)));
   auto p_new = p * (1.0 - s.lr * s.weight_decay);
   p_new = p_new - step_size * m_new / (v_new.sqrt() / bc2 + s.eps);
+  if (!mask01.defined()) {
+    p.copy_(p_new);
+    m.copy_(m_new);
+    v.copy_(v_new);
+    return;
+  }
+  auto on = mask01.view(p.sizes()).to(torch::kBool);
   p.copy_(torch::where(on, p_new, p));
   m.copy_(torch::where(on, m_new, m));
   v.copy_(torch::where(on, v_new, v));

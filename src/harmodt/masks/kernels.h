@@ -24,10 +24,23 @@ double MaskedSumSquares(const torch::Tensor& g, const uint64_t* row, int64_t off
 // entries are left bit-identical.
 void AdamWKernel(torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m, torch::Tensor& v,
                  const uint64_t* row, int64_t off, const AdamWScalars& s);
-// The mask of a tensor as 0/1 float on `device` (used by the torch-op path).
+// The mask of a tensor as 0/1 float on `device`, unpacked on the host (a reference for tests).
 torch::Tensor UnpackMask(const uint64_t* row, int64_t off, int64_t numel, torch::Device device);
-// Reference / non-CPU versions of AdamWKernel in torch ops, given the unpacked mask.
+
+// The torch-op path (devices other than the CPU): a task's packed words are uploaded once per step
+// (nbits / 8 bytes) and unpacked on that device, instead of unpacking 4 bytes per entry on the host.
+// The first `nbits` bits of `row` as an int64 word tensor on `device`.
+torch::Tensor UploadBits(const uint64_t* row, int64_t nbits, torch::Device device);
+// Bits [off, off + numel) of an uploaded word tensor as 0/1 float, on its device (torch ops).
+torch::Tensor UnpackBits(const torch::Tensor& words, int64_t off, int64_t numel);
+// AdamWKernel in torch ops, given the unpacked mask (undefined = every entry active).
 void AdamWKernelTorch(torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m, torch::Tensor& v,
                       const torch::Tensor& mask01, const AdamWScalars& s);
+
+// Whether tensor t takes the CPU kernels above (a float CPU tensor) or the torch-op path.
+bool UsesCpuKernels(const torch::Tensor& t);
+// Testing: makes CPU tensors take the torch-op path too, so the code that other devices run is
+// exercised on this machine. Process-wide; not thread-safe against concurrent training.
+void SetTorchOpsOnCpu(bool on);
 
 }  // namespace harmodt::masks

@@ -34,16 +34,26 @@ MaskedParamSet::MaskedParamSet(const std::vector<model::NamedParam>& body, const
 
 const std::vector<torch::Tensor>& MaskedParamSet::Bind(const uint64_t* row) {
   torch::NoGradGuard ng;
+  bound_row_ = row;
+  bound_mask_ = torch::Tensor();
   for (size_t l = 0; l < layers_.size(); ++l) {
     const torch::Tensor& p = body_[body_of_[l]].tensor;
     torch::Tensor& e = eff_[body_of_[l]];
-    if (p.device().is_cpu()) {
+    if (UsesCpuKernels(p)) {
       ApplyMask(p, row, layers_[l].offset, e);
     } else {
-      e.copy_(p * UnpackMask(row, layers_[l].offset, layers_[l].numel, p.device()).view(p.sizes()));
+      e.copy_(p * BoundMask(l));
     }
   }
   return eff_;
+}
+
+torch::Tensor MaskedParamSet::BoundMask(int layer) {
+  const LayerInfo& L = layers_[layer];
+  const torch::Tensor& p = Param(layer);
+  if (!bound_mask_.defined())  // once per Bind: nbits / 8 bytes up, unpacked on the device
+    bound_mask_ = UnpackBits(UploadBits(bound_row_, size_, p.device()), 0, size_);
+  return bound_mask_.narrow(0, L.offset, L.numel).view(p.sizes());
 }
 
 void MaskedParamSet::ZeroGrad() {
@@ -65,7 +75,7 @@ void MaskedParamSet::Gather(const std::function<torch::Tensor(int layer)>& src, 
   }
 }
 
-MaskedAdamW::MaskedAdamW(std::vector<model::NamedParam> all, const MaskedParamSet* set, Options opt)
+MaskedAdamW::MaskedAdamW(std::vector<model::NamedParam> all, MaskedParamSet* set, Options opt)
     : all_(std::move(all)), set_(set), opt_(opt) {
   for (const auto& p : all_) {
     m_.push_back(torch::zeros_like(p.tensor));
@@ -80,23 +90,26 @@ int MaskedAdamW::MaskedLayer(size_t k, const uint64_t* row) const {
 
 double MaskedAdamW::Step(const uint64_t* row, double lr, double clip) {
   ++step_;
+  TORCH_CHECK(row == nullptr || (set_ != nullptr && set_->bound_row() == row),
+              "MaskedAdamW::Step: row is not the one bound");
   // Gradient norm over the masked gradient grad L(theta * M_i) * M_i (and the dense tensors).
-  std::vector<torch::Tensor> grads(all_.size());
+  std::vector<torch::Tensor> grads(all_.size()), masks(all_.size());
   double sumsq = 0;
+  torch::Tensor sumsq_dev;  // the torch-op path sums on its device and syncs once
   for (size_t k = 0; k < all_.size(); ++k) {
     const int l = MaskedLayer(k, row);
     grads[k] = l >= 0 ? set_->Grad(l) : all_[k].tensor.grad();
     if (!grads[k].defined()) continue;
-    if (grads[k].device().is_cpu()) {
+    if (UsesCpuKernels(grads[k])) {
       sumsq += MaskedSumSquares(grads[k], l >= 0 ? row : nullptr, l >= 0 ? set_->layers()[l].offset : 0);
     } else {
-      auto g = l >= 0
-                   ? grads[k] * UnpackMask(row, set_->layers()[l].offset, grads[k].numel(), grads[k].device())
-                                    .view(grads[k].sizes())
-                   : grads[k];
-      sumsq += g.pow(2).sum().item<double>();
+      if (l >= 0) masks[k] = set_->BoundMask(l);
+      auto g = l >= 0 ? grads[k] * masks[k] : grads[k];
+      auto part = g.pow(2).sum().to(torch::kDouble);
+      sumsq_dev = sumsq_dev.defined() ? sumsq_dev + part : part;
     }
   }
+  if (sumsq_dev.defined()) sumsq += sumsq_dev.item<double>();
   const double norm = std::sqrt(sumsq);
   AdamWScalars s;
   s.lr = lr;
@@ -108,13 +121,11 @@ double MaskedAdamW::Step(const uint64_t* row, double lr, double clip) {
     if (!grads[k].defined()) continue;  // unused this step (e.g. MTDT's prompt tables): untouched
     const int l = MaskedLayer(k, row);
     torch::Tensor p = all_[k].tensor;
-    if (p.device().is_cpu()) {
+    if (UsesCpuKernels(p)) {
       AdamWKernel(p, grads[k], m_[k], v_[k], l >= 0 ? row : nullptr, l >= 0 ? set_->layers()[l].offset : 0,
                   s);
     } else {
-      auto mask = l >= 0 ? UnpackMask(row, set_->layers()[l].offset, p.numel(), p.device())
-                         : torch::ones({p.numel()}, p.options());
-      AdamWKernelTorch(p, grads[k], m_[k], v_[k], mask, s);
+      AdamWKernelTorch(p, grads[k], m_[k], v_[k], masks[k], s);
     }
   }
   return norm;

@@ -33,6 +33,10 @@ class MaskedParamSet {
   // Writes theta * M_task into the buffers and returns the body override for the forward pass.
   // Gradients of the masked tensors then accumulate in the buffers (see Grad()).
   const std::vector<torch::Tensor>& Bind(const uint64_t* row);
+  // The row of the last Bind, and (torch-op path) its mask for layer l as 0/1 float on the layer's
+  // device, shaped like the tensor: the packed words are uploaded and unpacked once per Bind.
+  const uint64_t* bound_row() const { return bound_row_; }
+  torch::Tensor BoundMask(int layer);
   // Gradient buffer of masked layer l after a backward through Bind()'s override (may be undefined).
   torch::Tensor Grad(int layer) const { return eff_[body_of_[layer]].grad(); }
   // Drops the buffers' gradients (set to none, so the next backward writes them fresh).
@@ -50,6 +54,8 @@ class MaskedParamSet {
   std::vector<int> layer_of_, body_of_;
   std::vector<torch::Tensor> eff_;  // per body tensor: the buffer (masked) or the parameter itself
   int64_t size_ = 0;
+  const uint64_t* bound_row_ = nullptr;
+  torch::Tensor bound_mask_;  // torch-op path: the bound row unpacked, [size_] (lazily)
 };
 
 class MaskedAdamW {
@@ -58,10 +64,11 @@ class MaskedAdamW {
     double beta1 = 0.9, beta2 = 0.999, eps = 1e-8, weight_decay = 1e-4;
   };
   // `all` = model AllParams() (body first, in BodyParams() order); `set` may be null (no masks).
-  MaskedAdamW(std::vector<model::NamedParam> all, const MaskedParamSet* set, Options opt);
+  MaskedAdamW(std::vector<model::NamedParam> all, MaskedParamSet* set, Options opt);
 
   // One AdamW step at learning rate `lr` with gradient-norm clip `clip` (0 = off). With `row`,
-  // masked tensors use the set's gradient buffers and update only entries where the bit is set.
+  // masked tensors use the set's gradient buffers and update only entries where the bit is set;
+  // `row` must be the one last bound by the set.
   // Returns the (masked) gradient norm before clipping.
   double Step(const uint64_t* row, double lr, double clip);
   void ZeroGrad();
@@ -78,7 +85,7 @@ class MaskedAdamW {
   int MaskedLayer(size_t k, const uint64_t* row) const;
 
   std::vector<model::NamedParam> all_;
-  const MaskedParamSet* set_;
+  MaskedParamSet* set_;
   Options opt_;
   std::vector<torch::Tensor> m_, v_;
   int64_t step_ = 0;
