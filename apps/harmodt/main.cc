@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   } catch (const harmodt::core::UsageError& e) {
     std::fprintf(stderr, "harmodt: error: %s\n", e.what());
     return 2;
-  } catch (const harmodt::cli::CommandFailed& e) {
+  } catch (const harmodt::core::CommandFailed& e) {
     std::fprintf(stderr, "harmodt: error: %s\n", e.what());
     return e.code();
   } catch (const std::exception& e) {

@@ -1,5 +1,6 @@
 // Errors: UsageError is bad input (a file, key or flag the user gave); the CLI maps it to exit
-// code 2. Anything else that escapes is a bug and exits 1.
+// code 2. CommandFailed is work that ran and failed (e.g. a child process of a sweep), with its exit
+// code. Anything else that escapes is a bug and exits 1.
 #pragma once
 #include <fmt/format.h>
 
@@ -12,6 +13,16 @@ namespace harmodt::core {
 class UsageError : public std::runtime_error {
  public:
   explicit UsageError(const std::string& msg) : std::runtime_error(msg) {}
+};
+
+// Work that was started failed (not a bug, not bad input); the CLI exits with `code()`.
+class CommandFailed : public std::runtime_error {
+ public:
+  explicit CommandFailed(const std::string& msg, int code = 1) : std::runtime_error(msg), code_(code) {}
+  int code() const { return code_; }
+
+ private:
+  int code_;
 };
 
 template <typename... Args>
