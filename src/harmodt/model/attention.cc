@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "harmodt/model/dropout.h"
 #include "harmodt/model/row_kernels.h"
 
 // The BLAS LibTorch itself uses (OpenBLAS through libblas.so.3); called from inside a parallel
@@ -36,14 +37,6 @@ struct Shape {
   int64_t Y(int64_t bh) const { return (bh / H) * T * D + (bh % H) * hd; }  // in [B, T, D]; rows D apart
 };
 
-DropPattern PatternOf(torch::autograd::AutogradContext* ctx) {
-  DropPattern d;
-  d.seed = static_cast<uint64_t>(ctx->saved_data["seed"].toInt());
-  d.threshold = static_cast<uint32_t>(ctx->saved_data["threshold"].toInt());
-  d.keep_scale = static_cast<float>(ctx->saved_data["keep"].toDouble());
-  return d;
-}
-
 // Everything for one (batch, head) pair happens in one task on [T, T] blocks that stay in cache:
 // the two BLAS products, the softmax with the bias, and the dropout pattern (applied inline and
 // regenerated in the backward pass). Only the probabilities are kept for the backward pass.
@@ -53,11 +46,12 @@ class AttentionFn : public torch::autograd::Function<AttentionFn> {
                                const torch::Tensor& bias_in, int64_t heads, int64_t seed, int64_t threshold,
                                double keep) {
     const torch::Tensor qkv = qkv_in.contiguous(), bias = bias_in.contiguous();
+    DropPattern drop;
+    drop.seed = static_cast<uint64_t>(seed);
+    drop.threshold = static_cast<uint32_t>(threshold);
+    drop.keep_scale = static_cast<float>(keep);
     ctx->saved_data["heads"] = heads;
-    ctx->saved_data["seed"] = seed;
-    ctx->saved_data["threshold"] = threshold;
-    ctx->saved_data["keep"] = keep;
-    const DropPattern drop = PatternOf(ctx);
+    SavePattern(ctx, drop);
     const Shape s(qkv, heads);
     const int64_t T = s.T, TT = T * T, BH = s.B * s.H;
     const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(s.hd)));
@@ -89,7 +83,7 @@ class AttentionFn : public torch::autograd::Function<AttentionFn> {
                                                torch::autograd::tensor_list grads) {
     const auto saved = ctx->get_saved_variables();
     const torch::Tensor &qkv = saved[0], &probs = saved[1];
-    const DropPattern drop = PatternOf(ctx);
+    const DropPattern drop = SavedPattern(ctx);
     const Shape s(qkv, ctx->saved_data["heads"].toInt());
     const int64_t T = s.T, TT = T * T, BH = s.B * s.H;
     const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(s.hd)));

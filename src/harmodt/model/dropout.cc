@@ -10,14 +10,6 @@ namespace {
 
 constexpr int64_t kGrain = 1 << 14;
 
-DropPattern FromSaved(torch::autograd::AutogradContext* ctx) {
-  DropPattern d;
-  d.seed = static_cast<uint64_t>(ctx->saved_data["seed"].toInt());
-  d.threshold = static_cast<uint32_t>(ctx->saved_data["threshold"].toInt());
-  d.keep_scale = static_cast<float>(ctx->saved_data["keep"].toDouble());
-  return d;
-}
-
 torch::Tensor Apply(const DropPattern& d, const torch::Tensor& x_in) {
   const torch::Tensor x = x_in.contiguous();
   auto y = torch::empty_like(x);
@@ -33,18 +25,34 @@ class DropoutFn : public torch::autograd::Function<DropoutFn> {
  public:
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, int64_t seed,
                                int64_t threshold, double keep) {
-    ctx->saved_data["seed"] = seed;
-    ctx->saved_data["threshold"] = threshold;
-    ctx->saved_data["keep"] = keep;
-    return Apply(FromSaved(ctx), x);
+    DropPattern d;
+    d.seed = static_cast<uint64_t>(seed);
+    d.threshold = static_cast<uint32_t>(threshold);
+    d.keep_scale = static_cast<float>(keep);
+    SavePattern(ctx, d);
+    return Apply(d, x);
   }
   static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
                                                torch::autograd::tensor_list grads) {
-    return {Apply(FromSaved(ctx), grads[0]), torch::Tensor(), torch::Tensor(), torch::Tensor()};
+    return {Apply(SavedPattern(ctx), grads[0]), torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };
 
 }  // namespace
+
+void SavePattern(torch::autograd::AutogradContext* ctx, const DropPattern& d) {
+  ctx->saved_data["drop_seed"] = static_cast<int64_t>(d.seed);
+  ctx->saved_data["drop_threshold"] = static_cast<int64_t>(d.threshold);
+  ctx->saved_data["drop_keep"] = static_cast<double>(d.keep_scale);
+}
+
+DropPattern SavedPattern(torch::autograd::AutogradContext* ctx) {
+  DropPattern d;
+  d.seed = static_cast<uint64_t>(ctx->saved_data["drop_seed"].toInt());
+  d.threshold = static_cast<uint32_t>(ctx->saved_data["drop_threshold"].toInt());
+  d.keep_scale = static_cast<float>(ctx->saved_data["drop_keep"].toDouble());
+  return d;
+}
 
 DropPattern HashDropout::Next(bool training) {
   if (!training || p_ <= 0.0) return {};

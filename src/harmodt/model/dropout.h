@@ -10,7 +10,16 @@
 
 #include "harmodt/model/row_kernels.h"
 
+namespace torch::autograd {
+struct AutogradContext;
+}
+
 namespace harmodt::model {
+
+// A pattern kept in (and read back from) a custom autograd function's context, so the backward
+// pass regenerates it.
+void SavePattern(torch::autograd::AutogradContext* ctx, const DropPattern& d);
+DropPattern SavedPattern(torch::autograd::AutogradContext* ctx);
 
 class HashDropout {
  public:
