@@ -1,41 +1,25 @@
 // Tests of `harmodt collect`: bad flags exit 2 naming the flag; a small scripted run writes
 // readable files for several qualities plus the report.
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "support/cli.h"
 
-#include <cstdio>
-#include <cstdlib>
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "harmodt/data/hdf5_io.h"
+#include "support/temp_dir.h"
 
 namespace {
 
-struct Result {
-  int rc;
-  std::string out;
-};
+using Result = harmodt::testing::CliResult;
 
-// Runs the harmodt binary (HARMODT_BIN, set by ctest) with `args`; captures stdout + stderr.
-Result RunCollect(const std::string& args) {
-  const char* bin = std::getenv("HARMODT_BIN");
-  std::string cmd = std::string(bin ? bin : "build/harmodt") + " collect " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (p && fgets(buf, sizeof buf, p)) out += buf;
-  int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+Result RunCollect(const std::string& args) { return harmodt::testing::RunCli("collect " + args); }
 
 std::string TempDir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("harmodt_collect_" + name + std::to_string(getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
+  return harmodt::testing::FreshTempDir("collect_" + name, harmodt::testing::Create::kYes);
 }
 
 TEST(CollectCli, BadFlagsExitTwoNamingTheFlag) {
@@ -60,7 +44,7 @@ TEST(CollectCli, BadFlagsExitTwoNamingTheFlag) {
   };
   for (const auto& c : cases) {
     Result r = RunCollect(c.args);
-    EXPECT_EQ(r.rc, 2) << c.args << "\n" << r.out;
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
     EXPECT_NE(r.out.find(c.needle), std::string::npos) << c.args << "\n" << r.out;
   }
   EXPECT_FALSE(std::filesystem::exists(d + "/a.h5"));
@@ -73,7 +57,7 @@ TEST(CollectCli, ScriptedRunWritesEveryQuality) {
       "--env cheetah-vel --collector scripted --tasks vel-05,vel-30 --episodes-per-task 4 "
       "--prompt-episodes 2 --quality near-optimal,sub-optimal,expert --quiet --out " +
       d + "/cv-{quality}.h5");
-  ASSERT_EQ(r.rc, 0) << r.out;
+  ASSERT_EQ(r.code, 0) << r.out;
   auto near = harmodt::data::ReadHdf5(d + "/cv-near-optimal.h5");
   auto sub = harmodt::data::ReadHdf5(d + "/cv-sub-optimal.h5");
   auto exp = harmodt::data::ReadHdf5(d + "/cv-expert.h5");
