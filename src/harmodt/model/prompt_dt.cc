@@ -124,8 +124,8 @@ torch::Tensor PromptDTImpl::Block(const torch::Tensor& x_in, const torch::Tensor
   auto h = torch::layer_norm(x_in, {D}, p[ix.ln1_w], p[ix.ln1_b], 1e-5);
   auto qkv = torch::linear(h, p[ix.attn_w], p[ix.attn_b]);  // [B, T, 3D] = q | k | v
   // Attention-probability dropout, then softmax(q k^T / sqrt(hd) + bias) v (attention.h).
-  const torch::Tensor y =  // [B, T, D]
-      x_in.device().is_cpu()
+  const torch::Tensor y =                                            // [B, T, D]
+      x_in.device().is_cpu() && x_in.scalar_type() == torch::kFloat  // the fused kernel's domain
           ? Attention(qkv, attn_bias, dropout_.Next(is_training()), H)
           : AttentionReference(qkv, attn_bias,
                                dropout_.ScaleMask({B * H, T, T}, x_in.options(), is_training()), H);
