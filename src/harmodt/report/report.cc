@@ -496,18 +496,17 @@ ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& spli
     return k;
   };
   std::vector<const RunInfo*> firsts;  // the first run of each row
+  std::set<std::string> labels;
   for (const auto& r : runs) {
     cols.insert(r.suite + " / " + r.quality);
-    if (std::find(t.methods.begin(), t.methods.end(), RowLabel(r)) != t.methods.end()) continue;
-    t.methods.push_back(RowLabel(r));
-    firsts.push_back(&r);
+    if (labels.insert(RowLabel(r)).second) firsts.push_back(&r);
   }
   std::stable_sort(firsts.begin(), firsts.end(), [&](const RunInfo* a, const RunInfo* b) {
     if (MethodRank(a->method) != MethodRank(b->method)) return MethodRank(a->method) < MethodRank(b->method);
     if (a->method != b->method) return a->method < b->method;
     return point_key(*a) < point_key(*b);
   });
-  for (size_t i = 0; i < firsts.size(); ++i) t.methods[i] = RowLabel(*firsts[i]);
+  for (const RunInfo* r : firsts) t.methods.push_back(RowLabel(*r));
   t.columns.assign(cols.begin(), cols.end());
   t.values.assign(t.methods.size(), std::vector<std::vector<double>>(t.columns.size()));
   for (const auto& r : runs) {
