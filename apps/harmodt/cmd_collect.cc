@@ -92,11 +92,15 @@ collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam
 }
 
 void PrintReportRow(const collect::TaskReport& r) {
-  std::printf("%-26s %7lld %10.2f %6.3f %10.2f %6.3f %10.2f %6.3f %9lld %8.1f\n", r.task.c_str(),
+  const auto range = [](const collect::SliceStats& s) {
+    return fmt::format("{:.0f}..{:.0f}", s.min_return, s.max_return);
+  };
+  std::printf("%-26s %7lld %10.2f %13s %6.3f %10.2f %13s %6.3f %10.2f %6.3f %9lld %8.1f\n", r.task.c_str(),
               static_cast<long long>(r.first_half.episodes + r.second_half.episodes),
-              r.first_half.mean_return, r.first_half.success_rate, r.second_half.mean_return,
-              r.second_half.success_rate, r.final_policy.mean_return, r.final_policy.success_rate,
-              static_cast<long long>(r.env_steps), r.seconds);
+              r.first_half.mean_return, range(r.first_half).c_str(), r.first_half.success_rate,
+              r.second_half.mean_return, range(r.second_half).c_str(), r.second_half.success_rate,
+              r.final_policy.mean_return, r.final_policy.success_rate, static_cast<long long>(r.env_steps),
+              r.seconds);
   std::fflush(stdout);
 }
 
@@ -118,8 +122,9 @@ void RunCollect(const CollectFlags& f) {
     HARMODT_REQUIRE(truncate.good(), "--log {}: cannot open for writing", cfg.log_path);
   }
   if (!f.json) {
-    std::printf("%-26s %7s %10s %6s %10s %6s %10s %6s %9s %8s\n", "task", "episodes", "1st_return", "1st_sr",
-                "2nd_return", "2nd_sr", "final_ret", "fin_sr", "env_steps", "seconds");
+    std::printf("%-26s %7s %10s %13s %6s %10s %13s %6s %10s %6s %9s %8s\n", "task", "episodes", "1st_return",
+                "1st_range", "1st_sr", "2nd_return", "2nd_range", "2nd_sr", "final_ret", "fin_sr",
+                "env_steps", "seconds");
   }
   auto tasks = collect::CollectFamily(fam, kind, cfg, [&](const collect::TaskCollection& c) {
     if (!f.json) PrintReportRow(c.report);

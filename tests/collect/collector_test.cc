@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "harmodt/core/error.h"
+#include "harmodt/envs/env.h"
 #include "point_env.h"
 
 namespace harmodt::collect {
@@ -58,9 +60,55 @@ TEST(Curriculum, ScaleGoesFromOneToZero) {
   EXPECT_DOUBLE_EQ(c.Scale(100, 101), 0.0);
 }
 
+TEST(Curriculum, LearningCurveCompetenceIsALogistic) {
+  CurriculumConfig c;                               // midpoint 1/3, steepness 12
+  EXPECT_NEAR(c.Competence(100, 301), 0.5, 1e-12);  // x = 1/3
+  EXPECT_NEAR(c.Competence(0, 301), 1.0 / (1.0 + std::exp(4.0)), 1e-12);
+  EXPECT_NEAR(c.Competence(300, 301), 1.0 / (1.0 + std::exp(-8.0)), 1e-12);
+  for (int e = 1; e < 301; ++e) EXPECT_GT(c.Competence(e, 301), c.Competence(e - 1, 301));
+  // A competent episode: expert with little noise; otherwise the scale is drawn in (1 - c, 1].
+  const auto comp = c.Noise(300, 301, /*u_competent=*/0.0, /*u_scale=*/0.5);
+  EXPECT_TRUE(comp.competent);
+  EXPECT_EQ(comp.p_random, 0.0);
+  EXPECT_NEAR(comp.sigma, c.competent_noise * (1 - c.Competence(300, 301)), 1e-12);
+  const auto explore = c.Noise(100, 301, /*u_competent=*/0.9, /*u_scale=*/0.5);
+  EXPECT_FALSE(explore.competent);
+  EXPECT_NEAR(explore.p_random, 0.75, 1e-12);  // s = 1 - 0.5 * 0.5
+  EXPECT_NEAR(explore.sigma, 0.75, 1e-12);
+  // The anneal shape ignores the draws.
+  c.shape = "anneal";
+  EXPECT_DOUBLE_EQ(c.Noise(0, 101, 0.0, 0.0).p_random, 1.0);
+  EXPECT_DOUBLE_EQ(c.Noise(100, 101, 0.0, 0.0).sigma, 0.0);
+  c.shape = "linear";
+  EXPECT_THROW(c.Validate(), core::UsageError);
+}
+
+// The learning-curve data on real MT10 tasks: the sub-optimal half (first half of the run) has
+// successful and failed episodes on every task, within the 20-60% band the study targets, and
+// returns from near random to near expert; the second half is better.
+TEST(ScriptedCollector, LearningCurveHalvesOnMt10) {
+  const envs::Family& fam = envs::FindFamily("mt10");
+  CollectConfig cfg;
+  cfg.episodes_per_task = 40;
+  cfg.prompt_episodes = 1;
+  cfg.seed = 0;
+  cfg.progress = false;
+  cfg.tasks = {"reach", "drawer-close"};
+  for (const auto& c : CollectFamily(fam, CollectorKind::kScripted, cfg)) {
+    const auto& first = c.report.first_half;
+    SCOPED_TRACE(c.report.task);
+    EXPECT_GE(first.success_rate, 0.2);
+    EXPECT_LE(first.success_rate, 0.6);
+    EXPECT_GT(c.report.second_half.success_rate, first.success_rate);
+    EXPECT_LT(first.min_return, 0.5 * first.max_return);  // random-like and expert-like episodes
+  }
+}
+
 TEST(ScriptedCollector, SuccessRisesOverTheFile) {
   envs::Family fam = testing::PointFamily(true);
-  TaskCollection c = CollectTask(fam, 0, CollectorKind::kScripted, ScriptedConfig(100));
+  CollectConfig cfg = ScriptedConfig(100);
+  cfg.curriculum.shape = "anneal";
+  TaskCollection c = CollectTask(fam, 0, CollectorKind::kScripted, cfg);
   const auto& eps = c.run.episodes;
   ASSERT_EQ(eps.size(), 100u);
   SliceStats first10 = ComputeSliceStats(eps, 0, 10), last20 = ComputeSliceStats(eps, 80, 100);

@@ -44,6 +44,11 @@ CollectorKind ResolveCollector(const std::string& text, const envs::Family& fami
 std::string CollectorName(CollectorKind k) { return k == CollectorKind::kSac ? "sac" : "scripted-expert"; }
 
 void CurriculumConfig::Validate() const {
+  HARMODT_REQUIRE(shape == "learning_curve" || shape == "anneal",
+                  "curriculum.shape '{}': expected learning_curve or anneal", shape);
+  HARMODT_REQUIRE(midpoint > 0 && midpoint < 1, "curriculum.midpoint must be in (0, 1) (got {})", midpoint);
+  HARMODT_REQUIRE(steepness > 0, "curriculum.steepness must be > 0 (got {})", steepness);
+  HARMODT_REQUIRE(competent_noise >= 0, "curriculum.competent_noise must be >= 0 (got {})", competent_noise);
   HARMODT_REQUIRE(action_noise >= 0, "curriculum.action_noise must be >= 0 (got {})", action_noise);
   HARMODT_REQUIRE(random_prob >= 0 && random_prob <= 1, "curriculum.random_prob must be in [0, 1] (got {})",
                   random_prob);
@@ -55,6 +60,30 @@ double CurriculumConfig::Scale(int64_t episode, int64_t episodes) const {
   if (episodes <= 1) return 0.0;
   double span = anneal_end * static_cast<double>(episodes - 1);
   return std::max(0.0, 1.0 - static_cast<double>(episode) / span);
+}
+
+double CurriculumConfig::Competence(int64_t episode, int64_t episodes) const {
+  const double x = episodes > 1 ? static_cast<double>(episode) / static_cast<double>(episodes - 1) : 1.0;
+  return 1.0 / (1.0 + std::exp(-steepness * (x - midpoint)));
+}
+
+CurriculumConfig::StepNoise CurriculumConfig::Noise(int64_t episode, int64_t episodes, double u_competent,
+                                                    double u_scale) const {
+  StepNoise n;
+  if (shape == "anneal") {
+    const double s = Scale(episode, episodes);
+    n.p_random = random_prob * s, n.sigma = action_noise * s;
+    return n;
+  }
+  const double c = Competence(episode, episodes);
+  n.competent = u_competent < c;
+  if (n.competent) {
+    n.sigma = competent_noise * (1.0 - c);
+  } else {
+    const double s = 1.0 - c * u_scale;  // in (1 - c, 1]
+    n.p_random = random_prob * s, n.sigma = action_noise * s;
+  }
+  return n;
 }
 
 void CollectConfig::Validate() const {
@@ -79,9 +108,12 @@ SliceStats ComputeSliceStats(const std::vector<data::Episode>& eps, size_t begin
   SliceStats s;
   end = std::min(end, eps.size());
   for (size_t i = begin; i < end; ++i) {
+    const double r = eps[i].Return();
+    s.min_return = s.episodes == 0 ? r : std::min(s.min_return, r);
+    s.max_return = s.episodes == 0 ? r : std::max(s.max_return, r);
     ++s.episodes;
     s.transitions += eps[i].length;
-    s.mean_return += eps[i].Return();
+    s.mean_return += r;
     s.success_rate += eps[i].AnySuccess() ? 1.0 : 0.0;
   }
   if (s.episodes > 0) {

@@ -30,22 +30,46 @@ CollectorKind ResolveCollector(const std::string& text, const envs::Family& fami
                                const std::string& flag = "--collector");
 std::string CollectorName(CollectorKind k);  // "sac" / "scripted-expert" (Dataset::collector)
 
-// Noise curriculum of the scripted collector: at episode e of E the noise scale is
-// s = max(0, 1 - e / (anneal_end * (E - 1))); each step takes a uniform random action with
-// probability random_prob * s, else expert + N(0, (action_noise * s)^2), clipped to the box.
+// Noise curriculum of the scripted collector, one of two shapes (`shape`):
+//   learning_curve (default): the run is a learning curve. Competence c(x) = 1 / (1 + exp(-k (x -
+//     x0))) at x = e / (E - 1) rises like a SAC success curve (k = steepness, x0 = midpoint: about
+//     half the episodes are competent a third of the way in). Episode e is competent with
+//     probability c: the expert with Gaussian noise of std competent_noise * (1 - c); otherwise it
+//     explores at noise scale s ~ U(1 - c, 1): random actions with probability random_prob * s,
+//     else expert + N(0, (action_noise * s)^2). Returns span random to expert in both halves.
+//   anneal (the curriculum before issue 11): s = max(0, 1 - e / (anneal_end * (E - 1))) for every
+//     episode, so the first half is mostly noise and the last 20% clean expert.
+// Every step takes a uniform random action with probability p_random, else the expert's action
+// plus N(0, sigma^2) (in units of the box half-width), clipped to the box.
 struct CurriculumConfig {
-  double action_noise = 1.0;  // Gaussian action-noise std at the first episode
-  double random_prob = 1.0;   // probability of a uniform random action at the first episode
-  double anneal_end = 0.8;    // fraction of the episodes by which the noise reaches zero
+  std::string shape = "learning_curve";  // learning_curve | anneal
+  double action_noise = 1.0;             // Gaussian action-noise std at noise scale 1
+  double random_prob = 1.0;              // probability of a uniform random action at noise scale 1
+  double anneal_end = 0.8;               // anneal: fraction of the episodes by which the noise is zero
+  double midpoint = 1.0 / 3.0;           // learning_curve: x0, where competence crosses 1/2
+  double steepness = 12;                 // learning_curve: k, slope of the logistic (per run)
+  double competent_noise = 0.2;          // learning_curve: noise std of a competent episode at c = 0
 
   template <class V>
   void Visit(V& v) {
-    v("action_noise", action_noise, "Gaussian action-noise std at the first episode");
-    v("random_prob", random_prob, "probability of a uniform random action at the first episode");
-    v("anneal_end", anneal_end, "fraction of the episodes by which the noise reaches zero");
+    v("shape", shape, "learning_curve (competence rises like a SAC success curve) or anneal");
+    v("action_noise", action_noise, "Gaussian action-noise std at noise scale 1");
+    v("random_prob", random_prob, "probability of a uniform random action at noise scale 1");
+    v("anneal_end", anneal_end, "anneal: fraction of the episodes by which the noise reaches zero");
+    v("midpoint", midpoint, "learning_curve: fraction of the run where competence crosses 1/2");
+    v("steepness", steepness, "learning_curve: slope k of the logistic competence curve");
+    v("competent_noise", competent_noise, "learning_curve: noise std of a competent episode (times 1 - c)");
   }
   void Validate() const;
-  double Scale(int64_t episode, int64_t episodes) const;  // s in [0, 1]
+  double Scale(int64_t episode, int64_t episodes) const;       // anneal: s in [0, 1]
+  double Competence(int64_t episode, int64_t episodes) const;  // learning_curve: c in (0, 1)
+  // The step noise of episode `episode` of `episodes`; u_competent and u_scale are the episode's
+  // two uniform draws in [0, 1) (unused by anneal).
+  struct StepNoise {
+    double p_random = 0, sigma = 0;
+    bool competent = false;
+  };
+  StepNoise Noise(int64_t episode, int64_t episodes, double u_competent, double u_scale) const;
 };
 
 struct CollectConfig {
@@ -76,6 +100,7 @@ struct CollectConfig {
 struct SliceStats {
   int64_t episodes = 0, transitions = 0;
   double mean_return = 0, success_rate = 0;
+  double min_return = 0, max_return = 0;
 };
 SliceStats ComputeSliceStats(const std::vector<data::Episode>& eps, size_t begin, size_t end);
 

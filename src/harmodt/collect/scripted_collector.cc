@@ -1,5 +1,6 @@
 // Manipulation collector: the family's scripted expert with a noise curriculum (random -> expert
-// across a task's episodes), so the success rate rises over the file as in a SAC replay.
+// across a task's episodes, collector.h CurriculumConfig), so the success rate rises over the file
+// as in a SAC replay.
 #include <algorithm>
 #include <chrono>
 
@@ -10,6 +11,10 @@
 namespace harmodt::collect::internal {
 
 namespace {
+
+// Stream of the per-episode curriculum draws (competent or not, noise scale); separate from the
+// step noise so the anneal shape draws exactly what it drew before the learning-curve shape.
+constexpr uint64_t kCurriculumDraws = 6;
 
 // Perturbs the expert's action `a` (env space): a uniform random action with probability
 // `p_random`, else Gaussian noise of std `sigma` (in units of the box half-width), then clipped.
@@ -44,14 +49,16 @@ TaskCollection CollectScriptedTask(const envs::Family& family, int task, const C
   if (cfg.progress) bar = std::make_unique<core::Progress>("collect " + family.tasks[task].name, episodes);
   int64_t steps = 0, successes = 0;
   for (int64_t e = 0; e < episodes; ++e) {
-    double s = cfg.curriculum.Scale(e, episodes);
+    CounterRng draws(core::DeriveSeed(ts, kCurriculumDraws, e));
+    const double u_competent = draws.Uniform(), u_scale = draws.Uniform();
+    const auto noise = cfg.curriculum.Noise(e, episodes, u_competent, u_scale);
     uint64_t seed = core::DeriveSeed(ts, kRunEpisode, e);
     auto obs = env->Reset(seed);
     expert->Reset(seed);
     EpisodeBuilder b;
     for (int t = 0; t < horizon; ++t) {
       auto a = expert->Act(obs);
-      Perturb(a, box, cfg.curriculum.random_prob * s, cfg.curriculum.action_noise * s, rng);
+      Perturb(a, box, noise.p_random, noise.sigma, rng);
       auto r = env->Step(a);
       b.Add(obs, a, r);
       obs = std::move(r.obs);
@@ -60,7 +67,9 @@ TaskCollection CollectScriptedTask(const envs::Family& family, int task, const C
     c.run.episodes.push_back(b.Take());
     steps += c.run.episodes.back().length;
     successes += c.run.episodes.back().AnySuccess() ? 1 : 0;
-    if (bar) bar->Update(e + 1, fmt::format("noise={:.2f} success={:.2f}", s, double(successes) / (e + 1)));
+    if (bar)
+      bar->Update(e + 1,
+                  fmt::format("noise={:.2f} success={:.2f}", noise.sigma, double(successes) / (e + 1)));
   }
   if (bar) bar->Finish();
 

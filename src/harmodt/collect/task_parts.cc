@@ -12,14 +12,15 @@ namespace harmodt::collect {
 
 namespace {
 nlohmann::json SliceJson(const SliceStats& s) {
-  return {{"episodes", s.episodes},
-          {"transitions", s.transitions},
-          {"mean_return", s.mean_return},
-          {"success_rate", s.success_rate}};
+  return {{"episodes", s.episodes},         {"transitions", s.transitions}, {"mean_return", s.mean_return},
+          {"success_rate", s.success_rate}, {"min_return", s.min_return},   {"max_return", s.max_return}};
 }
 SliceStats SliceFromJson(const nlohmann::json& j) {
-  return {j.at("episodes").get<int64_t>(), j.at("transitions").get<int64_t>(),
-          j.at("mean_return").get<double>(), j.at("success_rate").get<double>()};
+  SliceStats s{j.at("episodes").get<int64_t>(), j.at("transitions").get<int64_t>(),
+               j.at("mean_return").get<double>(), j.at("success_rate").get<double>()};
+  s.min_return = j.value("min_return", s.mean_return);  // parts written before the return range
+  s.max_return = j.value("max_return", s.mean_return);
+  return s;
 }
 }  // namespace
 

@@ -127,8 +127,9 @@ torch::Tensor BatchPolicy::EmbedMain(const model::TensorBatch& b) const {
     auto z = F::embedding(b.task_ids, P("task_embed.weight")).unsqueeze(1).expand({B, L, dz});  // [B, L, dz]
     s_in = torch::cat({b.states, z}, -1);
   }
-  auto time = F::embedding(b.timesteps, P("embed_timestep.weight"));                       // [B, L, D]
-  auto r = torch::linear(b.rtg, P("embed_return.weight"), P("embed_return.bias")) + time;  // [B, L, D]
+  auto time = F::embedding(b.timesteps, P("embed_timestep.weight"));                             // [B, L, D]
+  const torch::Tensor rtg = m_.config().return_conditioning ? b.rtg : torch::zeros_like(b.rtg);  // MTBC
+  auto r = torch::linear(rtg, P("embed_return.weight"), P("embed_return.bias")) + time;          // [B, L, D]
   auto s = torch::linear(s_in, P("embed_state.weight"), P("embed_state.bias")) + time;
   auto a = torch::linear(b.actions, P("embed_action.weight"), P("embed_action.bias")) + time;
   auto x = torch::stack({r, s, a}, 2).reshape({B, 3 * L, D});  // [B, 3L, D]

@@ -1,21 +1,99 @@
 #include "harmodt/masks/mask_updater.h"
 
-#include <algorithm>
+#include <ATen/Parallel.h>
 
+#include <algorithm>
+#include <cmath>
+#include <unordered_set>
+
+#include "harmodt/core/error.h"
 #include "harmodt/masks/harmony.h"
 #include "harmodt/masks/select.h"
 
 namespace harmodt::masks {
 
+ScoreForm ParseScoreForm(const std::string& text, const std::string& key) {
+  if (text == "paper") return ScoreForm::kPaper;
+  if (text == "reference") return ScoreForm::kReference;
+  if (text == "normalized") return ScoreForm::kNormalized;
+  core::FailUsage("{}={}: expected paper, reference or normalized", key, text);
+}
+
+std::string ScoreFormName(ScoreForm f) {
+  switch (f) {
+    case ScoreForm::kPaper:
+      return "paper";
+    case ScoreForm::kReference:
+      return "reference";
+    case ScoreForm::kNormalized:
+      return "normalized";
+  }
+  return "?";
+}
+
+ScoreMoments MaskUpdater::Moments(const uint64_t* row, int64_t n, const float* g_bar_i, const float* g_hat,
+                                  const float* theta) const {
+  // Fixed chunks summed in chunk order: the same doubles whatever the thread count.
+  constexpr int64_t kChunk = 1 << 16;  // a multiple of 64
+  const int64_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<ScoreMoments> part(chunks);
+  const bool magnitude = cfg_.importance == Importance::kMagnitude;
+  at::parallel_for(0, chunks, 1, [&](int64_t cb, int64_t ce) {
+    for (int64_t c = cb; c < ce; ++c) {
+      ScoreMoments m;
+      const int64_t e = std::min(n, (c + 1) * kChunk);
+      for (int64_t j = c * kChunk; j < e; ++j) {
+        if (!((row[j >> 6] >> (j & 63)) & 1ull)) continue;
+        const double g = g_bar_i[j];
+        const double a = g * static_cast<double>(g_hat[j]);
+        const double i = magnitude ? std::fabs(static_cast<double>(theta[j])) : g * g;
+        ++m.count;
+        m.sum_a += a, m.sum_a2 += a * a, m.sum_abs_a += std::fabs(a);
+        m.sum_i += i, m.sum_i2 += i * i;
+      }
+      part[c] = m;
+    }
+  });
+  ScoreMoments out;
+  for (const auto& m : part) {
+    out.count += m.count;
+    out.sum_a += m.sum_a, out.sum_a2 += m.sum_a2, out.sum_abs_a += m.sum_abs_a;
+    out.sum_i += m.sum_i, out.sum_i2 += m.sum_i2;
+  }
+  return out;
+}
+
+ScoreCoefficients MaskUpdater::Coefficients(const ScoreMoments& mom, double loss_i) const {
+  ScoreCoefficients c;
+  const bool fisher = cfg_.importance == Importance::kFisher;
+  switch (cfg_.form) {
+    case ScoreForm::kPaper:  // H = w A + lambda I, I = |theta| or (g_bar / L)^2
+      c.a = cfg_.agreement_weight;
+      c.b = fisher ? (loss_i > 0 ? cfg_.lambda / (loss_i * loss_i) : 0.0) : cfg_.lambda;
+      break;
+    case ScoreForm::kReference:  // H = gamma A + I_raw (the authors' code: gamma A + g_bar^2)
+      c.a = cfg_.gamma;
+      c.b = 1.0;
+      break;
+    case ScoreForm::kNormalized: {  // H = (A - mean A) / sd A + lambda (I - mean I) / sd I
+      const double k = mom.count > 0 ? static_cast<double>(mom.count) : 1.0;
+      const double va = std::max(0.0, mom.sum_a2 / k - (mom.sum_a / k) * (mom.sum_a / k));
+      const double vi = std::max(0.0, mom.sum_i2 / k - (mom.sum_i / k) * (mom.sum_i / k));
+      c.a = va > 0 ? 1.0 / std::sqrt(va) : 0.0;  // a constant term does not change the ranking
+      c.b = vi > 0 ? cfg_.lambda / std::sqrt(vi) : 0.0;
+      break;
+    }
+  }
+  return c;
+}
+
 ScoreSpec MaskUpdater::HarmonyScoreSpec(const float* g_bar_i, const float* g_hat, const float* theta,
-                                        double loss_i) const {
-  // H = w A + lambda I over active entries, A = g_bar_i * g_hat, I = |theta * M_i| (HarmoDT-M) or
-  // (grad log L_i * M_i)^2 = (g_bar_i / L_i)^2 (HarmoDT-F).
+                                        const ScoreCoefficients& c) const {
   ScoreSpec h;
   h.kind =
       cfg_.importance == Importance::kMagnitude ? ScoreSpec::kHarmonyMagnitude : ScoreSpec::kHarmonyFisher;
   h.g = g_bar_i, h.g_hat = g_hat, h.theta = theta;
-  h.weight = cfg_.agreement_weight, h.lambda = cfg_.lambda, h.inv_loss = loss_i > 0 ? 1.0 / loss_i : 0.0;
+  h.weight = c.a, h.lambda = c.b, h.inv_loss = 1.0;
   return h;
 }
 
@@ -30,7 +108,10 @@ ScoreSpec MaskUpdater::RecoveryScoreSpec(const float* g_i, const float* g_hat) {
 std::vector<int64_t> MaskUpdater::PruneSet(const uint64_t* row, int64_t n, const float* g_bar_i,
                                            const float* g_hat, const float* theta, double loss_i,
                                            int64_t alpha) const {
-  return SmallestK(row, /*want=*/true, n, alpha, HarmonyScoreSpec(g_bar_i, g_hat, theta, loss_i));
+  ScoreMoments mom;
+  if (cfg_.form == ScoreForm::kNormalized) mom = Moments(row, n, g_bar_i, g_hat, theta);
+  const ScoreCoefficients c = Coefficients(mom, loss_i);
+  return SmallestK(row, /*want=*/true, n, alpha, HarmonyScoreSpec(g_bar_i, g_hat, theta, c));
 }
 
 std::vector<int64_t> MaskUpdater::RecoverSet(const uint64_t* row, int64_t n, const float* g_i,
@@ -44,6 +125,7 @@ MaskUpdateStats MaskUpdater::Step(TaskMasks& masks, const MaskUpdateInputs& in, 
   MaskUpdateStats stats;
   stats.alpha = alpha;
   stats.changed.assign(N, 0);
+  if (cfg_.diagnostics) stats.diag.assign(N, TaskUpdateDiagnostics{});
   if (alpha <= 0) return stats;
   const std::vector<float> g_hat = MeanGradient(in.g_bar, N, n);  // g_hat = 1/N sum_i g_bar_i
   for (int i = 0; i < N; ++i) {
@@ -53,13 +135,29 @@ MaskUpdateStats MaskUpdater::Step(TaskMasks& masks, const MaskUpdateInputs& in, 
     uint64_t* row = masks.row(i);
     const float* g_bar_i = in.g_bar + static_cast<int64_t>(i) * n;
     const float* g_i = in.dense_grad(i);
-    // One pass over the task's data for both sets, chosen from the mask before this update:
+    ScoreMoments mom;
+    if (cfg_.diagnostics || cfg_.form == ScoreForm::kNormalized)
+      mom = Moments(row, n, g_bar_i, g_hat.data(), in.theta);
+    const ScoreCoefficients c = Coefficients(mom, in.loss[i]);
+    // One pass over the task's data for every set, chosen from the mask before this update:
     //   weights evaluation + masking: the k lowest harmony scores H among active entries (eq. 12);
-    //   weights recovery: the k highest g_i * g_hat among inactive entries (eq. 13).
-    const auto sets =
-        SmallestK(row, n,
-                  {Selection{HarmonyScoreSpec(g_bar_i, g_hat.data(), in.theta, in.loss[i]), true, k},
-                   Selection{RecoveryScoreSpec(g_i, g_hat.data()), false, k}});
+    //   weights recovery: the k highest g_i * g_hat among inactive entries (eq. 13);
+    //   (diagnostics) the k lowest importance terms alone, i.e. H with A left out.
+    std::vector<Selection> sel = {Selection{HarmonyScoreSpec(g_bar_i, g_hat.data(), in.theta, c), true, k},
+                                  Selection{RecoveryScoreSpec(g_i, g_hat.data()), false, k}};
+    if (cfg_.diagnostics)
+      sel.push_back(Selection{HarmonyScoreSpec(g_bar_i, g_hat.data(), in.theta, {0.0, 1.0}), true, k});
+    const auto sets = SmallestK(row, n, sel);
+    if (cfg_.diagnostics) {
+      auto& d = stats.diag[i];
+      const double cnt = mom.count > 0 ? static_cast<double>(mom.count) : 1.0;
+      d.a_part = std::fabs(c.a) * mom.sum_abs_a / cnt;
+      d.i_part = c.b * mom.sum_i / cnt;
+      const std::unordered_set<int64_t> by_importance(sets[2].begin(), sets[2].end());
+      int64_t differ = 0;
+      for (int64_t j : sets[0]) differ += by_importance.count(j) ? 0 : 1;
+      d.agreement_share = sets[0].empty() ? 0.0 : static_cast<double>(differ) / sets[0].size();
+    }
     for (int64_t j : sets[0]) masks.Set(i, j, false);
     for (int64_t j : sets[1]) masks.Set(i, j, true);
     stats.changed[i] = static_cast<int64_t>(sets[0].size());

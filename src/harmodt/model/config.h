@@ -17,6 +17,7 @@ struct ModelConfig {
   std::string activation = "relu";  // relu | gelu (MLP nonlinearity)
   int max_ep_len = 1000;            // rows of the timestep embedding tables
   int task_embed_dim = 0;  // MTDT: size of the task-ID embedding concatenated to the state (0 = none)
+  bool return_conditioning = true;  // false (MTBC): the return-to-go input is replaced by zeros
 
   template <class V>
   void Visit(V& v) {
@@ -30,6 +31,7 @@ struct ModelConfig {
     v("activation", activation, "MLP activation: relu or gelu");
     v("max_ep_len", max_ep_len, "size of the timestep embedding table");
     v("task_embed_dim", task_embed_dim, "MTDT task-ID embedding size (0 = none)");
+    v("return_conditioning", return_conditioning, "condition on the return-to-go (false for MTBC)");
   }
 
   // Sets layers/heads/embed for a named preset; UsageError naming model.preset when unknown.

@@ -100,8 +100,10 @@ torch::Tensor PromptDTImpl::Embed(const TensorBatch& b) {
         F::embedding(b.task_ids, task_embed_).unsqueeze(1).expand({B, K, cfg_.task_embed_dim});  // [B,K,dz]
     s_in = torch::cat({b.states, z}, -1);
   }
-  auto time = F::embedding(b.timesteps, timestep_);                // [B, K, D]
-  auto r = torch::linear(b.rtg, w_return_, b_return_) + time;      // [B, K, D]
+  auto time = F::embedding(b.timesteps, timestep_);  // [B, K, D]
+  // MTBC: no return conditioning, the return token sees a zero input (its bias only).
+  const torch::Tensor rtg = cfg_.return_conditioning ? b.rtg : torch::zeros_like(b.rtg);
+  auto r = torch::linear(rtg, w_return_, b_return_) + time;        // [B, K, D]
   auto s = torch::linear(s_in, w_state_, b_state_) + time;         // [B, K, D]
   auto a = torch::linear(b.actions, w_action_, b_action_) + time;  // [B, K, D]
   auto x = torch::stack({r, s, a}, 2).reshape({B, 3 * K, D});      // [B, 3K, D]

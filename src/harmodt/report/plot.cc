@@ -77,17 +77,27 @@ bool PlotLines(const LinePlot& p, const std::string& out_dir, const std::string&
     s << "set offsets graph " << p.margin << ", graph " << p.margin << ", graph " << p.margin << ", graph "
       << p.margin << "\n";
   s << "plot ";
+  bool first = true;
   for (size_t i = 0; i < p.series.size(); ++i) {
     const Series& se = p.series[i];
     const bool bars = se.err.size() == se.points.size() && !se.err.empty();
+    const bool band = se.lo.size() == se.points.size() && se.hi.size() == se.points.size() && !se.lo.empty();
     for (size_t k = 0; k < se.points.size(); ++k)
-      d << se.points[k].first << " " << se.points[k].second << " " << (bars ? se.err[k] : 0.0) << "\n";
+      d << se.points[k].first << " " << se.points[k].second << " " << (bars ? se.err[k] : 0.0) << " "
+        << (band ? se.lo[k] : 0.0) << " " << (band ? se.hi[k] : 0.0) << "\n";
     d << "\n\n";
-    s << (i ? ", " : "") << Quote(dat) << " index " << i
-      << (bars            ? " using 1:2:3 with yerrorlines"
-          : p.points_only ? " using 1:2 with points pt 7"
-                          : " using 1:2 with lines lw 2")
-      << " title " << Quote(se.title);
+    const int lt = se.color > 0 ? se.color : static_cast<int>(i) + 1;
+    if (band) {
+      s << (first ? "" : ", ") << Quote(dat) << " index " << i
+        << " using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt " << lt << " notitle";
+      first = false;
+    }
+    s << (first ? "" : ", ") << Quote(dat) << " index " << i
+      << (bars                          ? " using 1:2:3 with yerrorlines"
+          : (p.points_only || se.marks) ? " using 1:2 with points pt 7 ps 1.4"
+                                        : " using 1:2 with lines lw 2")
+      << " lt " << lt << (se.title.empty() ? std::string(" notitle") : " title " + Quote(se.title));
+    first = false;
   }
   if (p.series.empty()) s << "NaN notitle";
   s << "\n";

@@ -17,6 +17,10 @@ struct Series {
   std::string title;
   Curve points;
   std::vector<double> err;  // optional error bars (same length as points)
+  // Optional band drawn under the line (same length as points): e.g. min-max over seeds.
+  std::vector<double> lo, hi;
+  bool marks = false;  // draw as marks (e.g. the final evaluation) instead of a line
+  int color = 0;       // gnuplot line type / colour index; 0 = the series' position
 };
 
 struct LinePlot {

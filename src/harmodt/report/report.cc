@@ -8,11 +8,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 
 #include "harmodt/core/error.h"
 #include "harmodt/report/plot.h"
+#include "harmodt/report/stats.h"
 #include "harmodt/report/tsne.h"
 
 namespace harmodt::report {
@@ -33,18 +35,6 @@ int MethodRank(const std::string& m) {
                                                  "harmodt-r", "harmodt-m", "harmodt-f"};
   auto it = std::find(order.begin(), order.end(), m);
   return it == order.end() ? 100 : static_cast<int>(it - order.begin());
-}
-
-double Mean(const std::vector<double>& x) {
-  double s = 0;
-  for (double v : x) s += v;
-  return x.empty() ? std::nan("") : s / x.size();
-}
-double Std(const std::vector<double>& x) {
-  const double m = Mean(x);
-  double s = 0;
-  for (double v : x) s += (v - m) * (v - m);
-  return x.empty() ? std::nan("") : std::sqrt(s / x.size());
 }
 
 std::string Cell(const std::vector<double>& v) {
@@ -111,10 +101,8 @@ std::map<std::string, KeyAxis> SweepAxes(const std::vector<RunInfo>& runs) {
   return axes;
 }
 
-// Row label of a run in the results tables: "method", or "method [k=v, ...]" for a sweep point.
-std::string RowLabel(const RunInfo& r) {
-  return r.sweep_point.empty() ? r.method : r.method + " [" + r.PointLabel() + "]";
-}
+// Row label of a run in the results tables: "method", or "method [variant, k=v, ...]".
+std::string RowLabel(const RunInfo& r) { return r.Label(); }
 
 // The paper's names for the keys of its Section 5.3 ablations (axis labels).
 std::string KeyTitle(const std::string& key) {
@@ -174,8 +162,11 @@ class Writer {
                                    "(locomotion) of the final checkpoint, from each run's eval.json.",
                                    runs_.size())});
     Tables();
+    Comparisons();
+    PerTaskTables();
     Curves();
     HarmonyFigure();
+    DiagnosticsFigures();
     SparsityFigure();
     AblationFigures();
     MaskFigures();
@@ -204,6 +195,17 @@ class Writer {
         "columns: suite / dataset quality; cells: mean ± std over training seeds (one run per seed) of the "
         "suite mean over the trained tasks. Best mean per column in bold.");
     blocks_.push_back({Block::kTable, "", TableRows(BuildTable(runs_, "train"))});
+    const ResultTable best = BuildTable(runs_, "train", /*best=*/true);
+    bool any_best = false;
+    for (const auto& m : best.values)
+      for (const auto& c : m) any_best = any_best || !c.empty();
+    if (any_best) {
+      Para(
+          "Best periodic evaluation over training (eval_history.jsonl, fewer episodes per task, chosen after "
+          "the "
+          "fact; the paper and its code report this one):");
+      blocks_.push_back({Block::kTable, "", TableRows(best)});
+    }
     const ResultTable test = BuildTable(runs_, "test");
     bool any = false;
     for (const auto& m : test.values)
@@ -216,47 +218,296 @@ class Writer {
     blocks_.push_back({Block::kTable, "", RunRows(runs_)});
   }
 
-  void Curves() {
-    Heading("Learning curves");
-    LinePlot p{"training loss", "step", "train/loss (action MSE)"};
-    for (const auto& r : runs_)
-      if (!r.loss.empty()) p.series.emplace_back(r.name, r.loss);
-    std::string err;
-    Image(PlotLines(p, opt_.out_dir, "loss", &err), "loss", "Training loss vs step (metrics.jsonl).", err);
-    LinePlot e{"evaluation during training", "step", "suite mean"};
-    for (const auto& r : runs_)
-      if (!r.eval_curve.empty()) e.series.emplace_back(r.name, r.eval_curve);
-    if (e.series.empty()) {
-      Para(
-          "No periodic evaluation (eval_history.jsonl) in these runs: only the final checkpoint was "
-          "evaluated.");
-      return;
+  // Runs by column ("suite / quality") and row label, both in order.
+  std::map<std::string, std::map<std::string, std::vector<const RunInfo*>>> Groups() const {
+    std::map<std::string, std::map<std::string, std::vector<const RunInfo*>>> g;
+    for (const auto& r : runs_) g[r.suite + " / " + r.quality][r.Label()].push_back(&r);
+    return g;
+  }
+  // Row labels of one column in paper order.
+  static std::vector<std::string> Ordered(const std::map<std::string, std::vector<const RunInfo*>>& by) {
+    std::vector<std::string> l;
+    for (const auto& [k, v] : by) l.push_back(k);
+    std::stable_sort(l.begin(), l.end(), [&](const std::string& a, const std::string& b) {
+      const int ra = MethodRank(by.at(a)[0]->method), rb = MethodRank(by.at(b)[0]->method);
+      return ra != rb ? ra < rb : a < b;
+    });
+    return l;
+  }
+  // One line per method: the mean over its runs (seeds) at each step, with the min-max band.
+  static Series Band(const std::string& title, const std::vector<const RunInfo*>& rs,
+                     const std::function<const Curve*(const RunInfo&)>& curve, int color) {
+    std::map<double, std::vector<double>> at;
+    for (const RunInfo* r : rs)
+      if (const Curve* c = curve(*r))
+        for (const auto& [x, y] : *c)
+          if (std::isfinite(y)) at[x].push_back(y);
+    Series se{title};
+    se.color = color;
+    for (const auto& [x, ys] : at) {
+      se.points.push_back({x, Mean(ys)});
+      se.lo.push_back(*std::min_element(ys.begin(), ys.end()));
+      se.hi.push_back(*std::max_element(ys.begin(), ys.end()));
     }
-    Image(PlotLines(e, opt_.out_dir, "eval_curve", &err), "eval_curve",
-          "Suite mean of the periodic evaluations vs step (eval_history.jsonl).", err);
+    return se;
+  }
+  static std::string SeedNote(const std::vector<const RunInfo*>& rs) {
+    return rs.size() == 1 ? "1 seed" : fmt::format("{} seeds", rs.size());
   }
 
-  // Figure 2a: averaged harmony score over training, averaged over runs of each method.
+  // One figure per column and metric: loss, and the periodic evaluation with the final one marked.
+  void Curves() {
+    Heading("Learning curves");
+    Para(
+        "One figure per suite / quality and metric. Lines: mean over training seeds; bands: min to max over "
+        "seeds. On the evaluation figures the dots mark the final evaluation of the last checkpoint "
+        "(eval.json, more episodes than the periodic ones).");
+    for (const auto& [col, by] : Groups()) {
+      const std::string metric = by.begin()->second[0]->has_eval()
+                                     ? by.begin()->second[0]->eval.value("metric", "suite mean")
+                                     : "suite mean";
+      LinePlot e{"evaluation during training, " + col, "step", metric + " (suite mean)"};
+      LinePlot l{"training loss, " + col, "step", "train/loss (action MSE)"};
+      int color = 0;
+      for (const auto& label : Ordered(by)) {
+        const auto& rs = by.at(label);
+        ++color;
+        const std::string title = label + " (" + SeedNote(rs) + ")";
+        Series ls = Band(
+            title, rs, [](const RunInfo& r) { return r.loss.empty() ? nullptr : &r.loss; }, color);
+        if (!ls.points.empty()) l.series.push_back(ls);
+        Series es = Band(
+            title, rs, [](const RunInfo& r) { return r.eval_curve.empty() ? nullptr : &r.eval_curve; },
+            color);
+        if (es.points.empty()) continue;
+        e.series.push_back(es);
+        std::vector<double> fin;
+        double step = 0;
+        for (const RunInfo* r : rs)
+          if (std::isfinite(r->SuiteMean("train")))
+            fin.push_back(r->SuiteMean("train")), step = std::max(step, r->eval.value("step", 0.0));
+        if (fin.empty()) continue;
+        Series mark{""};
+        mark.points = {{step, Mean(fin)}};
+        mark.color = color;
+        mark.marks = true;
+        e.series.push_back(mark);
+      }
+      std::string err;
+      const std::string tag = FileSafe(col);
+      if (!l.series.empty())
+        Image(PlotLines(l, opt_.out_dir, "loss_" + tag, &err), "loss_" + tag,
+              "Training loss vs step, " + col + " (metrics.jsonl).", err);
+      if (!e.series.empty())
+        Image(PlotLines(e, opt_.out_dir, "eval_" + tag, &err), "eval_" + tag,
+              "Suite " + metric + " of the periodic evaluations vs step, " + col +
+                  " (eval_history.jsonl); dots: final evaluation.",
+              err);
+      else
+        Para("No periodic evaluation (eval_history.jsonl) for " + col +
+             ": only the final checkpoint was evaluated.");
+    }
+  }
+
+  // Figure 2a: averaged harmony score over training, with masks (HarmoDT) against without.
   void HarmonyFigure() {
     Heading("Harmony score over training (Figure 2a)");
-    std::map<std::string, std::map<double, std::vector<double>>> by_method;
-    for (const auto& r : runs_)
-      for (const auto& [s, h] : r.harmony) by_method[r.method][s].push_back(h);
-    if (by_method.empty()) {
-      Para(
-          "No masks/harmony lines in metrics.jsonl (unmasked runs log them only with masks.harmony_every > "
-          "0).");
-      return;
+    Para(
+        "Averaged harmony score (Definition 3.2) at every mask-update step, for every method on the same "
+        "schedule and sampler draws: masked gradients g_bar_i for HarmoDT-R/M/F (with masks), dense "
+        "gradients for the others (without masks). Mean over seeds, band min to max.");
+    bool any = false;
+    for (const auto& [col, by] : Groups()) {
+      LinePlot p{"averaged harmony score, " + col, "step", "harmony score"};
+      int color = 0;
+      for (const auto& label : Ordered(by)) {
+        const auto& rs = by.at(label);
+        ++color;
+        const bool masked = rs[0]->masked;
+        Series se = Band(
+            label + (masked ? " (with masks)" : " (without masks)"), rs,
+            [](const RunInfo& r) { return r.harmony.empty() ? nullptr : &r.harmony; }, color);
+        if (!se.points.empty()) p.series.push_back(se);
+      }
+      if (p.series.empty()) continue;
+      any = true;
+      std::string err;
+      const std::string name = "harmony_" + FileSafe(col);
+      Image(PlotLines(p, opt_.out_dir, name, &err), name,
+            "Averaged harmony score over training, " + col + ".", err);
     }
-    LinePlot p{"averaged harmony score", "step", "harmony"};
-    for (const auto& [m, pts] : by_method) {
-      Series s{m + (m.rfind("harmodt", 0) == 0 ? " (with masks)" : " (without masks)")};
-      for (const auto& [step, v] : pts) s.points.push_back({step, Mean(v)});
-      p.series.push_back(s);
+    if (!any) Para("No masks/harmony lines in metrics.jsonl (they are logged every masks.interval steps).");
+  }
+
+  // The mask-update diagnostics (issue 11): the parts of H, the agreement share, mask movement.
+  void DiagnosticsFigures() {
+    struct Key {
+      const char* key;
+      const char* title;
+      const char* ylabel;
+      bool logy;
+    };
+    static const Key keys[] = {
+        {"masks/agreement_share", "share of pruned entries decided by the agreement A",
+         "share of the prune set", false},
+        {"masks/a_part", "mean |a A| over active entries (agreement part of H)", "mean |a A|", true},
+        {"masks/i_part", "mean b I over active entries (importance part of H)", "mean b I", true},
+        {"masks/changed_since_init", "entries that differ from the ERK initialisation (mean over tasks)",
+         "entries", false},
+        {"masks/self_overlap", "Jaccard overlap of each mask with its own initialisation", "Jaccard", false},
+        {"masks/pairwise_overlap", "mean pairwise Jaccard overlap between tasks", "Jaccard", false}};
+    bool heading = false;
+    for (const auto& [col, by] : Groups()) {
+      for (const Key& k : keys) {
+        LinePlot p{std::string(k.title) + ", " + col, "step", k.ylabel};
+        p.logy = k.logy;
+        int color = 0;
+        const Curve* random = nullptr;
+        for (const auto& label : Ordered(by)) {
+          const auto& rs = by.at(label);
+          ++color;
+          const std::string key = k.key;
+          Series se = Band(
+              label, rs,
+              [&](const RunInfo& r) {
+                auto it = r.mask_metrics.find(key);
+                return it == r.mask_metrics.end() ? nullptr : &it->second;
+              },
+              color);
+          if (se.points.empty()) continue;
+          p.series.push_back(se);
+          auto it = rs[0]->mask_metrics.find("masks/random_overlap");
+          if (it != rs[0]->mask_metrics.end()) random = &it->second;
+        }
+        if (p.series.empty()) continue;
+        if (std::string(k.key) == "masks/pairwise_overlap" && random) {
+          Series rnd{"two independent random ERK masks (expected)", *random};
+          rnd.color = 99;
+          p.series.push_back(rnd);
+        }
+        if (!heading) {
+          Heading("Mask-update diagnostics");
+          Para(
+              "At every mask update, per task then averaged: the two parts of the harmony score H = a A + b "
+              "I "
+              "(a, b as the run's masks.score form sets them), the share of the pruned entries that the "
+              "importance term alone would not have pruned (0: the agreement changes nothing), and how far "
+              "the "
+              "masks moved. Mean over seeds, band min to max.");
+          heading = true;
+        }
+        std::string err;
+        const std::string name = FileSafe(std::string(k.key).substr(6)) + "_" + FileSafe(col);
+        Image(PlotLines(p, opt_.out_dir, name, &err), name, std::string(k.title) + ", " + col + ".", err);
+      }
     }
-    std::string err;
-    Image(PlotLines(p, opt_.out_dir, "harmony", &err), "harmony",
-          "Averaged harmony score (Definition 3.2) over training, mean over runs of each method.", err);
+  }
+
+  // Differences to Prompt-DT with a paired bootstrap CI, final and best periodic evaluation.
+  void Comparisons() {
+    bool heading = false;
+    for (const auto& [col, by] : Groups()) {
+      for (const char* split : {"train", "test"}) {
+        for (bool best : {false, true}) {
+          if (best && std::string(split) == "test") continue;  // periodic evaluations cover the train split
+          auto values = [&](const RunInfo& r) {
+            if (!best) return r.TaskMetrics(split);
+            std::map<std::string, double> m;
+            if (r.has_eval() && r.eval.contains("best_over_training") &&
+                r.eval["best_over_training"].is_object() && r.eval["best_over_training"].contains("tasks"))
+              for (auto it = r.eval["best_over_training"]["tasks"].begin();
+                   it != r.eval["best_over_training"]["tasks"].end(); ++it)
+                if (it.value().is_number()) m[it.key()] = it.value().get<double>();
+            return m;
+          };
+          auto base_it = by.find("prompt-dt");
+          if (base_it == by.end()) continue;
+          std::map<int64_t, std::map<std::string, double>> base;
+          for (const RunInfo* r : base_it->second) base[r->seed] = values(*r);
+          std::vector<std::vector<std::string>> rows = {{"method", "mean ± std over seeds",
+                                                         "difference to prompt-dt",
+                                                         "95% CI (paired bootstrap)", "resolved", "pairs"}};
+          for (const auto& label : Ordered(by)) {
+            std::vector<double> means;
+            std::vector<std::vector<double>> diff;
+            size_t tasks = 0;
+            for (const RunInfo* r : by.at(label)) {
+              const auto v = values(*r);
+              if (v.empty()) continue;
+              double s = 0;
+              for (const auto& [t, x] : v) s += x;
+              means.push_back(s / v.size());
+              auto b = base.find(r->seed);
+              if (label == "prompt-dt" || b == base.end()) continue;
+              std::vector<double> d;
+              for (const auto& [t, x] : v)
+                if (b->second.count(t)) d.push_back(x - b->second.at(t));
+              if (d.empty() || (tasks && d.size() != tasks)) continue;
+              tasks = d.size();
+              diff.push_back(d);
+            }
+            if (means.empty()) continue;
+            std::vector<std::string> row = {label, Cell(means), "-", "-", "-", "-"};
+            if (!diff.empty()) {
+              const Interval ci = PairedBootstrap(diff, 10000, 0);
+              row[2] = fmt::format("{:+.3f}", ci.estimate);
+              row[3] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
+              row[4] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
+              row[5] = fmt::format("{} seeds x {} tasks", diff.size(), tasks);
+            }
+            rows.push_back(row);
+          }
+          if (rows.size() < 3) continue;
+          if (!heading) {
+            Heading("Differences to Prompt-DT");
+            Para(
+                "Per (seed, task) pair: method minus Prompt-DT on the same training seed and task. The 95% "
+                "interval "
+                "resamples seeds and tasks with replacement (10,000 resamples, percentile interval); a "
+                "difference "
+                "is resolved when its interval excludes 0. \"best\" uses each run's best periodic evaluation "
+                "(fewer "
+                "episodes, chosen after the fact, as the paper reports), \"final\" the last checkpoint.");
+            heading = true;
+          }
+          Para(fmt::format("**{}, {} tasks, {}**", col, split,
+                           best ? "best periodic evaluation" : "final checkpoint"));
+          blocks_.push_back({Block::kTable, "", rows});
+        }
+      }
+    }
+  }
+
+  // Per-task final metric, mean over seeds, one column per method.
+  void PerTaskTables() {
+    bool heading = false;
+    for (const auto& [col, by] : Groups()) {
+      for (const char* split : {"train", "test"}) {
+        const auto labels = Ordered(by);
+        std::map<std::string, std::map<std::string, std::vector<double>>> cell;  // task -> label -> seeds
+        for (const auto& label : labels)
+          for (const RunInfo* r : by.at(label))
+            for (const auto& [t, v] : r->TaskMetrics(split)) cell[t][label].push_back(v);
+        if (cell.empty()) continue;
+        if (!heading) {
+          Heading("Per-task results");
+          Para("Final checkpoint, mean over training seeds, per task.");
+          heading = true;
+        }
+        std::vector<std::vector<std::string>> rows = {{"task"}};
+        for (const auto& l : labels) rows[0].push_back(l);
+        for (const auto& [t, by_label] : cell) {
+          std::vector<std::string> row = {t};
+          for (const auto& l : labels) {
+            auto it = by_label.find(l);
+            row.push_back(it == by_label.end() ? "-" : fmt::format("{:.3f}", Mean(it->second)));
+          }
+          rows.push_back(row);
+        }
+        Para(fmt::format("**{}, {} tasks**", col, split));
+        blocks_.push_back({Block::kTable, "", rows});
+      }
+    }
   }
 
   // Figure 2b: success vs sparsity when masked runs differ in masks.sparsity.
@@ -485,7 +736,7 @@ class Writer {
 
 }  // namespace
 
-ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split) {
+ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split, bool best) {
   ResultTable t;
   std::set<std::string> cols;
   // One row per method and sweep point, in paper order, then by the points' values (axis order).
@@ -510,7 +761,7 @@ ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& spli
   t.columns.assign(cols.begin(), cols.end());
   t.values.assign(t.methods.size(), std::vector<std::vector<double>>(t.columns.size()));
   for (const auto& r : runs) {
-    const double v = r.SuiteMean(split);
+    const double v = best ? r.BestMean() : r.SuiteMean(split);
     if (!std::isfinite(v)) continue;
     const size_t m = std::find(t.methods.begin(), t.methods.end(), RowLabel(r)) - t.methods.begin();
     const size_t c =

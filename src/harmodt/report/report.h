@@ -34,6 +34,7 @@ struct ResultTable {
   std::vector<std::string> methods;  // row labels: "method" or "method [k=v, ...]" for a sweep point
   std::vector<std::vector<std::vector<double>>> values;  // [method][column] -> per-run values
 };
-ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split);
+// `best`: the best periodic evaluation (train split) instead of the final checkpoint.
+ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split, bool best = false);
 
 }  // namespace harmodt::report

@@ -48,6 +48,28 @@ double RunInfo::SuiteMean(const std::string& split) const {
   return m.is_number() ? m.get<double>() : std::nan("");
 }
 
+double RunInfo::BestMean() const {
+  if (!has_eval() || !eval.contains("best_over_training") || !eval["best_over_training"].is_object())
+    return std::nan("");
+  const auto& m = eval["best_over_training"]["mean"];
+  return m.is_number() ? m.get<double>() : std::nan("");
+}
+
+std::map<std::string, double> RunInfo::TaskMetrics(const std::string& split) const {
+  std::map<std::string, double> out;
+  if (!has_eval() || !eval.contains("tasks") || !eval["tasks"].is_array()) return out;
+  for (const auto& t : eval["tasks"])
+    if (t.is_object() && t.value("split", "") == split && t.contains("metric") && t["metric"].is_number())
+      out[t.value("name", "?")] = t["metric"].get<double>();
+  return out;
+}
+
+std::string RunInfo::Label() const {
+  std::string extra = variant;
+  if (!sweep_point.empty()) extra += (extra.empty() ? "" : ", ") + PointLabel();
+  return extra.empty() ? method : method + " [" + extra + "]";
+}
+
 std::string RunInfo::PointLabel() const {
   std::string s;
   for (const auto& [k, v] : sweep_point) s += (s.empty() ? "" : ", ") + k + "=" + v;
@@ -73,6 +95,10 @@ RunInfo LoadRunInfo(const std::string& dir) {
     if (data.empty() && cfg.contains(k) && cfg[k].is_string()) data = cfg[k].get<std::string>();
   r.masked = r.method.rfind("harmodt", 0) == 0;
   if (cfg.contains("masks")) r.sparsity = cfg["masks"].value("sparsity", 0.0);
+  if (cfg.contains("masks") && (r.method == "harmodt-f" || r.method == "harmodt-m")) {
+    const std::string form = cfg["masks"].value("score", "paper");
+    if (form != "paper") r.variant = "score=" + form;
+  }
   if (cfg.contains("train")) r.seed = cfg["train"].value("seed", int64_t{0});
   if (cfg.contains("model")) r.preset = cfg["model"].value("preset", "");
   r.eval = ReadJson(dir + "/eval.json", false);
@@ -104,6 +130,9 @@ RunInfo LoadRunInfo(const std::string& dir) {
       r.loss.push_back({step, j["train/loss"].get<double>()});
     if (j.contains("masks/harmony") && j["masks/harmony"].is_number())
       r.harmony.push_back({step, j["masks/harmony"].get<double>()});
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key().rfind("masks/", 0) == 0 && it.key() != "masks/harmony" && it.value().is_number())
+        r.mask_metrics[it.key()].push_back({step, it.value().get<double>()});
   });
   ForEachLine(dir + "/eval_history.jsonl", [&](const nlohmann::json& j) {
     if (j.value("split", "") == "train" && j["mean"].is_number())

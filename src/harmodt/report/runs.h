@@ -24,12 +24,17 @@ struct MaskRows {
 struct RunInfo {
   std::string dir, name;  // name: folder base name
   std::string method, suite, quality, preset;
+  // The pruning-score form of a HarmoDT-F/M run when it is not the paper's ("score=reference",
+  // "score=normalized"; empty otherwise): such runs are their own rows in the tables.
+  std::string variant;
   int64_t seed = 0;
   double sparsity = 0;
   bool masked = false;
   nlohmann::json eval;              // eval.json (null when absent)
   Curve loss, harmony, eval_curve;  // from metrics.jsonl / eval_history.jsonl
-  MaskRows masks;                   // empty unless the caller filled it
+  // Every other numeric "masks/..." metric of metrics.jsonl by key (mask-update diagnostics).
+  std::map<std::string, Curve> mask_metrics;
+  MaskRows masks;  // empty unless the caller filled it
   // sweep_point.json (harmodt sweep): the swept keys and their values as text, e.g.
   // {"masks.sparsity": "0.2"}; empty for runs outside a sweep. `sweep_grid` holds each key's values
   // in the order given to --grid (orders non-numeric values on the ablation figures).
@@ -41,6 +46,12 @@ struct RunInfo {
   std::string PointLabel() const;
   // Suite mean of `split` in eval.json, NaN when absent.
   double SuiteMean(const std::string& split) const;
+  // Mean of the best periodic evaluation (eval.json best_over_training, train split), NaN when absent.
+  double BestMean() const;
+  // Per-task metric (success rate or mean return) of `split` in eval.json by task name.
+  std::map<std::string, double> TaskMetrics(const std::string& split) const;
+  // "method" or "method [score=...]" (and the sweep point): the row of this run in the tables.
+  std::string Label() const;
 };
 
 // Reads DIR's files; UsageError naming the file when config.json is missing or unreadable (or

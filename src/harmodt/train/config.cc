@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "harmodt/masks/mask_updater.h"
 #include "harmodt/train/method.h"
 
 namespace harmodt::train {
@@ -17,6 +18,8 @@ void MaskConfig::Validate() const {
   HARMODT_REQUIRE(grad_batches >= 1, "masks.grad_batches must be >= 1 (got {})", grad_batches);
   HARMODT_REQUIRE(unseen_threshold >= 0, "masks.unseen_threshold must be >= 0");
   HARMODT_REQUIRE(harmony_every >= 0, "masks.harmony_every must be >= 0");
+  masks::ParseScoreForm(score, "masks.score");
+  HARMODT_REQUIRE(gamma >= 0, "masks.gamma must be >= 0 (got {})", gamma);
 }
 
 void TrainConfig::Validate() const {

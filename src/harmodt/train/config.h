@@ -19,7 +19,9 @@ struct MaskConfig {
   double eta_min = 0;           // alpha_t lower bound (entries changed per update)
   double eta_max = 100;         // alpha_t upper bound
   double lambda = 10;           // balance factor of the harmony score (eq. 11)
-  double agreement_weight = 1;  // weight on the agreement term (the reference code's gamma)
+  double agreement_weight = 1;  // weight on the agreement term in the paper form
+  std::string score = "paper";  // pruning-score form: paper | reference | normalized (mask_updater.h)
+  double gamma = 10;            // weight on the agreement term in the reference form
   std::string scope =
       "blocks";          // blocks (every block tensor + final LN) | block_weights (2-D block matrices)
   int grad_batches = 1;  // batches per task for the mask-update gradients
@@ -33,7 +35,11 @@ struct MaskConfig {
     v("eta_min", eta_min, "lower bound of alpha_t (entries changed per update)");
     v("eta_max", eta_max, "upper bound of alpha_t");
     v("lambda", lambda, "balance factor lambda between agreement and importance (eq. 11)");
-    v("agreement_weight", agreement_weight, "weight on the agreement score (paper: 1)");
+    v("agreement_weight", agreement_weight, "weight on the agreement score in the paper form (paper: 1)");
+    v("score", score,
+      "pruning score: paper (A + lambda I, eq. 11), reference (gamma A + g_bar^2, the authors' code) or "
+      "normalized (z-scored A + lambda z-scored I)");
+    v("gamma", gamma, "weight on the agreement score in the reference form (the authors' code: 10)");
     v("scope", scope, "masked set: blocks (all block tensors + final LN) or block_weights");
     v("grad_batches", grad_batches, "batches per task for the mask-update gradients");
     v("unseen_threshold", unseen_threshold, "eq. 14 threshold: keep entries with more votes than this");

@@ -19,8 +19,12 @@ MethodSpec ParseMethod(const std::string& name) {
   } else if (name == "mtdt") {
     m.prompt = false;
     m.task_id = true;
+  } else if (name == "mtbc") {
+    m.prompt = false;
+    m.task_id = true;
+    m.returns = false;
   } else {
-    core::FailUsage("--method '{}': expected harmodt-f, harmodt-m, harmodt-r, prompt-dt or mtdt", name);
+    core::FailUsage("--method '{}': expected harmodt-f, harmodt-m, harmodt-r, prompt-dt, mtdt or mtbc", name);
   }
   return m;
 }

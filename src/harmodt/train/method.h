@@ -5,6 +5,8 @@
 //   harmodt-r: masks fixed at their random ERK initialisation (HarmoDT-R)
 //   prompt-dt: no masks, trajectory prompt                  (Prompt-DT, Xu et al. 2022)
 //   mtdt:      no masks, no prompt, task-ID embedding concatenated to the state (MTDT)
+//   mtbc:      MTDT without return conditioning: behaviour cloning with a task ID (paper Table 1's
+//              MTBC baseline on the same backbone; the return-to-go input is zero)
 #pragma once
 #include <string>
 
@@ -18,7 +20,8 @@ struct MethodSpec {
   bool update_masks = false;  // run Algorithm 2 every t_m steps
   masks::Importance importance = masks::Importance::kFisher;
   bool prompt = true;    // condition on a trajectory prompt
-  bool task_id = false;  // condition on a task-ID embedding (MTDT)
+  bool task_id = false;  // condition on a task-ID embedding (MTDT, MTBC)
+  bool returns = true;   // condition on the return-to-go (false: MTBC)
 };
 
 // UsageError naming --method for unknown names.

@@ -11,6 +11,7 @@
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/progress.h"
 #include "harmodt/core/rng.h"
+#include "harmodt/masks/movement.h"
 #include "harmodt/masks/schedule.h"
 #include "harmodt/train/checkpoint.h"
 #include "harmodt/train/torch_setup.h"
@@ -62,6 +63,7 @@ Trainer::Trainer(RunConfig cfg, const data::Dataset& ds)
   if (!method_.prompt) cfg_.model.prompt_length = 0;
   if (method_.task_id && cfg_.model.task_embed_dim == 0) cfg_.model.task_embed_dim = 32;
   if (!method_.task_id) cfg_.model.task_embed_dim = 0;
+  cfg_.model.return_conditioning = method_.returns;  // MTBC: no return-to-go
   cfg_.sampler.max_ep_len = cfg_.model.max_ep_len;
   const int N = static_cast<int>(ds_.tasks.size());
 
@@ -74,6 +76,7 @@ Trainer::Trainer(RunConfig cfg, const data::Dataset& ds)
     set_ = std::make_unique<masks::MaskedParamSet>(model_->BodyParams(), cfg_.masks.scope);
     masks_ = masks::TaskMasks(N, set_->layers());
     masks_.InitErk(cfg_.masks.sparsity, static_cast<uint64_t>(cfg_.train.seed));
+    masks_init_ = masks_;
   }
   masks::MaskedAdamW::Options o;
   o.weight_decay = cfg_.train.weight_decay;
@@ -184,8 +187,10 @@ masks::MaskUpdateStats Trainer::UpdateMasks(int64_t t, masks::HarmonyResult* har
 
   masks::MaskUpdateConfig mc;
   mc.importance = method_.importance;
+  mc.form = masks::ParseScoreForm(cfg_.masks.score);
   mc.lambda = cfg_.masks.lambda;
   mc.agreement_weight = cfg_.masks.agreement_weight;
+  mc.gamma = cfg_.masks.gamma;
   masks::MaskUpdateInputs in;
   in.theta = theta.data();
   in.g_bar = bank_.data();
@@ -214,6 +219,50 @@ masks::HarmonyResult Trainer::Harmony() {
   auto r = masks::HarmonyScore(bank_.data(), N, n);
   if (!method_.masked) set_.reset();
   return r;
+}
+
+nlohmann::json Trainer::MaskInterval(int64_t t) {
+  nlohmann::json rec{{"step", t}};
+  nlohmann::json per_task;
+  auto mean_of = [](const auto& v) {
+    double s = 0;
+    for (auto x : v) s += static_cast<double>(x);
+    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+  };
+  masks::HarmonyResult hr;
+  if (method_.update_masks) {
+    const auto st = UpdateMasks(t, &hr);
+    int64_t changed = 0;
+    for (auto c : st.changed) changed += c;
+    rec["masks/alpha"] = st.alpha;
+    rec["masks/changed"] = changed;
+    if (!st.diag.empty()) {
+      std::vector<double> a, i, share;
+      for (const auto& d : st.diag)
+        a.push_back(d.a_part), i.push_back(d.i_part), share.push_back(d.agreement_share);
+      rec["masks/a_part"] = mean_of(a);
+      rec["masks/i_part"] = mean_of(i);
+      // Tasks that pruned nothing (alpha = 0) have no share; the mean runs over those that pruned.
+      if (st.alpha > 0) rec["masks/agreement_share"] = mean_of(share);
+      per_task["a_part"] = a, per_task["i_part"] = i, per_task["agreement_share"] = share;
+    }
+  } else {
+    hr = Harmony();
+  }
+  rec["masks/harmony"] = hr.averaged;
+  per_task["harmony"] = hr.per_task;
+  if (method_.masked) {
+    const auto mv = masks::MeasureMovement(masks_, masks_init_);
+    rec["masks/density"] = masks_.Density(0);
+    rec["masks/changed_since_init"] = mean_of(mv.changed_since_init);
+    rec["masks/self_overlap"] = mean_of(mv.self_overlap);
+    rec["masks/pairwise_overlap"] = mv.pairwise_overlap;
+    rec["masks/random_overlap"] = mv.random_overlap;
+    per_task["changed_since_init"] = mv.changed_since_init;
+    per_task["self_overlap"] = mv.self_overlap;
+  }
+  rec["masks/per_task"] = per_task;
+  return rec;
 }
 
 void Trainer::SaveCheckpoint(const std::string& path) {
@@ -309,18 +358,8 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
     const double loss = TrainStep(task);
     loss_acc += loss, ++loss_n;
     const int64_t t = step_;
-    if (method_.update_masks && t % cfg_.masks.interval == 0) {
-      masks::HarmonyResult hr;
-      auto st = UpdateMasks(t, &hr);
-      int64_t changed = 0;
-      for (auto c : st.changed) changed += c;
-      metrics << nlohmann::json{{"step", t},
-                                {"masks/alpha", st.alpha},
-                                {"masks/changed", changed},
-                                {"masks/harmony", hr.averaged},
-                                {"masks/density", masks_.Density(0)}}
-                     .dump()
-              << "\n";
+    if (t % cfg_.masks.interval == 0) {
+      metrics << MaskInterval(t).dump() << "\n";
     } else if (cfg_.masks.harmony_every > 0 && t % cfg_.masks.harmony_every == 0) {
       metrics << nlohmann::json{{"step", t}, {"masks/harmony", Harmony().averaged}}.dump() << "\n";
     }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <vector>
@@ -44,6 +45,10 @@ class Trainer {
   masks::MaskUpdateStats UpdateMasks(int64_t t, masks::HarmonyResult* harmony = nullptr);
   // Averaged harmony score of the current parameters (masked gradients for masked methods).
   masks::HarmonyResult Harmony();
+  // Every t_m iterations, for every method on the same schedule and sampler draws: the mask update
+  // (HarmoDT-F/M) or the harmony score alone (the others), plus the diagnostics of issue 11
+  // (parts of H, agreement share, mask movement, overlaps). Returns the metrics.jsonl record.
+  nlohmann::json MaskInterval(int64_t t);
 
   void SaveCheckpoint(const std::string& path);
   void LoadCheckpoint(const std::string& path);
@@ -76,6 +81,7 @@ class Trainer {
   std::unique_ptr<data::SegmentSampler> sampler_;
   std::unique_ptr<masks::MaskedParamSet> set_;
   masks::TaskMasks masks_;
+  masks::TaskMasks masks_init_;  // the ERK initialisation (for mask movement), rebuilt from the seed
   std::unique_ptr<masks::MaskedAdamW> opt_;
   std::mt19937_64 rng_;
   int64_t step_ = 0;

@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# Issue 11: HarmoDT's claims at the 2-core scale, on MT10 with learning-curve data.
+#   data:     MT10 near- and sub-optimal from the scripted collector's learning_curve curriculum
+#             (50 episodes x 500 steps per task; sub-optimal = the first half of each task's run).
+#   ablation: the pruning-score forms (masks.score = paper | reference | normalized) for HarmoDT-F
+#             (and HarmoDT-M) against HarmoDT-R, near-optimal, 3 seeds each.
+#   table:    MTBC, MTDT, Prompt-DT, HarmoDT-R/M/F on near- and sub-optimal, 3 seeds each.
+# Every run: small preset, 30k iterations (3k per task), 30 mask updates (t_m = 1000, eta_max 2500),
+# 10 periodic evaluations (every 3000 steps, 3 episodes per task) and a final evaluation of 20
+# seeded episodes per task. Same data, model, budget and evaluation for every method.
+#
+# Resumable: rerun the script and finished runs are skipped, unfinished ones resume from their
+# checkpoints (train) or are re-evaluated (eval). Runs are started in the order of PHASES, JOBS at
+# a time with one thread each. Heavy files stay in $WORK; results/mt10-study gets the JSON files
+# and the report.
+#
+# Usage: scripts/exp_mt10_study.sh [BUILD] [all|data|ablation|table|sub|report]
+#   env: STEPS (30000), SEEDS ("0 1 2"), JOBS (2), WORK (runs/mt10-study).
+set -euo pipefail
+BUILD=${1:-build}
+WHAT=${2:-all}
+BIN="$BUILD/harmodt"
+STEPS=${STEPS:-30000}
+SEEDS=${SEEDS:-"0 1 2"}
+JOBS=${JOBS:-2}
+WORK=${WORK:-runs/mt10-study}
+RES=${RES:-results/mt10-study}
+export OMP_NUM_THREADS=1
+mkdir -p "$WORK" "$RES"
+
+COMMON="--steps $STEPS --threads 1 --quiet --set model.preset=small --set train.lr=3e-4
+  --set train.warmup=1000 --set masks.interval=1000 --set masks.eta_max=2500 --set train.log_every=250
+  --set train.checkpoint_every=1000 --set train.eval_every=3000 --set train.eval_episodes=3"
+FINAL_EVAL="--episodes 20 --seeds 0 --threads 1"
+
+data() {
+  if [ ! -f "$WORK/mt10-sub-optimal.h5" ]; then
+    "$BIN" collect --env mt10 --quality near-optimal,sub-optimal --episodes-per-task 50 --seed 0 \
+      --threads 1 --quiet --out "$WORK/mt10-{quality}.h5" | tee "$WORK/collect.txt"
+  fi
+  cp "$WORK/mt10-near-optimal.h5.report.json" "$RES/data-learning-curve.report.json"
+  [ -f "$WORK/collect.txt" ] && cp "$WORK/collect.txt" "$RES/data-learning-curve.txt"
+  return 0
+}
+
+# job DIR DATA METHOD SEED [--set ...]: train (or resume), then evaluate the final checkpoint.
+job() {
+  local dir=$1 data=$2 method=$3 seed=$4
+  shift 4
+  if [ ! -f "$dir/eval.json" ]; then
+    mkdir -p "$(dirname "$dir")"
+    local t0=$SECONDS
+    # shellcheck disable=SC2086
+    "$BIN" train --data "$data" --method "$method" --seed "$seed" --out "$dir" $COMMON "$@" >>"$dir.log" 2>&1
+    local t1=$SECONDS
+    # shellcheck disable=SC2086
+    "$BIN" eval "$dir" $FINAL_EVAL >>"$dir.log" 2>&1
+    echo "wall: train $((t1 - t0)) s, eval $((SECONDS - t1)) s (this invocation)" >>"$dir.log"
+  fi
+  echo "done $dir: $(grep -h '^suite' "$dir.log" | tr '\n' ' ')"
+}
+export -f job
+export BIN COMMON FINAL_EVAL
+
+# Job lines: DIR DATA METHOD SEED [overrides]. Score-form runs live in <method>-<form>-s<seed>.
+near="$WORK/mt10-near-optimal.h5"
+sub="$WORK/mt10-sub-optimal.h5"
+jobs_ablation() {
+  for seed in $SEEDS; do
+    echo "$WORK/near/harmodt-r-s$seed $near harmodt-r $seed"
+    for form in paper reference normalized; do
+      extra="--set masks.score=$form"
+      [ "$form" = normalized ] && extra="$extra --set masks.lambda=1"
+      echo "$WORK/near/harmodt-f-$form-s$seed $near harmodt-f $seed $extra"
+    done
+  done
+}
+jobs_table() {
+  for seed in $SEEDS; do
+    echo "$WORK/near/harmodt-m-paper-s$seed $near harmodt-m $seed --set masks.score=paper"
+    for m in prompt-dt mtdt mtbc; do echo "$WORK/near/$m-s$seed $near $m $seed"; done
+  done
+  for seed in $SEEDS; do
+    for form in reference normalized; do
+      extra="--set masks.score=$form"
+      [ "$form" = normalized ] && extra="$extra --set masks.lambda=1"
+      echo "$WORK/near/harmodt-m-$form-s$seed $near harmodt-m $seed $extra"
+    done
+  done
+}
+jobs_sub() {
+  for seed in $SEEDS; do
+    for m in harmodt-f harmodt-m; do echo "$WORK/sub/$m-paper-s$seed $sub $m $seed --set masks.score=paper"; done
+    for m in harmodt-r prompt-dt mtdt mtbc; do echo "$WORK/sub/$m-s$seed $sub $m $seed"; done
+  done
+}
+
+run_jobs() { xargs -P "$JOBS" -L 1 bash -c 'job "$@"' _; }
+
+report() {
+  local dirs=()
+  for d in "$WORK"/near/* "$WORK"/sub/*; do
+    [ -d "$d" ] && [ -f "$d/eval.json" ] || continue
+    dirs+=("$d")
+    local dst="$RES/runs/${d#"$WORK"/}"
+    mkdir -p "$dst"
+    cp "$d"/{config.json,metrics.jsonl,eval.json} "$dst/"
+    [ -f "$d/eval_history.jsonl" ] && cp "$d/eval_history.jsonl" "$dst/"
+    [ -f "$d.log" ] && grep -h '^wall\|^suite' "$d.log" >"$dst/wall.txt" || true
+  done
+  [ ${#dirs[@]} -gt 0 ] || { echo "no finished runs yet"; return 0; }
+  "$BIN" report "${dirs[@]}" --out "$RES/report" --title "harmodt: MT10 study (issue 11) at the 2-core scale"
+}
+
+case "$WHAT" in
+  all) data; { jobs_ablation; jobs_table; jobs_sub; } | run_jobs; report ;;
+  data) data ;;
+  ablation) data; jobs_ablation | run_jobs ;;
+  table) data; jobs_table | run_jobs ;;
+  sub) data; jobs_sub | run_jobs ;;
+  report) report ;;
+  *) echo "unknown target '$WHAT' (all|data|ablation|table|sub|report)" >&2; exit 2 ;;
+esac

@@ -1,0 +1,29 @@
+// Statistics for the report: means, population standard deviations and the paired bootstrap
+// confidence interval of a difference between two methods (issue 11). Torch-free.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace harmodt::report {
+
+double Mean(const std::vector<double>& x);  // NaN when empty
+double Std(const std::vector<double>& x);   // population std (divides by n); NaN when empty
+
+// A bootstrap estimate: the observed mean difference and its percentile confidence interval.
+struct Interval {
+  double estimate = 0, lo = 0, hi = 0;
+  double level = 0.95;
+  int resamples = 0;
+  // The interval excludes zero.
+  bool Resolved() const { return lo > 0 || hi < 0; }
+};
+
+// Paired bootstrap over seeds and tasks. diff[s][t] is (method - baseline) on training seed s and
+// task t, paired by seed index and task. Each resample draws S seeds and T tasks with replacement
+// (two-level: both sources of variation) and averages diff over the drawn grid; the interval is the
+// (1 - level) / 2 and (1 + level) / 2 percentiles of the resampled means. Deterministic in `seed`
+// (splitmix64 draws, the same on every platform). UsageError for an empty or ragged grid.
+Interval PairedBootstrap(const std::vector<std::vector<double>>& diff, int resamples = 10000,
+                         uint64_t seed = 0, double level = 0.95);
+
+}  // namespace harmodt::report
