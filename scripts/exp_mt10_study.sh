@@ -26,6 +26,10 @@ JOBS=${JOBS:-2}
 WORK=${WORK:-runs/mt10-study}
 RES=${RES:-results/mt10-study}
 export OMP_NUM_THREADS=1
+# OpenBLAS picks its kernels for this CPU (as `make` does; the train log prints the set): on this
+# AVX-512 machine the small-preset step is about 1.5x faster than with the Haswell kernels that the
+# environment's OPENBLAS_CORETYPE pins. BLAS_CORE=NAME pins a set on purpose.
+if [ -n "${BLAS_CORE:-}" ]; then export OPENBLAS_CORETYPE=$BLAS_CORE; else unset OPENBLAS_CORETYPE; fi
 mkdir -p "$WORK" "$RES"
 
 COMMON="--steps $STEPS --threads 1 --quiet --set model.preset=small --set train.lr=3e-4

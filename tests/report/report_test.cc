@@ -151,9 +151,20 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
   EXPECT_NE(md.find("| method | mt-test / near-optimal |"), std::string::npos) << md;
   EXPECT_NE(md.find("| **0.500 ± 0.100 (2 seeds)** |"), std::string::npos) << md;  // harmodt-f: 0.6 and 0.4
   EXPECT_NE(md.find("| prompt-dt | 0.300 (1 seed) |"), std::string::npos) << md;
+  // The difference to Prompt-DT over (seed, task) pairs: harmodt-f is 0.6 and 0.4 on every task of
+  // its two seed-0 runs against 0.3, so +0.2 with a bootstrap interval [0.1, 0.3] (resampling the two
+  // runs' rows), resolved.
+  EXPECT_NE(md.find("## Differences to Prompt-DT"), std::string::npos) << md;
+  EXPECT_NE(md.find("| harmodt-f | 0.500 ± 0.100 (2 seeds) | +0.200 | [+0.100, +0.300] | yes, better | 2 "
+                    "seeds x 4 tasks |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("## Per-task results"), std::string::npos) << md;
   const auto imgs = CheckImages(out);
-  for (const char* f : {"loss.png", "harmony.png", "sparsity.png", "overlap_report_f20.png",
-                        "tsne_report_f20.png", "tsne_report_f50.png"})
+  for (const char* f :
+       {"loss_mt-test___near-optimal.png", "harmony_mt-test___near-optimal.png", "sparsity.png",
+        "agreement_share_mt-test___near-optimal.png", "pairwise_overlap_mt-test___near-optimal.png",
+        "overlap_report_f20.png", "tsne_report_f20.png", "tsne_report_f50.png"})
     EXPECT_TRUE(Has(imgs, f)) << f;
   EXPECT_EQ(imgs.size(), s.figures.size());
 }

@@ -1,0 +1,134 @@
+// The mask-interval records of issue 11 in metrics.jsonl: every method logs the averaged harmony
+// score on the same schedule; HarmoDT-F logs the parts of H, the agreement share and mask
+// movement; HarmoDT-R's masks do not move; MTBC ignores the return-to-go.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "harmodt/data/synthetic.h"
+#include "harmodt/train/trainer.h"
+#include "support/temp_dir.h"
+
+namespace harmodt::train {
+namespace {
+
+RunConfig Tiny(const std::string& method) {
+  RunConfig c;
+  c.method = method;
+  c.model.ApplyPreset("tiny");
+  c.model.context = 5;
+  c.model.prompt_length = 2;
+  c.model.max_ep_len = 64;
+  c.train.steps = 18;
+  c.train.batch_size = 4;
+  c.train.warmup = 5;
+  c.train.lr = 3e-3;
+  c.train.threads = 1;
+  c.train.log_every = 100;
+  c.train.checkpoint_every = 1000;
+  c.masks.sparsity = 0.3;
+  c.masks.interval = 6;
+  c.masks.eta_max = 40;
+  return c;
+}
+
+// The metrics.jsonl records that carry masks/harmony.
+std::vector<nlohmann::json> MaskRecords(const std::string& dir) {
+  std::ifstream in(dir + "/metrics.jsonl");
+  std::vector<nlohmann::json> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    auto j = nlohmann::json::parse(line);
+    if (j.contains("masks/harmony")) out.push_back(j);
+  }
+  return out;
+}
+
+TEST(Diagnostics, EveryMethodLogsHarmonyOnTheMaskSchedule) {
+  data::SyntheticConfig sc;
+  sc.tasks = 3;
+  auto ds = data::MakeSyntheticDataset(sc);
+  for (const char* m : {"harmodt-f", "harmodt-r", "prompt-dt", "mtdt", "mtbc"}) {
+    SCOPED_TRACE(m);
+    const std::string dir = harmodt::testing::FreshTempDir(std::string("diag-") + m);
+    Trainer t(Tiny(m), ds);
+    t.Run(dir, false);
+    const auto recs = MaskRecords(dir);
+    ASSERT_EQ(recs.size(), 3u);  // steps 6, 12, 18
+    for (size_t k = 0; k < recs.size(); ++k) {
+      EXPECT_EQ(recs[k]["step"].get<int64_t>(), 6 * static_cast<int64_t>(k + 1));
+      const double h = recs[k]["masks/harmony"].get<double>();
+      EXPECT_GE(h, -1.0);
+      EXPECT_LE(h, 1.0);
+      EXPECT_EQ(recs[k]["masks/per_task"]["harmony"].size(), 3u);
+    }
+    const bool masked = std::string(m).rfind("harmodt", 0) == 0;
+    EXPECT_EQ(recs[0].contains("masks/self_overlap"), masked);
+    EXPECT_EQ(recs[0].contains("masks/agreement_share"), std::string(m) == "harmodt-f");
+  }
+}
+
+TEST(Diagnostics, LearnedMasksMoveAndRandomOnesDoNot) {
+  data::SyntheticConfig sc;
+  sc.tasks = 3;
+  auto ds = data::MakeSyntheticDataset(sc);
+  const std::string fdir = harmodt::testing::FreshTempDir("diag-move-f");
+  Trainer f(Tiny("harmodt-f"), ds);
+  f.Run(fdir, false);
+  const auto fr = MaskRecords(fdir);
+  // alpha at step 6 of 18 = ceil(40 * (1 - cos(2 pi / 3)) / 2) = 30; every task prunes and recovers 30.
+  EXPECT_EQ(fr[0]["masks/alpha"].get<int64_t>(), 30);
+  EXPECT_DOUBLE_EQ(fr[0]["masks/changed_since_init"].get<double>(), 60.0);
+  EXPECT_LT(fr[0]["masks/self_overlap"].get<double>(), 1.0);
+  const double share = fr[0]["masks/agreement_share"].get<double>();
+  EXPECT_GE(share, 0.0);
+  EXPECT_LE(share, 1.0);
+  EXPECT_GT(fr[0]["masks/a_part"].get<double>(), 0.0);
+  EXPECT_GT(fr[0]["masks/i_part"].get<double>(), 0.0);
+  // The random expectation at the ERK counts is close to the measured overlap of the ERK draws.
+  const std::string rdir = harmodt::testing::FreshTempDir("diag-move-r");
+  Trainer r(Tiny("harmodt-r"), ds);
+  r.Run(rdir, false);
+  for (const auto& rec : MaskRecords(rdir)) {
+    EXPECT_DOUBLE_EQ(rec["masks/changed_since_init"].get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(rec["masks/self_overlap"].get<double>(), 1.0);
+    EXPECT_NEAR(rec["masks/pairwise_overlap"].get<double>(), rec["masks/random_overlap"].get<double>(), 0.05);
+  }
+}
+
+TEST(Diagnostics, MtbcIgnoresTheReturnToGo) {
+  data::SyntheticConfig sc;
+  sc.tasks = 2;
+  auto ds = data::MakeSyntheticDataset(sc);
+  for (const char* m : {"mtbc", "mtdt"}) {
+    Trainer t(Tiny(m), ds);
+    EXPECT_EQ(t.config().model.return_conditioning, std::string(m) == "mtdt");
+    EXPECT_EQ(t.config().model.prompt_length, 0);
+    EXPECT_GT(t.config().model.task_embed_dim, 0);
+    // Same batch, two different return-to-go inputs: MTBC's actions do not change, MTDT's do.
+    data::Batch b;
+    std::mt19937_64 rng(3);
+    data::SegmentSampler s(ds, t.config().sampler, t.config().model.context, 0);
+    s.Sample(0, 2, rng, &b);
+    auto mk = [&](float scale) {
+      model::TensorBatch tb;
+      const int64_t B = b.B, K = b.K;
+      tb.states = torch::from_blob(b.states.data(), {B, K, b.S}).clone();
+      tb.actions = torch::from_blob(b.actions.data(), {B, K, b.A}).clone();
+      tb.rtg = torch::from_blob(b.rtg.data(), {B, K, 1}).clone() * scale + scale;
+      tb.mask = torch::from_blob(b.mask.data(), {B, K}).clone();
+      tb.timesteps = torch::from_blob(b.timesteps.data(), {B, K}, torch::kLong).clone();
+      tb.task_ids = torch::from_blob(b.task_ids.data(), {B}, torch::kLong).clone();
+      return tb;
+    };
+    t.model()->eval();
+    torch::NoGradGuard ng;
+    const auto a1 = t.model()->Forward(mk(1.0f)), a2 = t.model()->Forward(mk(7.0f));
+    EXPECT_EQ(torch::equal(a1, a2), std::string(m) == "mtbc") << m;
+  }
+}
+
+}  // namespace
+}  // namespace harmodt::train
