@@ -1,36 +1,58 @@
 #!/usr/bin/env bash
 # The main job (`make demo`): a short end-to-end run on data it makes itself.
-#   1. collect a small near-optimal dataset (scripted experts with a noise curriculum) for three
-#      manipulation tasks of MT10,
-#   2. train HarmoDT-F and Prompt-DT briefly with the same model and budget,
-#   3. evaluate both online (seeded goals),
-#   4. write the report (table, learning curves, harmony, masks) and print where it is.
-# Everything lands in $DEMO_OUT (default runs/demo). Budget: about 15 minutes on 2 cores.
+#   1. collect a near-optimal MT10 dataset (all 10 tasks, scripted experts with the learning-curve
+#      curriculum, 20 episodes of 500 steps per task),
+#   2. train HarmoDT-F and Prompt-DT with the same model and budget, 3 training seeds each,
+#   3. evaluate every run online (10 seeded episodes per task),
+#   4. write the report and print the difference HarmoDT-F - Prompt-DT with its 95% paired-bootstrap
+#      interval over (seed, task) pairs, and whether it is resolved at this scale.
+# Everything lands in $DEMO_OUT (default runs/demo). Budget: at most 15 minutes on 2 cores (two runs
+# at a time, one thread each). The setting (data, 3000 iterations, small preset) is the MT10 setting
+# of the studies in README "Results"; the demo does not choose it by its own outcome.
 set -euo pipefail
 BUILD=${1:-build}
 BIN="$BUILD/harmodt"
 OUT=${DEMO_OUT:-runs/demo}
-THREADS=${THREADS:-2}
 STEPS=${DEMO_STEPS:-3000}
+SEEDS=${DEMO_SEEDS:-"0 1 2"}
+EPISODES=${DEMO_EPISODES:-10}
+export OMP_NUM_THREADS=1
 mkdir -p "$OUT"
-echo "== 1/4 collect: mt10 reach, push, drawer-open (near-optimal curriculum)"
+t0=$SECONDS
+echo "== 1/4 collect: mt10, 10 tasks, near-optimal learning-curve data (20 episodes per task)"
 if [ ! -f "$OUT/data.h5" ]; then
-  "$BIN" collect --env mt10 --tasks reach,push,drawer-open --quality near-optimal \
-    --episodes-per-task 24 --seed 0 --threads "$THREADS" --out "$OUT/data.h5"
+  "$BIN" collect --env mt10 --quality near-optimal --episodes-per-task 20 --seed 0 --threads 1 --quiet \
+    --out "$OUT/data.h5"
 fi
-"$BIN" data stats "$OUT/data.h5"
-COMMON=(--data "$OUT/data.h5" --steps "$STEPS" --seed 0 --threads "$THREADS"
-        --set model.preset=small --set train.warmup=300 --set train.lr=3e-4
-        --set masks.interval=500 --set masks.eta_max=2000 --set train.log_every=100)
-for m in harmodt-f prompt-dt; do
-  echo "== 2/4 train $m ($STEPS steps)"
-  "$BIN" train --method "$m" --out "$OUT/$m" "${COMMON[@]}"
-done
-for m in harmodt-f prompt-dt; do
-  echo "== 3/4 eval $m"
-  "$BIN" eval "$OUT/$m" --episodes 5 --seeds 0 --threads "$THREADS"
-done
+"$BIN" data stats "$OUT/data.h5" | head -3
+COMMON="--data $OUT/data.h5 --steps $STEPS --threads 1 --quiet --set model.preset=small --set train.warmup=300
+  --set train.lr=3e-4 --set masks.interval=500 --set masks.eta_max=2000 --set train.log_every=100"
+run() {  # METHOD SEED: train and evaluate one run (skipped when done)
+  local dir="$OUT/$1-s$2"
+  if [ ! -f "$dir/eval.json" ]; then
+    # shellcheck disable=SC2086
+    "$BIN" train --method "$1" --seed "$2" --out "$dir" $COMMON >"$dir.log" 2>&1
+    "$BIN" eval "$dir" --episodes "$EPISODES" --seeds 0 --threads 1 >>"$dir.log" 2>&1
+  fi
+  echo "   $1 seed $2: $(grep -h '^suite' "$dir.log" | head -1)"
+}
+export -f run
+export BIN OUT COMMON EPISODES
+echo "== 2-3/4 train ($STEPS iterations) and evaluate ($EPISODES episodes per task): harmodt-f, prompt-dt x seeds $SEEDS"
+for s in $SEEDS; do for m in harmodt-f prompt-dt; do echo "$m $s"; done; done | xargs -P 2 -L 1 bash -c 'run "$@"' _
 echo "== 4/4 report"
-"$BIN" report "$OUT/harmodt-f" "$OUT/prompt-dt" --out "$OUT/report" --title "harmodt demo: MT10 subset"
+dirs=()
+for s in $SEEDS; do for m in harmodt-f prompt-dt; do dirs+=("$OUT/$m-s$s"); done; done
+"$BIN" report "${dirs[@]}" --out "$OUT/report" --title "harmodt demo: MT10, HarmoDT-F vs Prompt-DT" \
+  --tsne-iterations 300 >"$OUT/report.log" 2>&1 || { cat "$OUT/report.log"; exit 1; }
 echo
-echo "report: $OUT/report/report.md (and report.html)"
+line=$(grep -h ", train, final: harmodt-f - prompt-dt" "$OUT/report.log" || true)
+echo "result (final checkpoint, success rate): ${line#*final: }"
+case "$line" in
+  *"resolved, better"*) echo "At this scale HarmoDT-F beats Prompt-DT: the 95% interval excludes 0." ;;
+  *"resolved, worse"*) echo "At this scale HarmoDT-F is worse than Prompt-DT: the 95% interval excludes 0." ;;
+  *) echo "At this scale the difference is not resolved (the 95% interval contains 0)." ;;
+esac
+echo "The larger MT10 study (30k iterations, 3 seeds, 20 episodes per task) is in README \"Results\""
+echo "and results/mt10-study/report/report.md."
+echo "report: $OUT/report/report.md (and report.html); $((SECONDS - t0)) s"

@@ -3,7 +3,7 @@
 #   data:     MT10 near- and sub-optimal from the scripted collector's learning_curve curriculum
 #             (50 episodes x 500 steps per task; sub-optimal = the first half of each task's run).
 #   ablation: the pruning-score forms (masks.score = paper | reference | normalized) for HarmoDT-F
-#             (and HarmoDT-M) against HarmoDT-R, near-optimal, 3 seeds each.
+#             (and HarmoDT-M) against HarmoDT-R and Prompt-DT, near-optimal, 3 seeds each.
 #   table:    MTBC, MTDT, Prompt-DT, HarmoDT-R/M/F on near- and sub-optimal, 3 seeds each.
 # Every run: small preset, 30k iterations (3k per task), 30 mask updates (t_m = 1000, eta_max 2500),
 # 10 periodic evaluations (every 3000 steps, 3 episodes per task) and a final evaluation of 20
@@ -77,12 +77,13 @@ jobs_ablation() {
       [ "$form" = normalized ] && extra="$extra --set masks.lambda=1"
       echo "$WORK/near/harmodt-f-$form-s$seed $near harmodt-f $seed $extra"
     done
+    echo "$WORK/near/prompt-dt-s$seed $near prompt-dt $seed"  # the baseline of every CI
   done
 }
 jobs_table() {
   for seed in $SEEDS; do
     echo "$WORK/near/harmodt-m-paper-s$seed $near harmodt-m $seed --set masks.score=paper"
-    for m in prompt-dt mtdt mtbc; do echo "$WORK/near/$m-s$seed $near $m $seed"; done
+    for m in mtdt mtbc; do echo "$WORK/near/$m-s$seed $near $m $seed"; done
   done
   for seed in $SEEDS; do
     for form in reference normalized; do

@@ -41,6 +41,7 @@ void RunReport(ReportArgs& a) {
   }
   const report::ReportSummary s = report::WriteReport(runs, a.opt);
   for (const auto& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const auto& c : s.comparisons) std::printf("%s\n", c.c_str());
   std::printf("%s/report.md (%zu figures)\n", a.opt.out_dir.c_str(), s.figures.size());
 }
 

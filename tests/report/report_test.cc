@@ -160,6 +160,13 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("## Per-task results"), std::string::npos) << md;
+  ASSERT_FALSE(s.comparisons.empty());
+  EXPECT_NE(s.comparisons[0].find("harmodt-f - prompt-dt = +0.200, 95% CI [+0.100, +0.300]"),
+            std::string::npos)
+      << s.comparisons[0];
+  const auto cj = nlohmann::json::parse(Slurp(out + "/comparisons.json"));
+  ASSERT_TRUE(cj.is_array());
+  EXPECT_TRUE(cj[0]["resolved"].get<bool>());
   const auto imgs = CheckImages(out);
   for (const char* f :
        {"loss_mt-test___near-optimal.png", "harmony_mt-test___near-optimal.png", "sparsity.png",

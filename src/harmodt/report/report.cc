@@ -170,6 +170,7 @@ class Writer {
     SparsityFigure();
     AblationFigures();
     MaskFigures();
+    std::ofstream(opt_.out_dir + "/comparisons.json") << nlohmann::json(comparisons_).dump(2) << "\n";
     RenderMarkdown();
     RenderHtml();
     return sum_;
@@ -454,6 +455,26 @@ class Writer {
               row[3] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
               row[4] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
               row[5] = fmt::format("{} seeds x {} tasks", diff.size(), tasks);
+              const std::string which = best ? "best periodic" : "final";
+              sum_.comparisons.push_back(
+                  fmt::format("{}, {}, {}: {} - prompt-dt = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", col,
+                              split, which, label, ci.estimate, ci.lo, ci.hi, row[5],
+                              ci.Resolved() ? (ci.estimate > 0 ? "resolved, better" : "resolved, worse")
+                                            : "not resolved"));
+              comparisons_.push_back({{"group", col},
+                                      {"split", split},
+                                      {"evaluation", which},
+                                      {"method", label},
+                                      {"baseline", "prompt-dt"},
+                                      {"mean", Mean(means)},
+                                      {"std", Std(means)},
+                                      {"difference", ci.estimate},
+                                      {"ci_low", ci.lo},
+                                      {"ci_high", ci.hi},
+                                      {"level", ci.level},
+                                      {"resolved", ci.Resolved()},
+                                      {"seeds", diff.size()},
+                                      {"tasks", tasks}});
             }
             rows.push_back(row);
           }
@@ -732,6 +753,7 @@ class Writer {
   std::vector<Block> blocks_;
   ReportSummary sum_;
   std::set<std::string> used_bases_;
+  std::vector<nlohmann::json> comparisons_;
 };
 
 }  // namespace

@@ -21,6 +21,10 @@ struct ReportOptions {
 struct ReportSummary {
   std::vector<std::string> figures;   // PNG file names written (relative to out_dir)
   std::vector<std::string> warnings;  // figures that could not be made, and why
+  // One line per method and group compared with Prompt-DT, e.g. "mt10 / near-optimal, train,
+  // final: harmodt-f - prompt-dt = +0.120, 95% CI [+0.050, +0.190] (3 seeds x 10 tasks): resolved,
+  // better". Also written to OUT/comparisons.json.
+  std::vector<std::string> comparisons;
 };
 
 // Writes the report; UsageError when `runs` is empty or out_dir cannot be created.
