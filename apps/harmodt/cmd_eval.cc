@@ -20,6 +20,7 @@ struct EvalArgs {
   eval::EvalOptions opt;
   int threads = 0;
   double unseen_threshold = -1;
+  double unseen_fraction = -1;  // eq. 14 threshold as a share of the training tasks
   bool json = false, no_batch = false, no_cache = false;
 };
 
@@ -40,6 +41,11 @@ std::vector<uint64_t> ParseSeeds(const std::string& text) {
 }
 
 void RunEval(EvalArgs& a) {
+  HARMODT_REQUIRE(a.unseen_threshold < 0 || a.unseen_fraction < 0,
+                  "--unseen-threshold and --unseen-fraction: give one of them");
+  HARMODT_REQUIRE(a.unseen_fraction < 0 || a.unseen_fraction < 1,
+                  "--unseen-fraction {}: expected a share in [0, 1) of the training tasks",
+                  a.unseen_fraction);
   a.opt.seeds = ParseSeeds(a.seeds);
   a.opt.batched = !a.no_batch;
   a.opt.prompt_cache = !a.no_cache;
@@ -48,6 +54,8 @@ void RunEval(EvalArgs& a) {
   train::LoadedRun run = train::LoadRun(a.dir);
   eval::PolicyView view = eval::ViewOf(run);
   if (a.unseen_threshold >= 0) view.cfg.masks.unseen_threshold = a.unseen_threshold;
+  if (a.unseen_fraction >= 0)  // e.g. 0.5 of 50 training tasks = the paper's 25
+    view.cfg.masks.unseen_threshold = a.unseen_fraction * static_cast<double>(run.task_names.size());
   const std::string data_path = a.prompt_data.empty() ? run.cfg.data : a.prompt_data;
   HARMODT_REQUIRE(data_path != "synthetic",
                   "run '{}' was trained on synthetic data, which has no environment", a.dir);
@@ -92,6 +100,8 @@ void AddEvalCommand(CLI::App& app) {
                 "dataset holding the prompt episodes (default: the run's dataset)");
   c->add_option("--unseen-threshold", a->unseen_threshold,
                 "eq. 14 vote threshold (default: masks.unseen_threshold)");
+  c->add_option("--unseen-fraction", a->unseen_fraction,
+                "eq. 14 vote threshold as a share of the training tasks (0.5 = the paper's 25 of 50)");
   c->add_option("--wave-tasks", a->opt.wave_tasks, "tasks whose episodes step together")
       ->capture_default_str();
   c->add_option("--out", a->out, "output file (default DIR/eval.json)");

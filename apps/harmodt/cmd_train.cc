@@ -61,6 +61,7 @@ void RunTrain(TrainArgs& a) {
   }
   HARMODT_REQUIRE(!a.out.empty(), "--out is required");
   cfg.Validate();
+  for (const auto& w : cfg.Warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
   const data::Dataset ds = LoadDataset(cfg.data, a.synthetic_tasks, static_cast<uint64_t>(cfg.train.seed));
   train::Trainer trainer(cfg, ds);
   std::fprintf(stderr,

@@ -1,11 +1,53 @@
 // harmodt: command-line entry point. Thin: parses flags, dispatches to a subcommand, and maps
 // errors to exit codes (0 ok, 2 bad input, 1 failed work or internal error).
+#include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <string>
+#include <vector>
 
 #include "commands.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/threads.h"
+
+namespace {
+
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// "unknown command 'trian' (did you mean 'train'?)" for a first argument that is no subcommand.
+bool RejectUnknownCommand(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return false;
+  const std::string given = argv[1];
+  std::vector<std::string> names;
+  for (const CLI::App* c : app.get_subcommands([](const CLI::App*) { return true; }))
+    names.push_back(c->get_name());
+  if (std::find(names.begin(), names.end(), given) != names.end()) return false;
+  std::string best, list;
+  size_t best_d = 3;  // suggest only close names
+  for (const auto& n : names) {
+    list += (list.empty() ? "" : ", ") + n;
+    const size_t d = EditDistance(given, n);
+    if (d < best_d) best_d = d, best = n;
+  }
+  std::fprintf(stderr, "harmodt: error: unknown command '%s'%s; commands: %s (harmodt --help)\n",
+               given.c_str(), best.empty() ? "" : (" (did you mean '" + best + "'?)").c_str(), list.c_str());
+  return true;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   harmodt::core::ConfigureMalloc();
@@ -20,6 +62,7 @@ int main(int argc, char** argv) {
   harmodt::cli::AddEvalCommand(app);
   harmodt::cli::AddReportCommand(app);
   harmodt::cli::AddSweepCommand(app);
+  if (RejectUnknownCommand(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

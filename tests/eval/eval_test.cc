@@ -20,6 +20,7 @@
 #include "harmodt/train/run_loader.h"
 #include "harmodt/train/trainer.h"
 #include "support/temp_dir.h"
+#include "support/cli.h"
 
 namespace harmodt::eval {
 namespace {
@@ -337,6 +338,21 @@ TEST(Eval, PeriodicEvaluationDuringTraining) {
   // The last line is the evaluation of the final weights.
   const EvalResult r = Evaluate(ViewOf(a), F().prompt_data, o);
   EXPECT_DOUBLE_EQ(last["mean"].get<double>(), r.SuiteMean("train"));
+}
+
+}  // namespace
+}  // namespace harmodt::eval
+
+namespace harmodt::eval {
+namespace {
+
+TEST(EvalCli, UnseenThresholdFlagsAreExclusiveAndRangeChecked) {
+  auto r = harmodt::testing::RunCli("eval /nonexistent --unseen-threshold 3 --unseen-fraction 0.5");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--unseen-threshold and --unseen-fraction"), std::string::npos) << r.out;
+  r = harmodt::testing::RunCli("eval /nonexistent --unseen-fraction 1.5");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--unseen-fraction 1.5"), std::string::npos) << r.out;
 }
 
 }  // namespace

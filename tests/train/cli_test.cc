@@ -30,6 +30,25 @@ TEST(TrainCli, UnknownConfigKeyNamesTheKey) {
   EXPECT_NE(r.out.find("masks.sparsty"), std::string::npos) << r.out;
 }
 
+TEST(TrainCli, MistypedCommandIsNamedWithASuggestion) {
+  auto r = RunCli("trian --out x");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("unknown command 'trian' (did you mean 'train'?)"), std::string::npos) << r.out;
+  r = RunCli("frobnicate");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(r.out.find("did you mean"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("commands: train"), std::string::npos) << r.out;
+}
+
+TEST(TrainCli, ShortRunWithPaperDefaultsWarns) {
+  auto r = RunCli("train --out " + Tmp("warn") + kTiny + "--method harmodt-f --steps 3");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: train.warmup 10000 is longer than train.steps 3"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("warning: masks.interval 5000 is longer than train.steps 3"), std::string::npos)
+      << r.out;
+}
+
 TEST(TrainCli, UnknownMethodNamesTheFlag) {
   auto r = RunCli("train --out " + Tmp("b") + kTiny + "--method harmodt-x");
   EXPECT_EQ(r.code, 2) << r.out;

@@ -10,26 +10,14 @@
 #include "harmodt/data/synthetic.h"
 #include "harmodt/train/trainer.h"
 #include "support/temp_dir.h"
+#include "support/tiny_run.h"
 
 namespace harmodt::train {
 namespace {
 
 RunConfig Tiny(const std::string& method) {
-  RunConfig c;
-  c.method = method;
-  c.model.ApplyPreset("tiny");
-  c.model.context = 5;
-  c.model.prompt_length = 2;
-  c.model.max_ep_len = 64;
-  c.train.steps = 18;
-  c.train.batch_size = 4;
-  c.train.warmup = 5;
-  c.train.lr = 3e-3;
-  c.train.threads = 1;
+  RunConfig c = harmodt::testing::TinyRunConfig(method, 18);
   c.train.log_every = 100;
-  c.train.checkpoint_every = 1000;
-  c.masks.sparsity = 0.3;
-  c.masks.interval = 6;
   c.masks.eta_max = 40;
   return c;
 }

@@ -3,29 +3,23 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <random>
 
 #include "harmodt/data/synthetic.h"
 #include "harmodt/masks/kernels.h"
 #include "harmodt/train/trainer.h"
+#include "support/tiny_run.h"
 
 namespace harmodt::train {
 namespace {
 
 RunConfig TinyConfig(const std::string& method) {
-  RunConfig c;
-  c.method = method;
-  c.model.ApplyPreset("tiny");
-  c.model.context = 5;
-  c.model.prompt_length = 2;
-  c.model.max_ep_len = 64;
-  c.train.steps = 40;
-  c.train.batch_size = 4;
+  RunConfig c = harmodt::testing::TinyRunConfig(method, 40);
   c.train.warmup = 0;
   c.train.lr = 1e-2;
-  c.train.threads = 1;
-  c.masks.sparsity = 0.3;
   c.masks.interval = 10;
   c.masks.eta_max = 20;
   return c;
@@ -93,15 +87,29 @@ TEST(MaskedStep, TorchOpPathTrainsLikeTheCpuKernels) {
   data::SyntheticConfig sc;
   sc.tasks = 3;
   auto ds = data::MakeSyntheticDataset(sc);
-  Trainer a(TinyConfig("harmodt-f"), ds), b(TinyConfig("harmodt-f"), ds);
+  Trainer a(TinyConfig("harmodt-f"), ds), b(TinyConfig("harmodt-f"), ds), c(TinyConfig("harmodt-f"), ds);
   for (int t = 0; t < 6; ++t) a.TrainStep(t % 3);
   {
     TorchOpsOnCpu on;
     for (int t = 0; t < 6; ++t) b.TrainStep(t % 3);
   }
-  const auto &pa = a.model()->AllParams(), &pb = b.model()->AllParams();
-  for (size_t k = 0; k < pa.size(); ++k)
-    EXPECT_TRUE(torch::allclose(pa[k].tensor, pb[k].tensor, 1e-4, 1e-6)) << pa[k].name;
+  // The two paths round differently (the gradient norm's summation order, BLAS kernels inside the
+  // masked matmuls), and AdamW's first steps move an entry by about lr * sign(g): where |g| is at
+  // rounding level the sign, and so the entry's update, can differ by up to 2 lr. Elementwise
+  // closeness therefore depends on the BLAS kernel set. What must hold whatever the kernels: the
+  // updates theta - theta0 of the two paths agree up to rounding, i.e. their difference is small
+  // against the update itself: below 1% in norm per tensor (one flipped entry of a 1000-entry tensor
+  // would already be about 6%; rounding drift alone measured 9e-6 here with both the Haswell and the
+  // AVX-512 kernels). A wrong mask or a wrong optimiser formula on either path moves whole tensors.
+  const auto &pa = a.model()->AllParams(), &pb = b.model()->AllParams(), &p0 = c.model()->AllParams();
+  double worst = 0;
+  for (size_t k = 0; k < pa.size(); ++k) {
+    const auto da = pa[k].tensor - p0[k].tensor, db = pb[k].tensor - p0[k].tensor;
+    const double update = da.norm().item<double>(), differ = (da - db).norm().item<double>();
+    EXPECT_LE(differ, 0.01 * update + 1e-12) << pa[k].name << ": |da - db| " << differ << ", |da| " << update;
+    if (update > 0) worst = std::max(worst, differ / update);
+  }
+  std::printf("largest |da - db| / |da| over the tensors: %.2e\n", worst);
 }
 
 TEST(MaskedStep, DeviceUnpackOfUploadedWordsMatchesTheHostUnpack) {

@@ -9,28 +9,13 @@
 #include "harmodt/data/synthetic.h"
 #include "harmodt/train/trainer.h"
 #include "support/temp_dir.h"
+#include "support/tiny_run.h"
 
 namespace harmodt::train {
 namespace {
 
 RunConfig Tiny(const std::string& method, int64_t steps) {
-  RunConfig c;
-  c.method = method;
-  c.model.ApplyPreset("tiny");
-  c.model.context = 5;
-  c.model.prompt_length = 2;
-  c.model.max_ep_len = 64;
-  c.train.steps = steps;
-  c.train.batch_size = 4;
-  c.train.warmup = 5;
-  c.train.lr = 3e-3;
-  c.train.threads = 1;
-  c.train.log_every = 5;
-  c.train.checkpoint_every = 1000;
-  c.masks.sparsity = 0.3;
-  c.masks.interval = 6;
-  c.masks.eta_max = 30;
-  return c;
+  return harmodt::testing::TinyRunConfig(method, steps);
 }
 
 std::string TmpDir(const std::string& name) { return harmodt::testing::FreshTempDir(name); }

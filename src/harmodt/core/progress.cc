@@ -40,7 +40,7 @@ void Progress::Finish() {
   Draw(true);
 }
 
-void Progress::Draw(bool final) {
+std::string Progress::Line(bool final) const {
   double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   int64_t advanced = done_ - (start_done_ < 0 ? done_ : start_done_);
   double rate = elapsed > 0 ? advanced / elapsed : 0.0;
@@ -49,9 +49,13 @@ void Progress::Draw(bool final) {
   constexpr int kWidth = 24;
   int filled = static_cast<int>(frac * kWidth + 0.5);
   std::string bar = std::string(filled, '#') + std::string(kWidth - filled, '.');
-  std::string line =
-      fmt::format("{} [{}] {}/{} {:.1f}/s {} {}{}", label_, bar, done_, total_, rate, final ? "took" : "ETA",
-                  FormatDuration(final ? elapsed : eta), metrics_.empty() ? "" : "  ", metrics_);
+  return fmt::format("{} [{}] {}/{} {:.1f}/s {} {}{}{}", label_, bar, done_, total_, rate,
+                     final ? "took" : "ETA", FormatDuration(final ? elapsed : eta),
+                     metrics_.empty() ? "" : "  ", metrics_);
+}
+
+void Progress::Draw(bool final) {
+  const std::string line = Line(final);
   if (tty_) {
     std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), final ? "\n" : "");
   } else {

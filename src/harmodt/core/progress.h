@@ -21,6 +21,8 @@ class Progress {
 
   // Formats seconds as "1h02m", "3m05s" or "12.3s".
   static std::string FormatDuration(double seconds);
+  // The line as drawn now: "label [####....] done/total rate/s ETA 1m02s  metrics" ("took" when final).
+  std::string Line(bool final) const;
 
  private:
   void Draw(bool final);

@@ -1,11 +1,31 @@
 #include "harmodt/train/config.h"
 
+#include <fmt/format.h>
+
 #include <nlohmann/json.hpp>
 
 #include "harmodt/masks/mask_updater.h"
 #include "harmodt/train/method.h"
 
 namespace harmodt::train {
+
+std::vector<std::string> RunConfig::Warnings() const {
+  std::vector<std::string> w;
+  if (train.warmup > train.steps)
+    w.push_back(fmt::format(
+        "train.warmup {} is longer than train.steps {}: the learning rate never reaches train.lr (it ends at "
+        "{:.2e}); set train.warmup to about a tenth of the run",
+        train.warmup, train.steps,
+        train.lr * static_cast<double>(train.steps) / static_cast<double>(train.warmup)));
+  const MethodSpec m = ParseMethod(method);
+  if (m.update_masks && masks.interval > train.steps)
+    w.push_back(
+        fmt::format("masks.interval {} is longer than train.steps {}: {} never updates its masks and equals "
+                    "harmodt-r; set "
+                    "masks.interval so that several updates happen",
+                    masks.interval, train.steps, method));
+  return w;
+}
 
 void MaskConfig::Validate() const {
   HARMODT_REQUIRE(sparsity >= 0 && sparsity < 1, "masks.sparsity must be in [0, 1) (got {})", sparsity);

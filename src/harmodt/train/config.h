@@ -98,6 +98,9 @@ struct RunConfig {
   // Applies "group.key=value" overrides; presets (model.preset) first, then the rest in order.
   void ApplyOverrides(const std::vector<std::string>& sets);
   void Validate() const;
+  // Settings that are valid but silently waste a run (e.g. a warm-up longer than the run, or no
+  // mask update before the end for HarmoDT-F/M), one sentence each naming the keys.
+  std::vector<std::string> Warnings() const;
   // Every key with its doc and current value (for `harmodt train --help-config`).
   std::vector<core::FieldInfo> List();
 };

@@ -1,0 +1,32 @@
+// Test helper: the one tiny training configuration the train tests start from (tiny preset, K = 5,
+// K* = 2, batch 4, one thread, S = 0.3 and a mask update every 6 steps); a test sets what it needs
+// on top, e.g. c.train.lr or c.masks.eta_max.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "harmodt/train/config.h"
+
+namespace harmodt::testing {
+
+inline train::RunConfig TinyRunConfig(const std::string& method, int64_t steps) {
+  train::RunConfig c;
+  c.method = method;
+  c.model.ApplyPreset("tiny");
+  c.model.context = 5;
+  c.model.prompt_length = 2;
+  c.model.max_ep_len = 64;
+  c.train.steps = steps;
+  c.train.batch_size = 4;
+  c.train.warmup = 5;
+  c.train.lr = 3e-3;
+  c.train.threads = 1;
+  c.train.log_every = 5;
+  c.train.checkpoint_every = 1000;
+  c.masks.sparsity = 0.3;
+  c.masks.interval = 6;
+  c.masks.eta_max = 30;
+  return c;
+}
+
+}  // namespace harmodt::testing
