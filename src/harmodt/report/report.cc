@@ -404,8 +404,18 @@ class Writer {
     }
   }
 
-  // Differences to Prompt-DT with a paired bootstrap CI, final and best periodic evaluation.
+  // Differences to a baseline with a paired bootstrap CI, final and best periodic evaluation:
+  // every method against Prompt-DT, and the learned masks (HarmoDT-F/M, every score form) against
+  // HarmoDT-R's random ones.
   void Comparisons() {
+    Compare("prompt-dt", "Differences to Prompt-DT", [](const std::string&) { return true; });
+    Compare(
+        "harmodt-r", "Learned masks against random ones (differences to HarmoDT-R)",
+        [](const std::string& l) { return l.rfind("harmodt-f", 0) == 0 || l.rfind("harmodt-m", 0) == 0; });
+  }
+
+  void Compare(const std::string& baseline, const std::string& title,
+               const std::function<bool(const std::string&)>& include) {
     bool heading = false;
     for (const auto& [col, by] : Groups()) {
       for (const char* split : {"train", "test"}) {
@@ -421,14 +431,15 @@ class Writer {
                 if (it.value().is_number()) m[it.key()] = it.value().get<double>();
             return m;
           };
-          auto base_it = by.find("prompt-dt");
+          auto base_it = by.find(baseline);
           if (base_it == by.end()) continue;
           std::map<int64_t, std::map<std::string, double>> base;
           for (const RunInfo* r : base_it->second) base[r->seed] = values(*r);
           std::vector<std::vector<std::string>> rows = {{"method", "mean ± std over seeds",
-                                                         "difference to prompt-dt",
+                                                         "difference to " + baseline,
                                                          "95% CI (paired bootstrap)", "resolved", "pairs"}};
           for (const auto& label : Ordered(by)) {
+            if (label != baseline && !include(label)) continue;
             std::vector<double> means;
             std::vector<std::vector<double>> diff;
             size_t tasks = 0;
@@ -439,7 +450,7 @@ class Writer {
               for (const auto& [t, x] : v) s += x;
               means.push_back(s / v.size());
               auto b = base.find(r->seed);
-              if (label == "prompt-dt" || b == base.end()) continue;
+              if (label == baseline || b == base.end()) continue;
               std::vector<double> d;
               for (const auto& [t, x] : v)
                 if (b->second.count(t)) d.push_back(x - b->second.at(t));
@@ -457,15 +468,15 @@ class Writer {
               row[5] = fmt::format("{} seeds x {} tasks", diff.size(), tasks);
               const std::string which = best ? "best periodic" : "final";
               sum_.comparisons.push_back(
-                  fmt::format("{}, {}, {}: {} - prompt-dt = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", col,
-                              split, which, label, ci.estimate, ci.lo, ci.hi, row[5],
+                  fmt::format("{}, {}, {}: {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", col, split,
+                              which, label, baseline, ci.estimate, ci.lo, ci.hi, row[5],
                               ci.Resolved() ? (ci.estimate > 0 ? "resolved, better" : "resolved, worse")
                                             : "not resolved"));
               comparisons_.push_back({{"group", col},
                                       {"split", split},
                                       {"evaluation", which},
                                       {"method", label},
-                                      {"baseline", "prompt-dt"},
+                                      {"baseline", baseline},
                                       {"mean", Mean(means)},
                                       {"std", Std(means)},
                                       {"difference", ci.estimate},
@@ -480,15 +491,15 @@ class Writer {
           }
           if (rows.size() < 3) continue;
           if (!heading) {
-            Heading("Differences to Prompt-DT");
-            Para(
-                "Per (seed, task) pair: method minus Prompt-DT on the same training seed and task. The 95% "
-                "interval "
+            Heading(title);
+            Para(fmt::format(
+                "Per (seed, task) pair: method minus {} on the same training seed and task. The 95% interval "
                 "resamples seeds and tasks with replacement (10,000 resamples, percentile interval); a "
                 "difference "
                 "is resolved when its interval excludes 0. \"best\" uses each run's best periodic evaluation "
-                "(fewer "
-                "episodes, chosen after the fact, as the paper reports), \"final\" the last checkpoint.");
+                "(fewer episodes, chosen after the fact, as the paper reports), \"final\" the last "
+                "checkpoint.",
+                baseline));
             heading = true;
           }
           Para(fmt::format("**{}, {} tasks, {}**", col, split,
