@@ -164,10 +164,11 @@ void AddCollectCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--out", f->out, "output .h5 file; may contain {quality}")->required();
   cmd->add_option("--tasks", f->tasks, "comma-separated task names (default: all tasks of the family)");
-  cmd->add_option("--episodes-per-task", f->episodes, "run length in episodes per task");
-  cmd->add_option("--transitions-per-task", f->transitions, "run length in env steps per task");
+  cmd->add_option("--episodes-per-task", f->episodes, "run length in episodes per task")->check(kCount);
+  cmd->add_option("--transitions-per-task", f->transitions, "run length in env steps per task")
+      ->check(kCount);
   cmd->add_option("--seed", f->seed, "run seed")->capture_default_str();
-  cmd->add_option("--threads", f->threads, "LibTorch/OpenMP threads")->capture_default_str();
+  cmd->add_option("--threads", f->threads, "LibTorch/OpenMP threads")->capture_default_str()->check(kThreads);
   cmd->add_option("--device", f->device, "SAC learner device: cpu or cuda[:N]")->capture_default_str();
   cmd->add_option("--collector", f->collector, "auto, sac or scripted")->capture_default_str();
   cmd->add_option("--num-envs", f->num_envs, "SAC: environments stepped together per task")

@@ -90,12 +90,17 @@ void AddEvalCommand(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   auto* c = app.add_subcommand("eval", "evaluate a run online and write DIR/eval.json");
   c->add_option("DIR", a->dir, "run folder")->required();
-  c->add_option("--episodes", a->opt.episodes, "episodes per task and seed")->capture_default_str();
+  c->add_option("--episodes", a->opt.episodes, "episodes per task and seed")
+      ->capture_default_str()
+      ->check(kCount);
   c->add_option("--split", a->opt.split, "train (trained tasks), test (unseen tasks, voted mask) or all")
       ->capture_default_str();
   c->add_option("--seeds", a->seeds, "comma-separated evaluation seeds, e.g. 0,1,2")->capture_default_str();
-  c->add_option("--threads", a->threads, "threads for the model and the environments (0 = all cores)");
-  c->add_option("--max-steps", a->opt.max_steps, "steps per episode (0 = the family's horizon)");
+  c->add_option("--threads", a->threads, "threads for the model and the environments (0 = all cores)")
+      ->capture_default_str()
+      ->check(kThreads);
+  c->add_option("--max-steps", a->opt.max_steps, "steps per episode (0 = the family's horizon)")
+      ->check(kCountOrZero);
   c->add_option("--prompt-data", a->prompt_data,
                 "dataset holding the prompt episodes (default: the run's dataset)");
   c->add_option("--unseen-threshold", a->unseen_threshold,

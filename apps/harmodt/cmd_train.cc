@@ -96,18 +96,21 @@ void AddTrainCommand(CLI::App& app) {
   auto* c = app.add_subcommand("train", "train HarmoDT or a baseline on a multi-task dataset");
   c->add_option("--data", a->data, "dataset .h5 file, or 'synthetic' for built-in synthetic tasks")
       ->capture_default_str();
-  c->add_option("--method", a->method, "harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt")
+  c->add_option("--method", a->method, "harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt | mtbc")
       ->capture_default_str();
-  c->add_option("--out", a->out, "run folder (config.json, metrics.jsonl, checkpoint)");
-  c->add_option("--steps", a->steps, "total iterations (train.steps)");
-  c->add_option("--seed", a->seed, "run seed (train.seed)");
-  c->add_option("--stop-at", a->stop_at, "stop (with a checkpoint) after this many steps; rerun to continue");
-  c->add_option("--threads", a->threads, "intra-op threads, 0 = all cores (train.threads)");
+  c->add_option("--out", a->out, "run folder (config.json, metrics.jsonl, checkpoint); required");
+  c->add_option("--steps", a->steps, "total iterations (train.steps, default 2000)")->check(kCount);
+  c->add_option("--seed", a->seed, "run seed (train.seed, default 0)")->check(kSeed);
+  c->add_option("--stop-at", a->stop_at, "stop (with a checkpoint) after this many steps; rerun to continue")
+      ->check(kCountOrZero);
+  c->add_option("--threads", a->threads, "intra-op threads, 0 = all cores (train.threads, default 0)")
+      ->check(kThreads);
   c->add_option("--device", a->device, "cpu or cuda (train.device)");
   c->add_option("--config", a->config_file, "JSON config file applied before --set");
   c->add_option("--set", a->sets, "override group.key=value (e.g. model.preset=paper, masks.sparsity=0.3)");
   c->add_option("--synthetic-tasks", a->synthetic_tasks, "number of tasks for --data synthetic")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   c->add_flag("--help-config", a->help_config, "list every config key with its default and exit");
   c->add_flag("--quiet", a->quiet, "no progress bar");
   c->callback([a]() { RunTrain(*a); });

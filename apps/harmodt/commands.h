@@ -3,8 +3,16 @@
 // when work it started failed (exit code 1, or the code it carries).
 #pragma once
 #include <CLI/CLI.hpp>
+#include <cstdint>
 
 namespace harmodt::cli {
+
+// Ranges every numeric flag is checked against (exit 2 naming the flag): a thread count beyond a
+// few hundred or a run beyond 1e12 steps is a typo, not a plan.
+inline const CLI::Range kThreads(0, 1024);                           // 0 = all cores
+inline const CLI::Range kCount(int64_t{1}, int64_t{1000000000000});  // steps, episodes, runs
+inline const CLI::Range kCountOrZero(int64_t{0}, int64_t{1000000000000});
+inline const CLI::Range kSeed(int64_t{0}, int64_t{4611686018427387903});
 
 void AddTrainCommand(CLI::App& app);    // cmd_train.cc
 void AddMasksCommand(CLI::App& app);    // cmd_masks.cc

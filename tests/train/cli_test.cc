@@ -40,6 +40,18 @@ TEST(TrainCli, MistypedCommandIsNamedWithASuggestion) {
   EXPECT_NE(r.out.find("commands: train"), std::string::npos) << r.out;
 }
 
+TEST(TrainCli, NumericFlagsAreRangeChecked) {
+  for (const std::string bad : {"--threads 100000", "--threads -3", "--steps -5", "--steps 0",
+                                "--steps 99999999999999999999", "--seed -2", "--stop-at -1"}) {
+    auto r = RunCli("train --out " + Tmp("range") + kTiny + bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find(bad.substr(0, bad.find(' '))), std::string::npos) << bad << ": " << r.out;
+  }
+  auto r = RunCli("eval /nonexistent --episodes 0");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--episodes"), std::string::npos) << r.out;
+}
+
 TEST(TrainCli, ShortRunWithPaperDefaultsWarns) {
   auto r = RunCli("train --out " + Tmp("warn") + kTiny + "--method harmodt-f --steps 3");
   EXPECT_EQ(r.code, 0) << r.out;
