@@ -26,7 +26,7 @@ TEST(ScoreForm, ParsesNamesAndRejectsOthers) {
   EXPECT_EQ(ParseScoreForm("paper"), ScoreForm::kPaper);
   EXPECT_EQ(ParseScoreForm("reference"), ScoreForm::kReference);
   EXPECT_EQ(ParseScoreForm("normalized"), ScoreForm::kNormalized);
-  EXPECT_THROW(ParseScoreForm("rank"), core::UsageError);
+  EXPECT_THROW(ParseScoreForm("ranks"), core::UsageError);
   EXPECT_EQ(ScoreFormName(ScoreForm::kNormalized), "normalized");
 }
 
@@ -94,6 +94,45 @@ TEST(ScoreForm, NormalizedZScoresBothTermsOverActiveEntries) {
   // ... and pure agreement order (j0, j4 stays but by A alone) at the large scale: A decides.
   EXPECT_EQ(MaskUpdater(cfg).PruneSet(m.row(0), 5, g_big, ghat_big, kTheta, 0.5, 3),
             (std::vector<int64_t>{0, 4, 1}));
+}
+
+TEST(ScoreForm, RankBalancesTheTermsByRank) {
+  // Magnitude importance, active {0, 1, 3, 4}: A = {-0.5, 0.2, 0.3, -0.1}, |theta| = {0.4, 0.1, 0.05, 0.3}.
+  // rank(A) / 4: j0 0, j4 0.25, j1 0.5, j3 0.75; rank(I) / 4: j3 0, j1 0.25, j4 0.5, j0 0.75.
+  // lambda = 2: H = j0 1.5, j1 1.0, j3 0.75, j4 1.25 -> prune j3, j1.
+  TaskMasks m = OneTask({1, 1, 0, 1, 1});
+  MaskUpdateConfig cfg;
+  cfg.importance = Importance::kMagnitude;
+  cfg.form = ScoreForm::kRank;
+  cfg.lambda = 2;
+  MaskUpdater up(cfg);
+  std::vector<double> h;
+  up.RankScores(m.row(0), 5, kG, kGhat, kTheta, &h);
+  ASSERT_EQ(h.size(), 5u);
+  EXPECT_DOUBLE_EQ(h[0], 1.5);
+  EXPECT_DOUBLE_EQ(h[1], 1.0);
+  EXPECT_TRUE(std::isinf(h[2]));  // inactive
+  EXPECT_DOUBLE_EQ(h[3], 0.75);
+  EXPECT_DOUBLE_EQ(h[4], 1.25);
+  EXPECT_EQ(up.PruneSet(m.row(0), 5, kG, kGhat, kTheta, 0.5, 2), (std::vector<int64_t>{3, 1}));
+  EXPECT_EQ(ParseScoreForm("rank"), ScoreForm::kRank);
+  // Through Step (alpha 1): j3 is pruned, the only inactive entry j2 recovered.
+  const float dense[5] = {0, 0, 1, 0, 0};
+  const double loss[1] = {0.5};
+  MaskUpdateInputs in;
+  in.theta = kTheta, in.g_bar = kG, in.loss = loss;
+  in.dense_grad = [&](int) { return dense; };
+  const auto st = up.Step(m, in, 1);
+  EXPECT_EQ(st.changed, (std::vector<int64_t>{1}));
+  EXPECT_FALSE(m.Get(0, 3));
+  EXPECT_TRUE(m.Get(0, 2));
+  // Tied values share their mean rank: I = {1, 1, 1} gets rank 1/3 each ((0 + 1 + 2) / 3 / 3).
+  TaskMasks t = OneTask({1, 1, 1});
+  const float g[3] = {1, 2, 3}, gh[3] = {1, 1, 1}, th[3] = {1, 1, 1};
+  cfg.lambda = 1;
+  MaskUpdater(cfg).RankScores(t.row(0), 3, g, gh, th, &h);
+  EXPECT_DOUBLE_EQ(h[0], 0.0 + 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(h[2], 2.0 / 3.0 + 1.0 / 3.0);
 }
 
 TEST(ScoreForm, ConstantTermGetsZeroWeight) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_set>
 
 #include "harmodt/core/error.h"
@@ -16,7 +17,8 @@ ScoreForm ParseScoreForm(const std::string& text, const std::string& key) {
   if (text == "paper") return ScoreForm::kPaper;
   if (text == "reference") return ScoreForm::kReference;
   if (text == "normalized") return ScoreForm::kNormalized;
-  core::FailUsage("{}={}: expected paper, reference or normalized", key, text);
+  if (text == "rank") return ScoreForm::kRank;
+  core::FailUsage("{}={}: expected paper, reference, normalized or rank", key, text);
 }
 
 std::string ScoreFormName(ScoreForm f) {
@@ -27,6 +29,8 @@ std::string ScoreFormName(ScoreForm f) {
       return "reference";
     case ScoreForm::kNormalized:
       return "normalized";
+    case ScoreForm::kRank:
+      return "rank";
   }
   return "?";
 }
@@ -75,6 +79,10 @@ ScoreCoefficients MaskUpdater::Coefficients(const ScoreMoments& mom, double loss
       c.a = cfg_.gamma;
       c.b = 1.0;
       break;
+    case ScoreForm::kRank:  // H is precomputed from ranks (RankScores); the parts reported are raw
+      c.a = 1.0;
+      c.b = cfg_.lambda;
+      break;
     case ScoreForm::kNormalized: {  // H = (A - mean A) / sd A + lambda (I - mean I) / sd I
       const double k = mom.count > 0 ? static_cast<double>(mom.count) : 1.0;
       const double va = std::max(0.0, mom.sum_a2 / k - (mom.sum_a / k) * (mom.sum_a / k));
@@ -97,6 +105,40 @@ ScoreSpec MaskUpdater::HarmonyScoreSpec(const float* g_bar_i, const float* g_hat
   return h;
 }
 
+void MaskUpdater::RankScores(const uint64_t* row, int64_t n, const float* g_bar_i, const float* g_hat,
+                             const float* theta, std::vector<double>* out) const {
+  std::vector<int64_t> idx;
+  for (int64_t j = 0; j < n; ++j)
+    if ((row[j >> 6] >> (j & 63)) & 1ull) idx.push_back(j);
+  const size_t m = idx.size();
+  const bool magnitude = cfg_.importance == Importance::kMagnitude;
+  std::vector<double> a(m), im(m);
+  for (size_t k = 0; k < m; ++k) {
+    const double g = g_bar_i[idx[k]];
+    a[k] = g * static_cast<double>(g_hat[idx[k]]);
+    im[k] = magnitude ? std::fabs(static_cast<double>(theta[idx[k]])) : g * g;
+  }
+  // Rank in [0, m - 1] divided by m; tied values share the mean of their ranks.
+  auto ranks = [m](const std::vector<double>& v) {
+    std::vector<size_t> order(m);
+    for (size_t k = 0; k < m; ++k) order[k] = k;
+    std::sort(order.begin(), order.end(),
+              [&](size_t x, size_t y) { return v[x] < v[y] || (v[x] == v[y] && x < y); });
+    std::vector<double> r(m);
+    for (size_t s = 0; s < m;) {
+      size_t e = s + 1;
+      while (e < m && v[order[e]] == v[order[s]]) ++e;
+      const double mean = 0.5 * static_cast<double>(s + e - 1) / static_cast<double>(m);
+      for (size_t q = s; q < e; ++q) r[order[q]] = mean;
+      s = e;
+    }
+    return r;
+  };
+  const std::vector<double> ra = ranks(a), ri = ranks(im);
+  out->assign(n, std::numeric_limits<double>::infinity());
+  for (size_t k = 0; k < m; ++k) (*out)[idx[k]] = ra[k] + cfg_.lambda * ri[k];
+}
+
 ScoreSpec MaskUpdater::RecoveryScoreSpec(const float* g_i, const float* g_hat) {
   // The largest g_i * g_hat = the smallest -g_i * g_hat.
   ScoreSpec a;
@@ -111,7 +153,13 @@ std::vector<int64_t> MaskUpdater::PruneSet(const uint64_t* row, int64_t n, const
   ScoreMoments mom;
   if (cfg_.form == ScoreForm::kNormalized) mom = Moments(row, n, g_bar_i, g_hat, theta);
   const ScoreCoefficients c = Coefficients(mom, loss_i);
-  return SmallestK(row, /*want=*/true, n, alpha, HarmonyScoreSpec(g_bar_i, g_hat, theta, c));
+  std::vector<double> rank;
+  ScoreSpec h = HarmonyScoreSpec(g_bar_i, g_hat, theta, c);
+  if (cfg_.form == ScoreForm::kRank) {
+    RankScores(row, n, g_bar_i, g_hat, theta, &rank);
+    h.kind = ScoreSpec::kPrecomputed, h.score = rank.data();
+  }
+  return SmallestK(row, /*want=*/true, n, alpha, h);
 }
 
 std::vector<int64_t> MaskUpdater::RecoverSet(const uint64_t* row, int64_t n, const float* g_i,
@@ -128,6 +176,7 @@ MaskUpdateStats MaskUpdater::Step(TaskMasks& masks, const MaskUpdateInputs& in, 
   if (cfg_.diagnostics) stats.diag.assign(N, TaskUpdateDiagnostics{});
   if (alpha <= 0) return stats;
   const std::vector<float> g_hat = MeanGradient(in.g_bar, N, n);  // g_hat = 1/N sum_i g_bar_i
+  std::vector<double> rank;                                       // the rank form's scores, reused
   for (int i = 0; i < N; ++i) {
     const int64_t active = masks.ActiveCount(i);
     const int64_t k = std::min({alpha, active, n - active});
@@ -143,7 +192,12 @@ MaskUpdateStats MaskUpdater::Step(TaskMasks& masks, const MaskUpdateInputs& in, 
     //   weights evaluation + masking: the k lowest harmony scores H among active entries (eq. 12);
     //   weights recovery: the k highest g_i * g_hat among inactive entries (eq. 13);
     //   (diagnostics) the k lowest importance terms alone, i.e. H with A left out.
-    std::vector<Selection> sel = {Selection{HarmonyScoreSpec(g_bar_i, g_hat.data(), in.theta, c), true, k},
+    ScoreSpec h = HarmonyScoreSpec(g_bar_i, g_hat.data(), in.theta, c);
+    if (cfg_.form == ScoreForm::kRank) {
+      RankScores(row, n, g_bar_i, g_hat.data(), in.theta, &rank);
+      h.kind = ScoreSpec::kPrecomputed, h.score = rank.data();
+    }
+    std::vector<Selection> sel = {Selection{h, true, k},
                                   Selection{RecoveryScoreSpec(g_i, g_hat.data()), false, k}};
     if (cfg_.diagnostics)
       sel.push_back(Selection{HarmonyScoreSpec(g_bar_i, g_hat.data(), in.theta, {0.0, 1.0}), true, k});

@@ -18,8 +18,11 @@
 // paper). `reference` is the authors' code: gamma A + I_ref with I_ref = g_bar_i^2 (F) or |theta|
 // (M), no division by L. `normalized` z-scores A and I over the task's active entries before
 // combining, H = A / sd(A) + lambda I / sd(I) (the shifts by the means do not change the ranking),
-// so lambda balances the two terms whatever the gradient scale. Every form is H = a A + b I_raw with
-// I_raw = |theta| (M) or g_bar_i^2 (F) and per-task coefficients (a, b) (ScoreCoefficients).
+// so lambda balances the two terms whatever the gradient scale. Every form but `rank` is
+// H = a A + b I_raw with I_raw = |theta| (M) or g_bar_i^2 (F) and per-task coefficients (a, b)
+// (ScoreCoefficients). `rank` ranks A and I_raw among the task's active entries (ties share their
+// mean rank) and prunes the lowest H = rank(A) / m + lambda rank(I) / m (m active entries): unlike the
+// z-score, it balances the two terms in the tails, where the prune set lives.
 //
 // "Inactive before this update" follows the text ("recover previously masked parameters"): an entry
 // pruned in this update cannot come back in the same update. Prune and recover counts are equal
@@ -37,8 +40,8 @@
 namespace harmodt::masks {
 
 enum class Importance { kMagnitude, kFisher };
-enum class ScoreForm { kPaper, kReference, kNormalized };
-// "paper" | "reference" | "normalized"; UsageError naming `key` otherwise.
+enum class ScoreForm { kPaper, kReference, kNormalized, kRank };
+// "paper" | "reference" | "normalized" | "rank"; UsageError naming `key` otherwise.
 ScoreForm ParseScoreForm(const std::string& text, const std::string& key = "masks.score");
 std::string ScoreFormName(ScoreForm f);
 
@@ -109,6 +112,9 @@ class MaskUpdater {
   // -g_i * g_hat (eq. 13) as selection scores (smallest first).
   ScoreSpec HarmonyScoreSpec(const float* g_bar_i, const float* g_hat, const float* theta,
                              const ScoreCoefficients& c) const;
+  // The rank form's H over all n entries (+inf where inactive) into `out` (resized to n).
+  void RankScores(const uint64_t* row, int64_t n, const float* g_bar_i, const float* g_hat,
+                  const float* theta, std::vector<double>* out) const;
   static ScoreSpec RecoveryScoreSpec(const float* g_i, const float* g_hat);
 
  private:

@@ -31,6 +31,11 @@ inline double BlockMin(const double* out, int cnt) {
 }
 
 HARMODT_CLONES double ScoreBlock(const ScoreSpec& sp, int64_t j, const int32_t* on, int cnt, double* out) {
+  if (sp.kind == ScoreSpec::kPrecomputed) {
+    const double* sc = sp.score + j;
+    for (int i = 0; i < cnt; ++i) out[i] = (on[i] != 0) & (sc[i] == sc[i]) ? sc[i] : kInf;
+    return BlockMin(out, cnt);
+  }
   const float* g = sp.g + j;
   const float* gh = sp.g_hat + j;
   switch (sp.kind) {
@@ -56,6 +61,8 @@ HARMODT_CLONES double ScoreBlock(const ScoreSpec& sp, int64_t j, const int32_t* 
         out[i] = (on[i] != 0) & (s == s) ? s : kInf;  // branch-free select
       }
       break;
+    case ScoreSpec::kPrecomputed:
+      break;  // handled above
   }
   return BlockMin(out, cnt);
 }

@@ -13,12 +13,14 @@ namespace harmodt::masks {
 //   kHarmonyMagnitude: w * g_bar[j] * g_hat[j] + lambda * |theta[j]|            (eq. 11, HarmoDT-M)
 //   kHarmonyFisher:    w * g_bar[j] * g_hat[j] + lambda * (g_bar[j] * inv_loss)^2 (eq. 11, HarmoDT-F)
 //   kNegAgreement:     -g[j] * g_hat[j]   (smallest = largest g_i * g_hat, eq. 13)
+//   kPrecomputed:      score[j]           (scores computed beforehand, e.g. the rank form)
 // computed in double from the float inputs.
 struct ScoreSpec {
-  enum Kind { kHarmonyMagnitude, kHarmonyFisher, kNegAgreement } kind = kNegAgreement;
-  const float* g = nullptr;      // g_bar_i (harmony kinds) or g_i (kNegAgreement)
-  const float* g_hat = nullptr;  // mean masked gradient
-  const float* theta = nullptr;  // kHarmonyMagnitude only
+  enum Kind { kHarmonyMagnitude, kHarmonyFisher, kNegAgreement, kPrecomputed } kind = kNegAgreement;
+  const double* score = nullptr;  // kPrecomputed only: [n] scores
+  const float* g = nullptr;       // g_bar_i (harmony kinds) or g_i (kNegAgreement)
+  const float* g_hat = nullptr;   // mean masked gradient
+  const float* theta = nullptr;   // kHarmonyMagnitude only
   double weight = 1, lambda = 0, inv_loss = 0;
 };
 

@@ -20,7 +20,7 @@ struct MaskConfig {
   double eta_max = 100;         // alpha_t upper bound
   double lambda = 10;           // balance factor of the harmony score (eq. 11)
   double agreement_weight = 1;  // weight on the agreement term in the paper form
-  std::string score = "paper";  // pruning-score form: paper | reference | normalized (mask_updater.h)
+  std::string score = "paper";  // pruning-score form: paper | reference | normalized | rank (mask_updater.h)
   double gamma = 10;            // weight on the agreement term in the reference form
   std::string scope =
       "blocks";          // blocks (every block tensor + final LN) | block_weights (2-D block matrices)
@@ -37,8 +37,8 @@ struct MaskConfig {
     v("lambda", lambda, "balance factor lambda between agreement and importance (eq. 11)");
     v("agreement_weight", agreement_weight, "weight on the agreement score in the paper form (paper: 1)");
     v("score", score,
-      "pruning score: paper (A + lambda I, eq. 11), reference (gamma A + g_bar^2, the authors' code) or "
-      "normalized (z-scored A + lambda z-scored I)");
+      "pruning score: paper (A + lambda I, eq. 11), reference (gamma A + g_bar^2, the authors' code), "
+      "normalized (z-scored A + lambda z-scored I) or rank (rank A + lambda rank I)");
     v("gamma", gamma, "weight on the agreement score in the reference form (the authors' code: 10)");
     v("scope", scope, "masked set: blocks (all block tensors + final LN) or block_weights");
     v("grad_batches", grad_batches, "batches per task for the mask-update gradients");
