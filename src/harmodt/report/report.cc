@@ -465,7 +465,7 @@ class Writer {
               row[2] = fmt::format("{:+.3f}", ci.estimate);
               row[3] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
               row[4] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
-              row[5] = fmt::format("{} seeds x {} tasks", diff.size(), tasks);
+              row[5] = fmt::format("{} seed{} x {} tasks", diff.size(), diff.size() == 1 ? "" : "s", tasks);
               const std::string which = best ? "best periodic" : "final";
               sum_.comparisons.push_back(
                   fmt::format("{}, {}, {}: {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", col, split,

@@ -1,0 +1,8 @@
+set terminal pngcairo noenhanced size 800,520 font 'Sans,10'
+set output "results/mt10-study/report/harmony_mt10___near-optimal.png"
+set title "averaged harmony score, mt10 / near-optimal"
+set xlabel "step"
+set ylabel "harmony score"
+set key outside right
+set grid
+plot "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "prompt-dt (without masks)", "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 2 notitle, "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 1 using 1:2 with lines lw 2 lt 2 title "harmodt-r (with masks)", "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 2 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 3 notitle, "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 2 using 1:2 with lines lw 2 lt 3 title "harmodt-f (with masks)", "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 3 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 4 notitle, "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 3 using 1:2 with lines lw 2 lt 4 title "harmodt-f [score=normalized] (with masks)", "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 4 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 5 notitle, "results/mt10-study/report/harmony_mt10___near-optimal.dat" index 4 using 1:2 with lines lw 2 lt 5 title "harmodt-f [score=reference] (with masks)"
