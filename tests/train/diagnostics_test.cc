@@ -55,6 +55,7 @@ TEST(Diagnostics, EveryMethodLogsHarmonyOnTheMaskSchedule) {
     const bool masked = std::string(m).rfind("harmodt", 0) == 0;
     EXPECT_EQ(recs[0].contains("masks/self_overlap"), masked);
     EXPECT_EQ(recs[0].contains("masks/agreement_share"), std::string(m) == "harmodt-f");
+    EXPECT_FALSE(recs.back().contains("masks/a_part"));  // alpha_E = 0: nothing selected, nothing to log
   }
 }
 

@@ -236,14 +236,14 @@ nlohmann::json Trainer::MaskInterval(int64_t t) {
     for (auto c : st.changed) changed += c;
     rec["masks/alpha"] = st.alpha;
     rec["masks/changed"] = changed;
-    if (!st.diag.empty()) {
+    // At alpha_t = 0 (t = 0 and t = E) nothing is selected, so there are no diagnostics to log.
+    if (!st.diag.empty() && st.alpha > 0) {
       std::vector<double> a, i, share;
       for (const auto& d : st.diag)
         a.push_back(d.a_part), i.push_back(d.i_part), share.push_back(d.agreement_share);
       rec["masks/a_part"] = mean_of(a);
       rec["masks/i_part"] = mean_of(i);
-      // Tasks that pruned nothing (alpha = 0) have no share; the mean runs over those that pruned.
-      if (st.alpha > 0) rec["masks/agreement_share"] = mean_of(share);
+      rec["masks/agreement_share"] = mean_of(share);
       per_task["a_part"] = a, per_task["i_part"] = i, per_task["agreement_share"] = share;
     }
   } else {
