@@ -9,8 +9,10 @@
 # 10 periodic evaluations (every 3000 steps, 3 episodes per task) and a final evaluation of 20
 # seeded episodes per task. Same data, model, budget and evaluation for every method.
 #
-# Resumable: rerun the script and finished runs are skipped, unfinished ones resume from their
-# checkpoints (train) or are re-evaluated (eval). Runs are started in the order of PHASES, JOBS at
+# Resumable: rerun the script and finished runs are skipped (also those committed under
+# results/mt10-study/runs by an earlier session), unfinished ones resume from their checkpoints
+# (train) or are re-evaluated (eval). The runs of session 4 used the binary of commit f74b104; later
+# commits do not change training or evaluation numerics. Runs are started in the order of PHASES, JOBS at
 # a time with one thread each. Heavy files stay in $WORK; results/mt10-study gets the JSON files
 # and the report.
 #
@@ -51,6 +53,11 @@ data() {
 job() {
   local dir=$1 data=$2 method=$3 seed=$4
   shift 4
+  local committed="$RES/runs/${dir#"$WORK"/}"
+  if [ ! -f "$dir/eval.json" ] && [ -f "$committed/eval.json" ]; then  # finished in an earlier session
+    echo "done $dir (committed in $committed)"
+    return 0
+  fi
   if [ ! -f "$dir/eval.json" ]; then
     mkdir -p "$(dirname "$dir")"
     local t0=$SECONDS
@@ -64,7 +71,7 @@ job() {
   echo "done $dir: $(grep -h '^suite' "$dir.log" | tr '\n' ' ')"
 }
 export -f job
-export BIN COMMON FINAL_EVAL
+export BIN COMMON FINAL_EVAL WORK RES
 
 # Job lines: DIR DATA METHOD SEED [overrides]. Score-form runs live in <method>-<form>-s<seed>.
 near="$WORK/mt10-near-optimal.h5"
@@ -112,6 +119,10 @@ report() {
     cp "$d"/{config.json,metrics.jsonl,eval.json} "$dst/"
     [ -f "$d/eval_history.jsonl" ] && cp "$d/eval_history.jsonl" "$dst/"
     [ -f "$d.log" ] && grep -h '^wall\|^suite' "$d.log" >"$dst/wall.txt" || true
+  done
+  # Runs finished in an earlier session (only their committed copy exists; no masks figures).
+  for c in "$RES"/runs/near/* "$RES"/runs/sub/*; do
+    [ -f "$c/eval.json" ] && [ ! -f "$WORK/${c#"$RES"/runs/}/eval.json" ] && dirs+=("$c")
   done
   [ ${#dirs[@]} -gt 0 ] || { echo "no finished runs yet"; return 0; }
   "$BIN" report "${dirs[@]}" --out "$RES/report" --title "harmodt: MT10 study (issue 11) at the 2-core scale"
