@@ -27,17 +27,19 @@ find_library(OPENGL_LIBRARY OpenGL REQUIRED)
 set(HARMODT_WARNINGS -Wall -Wextra -Wno-unused-parameter)
 
 # Two libraries: harmodt_base (no LibTorch: core, envs, data, report) and harmodt_nn (LibTorch:
-# model, masks, train, eval, collect). Keeping torch out of the base library keeps its
-# translation units cheap; harmodt_nn uses a precompiled torch header.
+# model, masks, run, train, eval, collect, sweep, and core's torch_*.cc). Keeping torch out of the
+# base library keeps its translation units cheap; harmodt_nn uses a precompiled torch header.
 set(HARMODT_BASE_DIRS core envs data report)
-set(HARMODT_NN_DIRS model masks train eval collect)
+set(HARMODT_NN_DIRS model masks run train eval collect sweep)
 
 set(base_sources "")
 foreach(d ${HARMODT_BASE_DIRS})
   file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/harmodt/${d}/*.cc)
   list(APPEND base_sources ${s})
 endforeach()
-set(nn_sources "")
+file(GLOB core_torch_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/harmodt/core/torch_*.cc)
+list(REMOVE_ITEM base_sources ${core_torch_sources})
+set(nn_sources ${core_torch_sources})
 foreach(d ${HARMODT_NN_DIRS})
   file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/harmodt/${d}/*.cc)
   list(APPEND nn_sources ${s})

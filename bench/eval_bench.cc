@@ -10,11 +10,11 @@
 #include <cstdlib>
 #include <random>
 
+#include "harmodt/core/torch_setup.h"
 #include "harmodt/envs/env.h"
 #include "harmodt/eval/evaluator.h"
 #include "harmodt/masks/masked_params.h"
-#include "harmodt/train/method.h"
-#include "harmodt/train/torch_setup.h"
+#include "harmodt/run/method.h"
 
 namespace {
 using namespace harmodt;
@@ -60,20 +60,20 @@ struct Setup {
   model::PromptDT model{nullptr};
   std::unique_ptr<masks::MaskedParamSet> set;
   masks::TaskMasks masks;
-  eval::PolicyView view;
+  run::Snapshot view;
 };
 
 std::unique_ptr<Setup> MakeSetup(const envs::Family& f, const data::Dataset& ds, const std::string& preset,
                                  const std::string& method) {
   auto s = std::make_unique<Setup>();
-  train::RunConfig cfg;
+  run::RunConfig cfg;
   cfg.method = method;
   cfg.model.ApplyPreset(preset);
   const int N = static_cast<int>(ds.tasks.size());
   s->model = model::PromptDT(cfg.model, f.obs_dim, f.act_dim, N);
   s->model->eval();
   s->view.model = s->model.get();
-  s->view.method = train::ParseMethod(method);
+  s->view.method = run::ParseMethod(method);
   if (s->view.method.masked) {
     s->set = std::make_unique<masks::MaskedParamSet>(s->model->BodyParams(), cfg.masks.scope);
     s->masks = masks::TaskMasks(N, s->set->layers());
@@ -102,7 +102,7 @@ double Rate(const Setup& s, const data::Dataset& ds, bool batched, bool cache, i
 
 int main() {
   const int threads = EnvInt("HARMODT_BENCH_THREADS", 2), steps = EnvInt("HARMODT_BENCH_STEPS", 60);
-  train::ConfigureTorch(threads);
+  core::ConfigureTorch(threads);
   const envs::Family& f = envs::FindFamily("cheetah-vel");
   const data::Dataset ds = PromptData(f, 10);
   std::printf("eval_bench: 10 tasks, %d steps per episode, %d threads (policy-steps/s)\n", steps, threads);

@@ -8,13 +8,13 @@
 #include <random>
 
 #include "harmodt/core/threads.h"
+#include "harmodt/core/torch_setup.h"
 #include "harmodt/data/synthetic.h"
 #include "harmodt/masks/mask_updater.h"
-#include "harmodt/train/torch_setup.h"
 #include "harmodt/train/trainer.h"
 
 namespace {
-using harmodt::train::RunConfig;
+using harmodt::run::RunConfig;
 using harmodt::train::Trainer;
 
 int Threads() {
@@ -48,7 +48,7 @@ RunConfig Config(const std::string& preset, const std::string& method) {
 }
 
 void BM_Matmul(benchmark::State& st) {
-  harmodt::train::ConfigureTorch(Threads());
+  harmodt::core::ConfigureTorch(Threads());
   const int64_t n = st.range(0), k = st.range(1), m = st.range(2);
   auto a = torch::randn({n, k}), b = torch::randn({k, m});
   auto c = torch::empty({n, m});
@@ -70,7 +70,7 @@ BENCHMARK(BM_Matmul)
 // rows): forward addmm, input gradient and weight gradient of the qkv, projection and two MLP
 // linears, times 6 layers. Their rate is the limit the whole iteration can approach.
 void BM_PaperIterationLinearsOnly(benchmark::State& st) {
-  harmodt::train::ConfigureTorch(Threads());
+  harmodt::core::ConfigureTorch(Threads());
   const int64_t M = 8 * 75, D = 256;
   struct Lin {
     torch::Tensor x, w, b, dy, y, dx, dw;
@@ -129,7 +129,7 @@ BENCHMARK(BM_MaskUpdateSmall)->Arg(5)->Arg(50)->Unit(benchmark::kSecond)->UseRea
 
 // Selection only (g_hat, scores, prune, recover) on the paper-size masked set, gradients given.
 void BM_MaskSelectionPaper(benchmark::State& st) {
-  harmodt::train::ConfigureTorch(Threads());
+  harmodt::core::ConfigureTorch(Threads());
   const int N = static_cast<int>(st.range(0));
   Trainer tr(Config("paper", "harmodt-f"), Data(1));
   const int64_t n = tr.masked_set()->size();
@@ -157,8 +157,8 @@ BENCHMARK(BM_MaskSelectionPaper)->Arg(5)->Arg(50)->Unit(benchmark::kMillisecond)
 
 int main(int argc, char** argv) {
   harmodt::core::ConfigureMalloc();
-  harmodt::train::ConfigureTorch(Threads());
-  benchmark::AddCustomContext("blas_kernels", harmodt::train::BlasCore());
+  harmodt::core::ConfigureTorch(Threads());
+  benchmark::AddCustomContext("blas_kernels", harmodt::core::BlasCore());
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   return 0;

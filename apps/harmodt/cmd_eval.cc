@@ -7,10 +7,10 @@
 #include "commands.h"
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/eval/results.h"
-#include "harmodt/train/run_loader.h"
-#include "harmodt/train/torch_setup.h"
+#include "harmodt/run/loader.h"
 
 namespace harmodt::cli {
 namespace {
@@ -49,14 +49,14 @@ void RunEval(EvalArgs& a) {
   a.opt.seeds = ParseSeeds(a.seeds);
   a.opt.batched = !a.no_batch;
   a.opt.prompt_cache = !a.no_cache;
-  a.opt.threads = train::ConfigureTorch(a.threads);
+  a.opt.threads = core::ConfigureTorch(a.threads);
   a.opt.Validate();
-  train::LoadedRun run = train::LoadRun(a.dir);
-  eval::PolicyView view = eval::ViewOf(run);
+  run::LoadedRun run = run::LoadRun(a.dir);
+  run::Snapshot view = run.Snapshot();
   if (a.unseen_threshold >= 0) view.cfg.masks.unseen_threshold = a.unseen_threshold;
   if (a.unseen_fraction >= 0)  // e.g. 0.5 of 50 training tasks = the paper's 25
-    view.cfg.masks.unseen_threshold = a.unseen_fraction * static_cast<double>(run.task_names.size());
-  const std::string data_path = a.prompt_data.empty() ? run.cfg.data : a.prompt_data;
+    view.cfg.masks.unseen_threshold = a.unseen_fraction * static_cast<double>(run.task_names().size());
+  const std::string data_path = a.prompt_data.empty() ? run.cfg().data : a.prompt_data;
   HARMODT_REQUIRE(data_path != "synthetic",
                   "run '{}' was trained on synthetic data, which has no environment", a.dir);
   const data::Dataset ds = data::ReadHdf5(data_path);

@@ -5,13 +5,12 @@
 
 #include "commands.h"
 #include "harmodt/core/error.h"
-#include "harmodt/train/run_loader.h"
+#include "harmodt/run/loader.h"
 
 namespace harmodt::cli {
 namespace {
 
-nlohmann::json MasksJson(const train::LoadedRun& run) {
-  const auto& m = run.masks;
+nlohmann::json MasksJson(const run::Checkpoint& run, const masks::TaskMasks& m) {
   nlohmann::json j;
   j["method"] = run.cfg.method;
   j["entries_per_task"] = m.size();
@@ -37,8 +36,7 @@ nlohmann::json MasksJson(const train::LoadedRun& run) {
   return j;
 }
 
-void PrintTable(const train::LoadedRun& run) {
-  const auto& m = run.masks;
+void PrintTable(const run::Checkpoint& run, const masks::TaskMasks& m) {
   std::printf("%s: %d tasks, %lld masked entries per task\n\n", run.cfg.method.c_str(), m.num_tasks(),
               static_cast<long long>(m.size()));
   std::printf("%-28s %8s\n", "task", "density");
@@ -70,12 +68,13 @@ void AddMasksCommand(CLI::App& app) {
   c->add_option("DIR", *dir, "run folder or checkpoint file")->required();
   c->add_flag("--json", *json, "print one JSON object");
   c->callback([dir, json]() {
-    const train::LoadedRun run = train::LoadRun(*dir);
-    HARMODT_REQUIRE(run.method.masked, "'{}' is a {} run, which has no task masks", *dir, run.cfg.method);
+    run::Checkpoint header;
+    const masks::TaskMasks m = run::LoadMasks(*dir, &header);
+    HARMODT_REQUIRE(header.masked, "'{}' is a {} run, which has no task masks", *dir, header.cfg.method);
     if (*json)
-      std::printf("%s\n", MasksJson(run).dump(2).c_str());
+      std::printf("%s\n", MasksJson(header, m).dump(2).c_str());
     else
-      PrintTable(run);
+      PrintTable(header, m);
   });
 }
 

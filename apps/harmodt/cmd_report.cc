@@ -1,13 +1,13 @@
 // harmodt report DIR... --out OUT: tables and figures from run folders (report/report.h). This file
-// reads each masked run's checkpoint (LibTorch) and hands the task masks to the torch-free report
-// library as packed bit rows.
+// reads each masked run's task masks from its checkpoint (without building the model) and hands them
+// to the torch-free report library as packed bit rows.
 #include <cstdio>
 #include <filesystem>
 
 #include "commands.h"
 #include "harmodt/core/error.h"
 #include "harmodt/report/report.h"
-#include "harmodt/train/run_loader.h"
+#include "harmodt/run/loader.h"
 
 namespace harmodt::cli {
 namespace {
@@ -19,13 +19,14 @@ struct ReportArgs {
 };
 
 report::MaskRows ReadMasks(const std::string& dir) {
-  const train::LoadedRun run = train::LoadRun(dir);
+  run::Checkpoint header;
+  const masks::TaskMasks masks = run::LoadMasks(dir, &header);
   report::MaskRows m;
-  if (!run.method.masked) return m;
-  m.task_names = run.task_names;
-  m.entries = run.masks.size();
-  for (int i = 0; i < run.masks.num_tasks(); ++i)
-    m.rows.emplace_back(run.masks.row(i), run.masks.row(i) + run.masks.words_per_task());
+  if (!header.masked) return m;
+  m.task_names = header.task_names;
+  m.entries = masks.size();
+  for (int i = 0; i < masks.num_tasks(); ++i)
+    m.rows.emplace_back(masks.row(i), masks.row(i) + masks.words_per_task());
   return m;
 }
 

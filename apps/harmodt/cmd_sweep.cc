@@ -2,12 +2,12 @@
 #include <memory>
 
 #include "commands.h"
-#include "harmodt/train/sweep.h"
+#include "harmodt/sweep/sweep.h"
 
 namespace harmodt::cli {
 
 void AddSweepCommand(CLI::App& app) {
-  auto a = std::make_shared<train::SweepSpec>();
+  auto a = std::make_shared<sweep::SweepSpec>();
   auto* c =
       app.add_subcommand("sweep", "run train + eval over a grid of config values (Section 5.3 ablations)");
   c->add_option("--data", a->data, "dataset .h5 file ('synthetic' only with --dry-run)")->required();
@@ -26,7 +26,7 @@ void AddSweepCommand(CLI::App& app) {
   c->add_option("--prompt-data", a->prompt_data, "dataset with the prompt episodes for `harmodt eval`");
   c->add_option("--jobs", a->jobs, "points run at once")->capture_default_str()->check(CLI::Range(1, 64));
   c->add_flag("--dry-run", a->dry_run, "print the points and their commands; run nothing");
-  c->callback([a]() { train::RunSweep(*a); });
+  c->callback([a]() { sweep::RunSweep(*a); });
 }
 
 }  // namespace harmodt::cli

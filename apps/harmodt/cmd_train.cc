@@ -7,10 +7,10 @@
 
 #include "commands.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/data/synthetic.h"
 #include "harmodt/eval/periodic.h"
-#include "harmodt/train/torch_setup.h"
 #include "harmodt/train/trainer.h"
 
 namespace harmodt::cli {
@@ -35,18 +35,8 @@ data::Dataset LoadDataset(const std::string& spec, int synthetic_tasks, uint64_t
 }
 
 void RunTrain(TrainArgs& a) {
-  train::RunConfig cfg;
-  if (!a.config_file.empty()) {
-    std::ifstream in(a.config_file);
-    HARMODT_REQUIRE(in.good(), "--config '{}': cannot open file", a.config_file);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      core::FailUsage("--config '{}': not valid JSON ({})", a.config_file, e.what());
-    }
-    cfg.ApplyJson(j);
-  }
+  run::RunConfig cfg;
+  if (!a.config_file.empty()) cfg.ApplyFile(a.config_file, "--config");
   cfg.method = a.method;
   cfg.data = a.data;
   cfg.ApplyOverrides(a.sets);
@@ -73,7 +63,7 @@ void RunTrain(TrainArgs& a) {
     std::fprintf(stderr, "; masked set %lld entries, density %.4f",
                  static_cast<long long>(trainer.masked_set()->size()), trainer.task_masks().Density(0));
   std::fprintf(stderr, "; %s, %d threads, BLAS kernels %s\n", cfg.train.device.c_str(),
-               torch::get_num_threads(), train::BlasCore().c_str());
+               torch::get_num_threads(), core::BlasCore().c_str());
   if (cfg.train.eval_every > 0) {
     HARMODT_REQUIRE(cfg.data != "synthetic",
                     "train.eval_every: synthetic data has no environment to evaluate in (set it to 0)");

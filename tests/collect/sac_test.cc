@@ -9,7 +9,7 @@
 #include "harmodt/collect/collector.h"
 #include "harmodt/collect/replay_buffer.h"
 #include "harmodt/core/error.h"
-#include "harmodt/train/torch_setup.h"
+#include "harmodt/core/torch_setup.h"
 #include "point_env.h"
 
 namespace harmodt::collect {
@@ -45,7 +45,7 @@ TEST(SacConfig, ValidateNamesTheKey) {
 }
 
 TEST(Sac, SaveLoadGivesIdenticalActionsAndUpdates) {
-  train::ConfigureTorch(1);
+  core::ConfigureTorch(1);
   SacConfig cfg;
   cfg.hidden = 16;
   Sac a(3, 2, cfg, torch::kCPU, 1), b(3, 2, cfg, torch::kCPU, 2);
@@ -87,7 +87,7 @@ TEST(Sac, LearnsThePointTask) {
   cfg.sac.update_after = 500;
   cfg.sac.batch_size = 64;
   cfg.sac.init_alpha = 0.1;
-  train::ConfigureTorch(1);
+  core::ConfigureTorch(1);
   TaskCollection c = CollectTask(fam, 0, CollectorKind::kSac, cfg);
   const auto& eps = c.run.episodes;
   ASSERT_GE(eps.size(), 200u);

@@ -17,10 +17,10 @@
 #include "harmodt/eval/periodic.h"
 #include "harmodt/eval/policy.h"
 #include "harmodt/eval/results.h"
-#include "harmodt/train/run_loader.h"
+#include "harmodt/run/loader.h"
 #include "harmodt/train/trainer.h"
-#include "support/temp_dir.h"
 #include "support/cli.h"
+#include "support/temp_dir.h"
 
 namespace harmodt::eval {
 namespace {
@@ -63,8 +63,8 @@ data::Dataset RandomData(const std::vector<int>& tasks, int episodes, int T) {
   return ds;
 }
 
-train::RunConfig Tiny(const std::string& method) {
-  train::RunConfig c;
+run::RunConfig Tiny(const std::string& method) {
+  run::RunConfig c;
   c.method = method;
   c.model.ApplyPreset("tiny");
   c.model.context = 4, c.model.prompt_length = 3, c.model.max_ep_len = 64;
@@ -79,7 +79,8 @@ const std::vector<int> kTrain = {0, 1, 3};  // cheetah-vel test tasks are {2, 7,
 struct Fixture {
   data::Dataset train_data = RandomData(kTrain, 4, 12);
   data::Dataset prompt_data = RandomData({0, 1, 3, 2, 7, 15, 23, 26}, 2, 12);
-  std::map<std::string, std::unique_ptr<train::LoadedRun>> runs;
+  std::map<std::string, std::unique_ptr<run::LoadedRun>> runs;
+  std::map<std::string, std::string> dirs;  // run folder per method
   std::string data_path;
   Fixture() {
     const std::string d = TmpDir("data");
@@ -87,11 +88,11 @@ struct Fixture {
     data::WriteHdf5(data_path, train_data);
     for (const char* m : {"harmodt-f", "prompt-dt", "mtdt"}) {
       const std::string dir = TmpDir(m);
-      train::RunConfig cfg = Tiny(m);
+      run::RunConfig cfg = Tiny(m);
       cfg.data = data_path;
       train::Trainer(cfg, train_data).Run(dir, false);
-      runs[m] = std::make_unique<train::LoadedRun>(train::LoadRun(dir));
-      runs[m]->header["run_dir"] = dir;
+      runs[m] = std::make_unique<run::LoadedRun>(run::LoadRun(dir));
+      dirs[m] = dir;
     }
   }
 };
@@ -120,10 +121,10 @@ double MaxActionDiff(const EvalResult& a, const EvalResult& b) {
 
 TEST(Eval, JsonSchemaAndHistory) {
   auto& run = *F().runs["harmodt-f"];
-  const std::string dir = run.header["run_dir"];
+  const std::string dir = F().dirs["harmodt-f"];
   EvalOptions o = Quick();
   o.seeds = {0, 1};
-  const EvalResult r = Evaluate(ViewOf(run), F().prompt_data, o);
+  const EvalResult r = Evaluate(run.Snapshot(), F().prompt_data, o);
   nlohmann::json j = EvalJson(r, o, dir);
   EXPECT_EQ(j["format"], "harmodt-eval");
   EXPECT_EQ(j["version"], kEvalJsonVersion);
@@ -167,7 +168,7 @@ TEST(Eval, JsonSchemaAndHistory) {
 TEST(Eval, CommandWritesEvalJson) {
   const char* bin = std::getenv("HARMODT_BIN");
   if (!bin) GTEST_SKIP() << "HARMODT_BIN not set (run through ctest)";
-  const std::string dir = F().runs["prompt-dt"]->header["run_dir"];
+  const std::string dir = F().dirs["prompt-dt"];
   const std::string cmd = std::string(bin) + " eval " + dir +
                           " --episodes 1 --max-steps 5 --seeds 3,4 --threads 1 > " + dir + "/eval.log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
@@ -183,7 +184,7 @@ TEST(Eval, CommandWritesEvalJson) {
 
 TEST(Eval, DeterministicUnderSeeds) {
   for (const char* m : {"harmodt-f", "mtdt"}) {
-    PolicyView v = ViewOf(*F().runs[m]);
+    run::Snapshot v = F().runs[m]->Snapshot();
     EvalOptions o = Quick();
     o.seeds = {0, 1};
     const EvalResult a = Evaluate(v, F().prompt_data, o), b = Evaluate(v, F().prompt_data, o);
@@ -198,7 +199,7 @@ TEST(Eval, DeterministicUnderSeeds) {
 
 TEST(Eval, BatchedMatchesOneEpisodeAtATime) {
   for (const char* m : {"harmodt-f", "prompt-dt", "mtdt"}) {
-    PolicyView v = ViewOf(*F().runs[m]);
+    run::Snapshot v = F().runs[m]->Snapshot();
     EvalOptions o = Quick(2);
     const EvalResult batched = Evaluate(v, F().prompt_data, o);
     o.batched = false;
@@ -243,7 +244,7 @@ TEST(Eval, PromptCacheMatchesPlainForward) {
 
 TEST(Eval, UnseenTasksUseTheVotedMask) {
   auto& run = *F().runs["harmodt-f"];
-  PolicyView v = ViewOf(run);
+  run::Snapshot v = run.Snapshot();
   EvalOptions o = Quick();
   o.split = "test";
   const EvalResult r = Evaluate(v, F().prompt_data, o);
@@ -257,16 +258,16 @@ TEST(Eval, UnseenTasksUseTheVotedMask) {
 
   // All-ones task masks make the voted mask all ones: the unseen tasks then act like theta itself.
   masks::TaskMasks ones(run.masks.num_tasks(), run.masks.layers());
-  PolicyView vo = v;
+  run::Snapshot vo = v;
   vo.masks = &ones;
-  PolicyView dense = v;
+  run::Snapshot dense = v;
   dense.method.masked = false, dense.set = nullptr, dense.masks = nullptr;
   const EvalResult a = Evaluate(vo, F().prompt_data, o), d = Evaluate(dense, F().prompt_data, o);
   EXPECT_DOUBLE_EQ(a.voted_density, 1.0);
   EXPECT_LT(MaxActionDiff(a, d), 1e-6);
   EXPECT_GT(MaxActionDiff(r, d), 1e-4);  // the real voted mask changes the actions
 
-  PolicyView strict = v;
+  run::Snapshot strict = v;
   strict.cfg.masks.unseen_threshold = 3;  // no entry has more than 3 of 3 votes
   EXPECT_THROW(Evaluate(strict, F().prompt_data, o), core::UsageError);
   // "all" = the trained tasks (own masks) and the unseen ones (voted mask).
@@ -275,7 +276,7 @@ TEST(Eval, UnseenTasksUseTheVotedMask) {
 }
 
 TEST(Eval, MtdtUnseenTasksUseTheNearestTrainedTaskId) {
-  PolicyView v = ViewOf(*F().runs["mtdt"]);
+  run::Snapshot v = F().runs["mtdt"]->Snapshot();
   EvalOptions o = Quick(1);
   o.split = "test";
   const EvalResult r = Evaluate(v, F().prompt_data, o);
@@ -297,7 +298,7 @@ TEST(Eval, MtdtUnseenTasksUseTheNearestTrainedTaskId) {
 // last step, the same numbers as evaluating the saved weights, and training itself unchanged
 // (bit-identical final parameters and masks with and without the hook).
 TEST(Eval, PeriodicEvaluationDuringTraining) {
-  train::RunConfig cfg = Tiny("harmodt-f");
+  run::RunConfig cfg = Tiny("harmodt-f");
   cfg.data = F().data_path;
   cfg.train.steps = 10, cfg.train.eval_every = 4;
   EvalOptions o = Quick(1);
@@ -328,7 +329,7 @@ TEST(Eval, PeriodicEvaluationDuringTraining) {
     eval_lines += nlohmann::json::parse(line).contains("eval/mean");
   EXPECT_EQ(eval_lines, 3);
 
-  train::LoadedRun a = train::LoadRun(with), b = train::LoadRun(without);
+  run::LoadedRun a = run::LoadRun(with), b = run::LoadRun(without);
   const auto& pa = a.model->AllParams();
   const auto& pb = b.model->AllParams();
   ASSERT_EQ(pa.size(), pb.size());
@@ -336,7 +337,7 @@ TEST(Eval, PeriodicEvaluationDuringTraining) {
   for (int i = 0; i < a.masks.num_tasks(); ++i)
     for (int64_t w = 0; w < a.masks.words_per_task(); ++w) ASSERT_EQ(a.masks.row(i)[w], b.masks.row(i)[w]);
   // The last line is the evaluation of the final weights.
-  const EvalResult r = Evaluate(ViewOf(a), F().prompt_data, o);
+  const EvalResult r = Evaluate(a.Snapshot(), F().prompt_data, o);
   EXPECT_DOUBLE_EQ(last["mean"].get<double>(), r.SuiteMean("train"));
 }
 

@@ -19,7 +19,7 @@
 #include "harmodt/eval/results.h"
 #include "harmodt/report/plot.h"
 #include "harmodt/report/tsne.h"
-#include "harmodt/train/run_loader.h"
+#include "harmodt/run/loader.h"
 #include "harmodt/train/trainer.h"
 #include "support/temp_dir.h"
 
@@ -73,7 +73,7 @@ TEST(Tsne, SeparatesTwoClustersAndLowersKl) {
 // (synthetic data has no environment, so the evaluation itself is not what is tested here).
 std::string TinyRun(const std::string& name, const std::string& method, double sparsity, double mean) {
   const std::string dir = TmpDir(name);
-  train::RunConfig c;
+  run::RunConfig c;
   c.method = method;
   c.model.ApplyPreset("tiny");
   c.model.context = 4, c.model.prompt_length = 2, c.model.max_ep_len = 64;
@@ -132,10 +132,11 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
   for (const auto& d : R().dirs) {
     RunInfo r = LoadRunInfo(d);
     if (r.masked) {
-      const train::LoadedRun lr = train::LoadRun(d);
-      r.masks.task_names = lr.task_names, r.masks.entries = lr.masks.size();
-      for (int i = 0; i < lr.masks.num_tasks(); ++i)
-        r.masks.rows.emplace_back(lr.masks.row(i), lr.masks.row(i) + lr.masks.words_per_task());
+      run::Checkpoint h;
+      const masks::TaskMasks m = run::LoadMasks(d, &h);
+      r.masks.task_names = h.task_names, r.masks.entries = m.size();
+      for (int i = 0; i < m.num_tasks(); ++i)
+        r.masks.rows.emplace_back(m.row(i), m.row(i) + m.words_per_task());
     }
     runs.push_back(r);
   }

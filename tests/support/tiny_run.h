@@ -5,12 +5,12 @@
 #include <cstdint>
 #include <string>
 
-#include "harmodt/train/config.h"
+#include "harmodt/run/config.h"
 
 namespace harmodt::testing {
 
-inline train::RunConfig TinyRunConfig(const std::string& method, int64_t steps) {
-  train::RunConfig c;
+inline run::RunConfig TinyRunConfig(const std::string& method, int64_t steps) {
+  run::RunConfig c;
   c.method = method;
   c.model.ApplyPreset("tiny");
   c.model.context = 5;

@@ -15,8 +15,8 @@
 namespace harmodt::train {
 namespace {
 
-RunConfig Tiny(const std::string& method) {
-  RunConfig c = harmodt::testing::TinyRunConfig(method, 18);
+run::RunConfig Tiny(const std::string& method) {
+  run::RunConfig c = harmodt::testing::TinyRunConfig(method, 18);
   c.train.log_every = 100;
   c.masks.eta_max = 40;
   return c;

@@ -16,8 +16,8 @@
 namespace harmodt::train {
 namespace {
 
-RunConfig TinyConfig(const std::string& method) {
-  RunConfig c = harmodt::testing::TinyRunConfig(method, 40);
+run::RunConfig TinyConfig(const std::string& method) {
+  run::RunConfig c = harmodt::testing::TinyRunConfig(method, 40);
   c.train.warmup = 0;
   c.train.lr = 1e-2;
   c.masks.interval = 10;

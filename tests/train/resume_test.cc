@@ -14,7 +14,7 @@
 namespace harmodt::train {
 namespace {
 
-RunConfig Tiny(const std::string& method, int64_t steps) {
+run::RunConfig Tiny(const std::string& method, int64_t steps) {
   return harmodt::testing::TinyRunConfig(method, steps);
 }
 
@@ -38,7 +38,7 @@ TEST(Resume, InterruptedRunIsBitIdenticalToUninterrupted) {
   Trainer b1(Tiny("harmodt-f", 30), ds);  // stops after 14 of 30 steps (two mask updates done)
   b1.Run(cut, false, /*stop_at=*/14);
   EXPECT_EQ(b1.step(), 14);
-  RunConfig rest = Tiny("harmodt-f", 30);
+  run::RunConfig rest = Tiny("harmodt-f", 30);
   Trainer b2(rest, ds);  // new process state, resumes from cut/checkpoint
   b2.Run(cut, false);
   EXPECT_EQ(b2.step(), 30);
@@ -71,7 +71,7 @@ TEST(Resume, SameSeedSameRunDifferentSeedDifferentRun) {
   a.Run(TmpDir("s1"), false);
   b.Run(TmpDir("s2"), false);
   ExpectSameParams(a, b);
-  RunConfig c = Tiny("prompt-dt", 8);
+  run::RunConfig c = Tiny("prompt-dt", 8);
   c.train.seed = 1;
   Trainer d(c, ds);
   d.Run(TmpDir("s3"), false);

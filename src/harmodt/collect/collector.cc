@@ -6,7 +6,7 @@
 
 #include "harmodt/collect/collect_internal.h"
 #include "harmodt/core/error.h"
-#include "harmodt/train/torch_setup.h"
+#include "harmodt/core/torch_setup.h"
 
 namespace harmodt::collect {
 
@@ -143,7 +143,7 @@ std::vector<TaskCollection> CollectFamily(const envs::Family& family, CollectorK
                                           const CollectConfig& cfg,
                                           const std::function<void(const TaskCollection&)>& on_task) {
   cfg.Validate();
-  train::ConfigureTorch(cfg.threads);
+  core::ConfigureTorch(cfg.threads);
   std::vector<int> ids;
   for (const auto& name : cfg.tasks) ids.push_back(family.TaskIndex(name));
   if (cfg.tasks.empty()) {

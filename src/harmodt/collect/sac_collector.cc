@@ -7,8 +7,8 @@
 #include "harmodt/collect/collect_internal.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/progress.h"
+#include "harmodt/core/torch_setup.h"
 #include "harmodt/envs/vector_env.h"
-#include "harmodt/train/torch_setup.h"
 
 namespace harmodt::collect::internal {
 
@@ -74,7 +74,7 @@ SacRun::SacRun(const envs::Family& family, int task, const CollectConfig& cfg)
       task_(task),
       cfg_(cfg),
       task_seed_(TaskSeed(cfg.seed, task)),
-      device_(train::ParseDevice(cfg.device)),
+      device_(core::ParseDevice(cfg.device)),
       len_(ResolveRunLength(family, CollectorKind::kSac, cfg)),
       rng_(core::DeriveSeed(task_seed_, kNoise)),
       curve_(cfg.log_path) {

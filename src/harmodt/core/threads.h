@@ -9,7 +9,7 @@ int HardwareThreads();
 
 // Sets OMP_NUM_THREADS for libraries that read it later and calls omp_set_num_threads.
 // `n <= 0` means HardwareThreads(). Returns the count used. LibTorch's own setting is applied
-// by harmodt::train::ConfigureTorch (which calls this).
+// by harmodt::core::ConfigureTorch (which calls this).
 int SetOmpThreads(int n);
 
 // Keeps freed large blocks in the heap instead of returning them to the OS, so per-step

@@ -15,14 +15,15 @@
 namespace harmodt::data {
 
 struct SamplerConfig {
-  std::string normalization = "per_task";  // per_task (HarmoDT reference) | global (Prompt-DT) | none
-  int prompt_holdout = 5;  // when a task has no prompt episodes: hold out this many top-return episodes
-  std::string prompt_position = "last";  // last: the last P steps before the final one; random: any window
-  int max_ep_len = 1000;                 // timesteps are clipped to max_ep_len - 1
+  std::string normalization = "per_task";
+  int prompt_holdout = 5;
+  std::string prompt_position = "last";
+  int max_ep_len = 1000;  // timesteps are clipped to max_ep_len - 1
 
   template <class V>
   void Visit(V& v) {
-    v("normalization", normalization, "state normalisation: per_task, global or none");
+    v("normalization", normalization,
+      "state normalisation: per_task (the HarmoDT reference), global (Prompt-DT) or none");
     v("prompt_holdout", prompt_holdout,
       "top-return episodes held out per task for prompts when the file has none");
     v("prompt_position", prompt_position, "prompt window: last (before the final step) or random");

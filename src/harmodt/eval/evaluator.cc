@@ -24,7 +24,7 @@ namespace {
 struct Job {
   std::string name, split, conditioning;
   int family_index = 0;
-  int trained = -1;        // index into PolicyView::task_names, -1 for unseen tasks
+  int trained = -1;        // index into Snapshot::task_names, -1 for unseen tasks
   int task_id = 0;         // MTDT task id (nearest trained task for unseen tasks)
   int group = 0;           // mask group: trained index (masked methods), -1 voted mask, 0 unmasked
   data::StateStats stats;  // empty = no normalisation
@@ -64,7 +64,7 @@ int NearestTrained(const envs::Family& f, const std::vector<int>& trained_fi, in
   return best;
 }
 
-std::vector<Job> SelectJobs(const PolicyView& v, const envs::Family& f, const std::string& split) {
+std::vector<Job> SelectJobs(const run::Snapshot& v, const envs::Family& f, const std::string& split) {
   std::vector<int> trained_fi;
   for (const auto& n : v.task_names) trained_fi.push_back(f.TaskIndex(n));
   std::vector<Job> jobs;
@@ -97,7 +97,7 @@ std::vector<Job> SelectJobs(const PolicyView& v, const envs::Family& f, const st
 
 // Fills each job's normalisation statistics and prompt (held-out best-return episode, normalised
 // with the job's statistics exactly as in training).
-void PreparePrompts(const PolicyView& v, const data::Dataset& ds, std::vector<Job>& jobs) {
+void PreparePrompts(const run::Snapshot& v, const data::Dataset& ds, std::vector<Job>& jobs) {
   const int K = v.cfg.model.context, P = v.cfg.model.prompt_length;
   data::SamplerConfig sc = v.cfg.sampler;
   const std::string norm = sc.normalization;
@@ -144,7 +144,7 @@ torch::Tensor FromVec(std::vector<int64_t>& x, std::vector<int64_t> shape) {
 // Runs a set of rows to the end of their episodes together.
 class Wave {
  public:
-  Wave(const PolicyView& v, const BatchPolicy& pol, const envs::Family& f, const std::vector<Job>& jobs,
+  Wave(const run::Snapshot& v, const BatchPolicy& pol, const envs::Family& f, const std::vector<Job>& jobs,
        const std::vector<Row>& rows, const EvalOptions& opt, double target,
        std::map<int, std::vector<torch::Tensor>>& bodies)
       : v_(v),
@@ -307,7 +307,7 @@ class Wave {
     }
   }
 
-  const PolicyView& v_;
+  const run::Snapshot& v_;
   const BatchPolicy& pol_;
   const std::vector<Job>& jobs_;
   const std::vector<Row>& rows_;
@@ -382,7 +382,7 @@ double EvalResult::SuiteStd(const std::string& s) const {
   return Std(per_seed);
 }
 
-EvalResult Evaluate(const PolicyView& v, const data::Dataset& prompt_data, const EvalOptions& opt) {
+EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, const EvalOptions& opt) {
   opt.Validate();
   const auto t0 = std::chrono::steady_clock::now();
   torch::NoGradGuard ng;

@@ -76,6 +76,6 @@ struct EvalResult {
 
 // Evaluates `v` on the tasks of opt.split. Prompts (and unseen tasks' state statistics) come from
 // `prompt_data`, matched by task name. Deterministic for fixed seeds, any batching or threads.
-EvalResult Evaluate(const PolicyView& v, const data::Dataset& prompt_data, const EvalOptions& opt);
+EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, const EvalOptions& opt);
 
 }  // namespace harmodt::eval

@@ -8,11 +8,11 @@
 
 namespace harmodt::eval {
 
-train::Trainer::EvalHook PeriodicEval(const data::Dataset& prompt_data, const EvalOptions& opt,
-                                      const std::string& run_dir) {
-  return [&prompt_data, opt, run_dir](train::Trainer& t) {
+std::function<double(const run::Snapshot&)> PeriodicEval(const data::Dataset& prompt_data,
+                                                         const EvalOptions& opt, const std::string& run_dir) {
+  return [&prompt_data, opt, run_dir](const run::Snapshot& s) {
     torch::NoGradGuard ng;
-    const EvalResult r = Evaluate(ViewOf(t), prompt_data, opt);
+    const EvalResult r = Evaluate(s, prompt_data, opt);
     AppendEvalHistory(run_dir, r);
     return r.SuiteMean("train");
   };

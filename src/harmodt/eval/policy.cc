@@ -1,4 +1,4 @@
-// Batched inference with a per-episode prompt K/V cache (see policy.h); PolicyView helpers.
+// Batched inference with a per-episode prompt K/V cache (see policy.h); theta * M_i for inference.
 #include "harmodt/eval/policy.h"
 
 #include <torch/torch.h>
@@ -7,8 +7,6 @@
 
 #include "harmodt/core/error.h"
 #include "harmodt/masks/kernels.h"
-#include "harmodt/train/run_loader.h"
-#include "harmodt/train/trainer.h"
 
 namespace harmodt::eval {
 namespace {
@@ -39,42 +37,7 @@ torch::Tensor Attend(const torch::Tensor& q, const torch::Tensor& k, const torch
 
 }  // namespace
 
-PolicyView ViewOf(train::LoadedRun& run) {
-  PolicyView v;
-  v.model = run.model.get();
-  v.set = run.set.get();
-  v.masks = run.method.masked ? &run.masks : nullptr;
-  v.method = run.method;
-  v.cfg = run.cfg;
-  v.task_names = run.task_names;
-  v.stats = run.stats;
-  v.family = run.header.value("family", std::string());
-  v.return_scale = run.header.value("return_scale", 1.0);
-  v.target_return = run.header.value("target_return", 0.0);
-  v.step = run.header.value("step", int64_t{0});
-  return v;
-}
-
-PolicyView ViewOf(train::Trainer& t) {
-  PolicyView v;
-  const data::Dataset& ds = t.dataset();
-  v.model = t.model().get();
-  v.set = t.masked_set();
-  v.masks = t.method().masked ? &t.task_masks() : nullptr;
-  v.method = t.method();
-  v.cfg = t.config();
-  for (int i = 0; i < static_cast<int>(ds.tasks.size()); ++i) {
-    v.task_names.push_back(ds.tasks[i].name);
-    v.stats.push_back(t.sampler().stats(i));
-  }
-  v.family = ds.family;
-  v.return_scale = ds.return_scale;
-  v.target_return = ds.target_return;
-  v.step = t.step();
-  return v;
-}
-
-std::vector<torch::Tensor> MaskedBody(const PolicyView& v, const uint64_t* row) {
+std::vector<torch::Tensor> MaskedBody(const run::Snapshot& v, const uint64_t* row) {
   torch::NoGradGuard ng;
   const auto& body = v.model->BodyParams();
   std::vector<torch::Tensor> out;

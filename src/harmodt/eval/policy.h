@@ -16,37 +16,13 @@
 #include "harmodt/masks/masked_params.h"
 #include "harmodt/masks/task_masks.h"
 #include "harmodt/model/prompt_dt.h"
-#include "harmodt/train/config.h"
-#include "harmodt/train/method.h"
-
-namespace harmodt::train {
-struct LoadedRun;
-class Trainer;
-}  // namespace harmodt::train
+#include "harmodt/run/snapshot.h"
 
 namespace harmodt::eval {
 
-// What evaluation needs from a run, without the trainer: a LoadedRun (ViewOf) or a live trainer's
-// members (model(), masked_set(), task_masks(), config(), method(), sampler().stats(i)).
-struct PolicyView {
-  model::PromptDTImpl* model = nullptr;
-  const masks::MaskedParamSet* set = nullptr;  // null for unmasked methods
-  const masks::TaskMasks* masks = nullptr;     // null for unmasked methods
-  train::MethodSpec method;
-  train::RunConfig cfg;                 // resolved (method conditioning applied)
-  std::vector<std::string> task_names;  // trained tasks, in task-id order
-  std::vector<data::StateStats> stats;  // per trained task (as used in training)
-  std::string family;                   // env family ("cheetah-vel", "mt10", "mt50/<task>")
-  double return_scale = 1, target_return = 0;
-  int64_t step = 0;  // training step of the weights
-};
-PolicyView ViewOf(train::LoadedRun& run);
-// The live weights of a trainer (periodic evaluation during training); valid until its next step.
-PolicyView ViewOf(train::Trainer& t);
-
 // theta * M for one packed mask row (or theta when row == nullptr), in BodyParams() order.
 // Unmasked body tensors are the parameters themselves; masked ones are fresh tensors.
-std::vector<torch::Tensor> MaskedBody(const PolicyView& v, const uint64_t* row);
+std::vector<torch::Tensor> MaskedBody(const run::Snapshot& v, const uint64_t* row);
 
 // Per-layer prompt keys and values plus the additive key bias of padded prompt steps.
 struct PromptCache {

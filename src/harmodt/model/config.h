@@ -7,31 +7,35 @@
 namespace harmodt::model {
 
 struct ModelConfig {
-  std::string preset = "small";     // applied before other model.* overrides
-  int layers = 3;                   // transformer blocks
-  int heads = 1;                    // attention heads (embed % heads == 0)
-  int embed = 128;                  // embedding size D
-  int context = 20;                 // K: recent steps in the main sequence
-  int prompt_length = 5;            // K*: steps of the trajectory prompt (0 = no prompt)
-  double dropout = 0.1;             // on embeddings, attention probabilities and residual paths
-  std::string activation = "relu";  // relu | gelu (MLP nonlinearity)
-  int max_ep_len = 1000;            // rows of the timestep embedding tables
-  int task_embed_dim = 0;  // MTDT: size of the task-ID embedding concatenated to the state (0 = none)
-  bool return_conditioning = true;  // false (MTBC): the return-to-go input is replaced by zeros
+  std::string preset = "small";
+  int layers = 3;
+  int heads = 1;
+  int embed = 128;
+  int context = 20;
+  int prompt_length = 5;
+  double dropout = 0.1;
+  std::string activation = "relu";
+  int max_ep_len = 1000;
+  int task_embed_dim = 0;
+  bool return_conditioning = true;
 
   template <class V>
   void Visit(V& v) {
-    v("preset", preset, "paper (6 layers, 8 heads, 256) or small (3 layers, 1 head, 128)");
+    v("preset", preset,
+      "paper (6 layers, 8 heads, 256) or small (3 layers, 1 head, 128); applied before the other model.* "
+      "keys");
     v("layers", layers, "number of transformer blocks");
-    v("heads", heads, "attention heads per block");
+    v("heads", heads, "attention heads per block (embed % heads == 0)");
     v("embed", embed, "embedding size D");
     v("context", context, "K: number of recent steps in the input");
     v("prompt_length", prompt_length, "K*: steps of the trajectory prompt (0 disables the prompt)");
-    v("dropout", dropout, "dropout probability");
+    v("dropout", dropout, "dropout probability on embeddings, attention probabilities and residual paths");
     v("activation", activation, "MLP activation: relu or gelu");
-    v("max_ep_len", max_ep_len, "size of the timestep embedding table");
-    v("task_embed_dim", task_embed_dim, "MTDT task-ID embedding size (0 = none)");
-    v("return_conditioning", return_conditioning, "condition on the return-to-go (false for MTBC)");
+    v("max_ep_len", max_ep_len, "rows of the timestep embedding table (timesteps are clipped below it)");
+    v("task_embed_dim", task_embed_dim,
+      "MTDT: size of the task-ID embedding concatenated to the state (0 = none)");
+    v("return_conditioning", return_conditioning,
+      "condition on the return-to-go (false for MTBC: the input is zero)");
   }
 
   // Sets layers/heads/embed for a named preset; UsageError naming model.preset when unknown.

@@ -3,18 +3,17 @@
 #include <torch/torch.h>
 
 #include <atomic>
-#include <filesystem>
 #include <fstream>
-#include <optional>
 #include <sstream>
 
 #include "harmodt/core/atomic_file.h"
-#include "harmodt/core/progress.h"
+#include "harmodt/core/error.h"
 #include "harmodt/core/rng.h"
+#include "harmodt/core/torch_setup.h"
 #include "harmodt/masks/movement.h"
 #include "harmodt/masks/schedule.h"
-#include "harmodt/train/checkpoint.h"
-#include "harmodt/train/torch_setup.h"
+#include "harmodt/run/checkpoint.h"
+#include "harmodt/train/metrics_log.h"
 
 namespace harmodt::train {
 namespace {
@@ -30,41 +29,25 @@ torch::Tensor WrapLong(std::vector<int64_t>& v, std::vector<int64_t> shape, torc
   return dev.is_cpu() ? t : t.to(dev);
 }
 
-// Drops metrics lines written after `step` (an interrupted run resumes from its checkpoint).
-void TruncateMetrics(const std::string& path, int64_t step) {
-  std::ifstream in(path);
-  if (!in) return;
-  std::stringstream kept;
-  std::string line;
-  while (std::getline(in, line)) {
-    try {
-      auto j = nlohmann::json::parse(line);
-      if (j.value("step", int64_t{0}) <= step) kept << line << "\n";
-    } catch (const std::exception&) {
-      // a torn last line from a crash: drop it
-    }
-  }
-  in.close();
-  core::WriteFileAtomic(path, [&](std::ostream& o) { o << kept.str(); });
+template <class V>
+double MeanOf(const V& v) {
+  double s = 0;
+  for (auto x : v) s += static_cast<double>(x);
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
 }  // namespace
 
 void Trainer::RequestStop() { g_stop = true; }
 
-Trainer::Trainer(RunConfig cfg, const data::Dataset& ds)
+Trainer::Trainer(run::RunConfig cfg, const data::Dataset& ds)
     : cfg_(std::move(cfg)),
-      method_(ParseMethod(cfg_.method)),
+      method_(run::ParseMethod(cfg_.method)),
       ds_(ds),
-      device_(ParseDevice(cfg_.train.device)) {
+      device_(core::ParseDevice(cfg_.train.device)) {
   cfg_.Validate();
-  ConfigureTorch(cfg_.train.threads);
-  // Method-specific conditioning: MTDT has no prompt and a task-ID embedding.
-  if (!method_.prompt) cfg_.model.prompt_length = 0;
-  if (method_.task_id && cfg_.model.task_embed_dim == 0) cfg_.model.task_embed_dim = 32;
-  if (!method_.task_id) cfg_.model.task_embed_dim = 0;
-  cfg_.model.return_conditioning = method_.returns;  // MTBC: no return-to-go
-  cfg_.sampler.max_ep_len = cfg_.model.max_ep_len;
+  core::ConfigureTorch(cfg_.train.threads);
+  method_.Apply(cfg_);
   const int N = static_cast<int>(ds_.tasks.size());
 
   torch::manual_seed(core::DeriveSeed(cfg_.train.seed, core::kTagInit));
@@ -77,6 +60,7 @@ Trainer::Trainer(RunConfig cfg, const data::Dataset& ds)
     masks_ = masks::TaskMasks(N, set_->layers());
     masks_.InitErk(cfg_.masks.sparsity, static_cast<uint64_t>(cfg_.train.seed));
     masks_init_ = masks_;
+    inputs_ = std::make_unique<masks::UpdateInputsBuilder>(*set_, N);
   }
   masks::MaskedAdamW::Options o;
   o.weight_decay = cfg_.train.weight_decay;
@@ -134,101 +118,70 @@ double Trainer::TrainStep(int task) {
   return loss.item<double>();
 }
 
-void Trainer::EnsureBank() {
-  const int64_t n = set_ ? set_->size() : 0;
-  const size_t want = static_cast<size_t>(sampler_->num_tasks()) * n;
-  if (bank_.size() != want) bank_.assign(want, 0.0f);
+std::vector<std::vector<data::Batch>> Trainer::GradientBatches() {
+  std::vector<std::vector<data::Batch>> batches(sampler_->num_tasks());
+  for (int i = 0; i < sampler_->num_tasks(); ++i) {
+    batches[i].resize(cfg_.masks.grad_batches);
+    for (auto& b : batches[i]) sampler_->Sample(i, cfg_.train.batch_size, rng_, &b);
+  }
+  return batches;
 }
 
-double Trainer::TaskGradient(int task, const std::vector<data::Batch>& batches, bool masked, float* out) {
+double Trainer::TaskGradient(int task, const std::vector<data::Batch>& batches, const uint64_t* row,
+                             float* out) {
+  masks::MaskedParamSet& set = set_ ? *set_ : *dense_set_;
   // Gradients for mask updates and harmony are evaluated without dropout (eval mode).
   model_->eval();
-  const int64_t n = set_->size();
+  const int64_t n = set.size();
   std::fill(out, out + n, 0.0f);
   std::vector<float> tmp(n);
-  const uint64_t* row = masked ? masks_.row(task) : nullptr;
   double loss_sum = 0;
   for (const auto& b : batches) {
     const model::TensorBatch tb = ToTensors(b);
     opt_->ZeroGrad();
-    set_->ZeroGrad();
-    const std::vector<torch::Tensor>* override = row ? &set_->Bind(row) : nullptr;
+    set.ZeroGrad();
+    const std::vector<torch::Tensor>* override = row ? &set.Bind(row) : nullptr;
     auto loss = model::PromptDTImpl::Loss(model_->Forward(tb, override), tb);
     loss.backward();
     loss_sum += loss.item<double>();
     if (row) {
-      set_->Gather([&](int l) { return set_->Grad(l); }, row, tmp.data());  // g_bar_i = grad * M_i
+      set.Gather([&](int l) { return set.Grad(l); }, row, tmp.data());  // g_bar_i = grad * M_i
     } else {
-      set_->Gather([&](int l) { return set_->Param(l).grad(); }, nullptr, tmp.data());  // g_i = grad L(theta)
+      set.Gather([&](int l) { return set.Param(l).grad(); }, nullptr, tmp.data());  // g_i = grad L(theta)
     }
     for (int64_t j = 0; j < n; ++j) out[j] += tmp[j] / static_cast<float>(batches.size());
   }
   opt_->ZeroGrad();
-  set_->ZeroGrad();
+  set.ZeroGrad();
   return loss_sum / static_cast<double>(batches.size());
 }
 
 masks::MaskUpdateStats Trainer::UpdateMasks(int64_t t, masks::HarmonyResult* harmony) {
-  const int N = sampler_->num_tasks();
-  const int64_t n = set_->size();
-  EnsureBank();
-  // One set of batches per task, shared by g_bar_i and g_i.
-  std::vector<std::vector<data::Batch>> batches(N);
-  for (int i = 0; i < N; ++i) {
-    batches[i].resize(cfg_.masks.grad_batches);
-    for (auto& b : batches[i]) sampler_->Sample(i, cfg_.train.batch_size, rng_, &b);
-  }
-  std::vector<double> loss(N);
-  for (int i = 0; i < N; ++i)
-    loss[i] = TaskGradient(i, batches[i], /*masked=*/true, &bank_[static_cast<size_t>(i) * n]);
-  if (harmony) *harmony = masks::HarmonyScore(bank_.data(), N, n);
-  std::vector<float> theta(n);
-  set_->Gather([&](int l) { return set_->Param(l); }, nullptr, theta.data());
-
-  masks::MaskUpdateConfig mc;
-  mc.importance = method_.importance;
-  mc.form = masks::ParseScoreForm(cfg_.masks.score);
-  mc.lambda = cfg_.masks.lambda;
-  mc.agreement_weight = cfg_.masks.agreement_weight;
-  mc.gamma = cfg_.masks.gamma;
-  masks::MaskUpdateInputs in;
-  in.theta = theta.data();
-  in.g_bar = bank_.data();
-  in.loss = loss.data();
-  std::vector<float> dense(set_->size());
-  in.dense_grad = [&](int i) {
-    TaskGradient(i, batches[i], /*masked=*/false, dense.data());
-    return dense.data();
+  const auto batches = GradientBatches();
+  const masks::UpdateInputsBuilder::TaskGradientFn grad = [&](int i, const uint64_t* row, float* out) {
+    return TaskGradient(i, batches[i], row, out);
   };
+  inputs_->FillBank(&masks_, grad);  // g_bar_i and L_i for every task
+  if (harmony) *harmony = masks::HarmonyScore(inputs_->bank(), inputs_->num_tasks(), inputs_->size());
   const int64_t alpha = masks::AlphaT(t, cfg_.train.steps, cfg_.masks.eta_min, cfg_.masks.eta_max);
-  return masks::MaskUpdater(mc).Step(masks_, in, alpha);
+  return masks::MaskUpdater(cfg_.masks.Update(method_.importance)).Step(masks_, inputs_->Inputs(grad), alpha);
 }
 
 masks::HarmonyResult Trainer::Harmony() {
-  const int N = sampler_->num_tasks();
-  if (!set_) {  // unmasked methods: score over the same body tensors
-    set_ = std::make_unique<masks::MaskedParamSet>(model_->BodyParams(), cfg_.masks.scope);
+  if (!set_ && !dense_set_) {  // unmasked methods: score the dense gradients over the same tensors
+    dense_set_ = std::make_unique<masks::MaskedParamSet>(model_->BodyParams(), cfg_.masks.scope);
+    inputs_ = std::make_unique<masks::UpdateInputsBuilder>(*dense_set_, sampler_->num_tasks());
   }
-  EnsureBank();
-  const int64_t n = set_->size();
-  for (int i = 0; i < N; ++i) {
-    std::vector<data::Batch> b(cfg_.masks.grad_batches);
-    for (auto& x : b) sampler_->Sample(i, cfg_.train.batch_size, rng_, &x);
-    TaskGradient(i, b, method_.masked, &bank_[static_cast<size_t>(i) * n]);
-  }
-  auto r = masks::HarmonyScore(bank_.data(), N, n);
-  if (!method_.masked) set_.reset();
-  return r;
+  const auto batches = GradientBatches();
+  inputs_->FillBank(method_.masked ? &masks_ : nullptr, [&](int i, const uint64_t* row, float* out) {
+    return TaskGradient(i, batches[i], row, out);
+  });
+  return masks::HarmonyScore(inputs_->bank(), inputs_->num_tasks(), inputs_->size());
 }
 
 nlohmann::json Trainer::MaskInterval(int64_t t) {
   nlohmann::json rec{{"step", t}};
   nlohmann::json per_task;
-  auto mean_of = [](const auto& v) {
-    double s = 0;
-    for (auto x : v) s += static_cast<double>(x);
-    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-  };
   masks::HarmonyResult hr;
   if (method_.update_masks) {
     const auto st = UpdateMasks(t, &hr);
@@ -241,9 +194,9 @@ nlohmann::json Trainer::MaskInterval(int64_t t) {
       std::vector<double> a, i, share;
       for (const auto& d : st.diag)
         a.push_back(d.a_part), i.push_back(d.i_part), share.push_back(d.agreement_share);
-      rec["masks/a_part"] = mean_of(a);
-      rec["masks/i_part"] = mean_of(i);
-      rec["masks/agreement_share"] = mean_of(share);
+      rec["masks/a_part"] = MeanOf(a);
+      rec["masks/i_part"] = MeanOf(i);
+      rec["masks/agreement_share"] = MeanOf(share);
       per_task["a_part"] = a, per_task["i_part"] = i, per_task["agreement_share"] = share;
     }
   } else {
@@ -254,8 +207,8 @@ nlohmann::json Trainer::MaskInterval(int64_t t) {
   if (method_.masked) {
     const auto mv = masks::MeasureMovement(masks_, masks_init_);
     rec["masks/density"] = masks_.Density(0);
-    rec["masks/changed_since_init"] = mean_of(mv.changed_since_init);
-    rec["masks/self_overlap"] = mean_of(mv.self_overlap);
+    rec["masks/changed_since_init"] = MeanOf(mv.changed_since_init);
+    rec["masks/self_overlap"] = MeanOf(mv.self_overlap);
     rec["masks/pairwise_overlap"] = mv.pairwise_overlap;
     rec["masks/random_overlap"] = mv.random_overlap;
     per_task["changed_since_init"] = mv.changed_since_init;
@@ -265,135 +218,94 @@ nlohmann::json Trainer::MaskInterval(int64_t t) {
   return rec;
 }
 
+run::Snapshot Trainer::Snapshot() {
+  run::Snapshot s;
+  s.model = model_.get();
+  s.set = set_.get();
+  s.masks = method_.masked ? &masks_ : nullptr;
+  s.method = method_;
+  s.cfg = cfg_;
+  for (int i = 0; i < static_cast<int>(ds_.tasks.size()); ++i) {
+    s.task_names.push_back(ds_.tasks[i].name);
+    s.stats.push_back(sampler_->stats(i));
+  }
+  s.family = ds_.family;
+  s.return_scale = ds_.return_scale;
+  s.target_return = ds_.target_return;
+  s.step = step_;
+  return s;
+}
+
 void Trainer::SaveCheckpoint(const std::string& path) {
-  nlohmann::json h;
-  h["config"] = cfg_.ToJson();
-  h["step"] = step_;
-  h["optimizer_step"] = opt_->step();
+  run::Checkpoint c;
+  c.cfg = cfg_;
+  c.step = step_;
+  c.optimizer_step = opt_->step();
   std::ostringstream rs;
   rs << rng_;
-  h["rng"] = rs.str();
-  h["obs_dim"] = ds_.obs_dim;
-  h["act_dim"] = ds_.act_dim;
-  h["family"] = ds_.family;
-  h["return_scale"] = ds_.return_scale;
-  h["target_return"] = ds_.target_return;
-  h["horizon"] = ds_.horizon;
-  nlohmann::json tasks = nlohmann::json::array();
+  c.rng = rs.str();
+  c.obs_dim = ds_.obs_dim, c.act_dim = ds_.act_dim;
+  c.family = ds_.family;
+  c.return_scale = ds_.return_scale, c.target_return = ds_.target_return;
+  c.horizon = ds_.horizon;
   for (int i = 0; i < sampler_->num_tasks(); ++i) {
-    const auto& st = sampler_->stats(i);
-    tasks.push_back({{"name", ds_.tasks[i].name}, {"state_mean", st.mean}, {"state_std", st.std}});
+    c.task_names.push_back(ds_.tasks[i].name);
+    c.stats.push_back(sampler_->stats(i));
   }
-  h["tasks"] = tasks;
-  h["masked"] = method_.masked;
-  core::WriteFileAtomic(path, [&](std::ostream& o) {
-    CheckpointWriter w{o};
-    w.Header(h);
-    const auto& ps = opt_->params();
-    for (size_t k = 0; k < ps.size(); ++k) w.Tensor(ps[k].name, ps[k].tensor);
-    for (size_t k = 0; k < ps.size(); ++k) w.Tensor("adam.m." + ps[k].name, opt_->exp_avg()[k]);
-    for (size_t k = 0; k < ps.size(); ++k) w.Tensor("adam.v." + ps[k].name, opt_->exp_avg_sq()[k]);
-    if (method_.masked) w.Words("masks", masks_.bits());
-  });
+  c.masked = method_.masked;
+  if (method_.masked) c.mask_layers = masks_.layers();
+  c.Save(path, {opt_->params(), &opt_->exp_avg(), &opt_->exp_avg_sq(), &masks_.mutable_bits()});
 }
 
 void Trainer::LoadCheckpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  HARMODT_REQUIRE(in.good(), "cannot open checkpoint '{}'", path);
-  CheckpointReader r{in, path};
-  const nlohmann::json h = r.Header();
-  HARMODT_REQUIRE(h.value("obs_dim", -1) == ds_.obs_dim && h.value("act_dim", -1) == ds_.act_dim,
-                  "checkpoint '{}' was trained on obs/act dims {}/{}, the dataset has {}/{}", path,
-                  h.value("obs_dim", -1), h.value("act_dim", -1), ds_.obs_dim, ds_.act_dim);
-  HARMODT_REQUIRE(h["config"].value("method", "") == cfg_.method, "checkpoint '{}' is a {} run, not {}", path,
-                  h["config"].value("method", ""), cfg_.method);
-  const auto& ps = opt_->params();
-  for (size_t k = 0; k < ps.size(); ++k) {
-    torch::Tensor t = ps[k].tensor;
-    r.Tensor(ps[k].name, t);
-  }
-  for (size_t k = 0; k < ps.size(); ++k) r.Tensor("adam.m." + ps[k].name, opt_->exp_avg()[k]);
-  for (size_t k = 0; k < ps.size(); ++k) r.Tensor("adam.v." + ps[k].name, opt_->exp_avg_sq()[k]);
-  if (method_.masked) {
-    auto words = r.Words("masks");
-    HARMODT_REQUIRE(words.size() == masks_.bits().size(), "checkpoint '{}': masks have {} words, expected {}",
-                    path, words.size(), masks_.bits().size());
-    masks_.mutable_bits() = std::move(words);
-  }
-  step_ = h.at("step").get<int64_t>();
-  opt_->set_step(h.at("optimizer_step").get<int64_t>());
-  std::istringstream rs(h.at("rng").get<std::string>());
+  const run::Checkpoint c = run::Checkpoint::ReadHeader(path);
+  HARMODT_REQUIRE(c.obs_dim == ds_.obs_dim && c.act_dim == ds_.act_dim,
+                  "checkpoint '{}' was trained on obs/act dims {}/{}, the dataset has {}/{}", path, c.obs_dim,
+                  c.act_dim, ds_.obs_dim, ds_.act_dim);
+  HARMODT_REQUIRE(c.cfg.method == cfg_.method, "checkpoint '{}' is a {} run, not {}", path, c.cfg.method,
+                  cfg_.method);
+  c.LoadTensors(path, {opt_->params(), &opt_->exp_avg(), &opt_->exp_avg_sq(),
+                       method_.masked ? &masks_.mutable_bits() : nullptr});
+  step_ = c.step;
+  opt_->set_step(c.optimizer_step);
+  std::istringstream rs(c.rng);
   rs >> rng_;
 }
 
 void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_at) {
-  namespace fs = std::filesystem;
-  fs::create_directories(out_dir);
-  const std::string ckpt = out_dir + "/checkpoint", metrics_path = out_dir + "/metrics.jsonl";
-  const std::string history_path = out_dir + "/eval_history.jsonl";
-  if (fs::exists(ckpt)) {
-    LoadCheckpoint(ckpt);
-    TruncateMetrics(metrics_path, step_);
-    TruncateMetrics(history_path, step_);
+  const RunFiles files(out_dir);
+  if (std::ifstream(files.checkpoint).good()) {
+    LoadCheckpoint(files.checkpoint);
+    files.TruncateAfter(step_);
     std::fprintf(stderr, "resuming %s from step %lld\n", out_dir.c_str(), static_cast<long long>(step_));
   } else {
-    std::remove(metrics_path.c_str());
-    std::remove(history_path.c_str());
+    files.RemoveLogs();
   }
-  core::WriteFileAtomic(out_dir + "/config.json",
-                        [&](std::ostream& o) { o << cfg_.ToJson().dump(2) << "\n"; });
-  std::ofstream metrics(metrics_path, std::ios::app);
+  core::WriteFileAtomic(files.config, [&](std::ostream& o) { o << cfg_.ToJson().dump(2) << "\n"; });
   const int64_t E = cfg_.train.steps;
   const int64_t until = (stop_at > 0 && stop_at < E) ? stop_at : E;
-  std::optional<core::Progress> bar;  // none when show_progress is false (tests, --quiet)
-  if (show_progress) bar.emplace("train " + cfg_.method, until);
-  double loss_acc = 0;
-  int64_t loss_n = 0;
-  auto t_last = std::chrono::steady_clock::now();
-  int64_t step_last = step_;
+  MetricsLog log(files.metrics, show_progress ? "train " + cfg_.method : "", until, step_);
+  const auto due = [](int64_t t, int64_t every) { return every > 0 && t % every == 0; };
   g_stop = false;
-  std::string eval_note;  // latest periodic evaluation, shown on the bar
-  while (step_ < until && !g_stop) {
-    const int task = NextTask();
-    const double loss = TrainStep(task);
-    loss_acc += loss, ++loss_n;
+  while (step_ < until && !g_stop) {  // Algorithm 1, training stage
+    const int task = NextTask();      // the task of this iteration
+    log.AddLoss(TrainStep(task));     // theta <- AdamW on grad L_i(theta * M_i), inside M_i (eq. 9)
     const int64_t t = step_;
-    if (t % cfg_.masks.interval == 0) {
-      metrics << MaskInterval(t).dump() << "\n";
-    } else if (cfg_.masks.harmony_every > 0 && t % cfg_.masks.harmony_every == 0) {
-      metrics << nlohmann::json{{"step", t}, {"masks/harmony", Harmony().averaged}}.dump() << "\n";
-    }
-    const int64_t ev = cfg_.train.eval_every;
-    if (eval_hook_ && ev > 0 && (t % ev == 0 || t == E)) {
-      const double mean = eval_hook_(*this);
-      metrics << nlohmann::json{{"step", t}, {"eval/mean", mean}}.dump() << "\n";
-      eval_note = fmt::format(" eval {:.3f}", mean);
-    }
-    if (t % cfg_.train.log_every == 0 || t == until) {
-      auto now = std::chrono::steady_clock::now();
-      const double dt = std::chrono::duration<double>(now - t_last).count();
-      const double ips = dt > 0 ? (t - step_last) / dt : 0;
-      t_last = now, step_last = t;
-      const double mean_loss = loss_acc / std::max<int64_t>(1, loss_n);
-      metrics << nlohmann::json{{"step", t},
-                                {"task", task},
-                                {"train/loss", mean_loss},
-                                {"train/lr", LearningRate(t)},
-                                {"perf/it_per_s", ips}}
-                     .dump()
-              << "\n";
-      metrics.flush();
-      if (bar) bar->Update(t, fmt::format("loss {:.4f} lr {:.2e}{}", mean_loss, LearningRate(t), eval_note));
-      loss_acc = 0, loss_n = 0;
-    }
-    if (t % cfg_.train.checkpoint_every == 0 && t < E) {
-      metrics.flush();
-      SaveCheckpoint(ckpt);
+    if (due(t, cfg_.masks.interval))  // Algorithm 2 (HarmoDT-F/M), harmony and diagnostics (all)
+      log.Write(MaskInterval(t));
+    else if (due(t, cfg_.masks.harmony_every))
+      log.Write({{"step", t}, {"masks/harmony", Harmony().averaged}});
+    if (eval_hook_ && cfg_.train.eval_every > 0 && (due(t, cfg_.train.eval_every) || t == E))
+      log.Eval(t, eval_hook_(Snapshot()));
+    if (due(t, cfg_.train.log_every) || t == until) log.Train(t, task, LearningRate(t));
+    if (due(t, cfg_.train.checkpoint_every) && t < E) {
+      log.Flush();
+      SaveCheckpoint(files.checkpoint);
     }
   }
-  metrics.flush();
-  SaveCheckpoint(ckpt);
-  if (bar) bar->Finish();
+  log.Flush();
+  SaveCheckpoint(files.checkpoint);
+  log.Finish();
   if (g_stop)
     std::fprintf(stderr, "stopped at step %lld; checkpoint written, rerun to resume\n",
                  static_cast<long long>(step_));

@@ -17,26 +17,29 @@
 #include "harmodt/masks/mask_updater.h"
 #include "harmodt/masks/masked_params.h"
 #include "harmodt/masks/task_masks.h"
+#include "harmodt/masks/update_inputs.h"
 #include "harmodt/model/prompt_dt.h"
-#include "harmodt/train/config.h"
-#include "harmodt/train/method.h"
+#include "harmodt/run/config.h"
+#include "harmodt/run/method.h"
+#include "harmodt/run/snapshot.h"
 
 namespace harmodt::train {
 
 class Trainer {
  public:
   // Builds model, masks (ERK), optimiser and sampler; `ds` must outlive the trainer.
-  Trainer(RunConfig cfg, const data::Dataset& ds);
+  Trainer(run::RunConfig cfg, const data::Dataset& ds);
 
   // Trains until `cfg.train.steps` (or until `stop_at` when 0 < stop_at < steps, e.g. to split a
   // long run into sessions), writing into `out_dir` (config.json, metrics.jsonl, checkpoint).
   // Resumes from out_dir/checkpoint when present. `show_progress` draws a bar.
   void Run(const std::string& out_dir, bool show_progress = true, int64_t stop_at = 0);
-  // Periodic online evaluation (train.eval_every > 0): Run calls `hook` every eval_every steps and
-  // at the last step, logs {"step", "eval/mean"} with the returned suite mean into metrics.jsonl
-  // and shows it on the progress bar. The hook (the CLI's, which owns the environments) writes
-  // DIR/eval_history.jsonl; Run truncates that file with metrics.jsonl on resume.
-  using EvalHook = std::function<double(Trainer&)>;
+  // Periodic online evaluation (train.eval_every > 0): Run calls `hook` with a Snapshot of the live
+  // weights every eval_every steps and at the last step, logs {"step", "eval/mean"} with the
+  // returned suite mean into metrics.jsonl and shows it on the progress bar. The hook (the CLI's,
+  // which owns the environments) writes DIR/eval_history.jsonl; Run truncates that file with
+  // metrics.jsonl on resume.
+  using EvalHook = std::function<double(const run::Snapshot&)>;
   void SetEvalHook(EvalHook hook) { eval_hook_ = std::move(hook); }
 
   // One training iteration (already counted in step()) on `task`; returns the loss.
@@ -53,15 +56,18 @@ class Trainer {
   void SaveCheckpoint(const std::string& path);
   void LoadCheckpoint(const std::string& path);
 
+  // The live weights for inference (periodic evaluation); valid until the next step.
+  run::Snapshot Snapshot();
+
   int64_t step() const { return step_; }
   int NextTask();
   double LearningRate(int64_t t) const;
   model::PromptDT& model() { return model_; }
   masks::TaskMasks& task_masks() { return masks_; }
   const masks::MaskedParamSet* masked_set() const { return set_.get(); }
-  const MethodSpec& method() const { return method_; }
+  const run::MethodSpec& method() const { return method_; }
   masks::MaskedAdamW& optimizer() { return *opt_; }
-  const RunConfig& config() const { return cfg_; }
+  const run::RunConfig& config() const { return cfg_; }
   const data::SegmentSampler& sampler() const { return *sampler_; }
   const data::Dataset& dataset() const { return ds_; }
   // Requests a clean stop (checkpoint, then return) at the next iteration (e.g. from SIGINT).
@@ -69,24 +75,27 @@ class Trainer {
 
  private:
   model::TensorBatch ToTensors(const data::Batch& b) const;
-  // Fills bank_ row i with task i's gradient over `batches` (masked or dense); returns mean loss.
-  double TaskGradient(int task, const std::vector<data::Batch>& batches, bool masked, float* out);
-  void EnsureBank();
+  // Task `task`'s gradient over `batches` into out [n]: masked by `row` (g_bar_i) or dense (g_i, row
+  // null), without dropout; returns the mean loss.
+  double TaskGradient(int task, const std::vector<data::Batch>& batches, const uint64_t* row, float* out);
+  // One set of grad_batches batches per task from the sampler (shared by g_bar_i and g_i).
+  std::vector<std::vector<data::Batch>> GradientBatches();
 
-  RunConfig cfg_;
-  MethodSpec method_;
+  run::RunConfig cfg_;
+  run::MethodSpec method_;
   const data::Dataset& ds_;
   torch::Device device_;
   model::PromptDT model_{nullptr};
   std::unique_ptr<data::SegmentSampler> sampler_;
-  std::unique_ptr<masks::MaskedParamSet> set_;
+  std::unique_ptr<masks::MaskedParamSet> set_;          // masked methods
+  std::unique_ptr<masks::MaskedParamSet> dense_set_;    // unmasked methods: the same tensors, for harmony
+  std::unique_ptr<masks::UpdateInputsBuilder> inputs_;  // over set_ or dense_set_
   masks::TaskMasks masks_;
   masks::TaskMasks masks_init_;  // the ERK initialisation (for mask movement), rebuilt from the seed
   std::unique_ptr<masks::MaskedAdamW> opt_;
   std::mt19937_64 rng_;
   int64_t step_ = 0;
-  data::Batch batch_;        // reused sampling buffer
-  std::vector<float> bank_;  // [N, n] per-task gradients for mask updates / harmony
+  data::Batch batch_;  // reused sampling buffer
   EvalHook eval_hook_;
 };
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace harmodt::train {
+namespace harmodt::sweep {
 
 // The sweep's settings, one field per `harmodt sweep` flag (error messages name the flags).
 struct SweepSpec {
@@ -30,4 +30,4 @@ struct SweepSpec {
 // log) or on Ctrl-C / SIGTERM (exit 130, after the running trainings checkpointed).
 void RunSweep(const SweepSpec& spec);
 
-}  // namespace harmodt::train
+}  // namespace harmodt::sweep

@@ -6,7 +6,7 @@ namespace c10 {
 struct Device;
 }
 
-namespace harmodt::train {
+namespace harmodt::core {
 
 // Sets OMP, OpenBLAS and LibTorch intra-op threads to `threads` (<= 0: all cores) and
 // inter-op threads to 1. Returns the count used. Safe to call more than once.
@@ -19,4 +19,4 @@ std::string BlasCore();
 // Parses "cpu" or "cuda[:N]"; UsageError naming `flag` if unknown or CUDA is unavailable.
 c10::Device ParseDevice(const std::string& text, const std::string& flag = "--device");
 
-}  // namespace harmodt::train
+}  // namespace harmodt::core

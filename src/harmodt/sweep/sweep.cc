@@ -3,7 +3,7 @@
 // resumes from the run's checkpoint) and then `eval`, `jobs` points at once. Finished points
 // (eval.json) are skipped; DIR/sweep.json lists every point and its status and each run holds
 // sweep_point.json, which the report reads for its ablation figures.
-#include "harmodt/train/sweep.h"
+#include "harmodt/sweep/sweep.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -25,9 +25,9 @@
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/progress.h"
-#include "harmodt/train/config.h"
+#include "harmodt/run/config.h"
 
-namespace harmodt::train {
+namespace harmodt::sweep {
 namespace {
 
 namespace fs = std::filesystem;
@@ -219,7 +219,7 @@ void Validate(const SweepSpec& a, const std::vector<std::string>& methods, const
   HARMODT_REQUIRE(a.threads >= -1, "--threads must be >= 0 (got {})", a.threads);
   HARMODT_REQUIRE(!grid.empty(), "--grid: give at least one KEY=V1,V2,...");
   auto base = [&](const std::string& method) {
-    train::RunConfig cfg;
+    run::RunConfig cfg;
     cfg.method = method;
     cfg.data = a.data;
     return cfg;
@@ -230,12 +230,12 @@ void Validate(const SweepSpec& a, const std::vector<std::string>& methods, const
     HARMODT_REQUIRE(known.count(g.key), "--grid {}: unknown config key (see `harmodt train --help-config`)",
                     g.key);
   for (const auto& m : methods) {
-    train::RunConfig cfg = base(m);
+    run::RunConfig cfg = base(m);
     cfg.ApplyOverrides(a.sets);  // errors name the --set key
     cfg.Validate();              // and the method
   }
   for (const auto& c : combos) {
-    train::RunConfig cfg = base(methods[0]);
+    run::RunConfig cfg = base(methods[0]);
     std::vector<std::string> sets = a.sets;
     for (const auto& [k, v] : c) sets.push_back(k + "=" + v);
     try {
@@ -500,4 +500,4 @@ void RunSweep(const SweepSpec& a) {
   std::printf("report: harmodt report %s/*/*/s*/ --out %s/report\n", a.out.c_str(), a.out.c_str());
 }
 
-}  // namespace harmodt::train
+}  // namespace harmodt::sweep

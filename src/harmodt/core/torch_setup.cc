@@ -1,4 +1,4 @@
-#include "harmodt/train/torch_setup.h"
+#include "harmodt/core/torch_setup.h"
 
 #include <dlfcn.h>
 #include <torch/torch.h>
@@ -6,7 +6,7 @@
 #include "harmodt/core/error.h"
 #include "harmodt/core/threads.h"
 
-namespace harmodt::train {
+namespace harmodt::core {
 
 int ConfigureTorch(int threads) {
   int n = core::SetOmpThreads(threads);
@@ -45,4 +45,4 @@ c10::Device ParseDevice(const std::string& text, const std::string& flag) {
   core::FailUsage("{} {}: expected cpu, cuda or cuda:N", flag, text);
 }
 
-}  // namespace harmodt::train
+}  // namespace harmodt::core

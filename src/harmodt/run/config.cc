@@ -1,13 +1,14 @@
-#include "harmodt/train/config.h"
+#include "harmodt/run/config.h"
 
 #include <fmt/format.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "harmodt/masks/mask_updater.h"
-#include "harmodt/train/method.h"
+#include "harmodt/run/method.h"
 
-namespace harmodt::train {
+namespace harmodt::run {
 
 std::vector<std::string> RunConfig::Warnings() const {
   std::vector<std::string> w;
@@ -25,21 +26,6 @@ std::vector<std::string> RunConfig::Warnings() const {
                     "masks.interval so that several updates happen",
                     masks.interval, train.steps, method));
   return w;
-}
-
-void MaskConfig::Validate() const {
-  HARMODT_REQUIRE(sparsity >= 0 && sparsity < 1, "masks.sparsity must be in [0, 1) (got {})", sparsity);
-  HARMODT_REQUIRE(interval >= 1, "masks.interval must be >= 1 (got {})", interval);
-  HARMODT_REQUIRE(eta_min >= 0 && eta_max >= eta_min,
-                  "masks.eta_min/eta_max: need 0 <= eta_min <= eta_max (got {}, {})", eta_min, eta_max);
-  HARMODT_REQUIRE(lambda >= 0, "masks.lambda must be >= 0 (got {})", lambda);
-  HARMODT_REQUIRE(scope == "blocks" || scope == "block_weights",
-                  "masks.scope '{}': expected blocks or block_weights", scope);
-  HARMODT_REQUIRE(grad_batches >= 1, "masks.grad_batches must be >= 1 (got {})", grad_batches);
-  HARMODT_REQUIRE(unseen_threshold >= 0, "masks.unseen_threshold must be >= 0");
-  HARMODT_REQUIRE(harmony_every >= 0, "masks.harmony_every must be >= 0");
-  masks::ParseScoreForm(score, "masks.score");
-  HARMODT_REQUIRE(gamma >= 0, "masks.gamma must be >= 0 (got {})", gamma);
 }
 
 void TrainConfig::Validate() const {
@@ -92,6 +78,24 @@ void RunConfig::ApplyJson(const nlohmann::json& j) {
   }
 }
 
+void RunConfig::ApplyFile(const std::string& path, const std::string& flag) {
+  std::ifstream in(path);
+  HARMODT_REQUIRE(in.good(), "{} '{}': cannot open file", flag, path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    core::FailUsage("{} '{}': not valid JSON ({})", flag, path, e.what());
+  }
+  try {
+    ApplyJson(j);
+  } catch (const core::UsageError& e) {
+    core::FailUsage("{} '{}': {}", flag, path, e.what());
+  } catch (const nlohmann::json::exception& e) {
+    core::FailUsage("{} '{}': a value has the wrong type ({})", flag, path, e.what());
+  }
+}
+
 void RunConfig::ApplyOverrides(const std::vector<std::string>& sets) {
   std::vector<core::Override> parsed;
   for (const auto& s : sets) parsed.push_back(core::ParseOverride(s));
@@ -130,4 +134,4 @@ std::vector<core::FieldInfo> RunConfig::List() {
   return out;
 }
 
-}  // namespace harmodt::train
+}  // namespace harmodt::run

@@ -1,9 +1,9 @@
 // Settings that are valid but waste a run are named in warnings (the defaults of a short run).
 #include <gtest/gtest.h>
 
-#include "harmodt/train/config.h"
+#include "harmodt/run/config.h"
 
-namespace harmodt::train {
+namespace harmodt::run {
 namespace {
 
 TEST(ConfigWarnings, ShortRunWithPaperDefaultsIsWarnedAbout) {
@@ -21,4 +21,4 @@ TEST(ConfigWarnings, ShortRunWithPaperDefaultsIsWarnedAbout) {
 }
 
 }  // namespace
-}  // namespace harmodt::train
+}  // namespace harmodt::run

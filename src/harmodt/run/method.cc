@@ -1,8 +1,9 @@
-#include "harmodt/train/method.h"
+#include "harmodt/run/method.h"
 
 #include "harmodt/core/error.h"
+#include "harmodt/run/config.h"
 
-namespace harmodt::train {
+namespace harmodt::run {
 
 MethodSpec ParseMethod(const std::string& name) {
   MethodSpec m;
@@ -29,4 +30,12 @@ MethodSpec ParseMethod(const std::string& name) {
   return m;
 }
 
-}  // namespace harmodt::train
+void MethodSpec::Apply(RunConfig& cfg) const {
+  if (!prompt) cfg.model.prompt_length = 0;
+  if (task_id && cfg.model.task_embed_dim == 0) cfg.model.task_embed_dim = kDefaultTaskEmbedDim;
+  if (!task_id) cfg.model.task_embed_dim = 0;
+  cfg.model.return_conditioning = returns;
+  cfg.sampler.max_ep_len = cfg.model.max_ep_len;
+}
+
+}  // namespace harmodt::run

@@ -12,7 +12,13 @@
 
 #include "harmodt/masks/mask_updater.h"
 
-namespace harmodt::train {
+namespace harmodt::run {
+
+struct RunConfig;
+
+// MTDT's and MTBC's task-ID embedding size when model.task_embed_dim is left at 0 (the size the
+// reference code uses for its task embedding).
+constexpr int kDefaultTaskEmbedDim = 32;
 
 struct MethodSpec {
   std::string name;
@@ -22,9 +28,15 @@ struct MethodSpec {
   bool prompt = true;    // condition on a trajectory prompt
   bool task_id = false;  // condition on a task-ID embedding (MTDT, MTBC)
   bool returns = true;   // condition on the return-to-go (false: MTBC)
+
+  // Resolves the method's conditioning in `cfg`: no prompt (prompt_length 0) without a prompt, a
+  // task-ID embedding (kDefaultTaskEmbedDim unless set) with a task ID and none without, the
+  // return-to-go input on or off, and the sampler's timestep clip at the model's table size.
+  // Idempotent: a resolved config (e.g. from a checkpoint) is left as it is.
+  void Apply(RunConfig& cfg) const;
 };
 
 // UsageError naming --method for unknown names.
 MethodSpec ParseMethod(const std::string& name);
 
-}  // namespace harmodt::train
+}  // namespace harmodt::run

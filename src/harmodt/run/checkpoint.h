@@ -1,0 +1,62 @@
+// The checkpoint of a run, and the only place that knows its file format:
+//   magic "HARMODT-CKPT", format version (uint32), a JSON header (the fields of Checkpoint below),
+//   then the named float32 tensors theta, adam.m.*, adam.v.* (model AllParams() order) and, for
+//   masked methods, the packed task masks ("masks").
+// Written atomically (temporary file + rename); reading checks magic, version, names and shapes and
+// names the file and key on any error (UsageError, exit 2).
+#pragma once
+#include <torch/types.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "harmodt/data/dataset.h"
+#include "harmodt/masks/task_masks.h"
+#include "harmodt/model/prompt_dt.h"
+#include "harmodt/run/config.h"
+
+namespace harmodt::run {
+
+constexpr uint32_t kCheckpointVersion = 1;
+
+// The tensors of a checkpoint, by reference: Save reads them, LoadTensors writes into them (names
+// and shapes must match).
+struct CheckpointTensors {
+  std::vector<model::NamedParam> params;         // theta, in model AllParams() order
+  std::vector<torch::Tensor>* adam_m = nullptr;  // Adam moments per parameter; on load, null = skip
+  std::vector<torch::Tensor>* adam_v = nullptr;
+  std::vector<uint64_t>* masks = nullptr;  // packed task masks (masked methods only)
+};
+
+struct Checkpoint {
+  RunConfig cfg;  // resolved (MethodSpec::Apply done)
+  int64_t step = 0;
+  int64_t optimizer_step = 0;
+  std::string rng;  // the sampler's std::mt19937_64 state, as text
+  int obs_dim = 0, act_dim = 0;
+  std::string family;
+  double return_scale = 1, target_return = 0;
+  int64_t horizon = 0;
+  std::vector<std::string> task_names;  // in task-id order
+  std::vector<data::StateStats> stats;  // per task, as used in training
+  bool masked = false;
+  // The masked set's layers (name, shape), so tools read the masks without building a model.
+  // Empty for unmasked methods, and in checkpoints written before this field existed.
+  std::vector<masks::LayerInfo> mask_layers;
+
+  // Writes this header and the tensors of `t` to `path` atomically.
+  void Save(const std::string& path, const CheckpointTensors& t) const;
+  // The header of `path` (a checkpoint file).
+  static Checkpoint ReadHeader(const std::string& path);
+  // Reads the tensors of `path` into `t` (the header is read again and must match this one's step).
+  void LoadTensors(const std::string& path, const CheckpointTensors& t) const;
+  // The task masks of a masked run's checkpoint, without reading (or building) the model: the
+  // tensors are skipped. Needs mask_layers (see above); UsageError naming the file otherwise.
+  masks::TaskMasks ReadMasks(const std::string& path) const;
+};
+
+// `path` is a run folder (its checkpoint file) or a checkpoint file.
+std::string CheckpointFile(const std::string& path);
+
+}  // namespace harmodt::run

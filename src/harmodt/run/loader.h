@@ -1,0 +1,37 @@
+// Loads a finished (or in-progress) training run from its checkpoint for inference tools: the
+// model weights, the task masks, the config, task names and normalisation statistics. The
+// optimiser state is skipped.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "harmodt/masks/masked_params.h"
+#include "harmodt/masks/task_masks.h"
+#include "harmodt/model/prompt_dt.h"
+#include "harmodt/run/checkpoint.h"
+#include "harmodt/run/method.h"
+#include "harmodt/run/snapshot.h"
+
+namespace harmodt::run {
+
+struct LoadedRun {
+  Checkpoint header;  // header.cfg is resolved (method conditioning applied)
+  MethodSpec method;
+  model::PromptDT model{nullptr};
+  std::unique_ptr<masks::MaskedParamSet> set;  // null for unmasked methods
+  masks::TaskMasks masks;                      // empty for unmasked methods
+
+  const RunConfig& cfg() const { return header.cfg; }
+  const std::vector<std::string>& task_names() const { return header.task_names; }
+  // Valid while this LoadedRun lives (it points at model, set and masks).
+  run::Snapshot Snapshot();
+};
+
+// `path` is a run folder (reads path/checkpoint) or a checkpoint file. UsageError naming the file.
+LoadedRun LoadRun(const std::string& path);
+
+// The task masks of a masked run (`path` as for LoadRun) and its header, without building the model
+// when the checkpoint records its mask layout (older checkpoints are loaded whole).
+masks::TaskMasks LoadMasks(const std::string& path, Checkpoint* header = nullptr);
+
+}  // namespace harmodt::run

@@ -1,0 +1,49 @@
+// The files of a training run's folder and its metrics.jsonl log: every record the trainer writes
+// goes through MetricsLog, which also keeps the loss window, the throughput and the progress bar.
+#pragma once
+#include <chrono>
+#include <cstdint>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "harmodt/core/progress.h"
+
+namespace harmodt::train {
+
+struct RunFiles {
+  explicit RunFiles(const std::string& dir);
+  std::string dir, checkpoint, metrics, eval_history, config;
+  // Drops the log lines written after `step` (a run resumes from its checkpoint at `step`).
+  void TruncateAfter(int64_t step) const;
+  // Removes the logs of an earlier, abandoned run (a fresh start without a checkpoint).
+  void RemoveLogs() const;
+};
+
+class MetricsLog {
+ public:
+  // Appends to `path`. `bar_label` empty: no progress bar (tests, --quiet); otherwise a bar to `total`.
+  MetricsLog(const std::string& path, const std::string& bar_label, int64_t total, int64_t step);
+
+  void Write(const nlohmann::json& record);
+  void AddLoss(double loss) { loss_sum_ += loss, ++loss_n_; }
+  // The periodic evaluation's suite mean at step t (also shown on the bar).
+  void Eval(int64_t t, double mean);
+  // The train record at step t: mean loss since the last one, learning rate and iterations per
+  // second; redraws the bar and flushes.
+  void Train(int64_t t, int task, double lr);
+  void Flush() { out_.flush(); }
+  void Finish();
+
+ private:
+  std::ofstream out_;
+  std::optional<core::Progress> bar_;
+  double loss_sum_ = 0;
+  int64_t loss_n_ = 0;
+  int64_t last_step_;
+  std::chrono::steady_clock::time_point last_time_;
+  std::string eval_note_;
+};
+
+}  // namespace harmodt::train
