@@ -3,6 +3,9 @@
 // (batch-1 forward of the full prompt + left-padded K context every step, the reference's way).
 // Untrained weights (speed does not depend on them); cheetah-vel envs (K = 20, K* = 5: 75 tokens).
 // HARMODT_BENCH_STEPS (default 60) steps per episode, HARMODT_BENCH_THREADS (default 2).
+// Second table, the shape users evaluate at (issue 12): the paper preset on MT50, 50 tasks x 10
+// episodes, in waves of 10, 25 and 50 tasks (100 to 500 rows per forward), HARMODT_BENCH_MT50_STEPS
+// (default 30) steps per episode; 0 skips it.
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
@@ -120,6 +123,26 @@ int main() {
                   single_cache, batch_plain, batch_cache, batch_cache / single_plain);
       std::fflush(stdout);
     }
+  }
+  const int mt50_steps = EnvInt("HARMODT_BENCH_MT50_STEPS", 30);
+  if (mt50_steps <= 0) return 0;
+  const envs::Family& mt50 = envs::FindFamily("mt50");
+  const data::Dataset ds50 = PromptData(mt50, static_cast<int>(mt50.train_tasks.size()));
+  std::printf(
+      "\nmt50, paper preset: %zu tasks x 10 episodes, %d steps per episode, %d threads (policy-steps/s)\n",
+      ds50.tasks.size(), mt50_steps, threads);
+  std::printf("%-10s %12s %12s %12s\n", "method", "wave10", "wave25", "wave50");
+  for (const char* method : {"harmodt-f", "prompt-dt"}) {
+    auto s = MakeSetup(mt50, ds50, "paper", method);
+    std::printf("%-10s", method);
+    for (int wave : {10, 25, 50}) {
+      eval::EvalOptions o;
+      o.episodes = 10, o.max_steps = mt50_steps, o.threads = threads, o.wave_tasks = wave;
+      const eval::EvalResult r = eval::Evaluate(s->view, ds50, o);
+      std::printf(" %12.1f", r.policy_steps / r.wall_s);
+      std::fflush(stdout);
+    }
+    std::printf("\n");
   }
   return 0;
 }

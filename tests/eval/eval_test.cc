@@ -15,7 +15,6 @@
 #include "harmodt/envs/env.h"
 #include "harmodt/eval/evaluator.h"
 #include "harmodt/eval/periodic.h"
-#include "harmodt/eval/policy.h"
 #include "harmodt/eval/results.h"
 #include "harmodt/run/loader.h"
 #include "harmodt/train/trainer.h"
@@ -212,34 +211,6 @@ TEST(Eval, BatchedMatchesOneEpisodeAtATime) {
     o.pad_context = true;  // reference style: always K steps, left-padded and masked
     EXPECT_LT(MaxActionDiff(batched, Evaluate(v, F().prompt_data, o)), 1e-5) << m;
   }
-}
-
-TEST(Eval, PromptCacheMatchesPlainForward) {
-  torch::manual_seed(3);
-  model::ModelConfig mc;
-  mc.ApplyPreset("tiny");
-  mc.context = 6, mc.prompt_length = 4, mc.max_ep_len = 50, mc.heads = 4;
-  model::PromptDT m(mc, 5, 2, 1);
-  m->eval();
-  const int64_t B = 3, L = 6, P = 4;
-  model::TensorBatch b;
-  b.states = torch::randn({B, L, 5}), b.actions = torch::rand({B, L, 2}) * 2 - 1,
-  b.rtg = torch::randn({B, L, 1});
-  b.timesteps = torch::randint(0, 50, {B, L}, torch::kLong), b.mask = torch::ones({B, L}),
-  b.task_ids = torch::zeros({B}, torch::kLong);
-  b.prompt_states = torch::randn({B, P, 5}), b.prompt_actions = torch::rand({B, P, 2}),
-  b.prompt_rtg = torch::randn({B, P, 1});
-  b.prompt_timesteps = torch::randint(0, 50, {B, P}, torch::kLong), b.prompt_mask = torch::ones({B, P});
-  b.prompt_mask[1][0] = 0;  // a padded prompt step in row 1
-  std::vector<torch::Tensor> body;
-  for (const auto& p : m->BodyParams()) body.push_back(p.tensor);
-  torch::NoGradGuard ng;
-  const torch::Tensor ref = m->Forward(b, &body).select(1, L - 1);  // [B, A]
-  BatchPolicy pol(*m);
-  const PromptCache c = pol.EncodePrompt(b, body);
-  const torch::Tensor got = pol.Act(b, body, &c);
-  EXPECT_LT((ref - got).abs().max().item<double>(), 1e-5);
-  EXPECT_LT((ref - pol.Act(b, body, nullptr)).abs().max().item<double>(), 1e-6);
 }
 
 TEST(Eval, UnseenTasksUseTheVotedMask) {

@@ -144,11 +144,10 @@ torch::Tensor FromVec(std::vector<int64_t>& x, std::vector<int64_t> shape) {
 // Runs a set of rows to the end of their episodes together.
 class Wave {
  public:
-  Wave(const run::Snapshot& v, const BatchPolicy& pol, const envs::Family& f, const std::vector<Job>& jobs,
+  Wave(const run::Snapshot& v, const envs::Family& f, const std::vector<Job>& jobs,
        const std::vector<Row>& rows, const EvalOptions& opt, double target,
        std::map<int, std::vector<torch::Tensor>>& bodies)
       : v_(v),
-        pol_(pol),
         jobs_(jobs),
         rows_(rows),
         opt_(opt),
@@ -192,9 +191,9 @@ class Wave {
  private:
   struct Segment {  // contiguous rows sharing one body (mask group)
     int start = 0, count = 0;
-    const std::vector<torch::Tensor>* body = nullptr;
-    model::TensorBatch prompt;  // [count, P, .]
-    PromptCache cache;
+    const std::vector<torch::Tensor>* body = nullptr;  // theta * M_g, or null for theta
+    model::TensorBatch prompt;                         // [count, P, .]
+    model::KVCache cache;
   };
 
   void Normalise(int i, int t) {
@@ -210,9 +209,9 @@ class Wave {
       int e = i;
       while (e < R_ && jobs_[rows_[e].job].group == g) ++e;
       Segment s;
-      s.start = i, s.count = e - i, s.body = &bodies.at(g);
+      s.start = i, s.count = e - i, s.body = bodies.at(g).empty() ? nullptr : &bodies.at(g);  // null: theta
       if (P_ > 0) s.prompt = PromptTensors(i, e);
-      if (opt_.prompt_cache && P_ > 0) s.cache = pol_.EncodePrompt(s.prompt, *s.body);
+      if (opt_.prompt_cache && P_ > 0) s.cache = v_.model->EncodePrompt(s.prompt, s.body);
       segs_.push_back(std::move(s));
       i = e;
     }
@@ -279,8 +278,8 @@ class Wave {
       b.states = st.narrow(0, s.start, s.count), b.actions = ac.narrow(0, s.start, s.count);
       b.rtg = rt.narrow(0, s.start, s.count), b.mask = mk.narrow(0, s.start, s.count);
       b.timesteps = tm.narrow(0, s.start, s.count), b.task_ids = id.narrow(0, s.start, s.count);
-      const PromptCache* c = opt_.prompt_cache ? (P_ > 0 ? &s.cache : &no_prompt_) : nullptr;
-      torch::Tensor a = pol_.Act(b, *s.body, c).contiguous();  // [count, A]
+      const model::KVCache* c = opt_.prompt_cache ? (P_ > 0 ? &s.cache : &no_prompt_) : nullptr;
+      torch::Tensor a = v_.model->ActLast(b, c, s.body).contiguous();  // [count, A]
       std::copy_n(a.data_ptr<float>(), size_t(s.count) * A_, env_->actions() + size_t(s.start) * A_);
     }
     for (int i = 0; i < R_; ++i)
@@ -308,14 +307,13 @@ class Wave {
   }
 
   const run::Snapshot& v_;
-  const BatchPolicy& pol_;
   const std::vector<Job>& jobs_;
   const std::vector<Row>& rows_;
   const EvalOptions& opt_;
   int R_, S_, A_, K_, P_, H_ = 0;
   std::unique_ptr<envs::VectorEnv> env_;
   std::vector<Segment> segs_;
-  const PromptCache no_prompt_{};  // MTDT: no prompt tokens
+  const model::KVCache no_prompt_{};  // MTDT: no prompt tokens
   std::vector<EpisodeResult> res_;
   std::vector<float> s_hist_, a_hist_, rtg_hist_;     // [R, H+1, S] [R, H+1, A] [R, H+1]
   std::vector<float> states_, actions_, rtg_, mask_;  // [R, L, S] [R, L, A] [R, L] [R, L]
@@ -418,7 +416,7 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   // The body of mask group g: theta * M_g (trained task g), theta * M_vote (g = -1) or theta.
   auto body_of = [&](int g) {
     const uint64_t* row = !v.method.masked ? nullptr : g >= 0 ? v.masks->row(g) : voted.data();
-    return MaskedBody(v, row);
+    return v.set ? v.set->Masked(row) : std::vector<torch::Tensor>{};
   };
 
   std::vector<Row> all_rows;
@@ -430,7 +428,6 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
         all_rows.push_back({static_cast<int>(k), e, s, es});
       }
   const double target = opt.override_target ? opt.target_return : v.target_return;
-  BatchPolicy pol(*v.model);
   std::map<int, std::vector<torch::Tensor>> bodies;  // per mask group of the current wave
   // Waves: `wave_tasks` tasks at a time (batched) or a single episode (one at a time).
   for (size_t b = 0; b < all_rows.size();) {
@@ -442,7 +439,7 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
     for (auto it = bodies.begin(); it != bodies.end();) it = it->first < 0 ? std::next(it) : bodies.erase(it);
     for (const Row& row : rows)
       if (!bodies.count(jobs[row.job].group)) bodies[jobs[row.job].group] = body_of(jobs[row.job].group);
-    Wave(v, pol, f, jobs, rows, opt, target, bodies).Run(&r.episodes, &r.policy_steps, &r.forwards);
+    Wave(v, f, jobs, rows, opt, target, bodies).Run(&r.episodes, &r.policy_steps, &r.forwards);
     b = e;
   }
   Aggregate(jobs, f.eval.has_success, &r);

@@ -6,14 +6,14 @@
 // Batched: the episodes of several tasks step together through one envs::VectorEnv; per step there
 // is one batched forward per mask group (one group per task for masked methods, one shared group
 // for all voted-mask tasks, a single group for unmasked methods), each reusing the prompt K/V
-// computed once per episode (policy.h).
+// computed once per episode (PromptDTImpl::EncodePrompt, model/prompt_dt.h).
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "harmodt/data/dataset.h"
-#include "harmodt/eval/policy.h"
+#include "harmodt/run/snapshot.h"
 
 namespace harmodt::eval {
 

@@ -3,7 +3,6 @@
 
 #include <torch/torch.h>
 
-#include "harmodt/eval/policy.h"
 #include "harmodt/eval/results.h"
 
 namespace harmodt::eval {

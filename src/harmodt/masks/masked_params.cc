@@ -48,6 +48,27 @@ const std::vector<torch::Tensor>& MaskedParamSet::Bind(const uint64_t* row) {
   return eff_;
 }
 
+std::vector<torch::Tensor> MaskedParamSet::Masked(const uint64_t* row) const {
+  torch::NoGradGuard ng;
+  std::vector<torch::Tensor> out;
+  out.reserve(body_.size());
+  for (const auto& bp : body_) out.push_back(bp.tensor.detach());
+  if (row == nullptr) return out;
+  torch::Tensor words;  // torch-op path: the row's packed words on the device, uploaded once
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    const torch::Tensor& p = body_[body_of_[l]].tensor;
+    torch::Tensor e = torch::empty_like(p);
+    if (UsesCpuKernels(p)) {
+      ApplyMask(p.detach(), row, layers_[l].offset, e);
+    } else {
+      if (!words.defined()) words = UploadBits(row, size_, p.device());
+      e = p.detach() * UnpackBits(words, layers_[l].offset, layers_[l].numel).view(p.sizes());
+    }
+    out[body_of_[l]] = e;
+  }
+  return out;
+}
+
 torch::Tensor MaskedParamSet::BoundMask(int layer) {
   const LayerInfo& L = layers_[layer];
   const torch::Tensor& p = Param(layer);

@@ -33,6 +33,10 @@ class MaskedParamSet {
   // Writes theta * M_task into the buffers and returns the body override for the forward pass.
   // Gradients of the masked tensors then accumulate in the buffers (see Grad()).
   const std::vector<torch::Tensor>& Bind(const uint64_t* row);
+  // theta * M_row as fresh tensors in BodyParams() order (unmasked body tensors are the parameters
+  // themselves, detached), for inference where several tasks' bodies live at once. The same
+  // kernels as Bind. row == nullptr gives theta.
+  std::vector<torch::Tensor> Masked(const uint64_t* row) const;
   // The row of the last Bind, and (torch-op path) its mask for layer l as 0/1 float on the layer's
   // device, shaped like the tensor: the packed words are uploaded and unpacked once per Bind.
   const uint64_t* bound_row() const { return bound_row_; }

@@ -92,7 +92,7 @@ double PromptDTImpl::ForwardFlops(int B) const {
   return B * (cfg_.layers * per_layer + 2.0 * cfg_.context * D * act_dim_);
 }
 
-torch::Tensor PromptDTImpl::Embed(const TensorBatch& b) {
+torch::Tensor PromptDTImpl::EmbedMain(const TensorBatch& b) const {
   const int64_t B = b.states.size(0), K = b.states.size(1), D = cfg_.embed;
   torch::Tensor s_in = b.states;
   if (cfg_.task_embed_dim > 0) {
@@ -107,17 +107,44 @@ torch::Tensor PromptDTImpl::Embed(const TensorBatch& b) {
   auto s = torch::linear(s_in, w_state_, b_state_) + time;         // [B, K, D]
   auto a = torch::linear(b.actions, w_action_, b_action_) + time;  // [B, K, D]
   auto x = torch::stack({r, s, a}, 2).reshape({B, 3 * K, D});      // [B, 3K, D]
-  x = torch::layer_norm(x, {D}, embed_ln_w_, embed_ln_b_, 1e-5);
-  if (cfg_.prompt_length > 0 && b.prompt_states.defined()) {
-    const int64_t P = b.prompt_states.size(1);
-    auto pt = F::embedding(b.prompt_timesteps, ptimestep_);  // [B, P, D]
-    auto pr = torch::linear(b.prompt_rtg, pw_return_, pb_return_) + pt;
-    auto ps = torch::linear(b.prompt_states, pw_state_, pb_state_) + pt;
-    auto pa = torch::linear(b.prompt_actions, pw_action_, pb_action_) + pt;
-    auto px = torch::stack({pr, ps, pa}, 2).reshape({B, 3 * P, D});  // [B, 3P, D]
-    x = torch::cat({px, x}, 1);                                      // [B, T, D]
-  }
+  return torch::layer_norm(x, {D}, embed_ln_w_, embed_ln_b_, 1e-5);
+}
+
+torch::Tensor PromptDTImpl::EmbedPrompt(const TensorBatch& b) const {
+  const int64_t B = b.prompt_states.size(0), P = b.prompt_states.size(1), D = cfg_.embed;
+  auto pt = F::embedding(b.prompt_timesteps, ptimestep_);  // [B, P, D]
+  auto pr = torch::linear(b.prompt_rtg, pw_return_, pb_return_) + pt;
+  auto ps = torch::linear(b.prompt_states, pw_state_, pb_state_) + pt;
+  auto pa = torch::linear(b.prompt_actions, pw_action_, pb_action_) + pt;
+  return torch::stack({pr, ps, pa}, 2).reshape({B, 3 * P, D});  // [B, 3P, D]
+}
+
+torch::Tensor PromptDTImpl::Embed(const TensorBatch& b) {
+  auto x = EmbedMain(b);  // [B, 3K, D]
+  if (cfg_.prompt_length > 0 && b.prompt_states.defined())
+    x = torch::cat({EmbedPrompt(b), x}, 1);  // [B, T, D]
   return dropout_(x, is_training());
+}
+
+torch::Tensor PromptDTImpl::MlpOut(const torch::Tensor& x, const BlockIdx& ix,
+                                   const std::vector<torch::Tensor>& p) const {
+  auto h = torch::layer_norm(x, {cfg_.embed}, p[ix.ln2_w], p[ix.ln2_b], 1e-5);
+  h = torch::linear(h, p[ix.fc_w], p[ix.fc_b]);  // [B, T, 4D]
+  // ReLU as threshold(h, 0, 0): the same values and gradient, ~10x faster than clamp_min in LibTorch 1.13.
+  h = cfg_.activation == "gelu" ? torch::gelu(h) : torch::threshold(h, 0.0, 0.0);
+  return torch::linear(h, p[ix.fc2_w], p[ix.fc2_b]);
+}
+
+std::vector<torch::Tensor> PromptDTImpl::Body(const std::vector<torch::Tensor>* body_override) const {
+  if (body_override) {
+    TORCH_CHECK(body_override->size() == body_.size(), "body_override has ", body_override->size(),
+                " tensors, expected ", body_.size());
+    return *body_override;
+  }
+  std::vector<torch::Tensor> own;
+  own.reserve(body_.size());
+  for (const auto& bp : body_) own.push_back(bp.tensor);
+  return own;
 }
 
 torch::Tensor PromptDTImpl::Block(const torch::Tensor& x_in, const torch::Tensor& attn_bias,
@@ -132,21 +159,11 @@ torch::Tensor PromptDTImpl::Block(const torch::Tensor& x_in, const torch::Tensor
           : AttentionReference(qkv, attn_bias,
                                dropout_.ScaleMask({B * H, T, T}, x_in.options(), is_training()), H);
   auto x = x_in + dropout_(torch::linear(y, p[ix.proj_w], p[ix.proj_b]), is_training());
-  h = torch::layer_norm(x, {D}, p[ix.ln2_w], p[ix.ln2_b], 1e-5);
-  h = torch::linear(h, p[ix.fc_w], p[ix.fc_b]);  // [B, T, 4D]
-  // ReLU as threshold(h, 0, 0): the same values and gradient, ~10x faster than clamp_min in LibTorch 1.13.
-  h = cfg_.activation == "gelu" ? torch::gelu(h) : torch::threshold(h, 0.0, 0.0);
-  return x + dropout_(torch::linear(h, p[ix.fc2_w], p[ix.fc2_b]), is_training());
+  return x + dropout_(MlpOut(x, ix, p), is_training());
 }
 
 torch::Tensor PromptDTImpl::Forward(const TensorBatch& b, const std::vector<torch::Tensor>* body_override) {
-  std::vector<torch::Tensor> own;
-  if (body_override == nullptr) {
-    own.reserve(body_.size());
-    for (const auto& bp : body_) own.push_back(bp.tensor);
-  }
-  const std::vector<torch::Tensor>& p = body_override ? *body_override : own;
-  TORCH_CHECK(p.size() == body_.size(), "body_override has ", p.size(), " tensors, expected ", body_.size());
+  const std::vector<torch::Tensor> p = Body(body_override);
 
   auto x = Embed(b);  // [B, T, D]
   const int64_t B = x.size(0), T = x.size(1), K = b.states.size(1), D = cfg_.embed;

@@ -38,6 +38,14 @@ struct TensorBatch {
   torch::Tensor task_ids;          // [B] int64 (MTDT)
 };
 
+// Inference: the prompt tokens' keys and values per layer, computed once per episode. Under causal
+// attention the prompt tokens (which come first) attend only to themselves, so their K/V never change
+// while the episode runs. Tp = 3P prompt tokens, hd = D / H.
+struct KVCache {
+  std::vector<torch::Tensor> k, v;  // per layer [B, H, Tp, hd]
+  torch::Tensor key_bias;           // [B, 1, 1, Tp]: 0 for valid prompt tokens, -1e9 for padding
+};
+
 struct NamedParam {
   std::string name;
   torch::Tensor tensor;
@@ -50,6 +58,17 @@ class PromptDTImpl : public torch::nn::Module {
 
   // Predicted actions [B, K, A] in (-1, 1).
   torch::Tensor Forward(const TensorBatch& b, const std::vector<torch::Tensor>* body_override = nullptr);
+  // Inference (paper Algorithm 1, inference stage), without autograd or dropout, on the same
+  // parameters and the same body override as Forward (e.g. theta * M_i from MaskedParamSet::Masked):
+  //   EncodePrompt: the prompt fields of `b` ([B, P, .]) through the blocks once (an empty cache
+  //   when the model has no prompt);
+  //   ActLast: the action [B, A] at the last state token of `b`'s L unpadded context steps (its
+  //   mask is unused); the prompt K/V come from `cache`, or with cache == nullptr this is Forward
+  //   (prompt fields of `b` used) read at the last state token.
+  // Tm = 3L - 1 main tokens: the trailing action token a_L is dropped (the last state token never sees it).
+  KVCache EncodePrompt(const TensorBatch& b, const std::vector<torch::Tensor>* body_override = nullptr) const;
+  torch::Tensor ActLast(const TensorBatch& b, const KVCache* cache,
+                        const std::vector<torch::Tensor>* body_override = nullptr);
   // Mean squared action error over valid positions (mask = 1) and action dims.
   static torch::Tensor Loss(const torch::Tensor& pred, const TensorBatch& b);
 
@@ -75,6 +94,12 @@ class PromptDTImpl : public torch::nn::Module {
   torch::Tensor Block(const torch::Tensor& x, const torch::Tensor& attn_bias, const BlockIdx& ix,
                       const std::vector<torch::Tensor>& p);
   torch::Tensor Embed(const TensorBatch& b);
+  torch::Tensor EmbedMain(const TensorBatch& b) const;    // [B, 3K, D] after the embedding LayerNorm
+  torch::Tensor EmbedPrompt(const TensorBatch& b) const;  // [B, 3P, D] (no LayerNorm, as in the paper's code)
+  // LN2, fc, activation, fc2 of a block (without the residual and the dropout).
+  torch::Tensor MlpOut(const torch::Tensor& x, const BlockIdx& ix, const std::vector<torch::Tensor>& p) const;
+  // The body tensors: the override, or the model's own parameters.
+  std::vector<torch::Tensor> Body(const std::vector<torch::Tensor>* body_override) const;
 
   ModelConfig cfg_;
   int obs_dim_, act_dim_, num_tasks_;
