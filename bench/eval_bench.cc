@@ -5,7 +5,7 @@
 // HARMODT_BENCH_STEPS (default 60) steps per episode, HARMODT_BENCH_THREADS (default 2).
 // Second table, the shape users evaluate at (issue 12): the paper preset on MT50, 50 tasks x 10
 // episodes, in waves of 10, 25 and 50 tasks (100 to 500 rows per forward), HARMODT_BENCH_MT50_STEPS
-// (default 30) steps per episode; 0 skips it.
+// (default 30) steps per episode; 0 skips it. HARMODT_BENCH_WAVE=N runs only waves of N tasks.
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <random>
 
+#include "harmodt/core/threads.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/envs/env.h"
 #include "harmodt/eval/evaluator.h"
@@ -105,6 +106,7 @@ double Rate(const Setup& s, const data::Dataset& ds, bool batched, bool cache, i
 
 int main() {
   const int threads = EnvInt("HARMODT_BENCH_THREADS", 2), steps = EnvInt("HARMODT_BENCH_STEPS", 60);
+  core::ConfigureMalloc();  // as the CLI does (apps/harmodt/main.cc)
   core::ConfigureTorch(threads);
   const envs::Family& f = envs::FindFamily("cheetah-vel");
   const data::Dataset ds = PromptData(f, 10);
@@ -136,6 +138,10 @@ int main() {
     auto s = MakeSetup(mt50, ds50, "paper", method);
     std::printf("%-10s", method);
     for (int wave : {10, 25, 50}) {
+      if (EnvInt("HARMODT_BENCH_WAVE", wave) != wave) {  // HARMODT_BENCH_WAVE=N: only that wave
+        std::printf(" %12s", "-");
+        continue;
+      }
       eval::EvalOptions o;
       o.episodes = 10, o.max_steps = mt50_steps, o.threads = threads, o.wave_tasks = wave;
       const eval::EvalResult r = eval::Evaluate(s->view, ds50, o);
