@@ -19,6 +19,7 @@
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/config.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/text.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/envs/env.h"
 
@@ -33,15 +34,6 @@ struct CollectFlags {
   bool json = false, quiet = false, resume = false;
   std::vector<std::string> sets;
 };
-
-std::vector<std::string> SplitComma(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
 
 // "FILE-{quality}.h5" -> one output per quality; a single quality may use a plain name.
 std::string OutputPath(const std::string& pattern, collect::Quality q, size_t n_qualities) {
@@ -68,7 +60,7 @@ collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam
   HARMODT_REQUIRE(!(f.episodes > 0 && f.transitions > 0),
                   "--episodes-per-task and --transitions-per-task are exclusive; give one");
   collect::CollectConfig cfg;
-  cfg.tasks = SplitComma(f.tasks);
+  cfg.tasks = core::SplitList(f.tasks, "--tasks");
   for (const auto& t : cfg.tasks) fam.TaskIndex(t);  // UsageError naming the task
   cfg.episodes_per_task = f.episodes;
   cfg.transitions_per_task = f.transitions;
@@ -108,7 +100,7 @@ void RunCollect(const CollectFlags& f) {
   const envs::Family& fam = envs::FindFamily(f.env);
   HARMODT_REQUIRE(!f.quality.empty(), "--quality: give near-optimal, sub-optimal or expert");
   std::vector<collect::Quality> qualities;
-  for (const auto& q : SplitComma(f.quality)) qualities.push_back(collect::ParseQuality(q));
+  for (const auto& q : core::SplitList(f.quality, "--quality")) qualities.push_back(collect::ParseQuality(q));
   std::vector<std::string> outs;
   for (auto q : qualities) outs.push_back(OutputPath(f.out, q, qualities.size()));
   const collect::CollectorKind kind = collect::ResolveCollector(f.collector, fam);

@@ -25,13 +25,6 @@ struct EnvSelection {
   std::vector<int> tasks;
 };
 
-const Family* FindFamilyOrNull(const std::string& name) {
-  for (const Family& f : envs::Families()) {
-    if (f.name == name) return &f;
-  }
-  return nullptr;
-}
-
 // A task given by name or index; UsageError naming `flag`.
 int ParseTask(const Family& f, const std::string& text, const char* flag) {
   bool digits =
@@ -50,14 +43,12 @@ int ParseTask(const Family& f, const std::string& text, const char* flag) {
 
 EnvSelection SelectEnv(const std::string& spec, const std::string& split) {
   EnvSelection sel;
-  sel.family = FindFamilyOrNull(spec);
+  sel.family = envs::TryFindFamily(spec);
   if (sel.family == nullptr) {
     size_t slash = spec.rfind('/');
-    if (slash != std::string::npos) sel.family = FindFamilyOrNull(spec.substr(0, slash));
+    if (slash != std::string::npos) sel.family = envs::TryFindFamily(spec.substr(0, slash));
     if (sel.family == nullptr) {
-      std::string known;
-      for (const Family& f : envs::Families()) known += (known.empty() ? "" : ", ") + f.name;
-      core::FailUsage("--env: unknown environment '{}' (known: {})", spec, known);
+      core::FailUsage("--env: unknown environment '{}' (known: {})", spec, envs::FamilyNames());
     }
     sel.tasks = {ParseTask(*sel.family, spec.substr(slash + 1), "--env")};
     return sel;

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/text.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/eval/results.h"
@@ -24,29 +25,13 @@ struct EvalArgs {
   bool json = false, no_batch = false, no_cache = false;
 };
 
-std::vector<uint64_t> ParseSeeds(const std::string& text) {
-  std::vector<uint64_t> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      size_t used = 0;
-      out.push_back(std::stoull(item, &used));
-      HARMODT_REQUIRE(used == item.size(), "--seeds '{}': '{}' is not a number", text, item);
-    } catch (const std::logic_error&) {
-      core::FailUsage("--seeds '{}': '{}' is not a number", text, item);
-    }
-  }
-  return out;
-}
-
 void RunEval(EvalArgs& a) {
   HARMODT_REQUIRE(a.unseen_threshold < 0 || a.unseen_fraction < 0,
                   "--unseen-threshold and --unseen-fraction: give one of them");
   HARMODT_REQUIRE(a.unseen_fraction < 0 || a.unseen_fraction < 1,
                   "--unseen-fraction {}: expected a share in [0, 1) of the training tasks",
                   a.unseen_fraction);
-  a.opt.seeds = ParseSeeds(a.seeds);
+  a.opt.seeds = core::ParseSeeds(a.seeds);
   a.opt.batched = !a.no_batch;
   a.opt.prompt_cache = !a.no_cache;
   a.opt.threads = core::ConfigureTorch(a.threads);

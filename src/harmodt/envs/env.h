@@ -106,5 +106,9 @@ void RegisterFamily(Family family);
 const std::vector<Family>& Families();
 // The family named `name`; UsageError listing the known names when absent.
 const Family& FindFamily(const std::string& name);
+// The family called `name`, or null.
+const Family* TryFindFamily(const std::string& name);
+// "cheetah-dir, cheetah-vel, ..." (for messages).
+std::string FamilyNames();
 
 }  // namespace harmodt::envs

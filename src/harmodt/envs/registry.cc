@@ -61,13 +61,23 @@ const std::vector<Family>& Families() {
   return Storage();
 }
 
-const Family& FindFamily(const std::string& name) {
+const Family* TryFindFamily(const std::string& name) {
   for (const Family& f : Families()) {
-    if (f.name == name) return f;
+    if (f.name == name) return &f;
   }
+  return nullptr;
+}
+
+std::string FamilyNames() {
   std::string known;
   for (const Family& f : Families()) known += (known.empty() ? "" : ", ") + f.name;
-  core::FailUsage("unknown environment family '{}' (known: {})", name, known);
+  return known;
+}
+
+const Family& FindFamily(const std::string& name) {
+  const Family* f = TryFindFamily(name);
+  if (f == nullptr) core::FailUsage("unknown environment family '{}' (known: {})", name, FamilyNames());
+  return *f;
 }
 
 }  // namespace harmodt::envs

@@ -14,6 +14,7 @@
 
 #include "harmodt/core/error.h"
 #include "harmodt/core/rng.h"
+#include "harmodt/core/stats.h"
 #include "harmodt/data/sampler.h"
 #include "harmodt/envs/vector_env.h"
 
@@ -320,19 +321,8 @@ class Wave {
   std::vector<int64_t> time_, ids_;                   // [R, L] [R]
 };
 
-double Mean(const std::vector<double>& x) {
-  if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
-  double s = 0;
-  for (double a : x) s += a;
-  return s / x.size();
-}
-double Std(const std::vector<double>& x) {  // population std (0 for one value)
-  if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const double m = Mean(x);
-  double s = 0;
-  for (double a : x) s += (a - m) * (a - m);
-  return std::sqrt(s / x.size());
-}
+using core::Mean;
+using core::Std;
 
 void Aggregate(const std::vector<Job>& jobs, bool success_metric, EvalResult* r) {
   for (size_t k = 0; k < jobs.size(); ++k) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <fstream>
 
+#include "harmodt/core/jsonl.h"
+
 namespace harmodt::eval {
 namespace {
 
@@ -78,14 +80,11 @@ void AppendEvalHistory(const std::string& run_dir, const EvalResult& r) {
 }
 
 nlohmann::json BestOverTraining(const std::string& run_dir, const std::string& split) {
-  std::ifstream in(run_dir + "/eval_history.jsonl");
   nlohmann::json best = nullptr;
-  std::string line;
-  while (in && std::getline(in, line)) {
-    nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (j.is_discarded() || j.value("split", "") != split || !j["mean"].is_number()) continue;
+  core::ForEachJsonLine(run_dir + "/eval_history.jsonl", [&](const nlohmann::json& j) {
+    if (j.value("split", "") != split || !j.contains("mean") || !j["mean"].is_number()) return;
     if (best.is_null() || j["mean"].get<double>() > best["mean"].get<double>()) best = j;
-  }
+  });
   if (!best.is_null()) best["source"] = "eval_history.jsonl";
   return best;
 }

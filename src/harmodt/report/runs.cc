@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "harmodt/core/error.h"
+#include "harmodt/core/jsonl.h"
 
 namespace harmodt::report {
 namespace {
@@ -20,17 +21,6 @@ nlohmann::json ReadJson(const std::string& path, bool required) {
   nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
   HARMODT_REQUIRE(!j.is_discarded(), "'{}' is not valid JSON", path);
   return j;
-}
-
-// Calls fn(line) for each parseable line of a JSON-lines file.
-template <class Fn>
-void ForEachLine(const std::string& path, Fn fn) {
-  std::ifstream in(path);
-  std::string line;
-  while (in && std::getline(in, line)) {
-    nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (!j.is_discarded() && j.is_object()) fn(j);
-  }
 }
 
 // "near-optimal" / "sub-optimal" guessed from a dataset path when eval.json does not say.
@@ -124,7 +114,7 @@ RunInfo LoadRunInfo(const std::string& dir) {
     if (!r.sweep_point.empty() && !point.empty() && !method.empty())
       r.name = method + "/" + point + "/" + r.name;
   }
-  ForEachLine(dir + "/metrics.jsonl", [&](const nlohmann::json& j) {
+  core::ForEachJsonLine(dir + "/metrics.jsonl", [&](const nlohmann::json& j) {
     const double step = j.value("step", 0.0);
     if (j.contains("train/loss") && j["train/loss"].is_number())
       r.loss.push_back({step, j["train/loss"].get<double>()});
@@ -134,7 +124,7 @@ RunInfo LoadRunInfo(const std::string& dir) {
       if (it.key().rfind("masks/", 0) == 0 && it.key() != "masks/harmony" && it.value().is_number())
         r.mask_metrics[it.key()].push_back({step, it.value().get<double>()});
   });
-  ForEachLine(dir + "/eval_history.jsonl", [&](const nlohmann::json& j) {
+  core::ForEachJsonLine(dir + "/eval_history.jsonl", [&](const nlohmann::json& j) {
     if (j.value("split", "") == "train" && j["mean"].is_number())
       r.eval_curve.push_back({j.value("step", 0.0), j["mean"].get<double>()});
   });

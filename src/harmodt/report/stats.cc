@@ -7,19 +7,6 @@
 
 namespace harmodt::report {
 
-double Mean(const std::vector<double>& x) {
-  double s = 0;
-  for (double v : x) s += v;
-  return x.empty() ? std::nan("") : s / static_cast<double>(x.size());
-}
-
-double Std(const std::vector<double>& x) {
-  const double m = Mean(x);
-  double s = 0;
-  for (double v : x) s += (v - m) * (v - m);
-  return x.empty() ? std::nan("") : std::sqrt(s / static_cast<double>(x.size()));
-}
-
 namespace {
 uint64_t SplitMix(uint64_t& state) {
   uint64_t z = (state += 0x9E3779B97F4A7C15ull);

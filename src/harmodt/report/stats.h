@@ -4,10 +4,12 @@
 #include <cstdint>
 #include <vector>
 
+#include "harmodt/core/stats.h"
+
 namespace harmodt::report {
 
-double Mean(const std::vector<double>& x);  // NaN when empty
-double Std(const std::vector<double>& x);   // population std (divides by n); NaN when empty
+using core::Mean;  // NaN when empty
+using core::Std;   // population std (divides by n); NaN when empty
 
 // A bootstrap estimate: the observed mean difference and its percentile confidence interval.
 struct Interval {

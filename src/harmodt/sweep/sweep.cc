@@ -25,6 +25,7 @@
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/progress.h"
+#include "harmodt/core/text.h"
 #include "harmodt/run/config.h"
 
 namespace harmodt::sweep {
@@ -49,16 +50,6 @@ struct Point {
   double mean = std::nan("");      // suite mean from eval.json once done
   std::string Log() const { return dir + ".log"; }
 };
-
-// Splits at commas, keeping empty items (so that "0.1,,0.2" is caught).
-std::vector<std::string> SplitComma(const std::string& text) {
-  std::vector<std::string> out;
-  std::string item;
-  std::stringstream ss(text);
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  if (!text.empty() && text.back() == ',') out.emplace_back();
-  return out;
-}
 
 // A folder-name-safe version of `s`: characters other than [A-Za-z0-9._=,+-] become '_'.
 std::string Sanitise(const std::string& s) {
@@ -91,7 +82,7 @@ std::vector<GridKey> ParseGrid(const std::vector<std::string>& flags) {
                     f);
     HARMODT_REQUIRE(key != "train.seed", "--grid {}: use --seeds for training seeds", key);
     for (const auto& g : grid) HARMODT_REQUIRE(g.key != key, "--grid {}: key given twice", key);
-    GridKey g{key, SplitComma(f.substr(eq + 1))};
+    GridKey g{key, core::SplitList(f.substr(eq + 1), "--grid " + key)};
     std::set<std::string> folders;
     for (const auto& v : g.values) {
       HARMODT_REQUIRE(!v.empty(), "--grid '{}': empty value", f);
@@ -101,23 +92,6 @@ std::vector<GridKey> ParseGrid(const std::vector<std::string>& flags) {
     grid.push_back(std::move(g));
   }
   return grid;
-}
-
-// Comma-separated non-negative training seeds, no repeats.
-std::vector<int64_t> ParseSeeds(const std::string& text) {
-  std::vector<int64_t> out;
-  for (const auto& item : SplitComma(text)) {
-    char* end = nullptr;
-    errno = 0;
-    const long long v = std::strtoll(item.c_str(), &end, 10);
-    HARMODT_REQUIRE(!item.empty() && *end == '\0' && errno == 0 && v >= 0,
-                    "--seeds '{}': '{}' is not a non-negative integer", text, item);
-    HARMODT_REQUIRE(std::find(out.begin(), out.end(), v) == out.end(), "--seeds '{}': seed {} repeats", text,
-                    v);
-    out.push_back(v);
-  }
-  HARMODT_REQUIRE(!out.empty(), "--seeds: give at least one seed");
-  return out;
 }
 
 // `s` quoted for a POSIX shell when it holds characters outside a safe set.
@@ -377,14 +351,15 @@ void PrintDryRun(const SweepSpec& a, const std::string& exe, const std::vector<P
 }  // namespace
 
 void RunSweep(const SweepSpec& a) {
-  std::vector<std::string> methods = SplitComma(a.methods);
+  std::vector<std::string> methods = core::SplitList(a.methods, "--methods");
   HARMODT_REQUIRE(!methods.empty(), "--method: give at least one method");
   for (const auto& m : methods) {
     HARMODT_REQUIRE(!m.empty(), "--method '{}': empty method name", a.methods);
     HARMODT_REQUIRE(std::count(methods.begin(), methods.end(), m) == 1, "--method '{}': {} repeats",
                     a.methods, m);
   }
-  const std::vector<int64_t> seeds = ParseSeeds(a.seeds);
+  const std::vector<uint64_t> parsed = core::ParseSeeds(a.seeds);
+  const std::vector<int64_t> seeds(parsed.begin(), parsed.end());  // train.seed is int64 (ParseSeeds caps it)
   const std::vector<GridKey> grid = ParseGrid(a.grid);
   const std::vector<Combo> combos = MakeCombos(grid);
   Validate(a, methods, grid, combos);

@@ -9,24 +9,18 @@
 
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/jsonl.h"
 
 namespace harmodt::train {
 namespace {
 
 // Keeps the lines of a JSONL file with "step" <= `step`; a torn last line (a crash) is dropped.
 void TruncateJsonl(const std::string& path, int64_t step) {
-  std::ifstream in(path);
-  if (!in) return;
+  if (!std::filesystem::exists(path)) return;
   std::stringstream kept;
-  std::string line;
-  while (std::getline(in, line)) {
-    try {
-      auto j = nlohmann::json::parse(line);
-      if (j.value("step", int64_t{0}) <= step) kept << line << "\n";
-    } catch (const std::exception&) {
-    }
-  }
-  in.close();
+  core::ForEachJsonLine(path, [&](const nlohmann::json& j) {
+    if (j.value("step", int64_t{0}) <= step) kept << j.dump() << "\n";
+  });
   core::WriteFileAtomic(path, [&](std::ostream& o) { o << kept.str(); });
 }
 
