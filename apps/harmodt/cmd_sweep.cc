@@ -1,4 +1,4 @@
-// harmodt sweep: the ablations of Section 5.3 (train/sweep.h does the work).
+// harmodt sweep: the ablations of Section 5.3 (sweep/sweep.h does the work).
 #include <memory>
 
 #include "commands.h"

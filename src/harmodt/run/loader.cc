@@ -29,21 +29,24 @@ LoadedRun LoadRun(const std::string& path) {
   return run;
 }
 
-run::Snapshot LoadedRun::Snapshot() {
-  run::Snapshot s;
-  s.model = model.get();
-  s.set = set.get();
-  s.masks = method.masked ? &masks : nullptr;
-  s.method = method;
-  s.cfg = header.cfg;
-  s.task_names = header.task_names;
-  s.stats = header.stats;
-  s.family = header.family;
-  s.return_scale = header.return_scale;
-  s.target_return = header.target_return;
-  s.step = header.step;
+Snapshot SnapshotOf(const Checkpoint& h, model::PromptDTImpl* model, const masks::MaskedParamSet* set,
+                    const masks::TaskMasks* masks) {
+  Snapshot s;
+  s.model = model;
+  s.set = set;
+  s.method = ParseMethod(h.cfg.method);
+  s.masks = s.method.masked ? masks : nullptr;
+  s.cfg = h.cfg;
+  s.task_names = h.task_names;
+  s.stats = h.stats;
+  s.family = h.family;
+  s.return_scale = h.return_scale;
+  s.target_return = h.target_return;
+  s.step = h.step;
   return s;
 }
+
+run::Snapshot LoadedRun::Snapshot() { return SnapshotOf(header, model.get(), set.get(), &masks); }
 
 masks::TaskMasks LoadMasks(const std::string& path, Checkpoint* header) {
   const std::string file = CheckpointFile(path);

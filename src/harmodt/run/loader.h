@@ -27,6 +27,11 @@ struct LoadedRun {
   run::Snapshot Snapshot();
 };
 
+// The Snapshot of weights held elsewhere (a LoadedRun, a live trainer) described by header `h`:
+// config, method, task names and statistics, family, return scale, target and step from `h`.
+Snapshot SnapshotOf(const Checkpoint& h, model::PromptDTImpl* model, const masks::MaskedParamSet* set,
+                    const masks::TaskMasks* masks);
+
 // `path` is a run folder (reads path/checkpoint) or a checkpoint file. UsageError naming the file.
 LoadedRun LoadRun(const std::string& path);
 

@@ -13,6 +13,7 @@
 #include "harmodt/masks/movement.h"
 #include "harmodt/masks/schedule.h"
 #include "harmodt/run/checkpoint.h"
+#include "harmodt/run/loader.h"
 #include "harmodt/train/metrics_log.h"
 
 namespace harmodt::train {
@@ -218,25 +219,7 @@ nlohmann::json Trainer::MaskInterval(int64_t t) {
   return rec;
 }
 
-run::Snapshot Trainer::Snapshot() {
-  run::Snapshot s;
-  s.model = model_.get();
-  s.set = set_.get();
-  s.masks = method_.masked ? &masks_ : nullptr;
-  s.method = method_;
-  s.cfg = cfg_;
-  for (int i = 0; i < static_cast<int>(ds_.tasks.size()); ++i) {
-    s.task_names.push_back(ds_.tasks[i].name);
-    s.stats.push_back(sampler_->stats(i));
-  }
-  s.family = ds_.family;
-  s.return_scale = ds_.return_scale;
-  s.target_return = ds_.target_return;
-  s.step = step_;
-  return s;
-}
-
-void Trainer::SaveCheckpoint(const std::string& path) {
+run::Checkpoint Trainer::Header() const {
   run::Checkpoint c;
   c.cfg = cfg_;
   c.step = step_;
@@ -254,7 +237,13 @@ void Trainer::SaveCheckpoint(const std::string& path) {
   }
   c.masked = method_.masked;
   if (method_.masked) c.mask_layers = masks_.layers();
-  c.Save(path, {opt_->params(), &opt_->exp_avg(), &opt_->exp_avg_sq(), &masks_.mutable_bits()});
+  return c;
+}
+
+run::Snapshot Trainer::Snapshot() { return run::SnapshotOf(Header(), model_.get(), set_.get(), &masks_); }
+
+void Trainer::SaveCheckpoint(const std::string& path) {
+  Header().Save(path, {opt_->params(), &opt_->exp_avg(), &opt_->exp_avg_sq(), &masks_.mutable_bits()});
 }
 
 void Trainer::LoadCheckpoint(const std::string& path) {

@@ -19,6 +19,7 @@
 #include "harmodt/masks/task_masks.h"
 #include "harmodt/masks/update_inputs.h"
 #include "harmodt/model/prompt_dt.h"
+#include "harmodt/run/checkpoint.h"
 #include "harmodt/run/config.h"
 #include "harmodt/run/method.h"
 #include "harmodt/run/snapshot.h"
@@ -58,6 +59,8 @@ class Trainer {
 
   // The live weights for inference (periodic evaluation); valid until the next step.
   run::Snapshot Snapshot();
+  // What a checkpoint written now would say about the run (config, step, RNG, tasks, statistics).
+  run::Checkpoint Header() const;
 
   int64_t step() const { return step_; }
   int NextTask();
