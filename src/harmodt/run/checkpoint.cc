@@ -69,8 +69,7 @@ class Reader {
                     "checkpoint '{}': expected tensor '{}', found '{}' (different model config?)", path_,
                     name, got);
     const std::vector<int64_t> shape = Shape(name);
-    int64_t numel = 1;
-    for (int64_t d : shape) numel *= d;
+    const int64_t numel = Numel(shape, name);
     if (!dst) {
       in_.seekg(numel * static_cast<int64_t>(sizeof(float)), std::ios::cur);
       HARMODT_REQUIRE(in_.good(), "checkpoint '{}' is truncated (in tensor '{}')", path_, name);
@@ -97,9 +96,7 @@ class Reader {
         in_.seekg(at);
         return;
       }
-      const std::vector<int64_t> shape = Shape(got);
-      int64_t numel = 1;
-      for (int64_t d : shape) numel *= d;
+      const int64_t numel = Numel(Shape(got), got);
       in_.seekg(numel * static_cast<int64_t>(sizeof(float)), std::ios::cur);
       HARMODT_REQUIRE(in_.good(), "checkpoint '{}' is truncated (in tensor '{}')", path_, got);
     }
@@ -141,6 +138,17 @@ class Reader {
                       name);
     }
     return shape;
+  }
+
+  // Elements of `shape`, refused above 2^36 (256 GiB of floats: a corrupt record, not a model).
+  int64_t Numel(const std::vector<int64_t>& shape, const std::string& name) const {
+    int64_t n = 1;
+    for (int64_t d : shape) {
+      HARMODT_REQUIRE(d == 0 || n <= (int64_t{1} << 36) / d, "checkpoint '{}': tensor '{}' is corrupt", path_,
+                      name);
+      n *= d;
+    }
+    return n;
   }
 
   std::ifstream in_;
