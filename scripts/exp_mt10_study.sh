@@ -12,7 +12,8 @@
 # Resumable: rerun the script and finished runs are skipped (also those committed under
 # results/mt10-study/runs by an earlier session), unfinished ones resume from their checkpoints
 # (train) or are re-evaluated (eval). The runs of session 4 used the binary of commit f74b104; later
-# commits do not change training or evaluation numerics. Runs are started in the order of PHASES, JOBS at
+# commits do not change training or evaluation numerics (session 5 checked this for the issue 12
+# redesign: identical metrics and eval returns). Runs are started in the order of PHASES, JOBS at
 # a time with one thread each. Heavy files stay in $WORK; results/mt10-study gets the JSON files
 # and the report.
 #
