@@ -36,15 +36,8 @@ const std::vector<torch::Tensor>& MaskedParamSet::Bind(const uint64_t* row) {
   torch::NoGradGuard ng;
   bound_row_ = row;
   bound_mask_ = torch::Tensor();
-  for (size_t l = 0; l < layers_.size(); ++l) {
-    const torch::Tensor& p = body_[body_of_[l]].tensor;
-    torch::Tensor& e = eff_[body_of_[l]];
-    if (UsesCpuKernels(p)) {
-      ApplyMask(p, row, layers_[l].offset, e);
-    } else {
-      e.copy_(p * BoundMask(l));
-    }
-  }
+  for (size_t l = 0; l < layers_.size(); ++l)
+    WriteMasked(static_cast<int>(l), row, bound_mask_, eff_[body_of_[l]]);
   return eff_;
 }
 
@@ -54,28 +47,34 @@ std::vector<torch::Tensor> MaskedParamSet::Masked(const uint64_t* row) const {
   out.reserve(body_.size());
   for (const auto& bp : body_) out.push_back(bp.tensor.detach());
   if (row == nullptr) return out;
-  torch::Tensor words;  // torch-op path: the row's packed words on the device, uploaded once
+  torch::Tensor unpacked;  // torch-op path: the row unpacked on the device, once
   for (size_t l = 0; l < layers_.size(); ++l) {
-    const torch::Tensor& p = body_[body_of_[l]].tensor;
-    torch::Tensor e = torch::empty_like(p);
-    if (UsesCpuKernels(p)) {
-      ApplyMask(p.detach(), row, layers_[l].offset, e);
-    } else {
-      if (!words.defined()) words = UploadBits(row, size_, p.device());
-      e = p.detach() * UnpackBits(words, layers_[l].offset, layers_[l].numel).view(p.sizes());
-    }
-    out[body_of_[l]] = e;
+    torch::Tensor& e = out[body_of_[l]];
+    e = torch::empty_like(e);
+    WriteMasked(static_cast<int>(l), row, unpacked, e);
   }
   return out;
 }
 
-torch::Tensor MaskedParamSet::BoundMask(int layer) {
+void MaskedParamSet::WriteMasked(int layer, const uint64_t* row, torch::Tensor& unpacked,
+                                 torch::Tensor& dst) const {
+  const torch::Tensor& p = Param(layer);
+  if (UsesCpuKernels(p)) {
+    ApplyMask(p, row, layers_[layer].offset, dst);
+  } else {
+    dst.copy_(p * LayerMask(layer, row, unpacked));
+  }
+}
+
+torch::Tensor MaskedParamSet::LayerMask(int layer, const uint64_t* row, torch::Tensor& unpacked) const {
   const LayerInfo& L = layers_[layer];
   const torch::Tensor& p = Param(layer);
-  if (!bound_mask_.defined())  // once per Bind: nbits / 8 bytes up, unpacked on the device
-    bound_mask_ = UnpackBits(UploadBits(bound_row_, size_, p.device()), 0, size_);
-  return bound_mask_.narrow(0, L.offset, L.numel).view(p.sizes());
+  if (!unpacked.defined())  // once per row: nbits / 8 bytes up, unpacked on the device
+    unpacked = UnpackBits(UploadBits(row, size_, p.device()), 0, size_);
+  return unpacked.narrow(0, L.offset, L.numel).view(p.sizes());
 }
+
+torch::Tensor MaskedParamSet::BoundMask(int layer) { return LayerMask(layer, bound_row_, bound_mask_); }
 
 void MaskedParamSet::ZeroGrad() {
   for (int k : body_of_) eff_[k].mutable_grad().reset();

@@ -53,6 +53,11 @@ class MaskedParamSet {
   const torch::Tensor& Param(int layer) const { return body_[body_of_[layer]].tensor; }
 
  private:
+  // theta * M_row of masked layer `layer` into `dst` (its shape): the CPU kernel, or on other devices
+  // p * LayerMask. `unpacked` caches the row unpacked on the device (filled on first use).
+  void WriteMasked(int layer, const uint64_t* row, torch::Tensor& unpacked, torch::Tensor& dst) const;
+  torch::Tensor LayerMask(int layer, const uint64_t* row, torch::Tensor& unpacked) const;
+
   std::vector<model::NamedParam> body_;
   std::vector<LayerInfo> layers_;
   std::vector<int> layer_of_, body_of_;

@@ -250,9 +250,10 @@ Checkpoint Checkpoint::ReadHeader(const std::string& path) {
 
 void Checkpoint::LoadTensors(const std::string& path, const CheckpointTensors& t) const {
   Reader r(path);
-  const Checkpoint again = FromHeaderJson(r.Header(), path);
-  HARMODT_REQUIRE(again.step == step, "checkpoint '{}' changed while it was read (step {} then {})", path,
-                  step, again.step);
+  const int64_t again =
+      r.Header().value("step", int64_t{-1});  // only the step: no second parse of the header
+  HARMODT_REQUIRE(again == step, "checkpoint '{}' changed while it was read (step {} then {})", path, step,
+                  again);
   for (const auto& p : t.params) {
     torch::Tensor dst = p.tensor;
     r.Tensor(p.name, &dst);

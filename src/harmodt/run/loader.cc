@@ -52,12 +52,7 @@ masks::TaskMasks LoadMasks(const std::string& path, Checkpoint* header) {
   const std::string file = CheckpointFile(path);
   Checkpoint h = Checkpoint::ReadHeader(file);
   masks::TaskMasks m;
-  if (!h.masked) {
-  } else if (!h.mask_layers.empty()) {
-    m = h.ReadMasks(file);
-  } else {
-    m = std::move(LoadRun(path).masks);
-  }
+  if (h.masked) m = h.mask_layers.empty() ? std::move(LoadRun(path).masks) : h.ReadMasks(file);
   if (header) *header = std::move(h);
   return m;
 }
