@@ -2,7 +2,8 @@
 // batched (one forward per mask group per step, prompt K/V cached) vs one episode at a time
 // (batch-1 forward of the full prompt + left-padded K context every step, the reference's way).
 // Untrained weights (speed does not depend on them); cheetah-vel envs (K = 20, K* = 5: 75 tokens).
-// HARMODT_BENCH_STEPS (default 60) steps per episode, HARMODT_BENCH_THREADS (default 2).
+// HARMODT_BENCH_STEPS (default 60) steps per episode (0 skips this table), HARMODT_BENCH_THREADS
+// (default 2).
 // Second table, the shape users evaluate at (issue 12): the paper preset on MT50, 50 tasks x 10
 // episodes, in waves of 10, 25 and 50 tasks (100 to 500 rows per forward), HARMODT_BENCH_MT50_STEPS
 // (default 30) steps per episode; 0 skips it. HARMODT_BENCH_WAVE=N runs only waves of N tasks.
@@ -102,12 +103,8 @@ double Rate(const Setup& s, const data::Dataset& ds, bool batched, bool cache, i
   return r.policy_steps / r.wall_s;
 }
 
-}  // namespace
-
-int main() {
-  const int threads = EnvInt("HARMODT_BENCH_THREADS", 2), steps = EnvInt("HARMODT_BENCH_STEPS", 60);
-  core::ConfigureMalloc();  // as the CLI does (apps/harmodt/main.cc)
-  core::ConfigureTorch(threads);
+// Table 1: cheetah-vel, 10 tasks, single vs batched and plain vs cached.
+void CheetahTable(int steps, int threads) {
   const envs::Family& f = envs::FindFamily("cheetah-vel");
   const data::Dataset ds = PromptData(f, 10);
   std::printf("eval_bench: 10 tasks, %d steps per episode, %d threads (policy-steps/s)\n", steps, threads);
@@ -126,13 +123,15 @@ int main() {
       std::fflush(stdout);
     }
   }
-  const int mt50_steps = EnvInt("HARMODT_BENCH_MT50_STEPS", 30);
-  if (mt50_steps <= 0) return 0;
+}
+
+// Table 2: MT50 at the paper preset in waves of 10, 25 and 50 tasks.
+void Mt50Table(int steps, int threads) {
   const envs::Family& mt50 = envs::FindFamily("mt50");
   const data::Dataset ds50 = PromptData(mt50, static_cast<int>(mt50.train_tasks.size()));
   std::printf(
       "\nmt50, paper preset: %zu tasks x 10 episodes, %d steps per episode, %d threads (policy-steps/s)\n",
-      ds50.tasks.size(), mt50_steps, threads);
+      ds50.tasks.size(), steps, threads);
   std::printf("%-10s %12s %12s %12s\n", "method", "wave10", "wave25", "wave50");
   for (const char* method : {"harmodt-f", "prompt-dt"}) {
     auto s = MakeSetup(mt50, ds50, "paper", method);
@@ -143,12 +142,23 @@ int main() {
         continue;
       }
       eval::EvalOptions o;
-      o.episodes = 10, o.max_steps = mt50_steps, o.threads = threads, o.wave_tasks = wave;
+      o.episodes = 10, o.max_steps = steps, o.threads = threads, o.wave_tasks = wave;
       const eval::EvalResult r = eval::Evaluate(s->view, ds50, o);
       std::printf(" %12.1f", r.policy_steps / r.wall_s);
       std::fflush(stdout);
     }
     std::printf("\n");
   }
+}
+
+}  // namespace
+
+int main() {
+  const int threads = EnvInt("HARMODT_BENCH_THREADS", 2), steps = EnvInt("HARMODT_BENCH_STEPS", 60);
+  core::ConfigureMalloc();  // as the CLI does (apps/harmodt/main.cc)
+  core::ConfigureTorch(threads);
+  if (steps > 0) CheetahTable(steps, threads);
+  const int mt50_steps = EnvInt("HARMODT_BENCH_MT50_STEPS", 30);
+  if (mt50_steps > 0) Mt50Table(mt50_steps, threads);
   return 0;
 }

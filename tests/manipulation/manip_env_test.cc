@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "harmodt/envs/env.h"
 #include "harmodt/envs/manipulation/catalog.h"
@@ -130,6 +131,36 @@ TEST(ManipSeeding, OneTaskPerEnv) {
   auto env = Make("reach");
   EXPECT_NO_THROW(env->SetTask(0));
   EXPECT_THROW(env->SetTask(1), std::logic_error);
+}
+
+// pieces/common.xml sizes the contact and constraint buffers (njmax, nconmax) small, since mjData
+// holds an njmax x njmax matrix. Every task's expert episode and a random-action episode must use
+// at most half of each, so the scenes have headroom and no constraint is ever dropped.
+TEST(ManipCapacity, ExpertAndRandomRolloutsUseAtMostHalfTheBuffers) {
+  const Family& mt50 = FindFamily("mt50");
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (size_t ti = 0; ti < mt50.tasks.size(); ++ti) {
+    auto env = mt50.make(static_cast<int>(ti));
+    auto* mj = dynamic_cast<mujoco::MjEnv*>(env.get());
+    ASSERT_NE(mj, nullptr);
+    auto expert = mt50.expert(static_cast<int>(ti));
+    for (int ep = 0; ep < 2; ++ep) {  // 0: expert, 1: random actions
+      std::vector<float> obs = env->Reset(ep);
+      expert->Reset(ep);
+      for (int t = 0; t < env->MaxEpisodeSteps(); ++t) {
+        std::vector<float> a = expert->Act(obs);
+        if (ep == 1)
+          for (float& x : a) x = u(rng);
+        StepResult r = env->Step(a);
+        ASSERT_EQ(r.info.warning, "") << mt50.tasks[ti].name;
+        obs = r.obs;
+        if (r.terminated || r.truncated) break;
+      }
+    }
+    EXPECT_LE(2 * mj->data()->maxuse_efc, mj->model()->njmax) << mt50.tasks[ti].name;
+    EXPECT_LE(2 * mj->data()->maxuse_con, mj->model()->nconmax) << mt50.tasks[ti].name;
+  }
 }
 
 TEST(ManipRegistry, SuitesFollowTheFactsSheet) {

@@ -6,7 +6,12 @@
     <!-- Several contact points per convex pair, so a puck rests flat instead of wobbling on one. -->
     <flag multiccd="enable"/>
   </option>
-  <size njmax="800" nconmax="200"/>
+  <!-- Constraint and contact capacity. mjData holds an njmax x njmax matrix (MuJoCo 2.2), so
+       njmax 800 cost 8.4 MB per instance and 500 instances (an MT50 evaluation wave) 4.2 GB of page
+       faults. Every task's expert and random rollouts use at most 86 constraint rows and 20
+       contacts (tests/manipulation: CapacityHasMargin); an overflow ends the episode with a warning
+       instead of dropping constraints silently (MjEnv::StateIsSane). -->
+  <size njmax="300" nconmax="80"/>
   <visual>
     <global offwidth="640" offheight="480"/>
     <quality shadowsize="2048"/>

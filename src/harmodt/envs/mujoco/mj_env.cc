@@ -25,7 +25,11 @@ std::mutex& CompilerMutex() {
 }
 void QuietWarning(const char*) {}  // counted in mjData::warning; the env reports divergence itself
 
-constexpr int kWatchedWarnings[3] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC};
+// Warnings that end an episode: divergence, and a full contact or constraint buffer (MuJoCo would
+// drop the constraints that do not fit and go on with wrong physics).
+constexpr int kWatchedWarnings[MjEnv::kNumWatchedWarnings] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC,
+                                                              mjWARN_CONTACTFULL, mjWARN_CNSTRFULL};
+constexpr int kFirstCapacityWarning = 3;
 
 }  // namespace
 
@@ -138,7 +142,8 @@ void MjEnv::ResetInto(uint64_t seed, float* obs) {
   rng_ = EnvRng(seed);
   ResetModel();
   mj_forward(model_.get(), data_.get());
-  for (int k = 0; k < 3; ++k) warnings_at_reset_[k] = data_->warning[kWatchedWarnings[k]].number;
+  for (int k = 0; k < kNumWatchedWarnings; ++k)
+    warnings_at_reset_[k] = data_->warning[kWatchedWarnings[k]].number;
   elapsed_steps_ = 0;
   needs_reset_ = false;
   Observe(obs);
@@ -158,7 +163,7 @@ void MjEnv::StepInto(const float* action, float* obs, StepResult* out) {
   ApplyAction(clipped_.data());
   DoSimulation();
   ++elapsed_steps_;
-  if (!StateIsSane()) return EndAbnormally("simulation diverged", obs, out);
+  if (const char* why = Abnormality()) return EndAbnormally(why, obs, out);
   Observe(obs);
   ComputeReward(clipped_.data(), out);
   out->truncated = !out->terminated && elapsed_steps_ >= config_.max_episode_steps;
@@ -184,18 +189,21 @@ void MjEnv::DoSimulation() {
   for (int k = 0; k < config_.frame_skip; ++k) mj_step(model_.get(), data_.get());
 }
 
-bool MjEnv::StateIsSane() const {
-  for (int k = 0; k < 3; ++k) {
-    if (data_->warning[kWatchedWarnings[k]].number != warnings_at_reset_[k]) return false;
+const char* MjEnv::Abnormality() const {
+  constexpr const char* kDiverged = "simulation diverged";
+  for (int k = 0; k < kNumWatchedWarnings; ++k) {
+    if (data_->warning[kWatchedWarnings[k]].number == warnings_at_reset_[k]) continue;
+    return k < kFirstCapacityWarning ? kDiverged
+                                     : "contact or constraint buffer full (raise nconmax/njmax in the model)";
   }
   const double lim = config_.divergence_limit;
   for (int i = 0; i < model_->nq; ++i) {
-    if (!(std::abs(data_->qpos[i]) <= lim)) return false;  // also false for NaN
+    if (!(std::abs(data_->qpos[i]) <= lim)) return kDiverged;  // also for NaN
   }
   for (int i = 0; i < model_->nv; ++i) {
-    if (!(std::abs(data_->qvel[i]) <= lim)) return false;
+    if (!(std::abs(data_->qvel[i]) <= lim)) return kDiverged;
   }
-  return true;
+  return nullptr;
 }
 
 }  // namespace harmodt::envs::mujoco

@@ -76,6 +76,8 @@ struct MjEnvConfig {
 
 class MjEnv : public Env {
  public:
+  static constexpr int kNumWatchedWarnings = 5;  // the mjWARN_* that end an episode (mj_env.cc)
+
   explicit MjEnv(MjEnvConfig config);
   ~MjEnv() override = default;
 
@@ -121,12 +123,12 @@ class MjEnv : public Env {
   EnvRng& rng() { return rng_; }
   mjModel* m() { return model_.get(); }
   mjData* d() { return data_.get(); }
-  // True when qpos/qvel are all finite and within divergence_limit.
-  bool StateIsSane() const;
+  // Null when the state is sane: no divergence warning, no full contact or constraint buffer, and
+  // qpos/qvel all finite and within divergence_limit; otherwise why the episode must end.
+  const char* Abnormality() const;
 
  private:
   void EndAbnormally(const char* warning, float* obs, StepResult* out);
-
   MjEnvConfig config_;
   ModelPtr model_;
   DataPtr data_;
@@ -134,9 +136,9 @@ class MjEnv : public Env {
   EnvRng rng_;
   int task_ = 0;
   int elapsed_steps_ = 0;
-  bool needs_reset_ = true;        // Step before Reset, or after the episode ended
-  std::vector<float> clipped_;     // [A] scratch for the clipped action
-  int warnings_at_reset_[3] = {};  // mjWARN_BADQPOS/BADQVEL/BADQACC counts at Reset
+  bool needs_reset_ = true;                          // Step before Reset, or after the episode ended
+  std::vector<float> clipped_;                       // [A] scratch for the clipped action
+  int warnings_at_reset_[kNumWatchedWarnings] = {};  // counts of the watched mjWARN_* at Reset
 };
 
 }  // namespace harmodt::envs::mujoco
