@@ -32,7 +32,10 @@ int EnvInt(const char* name, int def) {
 // Random-action prompt data for the first `n` trained cheetah-vel tasks.
 data::Dataset PromptData(const envs::Family& f, int n) {
   data::Dataset ds;
-  ds.family = f.name, ds.obs_dim = f.obs_dim, ds.act_dim = f.act_dim, ds.horizon = 30;
+  ds.family = f.name;
+  ds.obs_dim = f.obs_dim;
+  ds.act_dim = f.act_dim;
+  ds.horizon = 30;
   ds.return_scale = f.eval.return_scale;
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<float> u(-1, 1);
@@ -97,8 +100,12 @@ std::unique_ptr<Setup> MakeSetup(const envs::Family& f, const data::Dataset& ds,
 double Rate(const Setup& s, const data::Dataset& ds, bool batched, bool cache, int episodes, int steps,
             int threads) {
   eval::EvalOptions o;
-  o.episodes = episodes, o.max_steps = steps, o.threads = threads;
-  o.batched = batched, o.prompt_cache = cache, o.pad_context = !cache;
+  o.episodes = episodes;
+  o.max_steps = steps;
+  o.threads = threads;
+  o.batched = batched;
+  o.prompt_cache = cache;
+  o.pad_context = !cache;
   const eval::EvalResult r = eval::Evaluate(s.view, ds, o);
   return r.policy_steps / r.wall_s;
 }
@@ -142,7 +149,10 @@ void Mt50Table(int steps, int threads) {
         continue;
       }
       eval::EvalOptions o;
-      o.episodes = 10, o.max_steps = steps, o.threads = threads, o.wave_tasks = wave;
+      o.episodes = 10;
+      o.max_steps = steps;
+      o.threads = threads;
+      o.wave_tasks = wave;
       const eval::EvalResult r = eval::Evaluate(s->view, ds50, o);
       std::printf(" %12.1f", r.policy_steps / r.wall_s);
       std::fflush(stdout);

@@ -10,14 +10,12 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "commands.h"
 #include "harmodt/collect/collector.h"
 #include "harmodt/core/atomic_file.h"
-#include "harmodt/core/config.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/text.h"
 #include "harmodt/data/hdf5_io.h"
@@ -35,26 +33,6 @@ struct CollectFlags {
   std::vector<std::string> sets;
 };
 
-// "FILE-{quality}.h5" -> one output per quality; a single quality may use a plain name.
-std::string OutputPath(const std::string& pattern, collect::Quality q, size_t n_qualities) {
-  size_t at = pattern.find("{quality}");
-  if (at == std::string::npos) {
-    HARMODT_REQUIRE(n_qualities == 1, "--out {}: with several qualities, put {{quality}} in the file name",
-                    pattern);
-    return pattern;
-  }
-  return pattern.substr(0, at) + collect::QualityName(q) + pattern.substr(at + 9);
-}
-
-void ApplyOverrides(const std::vector<std::string>& sets, collect::CollectConfig& cfg) {
-  for (const auto& s : sets) {
-    core::Override o = core::ParseOverride(s);
-    bool ok = (o.group == "sac" && core::GroupSet("sac", cfg.sac, o.name, o.value)) ||
-              (o.group == "curriculum" && core::GroupSet("curriculum", cfg.curriculum, o.name, o.value));
-    HARMODT_REQUIRE(ok, "--set {}: unknown key '{}.{}' (groups: sac, curriculum)", s, o.group, o.name);
-  }
-}
-
 collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam, collect::CollectorKind kind,
                                   bool want_expert) {
   HARMODT_REQUIRE(!(f.episodes > 0 && f.transitions > 0),
@@ -64,6 +42,7 @@ collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam
   for (const auto& t : cfg.tasks) fam.TaskIndex(t);  // UsageError naming the task
   cfg.episodes_per_task = f.episodes;
   cfg.transitions_per_task = f.transitions;
+  cfg.expert_episodes = f.expert_episodes;
   cfg.seed = f.seed;
   cfg.threads = f.threads;
   cfg.device = f.device;
@@ -71,14 +50,8 @@ collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam
   cfg.prompt_episodes = f.prompt_episodes;
   cfg.progress = !f.quiet;
   cfg.resume = f.resume;
-  ApplyOverrides(f.sets, cfg);
-  if (f.expert_episodes >= 0) {
-    cfg.expert_episodes = f.expert_episodes;
-  } else if (want_expert) {  // as many expert episodes as the run has
-    int h = fam.eval.horizon > 0 ? fam.eval.horizon : 200;
-    int64_t steps = f.transitions > 0 ? f.transitions : collect::CollectConfig::DefaultTransitions(fam, kind);
-    cfg.expert_episodes = f.episodes > 0 ? f.episodes : (steps + h - 1) / h;
-  }
+  cfg.ApplyOverrides(f.sets);
+  cfg.ResolveExpertEpisodes(fam, kind, want_expert);
   cfg.Validate();
   return cfg;
 }
@@ -102,7 +75,7 @@ void RunCollect(const CollectFlags& f) {
   std::vector<collect::Quality> qualities;
   for (const auto& q : core::SplitList(f.quality, "--quality")) qualities.push_back(collect::ParseQuality(q));
   std::vector<std::string> outs;
-  for (auto q : qualities) outs.push_back(OutputPath(f.out, q, qualities.size()));
+  for (auto q : qualities) outs.push_back(collect::OutputPath(f.out, q, qualities.size()));
   const collect::CollectorKind kind = collect::ResolveCollector(f.collector, fam);
   bool want_expert = false;
   for (auto q : qualities) want_expert = want_expert || q == collect::Quality::kExpert;
@@ -121,20 +94,7 @@ void RunCollect(const CollectFlags& f) {
   auto tasks = collect::CollectFamily(fam, kind, cfg, [&](const collect::TaskCollection& c) {
     if (!f.json) PrintReportRow(c.report);
   });
-  nlohmann::json report = {{"family", fam.name},
-                           {"collector", collect::CollectorName(kind)},
-                           {"seed", f.seed},
-                           {"threads", cfg.threads},
-                           {"device", cfg.device},
-                           {"num_envs", cfg.num_envs},
-                           {"episodes_per_task", cfg.episodes_per_task},
-                           {"transitions_per_task", cfg.transitions_per_task},
-                           {"expert_episodes", cfg.expert_episodes},
-                           {"prompt_episodes", cfg.prompt_episodes},
-                           {"sac", core::GroupToJson(cfg.sac)},
-                           {"curriculum", core::GroupToJson(cfg.curriculum)},
-                           {"tasks", nlohmann::json::object()}};
-  for (const auto& c : tasks) report["tasks"][c.report.task] = collect::ToJson(c.report);
+  nlohmann::json report = collect::CollectionReport(fam, kind, cfg, tasks);
   for (size_t i = 0; i < qualities.size(); ++i) {
     data::WriteHdf5(outs[i], collect::AssembleDataset(fam, tasks, qualities[i], kind, f.seed));
     report["outputs"][collect::QualityName(qualities[i])] = outs[i];

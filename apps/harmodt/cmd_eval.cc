@@ -17,36 +17,51 @@ namespace harmodt::cli {
 namespace {
 
 struct EvalArgs {
-  std::string dir, seeds = "0", prompt_data, out;
-  eval::EvalOptions opt;
+  std::string dir, seeds = "0", prompt_data, out, config_file;
+  std::vector<std::string> sets;
+  eval::EvalOptions flags;  // the flags' values; only those given override --config and --set
   int threads = 0;
   double unseen_threshold = -1;
   double unseen_fraction = -1;  // eq. 14 threshold as a share of the training tasks
-  bool json = false, no_batch = false, no_cache = false;
+  bool json = false, no_batch = false, no_cache = false, quiet = false;
 };
 
-void RunEval(EvalArgs& a) {
+// Settings in order: the defaults, --config FILE, --set, then the flags given on the command line.
+eval::EvalOptions Settings(const EvalArgs& a, const CLI::App& c, masks::MaskConfig& masks) {
+  eval::EvalOptions opt;
+  if (!a.config_file.empty()) eval::ApplyEvalFile(a.config_file, "--config", opt, masks);
+  eval::ApplyEvalOverrides(a.sets, opt, masks);
+  if (c.count("--episodes")) opt.episodes = a.flags.episodes;
+  if (c.count("--split")) opt.split = a.flags.split;
+  if (c.count("--max-steps")) opt.max_steps = a.flags.max_steps;
+  if (c.count("--wave-tasks")) opt.wave_tasks = a.flags.wave_tasks;
+  if (a.no_batch) opt.batched = false;
+  if (a.no_cache) opt.prompt_cache = false;
+  if (a.unseen_threshold >= 0) masks.unseen_threshold = a.unseen_threshold;
+  return opt;
+}
+
+void RunEval(const EvalArgs& a, const CLI::App& c) {
   HARMODT_REQUIRE(a.unseen_threshold < 0 || a.unseen_fraction < 0,
                   "--unseen-threshold and --unseen-fraction: give one of them");
   HARMODT_REQUIRE(a.unseen_fraction < 0 || a.unseen_fraction < 1,
                   "--unseen-fraction {}: expected a share in [0, 1) of the training tasks",
                   a.unseen_fraction);
-  a.opt.seeds = core::ParseSeeds(a.seeds);
-  a.opt.batched = !a.no_batch;
-  a.opt.prompt_cache = !a.no_cache;
-  a.opt.threads = core::ConfigureTorch(a.threads);
-  a.opt.Validate();
   run::LoadedRun run = run::LoadRun(a.dir);
   run::Snapshot view = run.Snapshot();
-  if (a.unseen_threshold >= 0) view.cfg.masks.unseen_threshold = a.unseen_threshold;
+  eval::EvalOptions opt = Settings(a, c, view.cfg.masks);
+  opt.seeds = core::ParseSeeds(a.seeds);
+  opt.threads = core::ConfigureTorch(a.threads);
+  opt.progress = !a.json && !a.quiet;
+  opt.Validate();
   if (a.unseen_fraction >= 0)  // e.g. 0.5 of 50 training tasks = the paper's 25
     view.cfg.masks.unseen_threshold = a.unseen_fraction * static_cast<double>(run.task_names().size());
   const std::string data_path = a.prompt_data.empty() ? run.cfg().data : a.prompt_data;
   HARMODT_REQUIRE(data_path != "synthetic",
                   "run '{}' was trained on synthetic data, which has no environment", a.dir);
   const data::Dataset ds = data::ReadHdf5(data_path);
-  const eval::EvalResult r = eval::Evaluate(view, ds, a.opt);
-  const nlohmann::json j = eval::EvalJson(r, a.opt, a.dir, "final");
+  const eval::EvalResult r = eval::Evaluate(view, ds, opt);
+  const nlohmann::json j = eval::EvalJson(r, opt, a.dir, "final");
   const std::string out = a.out.empty() ? a.dir + "/eval.json" : a.out;
   core::WriteFileAtomic(out, [&](std::ostream& o) { o << j.dump(2) << "\n"; });
   if (a.json) {
@@ -59,11 +74,15 @@ void RunEval(EvalArgs& a) {
   for (const auto& t : r.tasks)
     std::printf("  %-28s %-5s %-10s %10.4f\n", t.name.c_str(), t.split.c_str(), t.conditioning.c_str(),
                 t.metric);
-  for (const char* s : {"train", "test"})
-    if (j["suite"].contains(s))
-      std::printf(
-          "suite %-5s mean %.4f +- %.4f (std over seeds)\n", s, j["suite"][s]["mean"].get<double>(),
-          j["suite"][s]["std_over_seeds"].is_number() ? j["suite"][s]["std_over_seeds"].get<double>() : 0.0);
+  for (const char* s : {"train", "test"}) {
+    if (!j["suite"].contains(s)) continue;
+    const double mean = j["suite"][s]["mean"].get<double>();
+    if (r.seeds.size() == 1)  // no spread over one seed
+      std::printf("suite %-5s mean %.4f (1 seed)\n", s, mean);
+    else
+      std::printf("suite %-5s mean %.4f +- %.4f (std over %zu seeds)\n", s, mean,
+                  j["suite"][s]["std_over_seeds"].get<double>(), r.seeds.size());
+  }
   std::printf("%lld policy steps in %.1f s (%.0f steps/s); wrote %s\n",
               static_cast<long long>(r.policy_steps), r.wall_s,
               r.wall_s > 0 ? r.policy_steps / r.wall_s : 0.0, out.c_str());
@@ -75,16 +94,16 @@ void AddEvalCommand(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   auto* c = app.add_subcommand("eval", "evaluate a run online and write DIR/eval.json");
   c->add_option("DIR", a->dir, "run folder")->required();
-  c->add_option("--episodes", a->opt.episodes, "episodes per task and seed")
+  c->add_option("--episodes", a->flags.episodes, "episodes per task and seed")
       ->capture_default_str()
       ->check(kCount);
-  c->add_option("--split", a->opt.split, "train (trained tasks), test (unseen tasks, voted mask) or all")
+  c->add_option("--split", a->flags.split, "train (trained tasks), test (unseen tasks, voted mask) or all")
       ->capture_default_str();
   c->add_option("--seeds", a->seeds, "comma-separated evaluation seeds, e.g. 0,1,2")->capture_default_str();
   c->add_option("--threads", a->threads, "threads for the model and the environments (0 = all cores)")
       ->capture_default_str()
       ->check(kThreads);
-  c->add_option("--max-steps", a->opt.max_steps, "steps per episode (0 = the family's horizon)")
+  c->add_option("--max-steps", a->flags.max_steps, "steps per episode (0 = the family's horizon)")
       ->check(kCountOrZero);
   c->add_option("--prompt-data", a->prompt_data,
                 "dataset holding the prompt episodes (default: the run's dataset)");
@@ -92,13 +111,17 @@ void AddEvalCommand(CLI::App& app) {
                 "eq. 14 vote threshold (default: masks.unseen_threshold)");
   c->add_option("--unseen-fraction", a->unseen_fraction,
                 "eq. 14 vote threshold as a share of the training tasks (0.5 = the paper's 25 of 50)");
-  c->add_option("--wave-tasks", a->opt.wave_tasks, "tasks whose episodes step together")
+  c->add_option("--wave-tasks", a->flags.wave_tasks, "tasks whose episodes step together")
       ->capture_default_str();
   c->add_option("--out", a->out, "output file (default DIR/eval.json)");
+  c->add_option("--config", a->config_file,
+                "JSON file of evaluation settings: {\"eval\": {...}, \"masks\": {\"unseen_threshold\": x}}");
+  c->add_option("--set", a->sets, "override eval.KEY=VALUE or masks.unseen_threshold=VALUE (repeatable)");
   c->add_flag("--no-batch", a->no_batch, "one episode at a time (for comparison)");
   c->add_flag("--no-prompt-cache", a->no_cache, "recompute the prompt every step (for comparison)");
   c->add_flag("--json", a->json, "print the eval.json object");
-  c->callback([a]() { RunEval(*a); });
+  c->add_flag("--quiet", a->quiet, "no progress bar");
+  c->callback([a, c]() { RunEval(*a, *c); });
 }
 
 }  // namespace harmodt::cli

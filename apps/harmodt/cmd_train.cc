@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/text.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/data/synthetic.h"
@@ -17,7 +18,7 @@ namespace harmodt::cli {
 namespace {
 
 struct TrainArgs {
-  std::string data = "synthetic", method = "harmodt-f", out, config_file, device;
+  std::string data, method, out, config_file, device, allow_change;  // empty: the config's
   std::vector<std::string> sets;
   int64_t steps = -1, seed = -1, stop_at = 0;
   int threads = -1, synthetic_tasks = 4;
@@ -36,9 +37,9 @@ data::Dataset LoadDataset(const std::string& spec, int synthetic_tasks, uint64_t
 
 void RunTrain(TrainArgs& a) {
   run::RunConfig cfg;
-  if (!a.config_file.empty()) cfg.ApplyFile(a.config_file, "--config");
-  cfg.method = a.method;
-  cfg.data = a.data;
+  if (!a.config_file.empty()) cfg.ApplyFile(a.config_file, "--config");  // a run's config.json replays
+  if (!a.method.empty()) cfg.method = a.method;
+  if (!a.data.empty()) cfg.data = a.data;
   cfg.ApplyOverrides(a.sets);
   if (a.steps >= 0) cfg.train.steps = a.steps;
   if (a.seed >= 0) cfg.train.seed = a.seed;
@@ -54,11 +55,19 @@ void RunTrain(TrainArgs& a) {
   for (const auto& w : cfg.Warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
   const data::Dataset ds = LoadDataset(cfg.data, a.synthetic_tasks, static_cast<uint64_t>(cfg.train.seed));
   train::Trainer trainer(cfg, ds);
-  std::fprintf(stderr,
-               "%s on %s: %zu tasks, %lld transitions; model %lld parameters (%d layers, %d heads, %d embed)",
-               cfg.method.c_str(), cfg.data.c_str(), ds.tasks.size(),
+  std::vector<std::string> allowed = core::SplitList(a.allow_change, "--allow-change");
+  for (const auto& k : allowed) {
+    bool known = k == "method" || k == "dataset";
+    for (const auto& f : cfg.List()) known = known || f.key == k;
+    HARMODT_REQUIRE(known, "--allow-change {}: unknown config key (see `harmodt train --help-config`)", k);
+  }
+  trainer.AllowChanges(std::move(allowed));
+  std::fprintf(stderr, "%s on %s: %s, %lld transitions; model %lld parameters (%s, %s, %d embed)",
+               cfg.method.c_str(), cfg.data.c_str(),
+               core::Count(static_cast<int64_t>(ds.tasks.size()), "task").c_str(),
                static_cast<long long>(ds.Transitions()), static_cast<long long>(trainer.model()->NumParams()),
-               cfg.model.layers, cfg.model.heads, cfg.model.embed);
+               core::Count(cfg.model.layers, "layer").c_str(), core::Count(cfg.model.heads, "head").c_str(),
+               cfg.model.embed);
   if (trainer.masked_set())
     std::fprintf(stderr, "; masked set %lld entries, density %.4f",
                  static_cast<long long>(trainer.masked_set()->size()), trainer.task_masks().Density(0));
@@ -84,11 +93,15 @@ void RunTrain(TrainArgs& a) {
 void AddTrainCommand(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   auto* c = app.add_subcommand("train", "train HarmoDT or a baseline on a multi-task dataset");
-  c->add_option("--data", a->data, "dataset .h5 file, or 'synthetic' for built-in synthetic tasks")
-      ->capture_default_str();
-  c->add_option("--method", a->method, "harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt | mtbc")
-      ->capture_default_str();
+  c->add_option("--data", a->data,
+                "dataset .h5 file, or 'synthetic' for built-in synthetic tasks (default: synthetic, or the "
+                "--config file's dataset)");
+  c->add_option("--method", a->method,
+                "harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt | mtbc (default: harmodt-f, or the "
+                "--config file's method)");
   c->add_option("--out", a->out, "run folder (config.json, metrics.jsonl, checkpoint); required");
+  c->add_option("--allow-change", a->allow_change,
+                "resume: config keys that may differ from the checkpoint's, e.g. train.steps,train.lr");
   c->add_option("--steps", a->steps, "total iterations (train.steps, default 2000)")->check(kCount);
   c->add_option("--seed", a->seed, "run seed (train.seed, default 0)")->check(kSeed);
   c->add_option("--stop-at", a->stop_at, "stop (with a checkpoint) after this many steps; rerun to continue")

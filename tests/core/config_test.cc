@@ -35,6 +35,21 @@ TEST(Config, SetParsesEachType) {
   EXPECT_TRUE(c.flag);
   EXPECT_EQ(c.name, "paper");
   EXPECT_EQ(c.ids, (std::vector<int>{2, 7, 15}));
+  EXPECT_TRUE(GroupSet("demo", c, "ids", ""));  // an empty list
+  EXPECT_TRUE(c.ids.empty());
+}
+
+TEST(Config, ListRefusesEmptyItemsNamingTheKey) {  // as every other list (core::SplitList)
+  DemoConfig c;
+  for (const char* bad : {"2,,7", ",2", "2,"}) {
+    try {
+      GroupSet("demo", c, "ids", bad);
+      FAIL() << bad;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("demo.ids"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("empty item"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Config, IntegerAcceptsScientificButNotFractions) {

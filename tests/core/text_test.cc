@@ -65,5 +65,11 @@ TEST(Jsonl, SkipsLinesThatAreNotObjects) {
   EXPECT_EQ(n, 0);
 }
 
+TEST(Text, CountPutsTheNounInTheRightNumber) {
+  EXPECT_EQ(Count(1, "head"), "1 head");
+  EXPECT_EQ(Count(8, "head"), "8 heads");
+  EXPECT_EQ(Count(0, "seed"), "0 seeds");
+}
+
 }  // namespace
 }  // namespace harmodt::core

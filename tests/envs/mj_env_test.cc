@@ -20,7 +20,9 @@ class DropEnv : public MjEnv {
             "<body pos=\"0 0 .05\"><freejoint/><geom type=\"box\" size=\".1 .1 .1\"/></body></worldbody>"
             "<actuator/></mujoco>";
     c.obs_dim = 1;
-    c.action_space.dim = 1, c.action_space.low = {-1}, c.action_space.high = {1};
+    c.action_space.dim = 1;
+    c.action_space.low = {-1};
+    c.action_space.high = {1};
     return c;
   }
   void ResetModel() override {}

@@ -20,6 +20,7 @@
 #include "harmodt/train/trainer.h"
 #include "support/cli.h"
 #include "support/temp_dir.h"
+#include "support/tiny_run.h"
 
 namespace harmodt::eval {
 namespace {
@@ -32,14 +33,20 @@ std::string TmpDir(const std::string& name) {
 data::Dataset RandomData(const std::vector<int>& tasks, int episodes, int T) {
   const envs::Family& f = envs::FindFamily("cheetah-vel");
   data::Dataset ds;
-  ds.family = f.name, ds.obs_dim = f.obs_dim, ds.act_dim = f.act_dim, ds.collector = "random";
-  ds.quality = "random", ds.horizon = T, ds.return_scale = f.eval.return_scale;
+  ds.family = f.name;
+  ds.obs_dim = f.obs_dim;
+  ds.act_dim = f.act_dim;
+  ds.collector = "random";
+  ds.quality = "random";
+  ds.horizon = T;
+  ds.return_scale = f.eval.return_scale;
   ds.target_return = f.eval.target_return;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<float> u(-1, 1);
   for (int ti : tasks) {
     data::TaskData td;
-    td.name = f.tasks[ti].name, td.params = f.tasks[ti].params;
+    td.name = f.tasks[ti].name;
+    td.params = f.tasks[ti].params;
     auto env = f.make(ti);
     for (int e = 0; e < episodes; ++e) {
       data::Episode ep;
@@ -63,13 +70,8 @@ data::Dataset RandomData(const std::vector<int>& tasks, int episodes, int T) {
 }
 
 run::RunConfig Tiny(const std::string& method) {
-  run::RunConfig c;
-  c.method = method;
-  c.model.ApplyPreset("tiny");
-  c.model.context = 4, c.model.prompt_length = 3, c.model.max_ep_len = 64;
-  c.train.steps = 12, c.train.batch_size = 4, c.train.warmup = 2, c.train.lr = 3e-3, c.train.threads = 2;
-  c.train.log_every = 6, c.train.checkpoint_every = 1000;
-  c.masks.sparsity = 0.3, c.masks.interval = 6, c.masks.eta_max = 30, c.masks.unseen_threshold = 1;
+  run::RunConfig c = harmodt::testing::TinyRunConfig(method, 12);
+  c.masks.unseen_threshold = 1;  // the voted mask of the 3 trained tasks: entries of 2 or 3 votes
   return c;
 }
 
@@ -102,7 +104,10 @@ Fixture& F() {
 
 EvalOptions Quick(int episodes = 2) {
   EvalOptions o;
-  o.episodes = episodes, o.max_steps = 10, o.threads = 2, o.record_actions = true;
+  o.episodes = episodes;
+  o.max_steps = 10;
+  o.threads = 2;
+  o.record_actions = true;
   return o;
 }
 
@@ -151,7 +156,8 @@ TEST(Eval, JsonSchemaAndHistory) {
   EXPECT_EQ(r.policy_steps, 3 * 2 * 2 * 10);
 
   EvalResult lo = r, hi = r;
-  lo.step = 4, hi.step = 8;
+  lo.step = 4;
+  hi.step = 8;
   for (auto& t : lo.tasks) t.metric = -100;
   for (auto& t : hi.tasks) t.metric = 5;
   AppendEvalHistory(dir, lo);
@@ -181,6 +187,47 @@ TEST(Eval, CommandWritesEvalJson) {
   EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
 }
 
+// --config and --set set the eval group and masks.unseen_threshold; a flag given on the command
+// line wins over both; any other run setting is refused, naming the key.
+TEST(Eval, CommandTakesConfigAndSet) {
+  const std::string dir = F().dirs["harmodt-f"], out = dir + "/eval-set.json";
+  const std::string cfg = dir + "/eval-config.json", prompts = dir + "/prompts.h5";
+  data::WriteHdf5(prompts, F().prompt_data);  // prompts of the unseen tasks too
+  std::ofstream(cfg) << R"({"eval": {"episodes": 2, "max_steps": 4, "split": "test"},
+                            "masks": {"unseen_threshold": 0}})";
+  auto r = harmodt::testing::RunCli("eval " + dir + " --threads 1 --prompt-data " + prompts + " --config " +
+                                    cfg + " --set eval.max_steps=3 --out " + out + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_EQ(j["episodes_per_seed"], 2);  // from the file
+  EXPECT_EQ(j["split"], "test");
+  ASSERT_EQ(j["tasks"].size(), 5u);
+  EXPECT_EQ(j["tasks"][0]["episodes"], 2);
+  // threshold 0: every entry of any trained mask is kept, so the voted mask is their union.
+  masks::TaskMasks& m = F().runs["harmodt-f"]->masks;
+  const auto voted = masks::VoteMask(m, 0.0);
+  EXPECT_DOUBLE_EQ(j["voted_density"].get<double>(),
+                   static_cast<double>(masks::CountBits(voted.data(), 0, m.size())) / m.size());
+  // --set overrides the file (3 steps per episode), a flag overrides both (--episodes 1).
+  r = harmodt::testing::RunCli("eval " + dir + " --threads 1 --prompt-data " + prompts + " --config " + cfg +
+                               " --set eval.max_steps=3 --episodes 1 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  j = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_EQ(j["episodes_per_seed"], 1);
+  EXPECT_NE(r.out.find("15 policy steps"), std::string::npos) << r.out;  // 5 tasks x 1 x 3 steps
+
+  for (const std::string bad : {"--set masks.sparsity=0.5", "--set eval.nope=1", "--set model.embed=8"}) {
+    r = harmodt::testing::RunCli("eval " + dir + " " + bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find(bad.substr(6, bad.find('=') - 6)), std::string::npos) << r.out;
+  }
+  std::ofstream(cfg) << R"({"train": {"steps": 3}})";
+  r = harmodt::testing::RunCli("eval " + dir + " --config " + cfg);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("'train'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(cfg), std::string::npos) << r.out;
+}
+
 TEST(Eval, DeterministicUnderSeeds) {
   for (const char* m : {"harmodt-f", "mtdt"}) {
     run::Snapshot v = F().runs[m]->Snapshot();
@@ -206,7 +253,8 @@ TEST(Eval, BatchedMatchesOneEpisodeAtATime) {
     EXPECT_LT(MaxActionDiff(batched, single), 1e-5) << m;
     EXPECT_GT(single.forwards, batched.forwards);
     if (std::string(m) == "prompt-dt") continue;  // the variants below: masked and MTDT suffice
-    o.batched = true, o.prompt_cache = false;     // the plain forward, every step
+    o.batched = true;
+    o.prompt_cache = false;  // the plain forward, every step
     EXPECT_LT(MaxActionDiff(batched, Evaluate(v, F().prompt_data, o)), 1e-5) << m;
     o.pad_context = true;  // reference style: always K steps, left-padded and masked
     EXPECT_LT(MaxActionDiff(batched, Evaluate(v, F().prompt_data, o)), 1e-5) << m;
@@ -232,7 +280,9 @@ TEST(Eval, UnseenTasksUseTheVotedMask) {
   run::Snapshot vo = v;
   vo.masks = &ones;
   run::Snapshot dense = v;
-  dense.method.masked = false, dense.set = nullptr, dense.masks = nullptr;
+  dense.method.masked = false;
+  dense.set = nullptr;
+  dense.masks = nullptr;
   const EvalResult a = Evaluate(vo, F().prompt_data, o), d = Evaluate(dense, F().prompt_data, o);
   EXPECT_DOUBLE_EQ(a.voted_density, 1.0);
   EXPECT_LT(MaxActionDiff(a, d), 1e-6);
@@ -271,7 +321,8 @@ TEST(Eval, MtdtUnseenTasksUseTheNearestTrainedTaskId) {
 TEST(Eval, PeriodicEvaluationDuringTraining) {
   run::RunConfig cfg = Tiny("harmodt-f");
   cfg.data = F().data_path;
-  cfg.train.steps = 10, cfg.train.eval_every = 4;
+  cfg.train.steps = 10;
+  cfg.train.eval_every = 4;
   EvalOptions o = Quick(1);
   o.record_actions = false;
   const std::string with = TmpDir("periodic_with"), without = TmpDir("periodic_without");

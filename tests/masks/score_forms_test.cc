@@ -120,7 +120,9 @@ TEST(ScoreForm, RankBalancesTheTermsByRank) {
   const float dense[5] = {0, 0, 1, 0, 0};
   const double loss[1] = {0.5};
   MaskUpdateInputs in;
-  in.theta = kTheta, in.g_bar = kG, in.loss = loss;
+  in.theta = kTheta;
+  in.g_bar = kG;
+  in.loss = loss;
   in.dense_grad = [&](int) { return dense; };
   const auto st = up.Step(m, in, 1);
   EXPECT_EQ(st.changed, (std::vector<int64_t>{1}));

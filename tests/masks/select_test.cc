@@ -61,8 +61,13 @@ TEST(Select, SmallestKMatchesBruteForceWithTiesAndNaN) {
   const Data d(3 * 65536 + 1234 + 37, 5);  // several chunks, a partial last block
   for (auto kind : {ScoreSpec::kHarmonyMagnitude, ScoreSpec::kHarmonyFisher, ScoreSpec::kNegAgreement}) {
     ScoreSpec sp;
-    sp.kind = kind, sp.g = d.g.data(), sp.g_hat = d.g_hat.data(), sp.theta = d.theta.data();
-    sp.weight = 1.5, sp.lambda = 0.7, sp.inv_loss = 2.0;
+    sp.kind = kind;
+    sp.g = d.g.data();
+    sp.g_hat = d.g_hat.data();
+    sp.theta = d.theta.data();
+    sp.weight = 1.5;
+    sp.lambda = 0.7;
+    sp.inv_loss = 2.0;
     for (bool want : {true, false})
       for (int64_t k : {1, 7, 1000, 5000})
         EXPECT_EQ(SmallestK(d.row.data(), want, d.n, k, sp), BruteForce(d, want, k, sp))
@@ -73,7 +78,8 @@ TEST(Select, SmallestKMatchesBruteForceWithTiesAndNaN) {
 TEST(Select, MoreThanQualifyReturnsAllQualifyingInOrder) {
   const Data d(300, 9);
   ScoreSpec sp;
-  sp.g = d.g.data(), sp.g_hat = d.g_hat.data();
+  sp.g = d.g.data();
+  sp.g_hat = d.g_hat.data();
   const auto all = SmallestK(d.row.data(), true, d.n, 100000, sp);
   int64_t set = 0;
   for (int64_t j = 0; j < d.n; ++j) set += d.Bit(j);
@@ -84,10 +90,14 @@ TEST(Select, MoreThanQualifyReturnsAllQualifyingInOrder) {
 TEST(Select, OnePassPairEqualsTwoSingleSelections) {
   const Data d(70001, 11);
   ScoreSpec prune, recover;
-  prune.kind = ScoreSpec::kHarmonyFisher, prune.g = d.g.data(), prune.g_hat = d.g_hat.data(),
+  prune.kind = ScoreSpec::kHarmonyFisher;
+  prune.g = d.g.data();
+  prune.g_hat = d.g_hat.data();
   prune.lambda = 3;
   prune.inv_loss = 0.5;
-  recover.kind = ScoreSpec::kNegAgreement, recover.g = d.theta.data(), recover.g_hat = d.g_hat.data();
+  recover.kind = ScoreSpec::kNegAgreement;
+  recover.g = d.theta.data();
+  recover.g_hat = d.g_hat.data();
   const auto both =
       SmallestK(d.row.data(), d.n, {Selection{prune, true, 321}, Selection{recover, false, 321}});
   ASSERT_EQ(both.size(), 2u);

@@ -17,21 +17,29 @@ constexpr int64_t kB = 3, kL = 6, kP = 4, kS = 5, kA = 2;
 ModelConfig Config(int prompt_length, int task_embed_dim, bool returns) {
   ModelConfig mc;
   mc.ApplyPreset("tiny");
-  mc.context = kL, mc.prompt_length = prompt_length, mc.max_ep_len = 50, mc.heads = 4;
-  mc.task_embed_dim = task_embed_dim, mc.return_conditioning = returns;
+  mc.context = kL;
+  mc.prompt_length = prompt_length;
+  mc.max_ep_len = 50;
+  mc.heads = 4;
+  mc.task_embed_dim = task_embed_dim;
+  mc.return_conditioning = returns;
   return mc;
 }
 
 TensorBatch Batch(bool prompt) {
   TensorBatch b;
-  b.states = torch::randn({kB, kL, kS}), b.actions = torch::rand({kB, kL, kA}) * 2 - 1;
+  b.states = torch::randn({kB, kL, kS});
+  b.actions = torch::rand({kB, kL, kA}) * 2 - 1;
   b.rtg = torch::randn({kB, kL, 1});
-  b.timesteps = torch::randint(0, 50, {kB, kL}, torch::kLong), b.mask = torch::ones({kB, kL});
+  b.timesteps = torch::randint(0, 50, {kB, kL}, torch::kLong);
+  b.mask = torch::ones({kB, kL});
   b.task_ids = torch::tensor({0, 1, 0}, torch::kLong);
   if (prompt) {
-    b.prompt_states = torch::randn({kB, kP, kS}), b.prompt_actions = torch::rand({kB, kP, kA});
+    b.prompt_states = torch::randn({kB, kP, kS});
+    b.prompt_actions = torch::rand({kB, kP, kA});
     b.prompt_rtg = torch::randn({kB, kP, 1});
-    b.prompt_timesteps = torch::randint(0, 50, {kB, kP}, torch::kLong), b.prompt_mask = torch::ones({kB, kP});
+    b.prompt_timesteps = torch::randint(0, 50, {kB, kP}, torch::kLong);
+    b.prompt_mask = torch::ones({kB, kP});
     b.prompt_mask[1][0] = 0;  // a padded prompt step in row 1
   }
   return b;

@@ -22,6 +22,7 @@
 #include "harmodt/run/loader.h"
 #include "harmodt/train/trainer.h"
 #include "support/temp_dir.h"
+#include "support/tiny_run.h"
 
 namespace harmodt::report {
 namespace {
@@ -73,23 +74,34 @@ TEST(Tsne, SeparatesTwoClustersAndLowersKl) {
 // (synthetic data has no environment, so the evaluation itself is not what is tested here).
 std::string TinyRun(const std::string& name, const std::string& method, double sparsity, double mean) {
   const std::string dir = TmpDir(name);
-  run::RunConfig c;
-  c.method = method;
-  c.model.ApplyPreset("tiny");
-  c.model.context = 4, c.model.prompt_length = 2, c.model.max_ep_len = 64;
-  c.train.steps = 12, c.train.batch_size = 4, c.train.warmup = 2, c.train.threads = 2;
-  c.train.log_every = 3, c.train.checkpoint_every = 1000;
-  c.masks.sparsity = sparsity, c.masks.interval = 4, c.masks.eta_max = 20, c.masks.harmony_every = 4;
+  run::RunConfig c = harmodt::testing::TinyRunConfig(method, 12);
+  c.train.log_every = 3;
+  c.masks.sparsity = sparsity;
+  c.masks.interval = 4;
+  c.masks.eta_max = 20;
+  c.masks.harmony_every = 4;
   data::SyntheticConfig sc;
-  sc.tasks = 4, sc.episodes = 8, sc.horizon = 16;
+  sc.tasks = 4;
+  sc.episodes = 8;
+  sc.horizon = 16;
   const data::Dataset ds = data::MakeSyntheticDataset(sc);
   train::Trainer(c, ds).Run(dir, false);
   eval::EvalResult r;
-  r.family = "mt-test", r.method = method, r.metric = "success", r.split = "train", r.step = 12;
-  r.quality = "near-optimal", r.episodes_per_seed = 2, r.seeds = {0};
+  r.family = "mt-test";
+  r.method = method;
+  r.metric = "success";
+  r.split = "train";
+  r.step = 12;
+  r.quality = "near-optimal";
+  r.episodes_per_seed = 2;
+  r.seeds = {0};
   for (int i = 0; i < 4; ++i) {
     eval::TaskResult t;
-    t.name = ds.tasks[i].name, t.split = "train", t.metric = mean, t.per_seed = {mean}, t.episodes = 2;
+    t.name = ds.tasks[i].name;
+    t.split = "train";
+    t.metric = mean;
+    t.per_seed = {mean};
+    t.episodes = 2;
     r.tasks.push_back(t);
   }
   std::ofstream(dir + "/eval.json") << eval::EvalJson(r, {}, dir).dump(2);
@@ -134,7 +146,8 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
     if (r.masked) {
       run::Checkpoint h;
       const masks::TaskMasks m = run::LoadMasks(d, &h);
-      r.masks.task_names = h.task_names, r.masks.entries = m.size();
+      r.masks.task_names = h.task_names;
+      r.masks.entries = m.size();
       for (int i = 0; i < m.num_tasks(); ++i)
         r.masks.rows.emplace_back(m.row(i), m.row(i) + m.words_per_task());
     }
@@ -145,7 +158,8 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
   EXPECT_FALSE(runs[2].harmony.empty());
   const std::string out = TmpDir("out");
   ReportOptions o;
-  o.out_dir = out, o.tsne_iterations = 300;
+  o.out_dir = out;
+  o.tsne_iterations = 300;
   const ReportSummary s = WriteReport(runs, o);
   EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
   const std::string md = Slurp(out + "/report.md");

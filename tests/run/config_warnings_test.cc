@@ -16,7 +16,9 @@ TEST(ConfigWarnings, ShortRunWithPaperDefaultsIsWarnedAbout) {
   EXPECT_NE(w[1].find("masks.interval 5000"), std::string::npos) << w[1];
   c.method = "harmodt-r";  // fixed masks: no update to miss
   EXPECT_EQ(c.Warnings().size(), 1u);
-  c.train.warmup = 200, c.masks.interval = 500, c.method = "harmodt-m";
+  c.train.warmup = 200;
+  c.masks.interval = 500;
+  c.method = "harmodt-m";
   EXPECT_TRUE(c.Warnings().empty());
 }
 

@@ -130,3 +130,36 @@ TEST(TrainCli, ShortRunWritesAllOutputsAndMasksCommandReadsThem) {
 }
 
 }  // namespace
+
+namespace {
+
+// Issue 15: a diverging run exits 1 naming the step; a run's config.json replays with --config
+// (method and dataset included); a resume with other settings exits 2 listing them.
+TEST(TrainCli, DivergenceExitsOneReplayAndChangedResume) {
+  const std::string nan = Tmp("cli_nan");
+  auto r = RunCli("train --out " + nan + kTiny +
+                  "--steps 50 --set train.lr=1e30 --set train.warmup=1 --set train.grad_clip=0");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("training diverged at step "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("internal error"), std::string::npos) << r.out;
+
+  const std::string a = Tmp("cli_replay_a"), b = Tmp("cli_replay_b");
+  r = RunCli("train --out " + a + kTiny + "--method prompt-dt --steps 6");
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = RunCli("train --quiet --config " + a + "/config.json --out " + b);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto cfg = nlohmann::json::parse(std::ifstream(b + "/config.json"));
+  EXPECT_EQ(cfg["method"], "prompt-dt");
+  EXPECT_EQ(cfg["train"]["steps"], 6);
+
+  r = RunCli("train --out " + a + kTiny + "--method prompt-dt --steps 9");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("train.steps (6 -> 9)"), std::string::npos) << r.out;
+  r = RunCli("train --out " + a + kTiny + "--method prompt-dt --steps 9 --allow-change train.stepz");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--allow-change train.stepz"), std::string::npos) << r.out;
+  r = RunCli("train --out " + a + kTiny + "--method prompt-dt --steps 9 --allow-change train.steps");
+  EXPECT_EQ(r.code, 0) << r.out;
+}
+
+}  // namespace

@@ -153,7 +153,10 @@ TEST(MaskedStep, CpuKernelsMatchTorchOps) {
   for (auto& w : row) w = rng();
   auto p2 = p.clone(), m2 = m.clone(), v2 = v.clone();
   masks::AdamWScalars s;
-  s.lr = 1e-2, s.step = 7, s.grad_scale = 0.5, s.weight_decay = 0.01;
+  s.lr = 1e-2;
+  s.step = 7;
+  s.grad_scale = 0.5;
+  s.weight_decay = 0.01;
   masks::AdamWKernel(p, g, m, v, row.data(), 11, s);
   masks::AdamWKernelTorch(p2, g, m2, v2, masks::UnpackMask(row.data(), 11, 4097, torch::kCPU), s);
   EXPECT_TRUE(torch::allclose(p, p2, 1e-6, 1e-7));
@@ -178,7 +181,9 @@ TEST(MaskedStep, TorchAdamWReferenceMatchesOurDenseStep) {
     w_ref.mutable_grad() = g.clone();
     ref.step();
     masks::AdamWScalars s;
-    s.lr = 1e-2, s.weight_decay = 1e-2, s.step = step;
+    s.lr = 1e-2;
+    s.weight_decay = 1e-2;
+    s.step = step;
     torch::NoGradGuard ng;
     auto wd = w.detach();
     masks::AdamWKernel(wd, g, m, v, nullptr, 0, s);

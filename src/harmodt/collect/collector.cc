@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "harmodt/collect/collect_internal.h"
+#include "harmodt/core/config.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/torch_setup.h"
 
@@ -95,6 +96,56 @@ void CollectConfig::Validate() const {
   HARMODT_REQUIRE(num_envs >= 1, "--num-envs must be >= 1 (got {})", num_envs);
   sac.Validate();
   curriculum.Validate();
+}
+
+void CollectConfig::ApplyOverrides(const std::vector<std::string>& sets) {
+  for (const auto& s : sets) {
+    const core::Override o = core::ParseOverride(s);
+    const bool ok = (o.group == "sac" && core::GroupSet("sac", sac, o.name, o.value)) ||
+                    (o.group == "curriculum" && core::GroupSet("curriculum", curriculum, o.name, o.value));
+    HARMODT_REQUIRE(ok, "--set {}: unknown key '{}.{}' (groups: sac, curriculum)", s, o.group, o.name);
+  }
+}
+
+void CollectConfig::ResolveExpertEpisodes(const envs::Family& family, CollectorKind kind, bool want_expert) {
+  if (expert_episodes >= 0) return;
+  if (!want_expert) {
+    expert_episodes = 0;
+    return;
+  }
+  const int h = family.eval.horizon > 0 ? family.eval.horizon : 200;
+  const int64_t steps = transitions_per_task > 0 ? transitions_per_task : DefaultTransitions(family, kind);
+  expert_episodes = episodes_per_task > 0 ? episodes_per_task : (steps + h - 1) / h;
+}
+
+std::string OutputPath(const std::string& pattern, Quality q, size_t n_qualities) {
+  const size_t at = pattern.find("{quality}");
+  if (at == std::string::npos) {
+    HARMODT_REQUIRE(n_qualities == 1, "--out {}: with several qualities, put {{quality}} in the file name",
+                    pattern);
+    return pattern;
+  }
+  return pattern.substr(0, at) + QualityName(q) + pattern.substr(at + 9);
+}
+
+nlohmann::json CollectionReport(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg,
+                                const std::vector<TaskCollection>& tasks) {
+  CollectConfig c = cfg;  // GroupToJson visits mutable groups
+  nlohmann::json report = {{"family", family.name},
+                           {"collector", CollectorName(kind)},
+                           {"seed", c.seed},
+                           {"threads", c.threads},
+                           {"device", c.device},
+                           {"num_envs", c.num_envs},
+                           {"episodes_per_task", c.episodes_per_task},
+                           {"transitions_per_task", c.transitions_per_task},
+                           {"expert_episodes", c.expert_episodes},
+                           {"prompt_episodes", c.prompt_episodes},
+                           {"sac", core::GroupToJson(c.sac)},
+                           {"curriculum", core::GroupToJson(c.curriculum)},
+                           {"tasks", nlohmann::json::object()}};
+  for (const auto& t : tasks) report["tasks"][t.report.task] = ToJson(t.report);
+  return report;
 }
 
 int64_t CollectConfig::DefaultTransitions(const envs::Family& family, CollectorKind kind) {

@@ -92,9 +92,18 @@ struct CollectConfig {
   CurriculumConfig curriculum;
 
   void Validate() const;
+  // Applies `sac.KEY=VALUE` / `curriculum.KEY=VALUE` (--set); UsageError naming an unknown key.
+  void ApplyOverrides(const std::vector<std::string>& sets);
+  // expert_episodes < 0 means "as many as the run": episodes_per_task, else the run's env steps
+  // over the family's horizon, when `want_expert`; 0 when no expert data is wanted.
+  void ResolveExpertEpisodes(const envs::Family& family, CollectorKind kind, bool want_expert);
   // Run length in env steps when neither length is given: see docs/collect.md.
   static int64_t DefaultTransitions(const envs::Family& family, CollectorKind kind);
 };
+
+// The output of quality `q` for `pattern`: "FILE-{quality}.h5" names one file per quality; a plain
+// name is allowed for a single quality (`n_qualities` == 1), else a UsageError naming --out.
+std::string OutputPath(const std::string& pattern, Quality q, size_t n_qualities);
 
 // Return and success of a slice of episodes.
 struct SliceStats {
@@ -132,6 +141,10 @@ TaskCollection CollectTask(const envs::Family& family, int task, CollectorKind k
 std::vector<TaskCollection> CollectFamily(const envs::Family& family, CollectorKind kind,
                                           const CollectConfig& cfg,
                                           const std::function<void(const TaskCollection&)>& on_task = {});
+
+// FILE.h5.report.json: the resolved settings of the collection and every task's report.
+nlohmann::json CollectionReport(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg,
+                                const std::vector<TaskCollection>& tasks);
 
 // The dataset of quality `q`: near-optimal = whole run, sub-optimal = first half of its
 // episodes, expert = the expert episodes; prompts are the expert prompts in every case.

@@ -1,5 +1,7 @@
-// Atomic file writes: content goes to "<path>.tmp.<pid>", is flushed, then renamed over `path`,
-// so a reader never sees a half-written file and an interrupted writer leaves the old one.
+// Atomic file writes: content goes to "<path>.tmp.<pid>", is flushed and fsync'ed, then renamed
+// over `path` and the folder fsync'ed, so a reader never sees a half-written file, an interrupted
+// writer leaves the old one, and a power loss leaves one of the two. An interrupted writer's
+// temporary is removed by the next trainer of the folder (core/folder_lock.h).
 #pragma once
 #include <functional>
 #include <iosfwd>

@@ -2,7 +2,10 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
+
+#include "harmodt/core/text.h"
 
 namespace harmodt::core {
 namespace detail {
@@ -50,10 +53,7 @@ void FromText(const std::string& /*key*/, const std::string& text, std::string& 
 
 void FromText(const std::string& key, const std::string& text, std::vector<int>& out) {
   out.clear();
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
+  for (const std::string& item : SplitList(text, key)) {  // empty items are refused, naming the key
     int v = 0;
     FromText(key, item, v);
     out.push_back(v);
@@ -68,6 +68,16 @@ Override ParseOverride(const std::string& text) {
   HARMODT_REQUIRE(eq != std::string::npos && dot != std::string::npos && dot < eq && dot > 0 && eq > dot + 1,
                   "--set '{}': expected group.key=value (e.g. model.preset=small)", text);
   return {text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1)};
+}
+
+nlohmann::json ReadJsonFile(const std::string& path, const std::string& flag) {
+  std::ifstream in(path);
+  HARMODT_REQUIRE(in.good(), "{} '{}': cannot open file", flag, path);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    core::FailUsage("{} '{}': not valid JSON ({})", flag, path, e.what());
+  }
 }
 
 }  // namespace harmodt::core

@@ -149,4 +149,8 @@ struct Override {
 };
 Override ParseOverride(const std::string& text);
 
+// Parses the JSON file `path`; UsageError naming `flag` and the file when it cannot be opened or
+// is not valid JSON.
+nlohmann::json ReadJsonFile(const std::string& path, const std::string& flag);
+
 }  // namespace harmodt::core

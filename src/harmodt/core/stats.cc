@@ -4,12 +4,6 @@
 
 namespace harmodt::core {
 
-double Mean(const std::vector<double>& x) {
-  double s = 0;
-  for (double v : x) s += v;
-  return x.empty() ? std::nan("") : s / static_cast<double>(x.size());
-}
-
 double Std(const std::vector<double>& x) {
   const double m = Mean(x);
   double s = 0;

@@ -42,4 +42,8 @@ std::vector<uint64_t> ParseSeeds(const std::string& text, const std::string& fla
   return out;
 }
 
+std::string Count(int64_t n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
 }  // namespace harmodt::core

@@ -14,4 +14,7 @@ std::vector<std::string> SplitList(const std::string& text, const std::string& f
 // Comma-separated non-negative integer seeds ("0,1,2") up to INT64_MAX, at least one, none repeated.
 std::vector<uint64_t> ParseSeeds(const std::string& text, const std::string& flag = "--seeds");
 
+// "1 head", "8 heads": a count with its noun in the right number (regular plurals only).
+std::string Count(int64_t n, const std::string& noun);
+
 }  // namespace harmodt::core

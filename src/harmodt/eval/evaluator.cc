@@ -7,12 +7,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 
+#include "harmodt/core/config.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/progress.h"
 #include "harmodt/core/rng.h"
 #include "harmodt/core/stats.h"
 #include "harmodt/data/sampler.h"
@@ -173,7 +177,9 @@ class Wave {
     MakeSegments(bodies);
   }
 
-  void Run(std::vector<EpisodeResult>* out, int64_t* policy_steps, int64_t* forwards) {
+  // `on_step(t)` after every step t (for the progress bar), when set.
+  void Run(std::vector<EpisodeResult>* out, int64_t* policy_steps, int64_t* forwards,
+           const std::function<void(int)>& on_step = {}) {
     res_.assign(R_, {});
     for (int i = 0; i < R_; ++i) {
       res_[i].task = rows_[i].job, res_[i].seed = rows_[i].seed;
@@ -185,6 +191,7 @@ class Wave {
       for (int i = 0; i < R_; ++i) *policy_steps += live[i];
       env_->Step();
       Record(t, live);
+      if (on_step) on_step(t);
     }
     out->insert(out->end(), res_.begin(), res_.end());
   }
@@ -352,6 +359,45 @@ void EvalOptions::Validate() const {
   HARMODT_REQUIRE(wave_tasks >= 1, "--wave-tasks must be >= 1");
 }
 
+void ApplyEvalFile(const std::string& path, const std::string& flag, EvalOptions& opt,
+                   masks::MaskConfig& masks) {
+  const nlohmann::json j = core::ReadJsonFile(path, flag);
+  try {
+    HARMODT_REQUIRE(j.is_object(), "the top level must be a JSON object");
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (it.key() == "eval") {
+        core::GroupFromJson("eval", it.value(), opt);
+      } else if (it.key() == "masks") {
+        HARMODT_REQUIRE(it.value().is_object(), "config group 'masks' must be an object");
+        for (auto m = it.value().begin(); m != it.value().end(); ++m)
+          HARMODT_REQUIRE(m.key() == "unseen_threshold",
+                          "masks.{} cannot change at evaluation (only masks.unseen_threshold can)", m.key());
+        core::GroupFromJson("masks", it.value(), masks);
+      } else {
+        core::FailUsage("unknown config group '{}' (groups: eval, masks)", it.key());
+      }
+    }
+  } catch (const core::UsageError& e) {
+    core::FailUsage("{} '{}': {}", flag, path, e.what());
+  }
+}
+
+void ApplyEvalOverrides(const std::vector<std::string>& sets, EvalOptions& opt, masks::MaskConfig& masks) {
+  for (const auto& s : sets) {
+    const core::Override o = core::ParseOverride(s);
+    if (o.group == "masks") {
+      HARMODT_REQUIRE(o.name == "unseen_threshold",
+                      "--set {}: masks.{} cannot change at evaluation (only masks.unseen_threshold can)", s,
+                      o.name);
+      core::GroupSet("masks", masks, o.name, o.value);
+      continue;
+    }
+    HARMODT_REQUIRE(o.group == "eval" && core::GroupSet("eval", opt, o.name, o.value),
+                    "--set {}: unknown key '{}.{}' (groups: eval, masks.unseen_threshold)", s, o.group,
+                    o.name);
+  }
+}
+
 double EvalResult::SuiteMean(const std::string& s) const {
   std::vector<double> m;
   for (const auto& t : tasks)
@@ -418,6 +464,9 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
         all_rows.push_back({static_cast<int>(k), e, s, es});
       }
   const double target = opt.override_target ? opt.target_return : v.target_return;
+  const int horizon = opt.max_steps > 0 ? opt.max_steps : f.eval.horizon;
+  std::optional<core::Progress> bar;  // in env-step budget (rows x horizon), so the ETA holds
+  if (opt.progress) bar.emplace("eval " + v.method.name, static_cast<int64_t>(all_rows.size()) * horizon);
   std::map<int, std::vector<torch::Tensor>> bodies;  // per mask group of the current wave
   // Waves: `wave_tasks` tasks at a time (batched) or a single episode (one at a time).
   for (size_t b = 0; b < all_rows.size();) {
@@ -429,9 +478,16 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
     for (auto it = bodies.begin(); it != bodies.end();) it = it->first < 0 ? std::next(it) : bodies.erase(it);
     for (const Row& row : rows)
       if (!bodies.count(jobs[row.job].group)) bodies[jobs[row.job].group] = body_of(jobs[row.job].group);
-    Wave(v, f, jobs, rows, opt, target, bodies).Run(&r.episodes, &r.policy_steps, &r.forwards);
+    const int64_t before = static_cast<int64_t>(b) * horizon, n = static_cast<int64_t>(rows.size());
+    const auto on_step = [&](int t) {
+      bar->Update(before + n * (t + 1),
+                  fmt::format("{} of {} episodes done", r.episodes.size(), all_rows.size()));
+    };
+    Wave(v, f, jobs, rows, opt, target, bodies)
+        .Run(&r.episodes, &r.policy_steps, &r.forwards, bar ? std::function<void(int)>(on_step) : nullptr);
     b = e;
   }
+  if (bar) bar->Finish();
   Aggregate(jobs, f.eval.has_success, &r);
   if (was_training) v.model->train();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -18,20 +18,41 @@
 namespace harmodt::eval {
 
 struct EvalOptions {
-  std::string split = "train";        // train | test | all
-  int episodes = 10;                  // per task and seed
+  std::string split = "train";
+  int episodes = 10;
+  int max_steps = 0;
+  int wave_tasks = 10;
+  bool prompt_cache = true;
+  bool batched = true;
+  bool pad_context = false;
+  // The `eval` config group (--config FILE, --set eval.KEY=VALUE); the fields below are not in it.
+  template <class V>
+  void Visit(V& v) {
+    v("split", split, "train (trained tasks), test (unseen tasks, voted mask) or all");
+    v("episodes", episodes, "episodes per task and seed");
+    v("max_steps", max_steps, "steps per episode (0 = the family's horizon)");
+    v("wave_tasks", wave_tasks, "tasks whose episodes step together");
+    v("prompt_cache", prompt_cache, "prompt K/V once per episode (false: full forward every step)");
+    v("batched", batched, "false: one episode at a time (the reference's way)");
+    v("pad_context", pad_context, "plain path only: always K steps, left-padded (reference style)");
+  }
+
   std::vector<uint64_t> seeds = {0};  // evaluation seeds (goals and initial states derive from them)
   int threads = 1;                    // env stepping threads (torch threads are set by the caller)
-  int max_steps = 0;                  // steps per episode (0 = the family's horizon)
-  bool prompt_cache = true;           // prompt K/V once per episode (false: full forward every step)
-  bool batched = true;                // false: one episode at a time (the reference's way)
-  bool pad_context = false;           // plain path only: always K steps, left-padded (reference style)
-  int wave_tasks = 10;                // tasks whose episodes step together
   bool record_actions = false;        // keep every action of every episode (tests)
+  bool progress = false;              // a progress bar on stderr (the CLI's; not during training)
   double target_return = 0;           // used when override_target is set (else the run's)
   bool override_target = false;
   void Validate() const;
 };
+
+// Evaluation settings from a JSON file (`--config`: {"eval": {...}, "masks": {"unseen_threshold": x}})
+// and from `--set eval.KEY=VALUE` / `--set masks.unseen_threshold=VALUE`. masks.unseen_threshold
+// (eq. 14) is the only run setting that evaluation may change; any other key is a UsageError
+// naming it.
+void ApplyEvalFile(const std::string& path, const std::string& flag, EvalOptions& opt,
+                   masks::MaskConfig& masks);
+void ApplyEvalOverrides(const std::vector<std::string>& sets, EvalOptions& opt, masks::MaskConfig& masks);
 
 struct EpisodeResult {
   int task = 0;           // index into EvalResult::tasks

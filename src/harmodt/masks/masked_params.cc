@@ -109,7 +109,6 @@ int MaskedAdamW::MaskedLayer(size_t k, const uint64_t* row) const {
 }
 
 double MaskedAdamW::Step(const uint64_t* row, double lr, double clip) {
-  ++step_;
   TORCH_CHECK(row == nullptr || (set_ != nullptr && set_->bound_row() == row),
               "MaskedAdamW::Step: row is not the one bound");
   // Gradient norm over the masked gradient grad L(theta * M_i) * M_i (and the dense tensors).
@@ -131,6 +130,8 @@ double MaskedAdamW::Step(const uint64_t* row, double lr, double clip) {
   }
   if (sumsq_dev.defined()) sumsq += sumsq_dev.item<double>();
   const double norm = std::sqrt(sumsq);
+  if (!std::isfinite(norm)) return norm;  // no update at all: the caller stops (train/trainer.cc)
+  ++step_;
   AdamWScalars s;
   s.lr = lr;
   s.beta1 = opt_.beta1, s.beta2 = opt_.beta2, s.eps = opt_.eps, s.weight_decay = opt_.weight_decay;

@@ -78,7 +78,8 @@ class MaskedAdamW {
   // One AdamW step at learning rate `lr` with gradient-norm clip `clip` (0 = off). With `row`,
   // masked tensors use the set's gradient buffers and update only entries where the bit is set;
   // `row` must be the one last bound by the set.
-  // Returns the (masked) gradient norm before clipping.
+  // Returns the (masked) gradient norm before clipping. A non-finite norm changes nothing (no
+  // parameter, moment or step count moves).
   double Step(const uint64_t* row, double lr, double clip);
   void ZeroGrad();
 

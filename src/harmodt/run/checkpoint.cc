@@ -3,6 +3,7 @@
 #include <fmt/ranges.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <istream>
@@ -71,8 +72,7 @@ class Reader {
     const std::vector<int64_t> shape = Shape(name);
     const int64_t numel = Numel(shape, name);
     if (!dst) {
-      in_.seekg(numel * static_cast<int64_t>(sizeof(float)), std::ios::cur);
-      HARMODT_REQUIRE(in_.good(), "checkpoint '{}' is truncated (in tensor '{}')", path_, name);
+      Values(name, numel, nullptr);
       return;
     }
     HARMODT_REQUIRE(shape == dst->sizes().vec(),
@@ -80,14 +80,12 @@ class Reader {
                     fmt::format("{}", fmt::join(shape, "x")),
                     fmt::format("{}", fmt::join(dst->sizes().vec(), "x")));
     auto tmp = torch::empty(shape, torch::kFloat);
-    in_.read(reinterpret_cast<char*>(tmp.data_ptr<float>()),
-             static_cast<std::streamsize>(numel * sizeof(float)));
-    HARMODT_REQUIRE(in_.good(), "checkpoint '{}' is truncated (in tensor '{}')", path_, name);
+    Values(name, numel, tmp.data_ptr<float>());
     torch::NoGradGuard ng;
     dst->copy_(tmp);
   }
 
-  // Skips tensor records until the word record `name`.
+  // Skips tensor records until the word record `name` (their values are still checked).
   void SkipTensorsUntil(const std::string& name) {
     for (;;) {
       const auto at = in_.tellg();
@@ -96,9 +94,7 @@ class Reader {
         in_.seekg(at);
         return;
       }
-      const int64_t numel = Numel(Shape(got), got);
-      in_.seekg(numel * static_cast<int64_t>(sizeof(float)), std::ios::cur);
-      HARMODT_REQUIRE(in_.good(), "checkpoint '{}' is truncated (in tensor '{}')", path_, got);
+      Values(got, Numel(Shape(got), got), nullptr);
     }
   }
 
@@ -114,6 +110,25 @@ class Reader {
   }
 
  private:
+  // Reads the `numel` float values of tensor `name` into `dst` (or through a scratch buffer when
+  // null) and refuses non-finite ones: a diverged run is never evaluated, reported or resumed.
+  void Values(const std::string& name, int64_t numel, float* dst) {
+    std::vector<float> scratch(dst ? 0 : std::min<int64_t>(numel, int64_t{1} << 20));
+    int64_t bad = 0;
+    for (int64_t at = 0; at < numel;) {
+      const int64_t n = dst ? numel : std::min<int64_t>(numel - at, static_cast<int64_t>(scratch.size()));
+      float* buf = dst ? dst : scratch.data();
+      in_.read(reinterpret_cast<char*>(buf), static_cast<std::streamsize>(n * sizeof(float)));
+      HARMODT_REQUIRE(in_.good(), "checkpoint '{}' is truncated (in tensor '{}')", path_, name);
+      for (int64_t k = 0; k < n; ++k) bad += !std::isfinite(buf[k]);
+      at += n;
+    }
+    HARMODT_REQUIRE(bad == 0,
+                    "checkpoint '{}': tensor '{}' has {} non-finite values (the run diverged; resume an "
+                    "earlier checkpoint with a lower train.lr, or retrain)",
+                    path_, name, bad);
+  }
+
   uint64_t U64() {
     uint64_t v = 0;
     in_.read(reinterpret_cast<char*>(&v), sizeof v);

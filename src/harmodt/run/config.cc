@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "harmodt/masks/mask_updater.h"
@@ -56,6 +55,31 @@ nlohmann::json RunConfig::ToJson() {
   return j;
 }
 
+std::vector<std::string> ChangedKeys(const RunConfig& a, const RunConfig& b) {
+  const nlohmann::json ja = RunConfig(a).ToJson(), jb = RunConfig(b).ToJson();
+  std::vector<std::string> out;
+  for (auto it = ja.begin(); it != ja.end(); ++it) {
+    const nlohmann::json& other = jb.at(it.key());
+    if (!it.value().is_object()) {
+      if (it.value() != other)
+        out.push_back(it.key() + " (" + it.value().dump() + " -> " + other.dump() + ")");
+      continue;
+    }
+    for (auto f = it.value().begin(); f != it.value().end(); ++f)
+      if (f.value() != other.at(f.key()))
+        out.push_back(it.key() + "." + f.key() + " (" + f.value().dump() + " -> " + other.at(f.key()).dump() +
+                      ")");
+  }
+  return out;
+}
+
+bool IsOperationalKey(const std::string& key) {
+  for (const char* k : {"train.log_every", "train.checkpoint_every", "train.eval_every",
+                        "train.eval_episodes", "train.threads"})
+    if (key == k) return true;
+  return false;
+}
+
 void RunConfig::ApplyJson(const nlohmann::json& j) {
   HARMODT_REQUIRE(j.is_object(), "config: the top level must be a JSON object");
   for (auto it = j.begin(); it != j.end(); ++it) {
@@ -79,14 +103,7 @@ void RunConfig::ApplyJson(const nlohmann::json& j) {
 }
 
 void RunConfig::ApplyFile(const std::string& path, const std::string& flag) {
-  std::ifstream in(path);
-  HARMODT_REQUIRE(in.good(), "{} '{}': cannot open file", flag, path);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    core::FailUsage("{} '{}': not valid JSON ({})", flag, path, e.what());
-  }
+  const nlohmann::json j = core::ReadJsonFile(path, flag);
   try {
     ApplyJson(j);
   } catch (const core::UsageError& e) {

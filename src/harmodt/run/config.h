@@ -74,4 +74,11 @@ struct RunConfig {
   std::vector<core::FieldInfo> List();
 };
 
+// The keys whose values differ between `a` and `b`, as "group.key (A -> B)" in key order ("method"
+// and "dataset" are keys of their own).
+std::vector<std::string> ChangedKeys(const RunConfig& a, const RunConfig& b);
+// Keys a resumed run may change without being asked: how often to log, checkpoint and evaluate, and
+// the thread count; never what the weights are trained towards.
+bool IsOperationalKey(const std::string& key);
+
 }  // namespace harmodt::run

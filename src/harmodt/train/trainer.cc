@@ -1,14 +1,19 @@
 #include "harmodt/train/trainer.h"
 
+#include <fmt/ranges.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/folder_lock.h"
 #include "harmodt/core/rng.h"
+#include "harmodt/core/stats.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/masks/movement.h"
 #include "harmodt/masks/schedule.h"
@@ -28,13 +33,6 @@ torch::Tensor Wrap(std::vector<float>& v, std::vector<int64_t> shape, torch::Dev
 torch::Tensor WrapLong(std::vector<int64_t>& v, std::vector<int64_t> shape, torch::Device dev) {
   auto t = torch::from_blob(v.data(), shape, torch::kLong);
   return dev.is_cpu() ? t : t.to(dev);
-}
-
-template <class V>
-double MeanOf(const V& v) {
-  double s = 0;
-  for (auto x : v) s += static_cast<double>(x);
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
 }  // namespace
@@ -111,12 +109,24 @@ double Trainer::TrainStep(int task) {
   // eq. 9: forward with theta * M_i; the gradient lands in the theta * M_i buffers.
   const std::vector<torch::Tensor>* override = row ? &set_->Bind(row) : nullptr;
   auto loss = model::PromptDTImpl::Loss(model_->Forward(tb, override), tb);
+  const double value = loss.item<double>();
+  if (!std::isfinite(value)) Diverged("the loss is " + std::to_string(value));
   opt_->ZeroGrad();
   if (set_) set_->ZeroGrad();
   loss.backward();
-  // Only entries with M_i = 1 (and their Adam moments) change.
-  opt_->Step(row, LearningRate(step_), cfg_.train.grad_clip);
-  return loss.item<double>();
+  // Only entries with M_i = 1 (and their Adam moments) change; a non-finite norm changes nothing.
+  const double norm = opt_->Step(row, LearningRate(step_), cfg_.train.grad_clip);
+  if (!std::isfinite(norm)) Diverged("the gradient norm is " + std::to_string(norm));
+  return value;
+}
+
+void Trainer::Diverged(const std::string& what) const {
+  const std::string kept = saved_step_ < 0 ? "no checkpoint was written yet"
+                                           : fmt::format("its checkpoint of step {} is kept", saved_step_);
+  throw core::CommandFailed(fmt::format(
+      "training diverged at step {}: {}. Nothing of this step was applied or saved; {}. Resume with a lower "
+      "learning rate: --set train.lr=X --allow-change train.lr",
+      step_, what, kept));
 }
 
 std::vector<std::vector<data::Batch>> Trainer::GradientBatches() {
@@ -195,9 +205,9 @@ nlohmann::json Trainer::MaskInterval(int64_t t) {
       std::vector<double> a, i, share;
       for (const auto& d : st.diag)
         a.push_back(d.a_part), i.push_back(d.i_part), share.push_back(d.agreement_share);
-      rec["masks/a_part"] = MeanOf(a);
-      rec["masks/i_part"] = MeanOf(i);
-      rec["masks/agreement_share"] = MeanOf(share);
+      rec["masks/a_part"] = core::Mean(a);
+      rec["masks/i_part"] = core::Mean(i);
+      rec["masks/agreement_share"] = core::Mean(share);
       per_task["a_part"] = a, per_task["i_part"] = i, per_task["agreement_share"] = share;
     }
   } else {
@@ -208,8 +218,8 @@ nlohmann::json Trainer::MaskInterval(int64_t t) {
   if (method_.masked) {
     const auto mv = masks::MeasureMovement(masks_, masks_init_);
     rec["masks/density"] = masks_.Density(0);
-    rec["masks/changed_since_init"] = MeanOf(mv.changed_since_init);
-    rec["masks/self_overlap"] = MeanOf(mv.self_overlap);
+    rec["masks/changed_since_init"] = core::Mean(mv.changed_since_init);
+    rec["masks/self_overlap"] = core::Mean(mv.self_overlap);
     rec["masks/pairwise_overlap"] = mv.pairwise_overlap;
     rec["masks/random_overlap"] = mv.random_overlap;
     per_task["changed_since_init"] = mv.changed_since_init;
@@ -244,6 +254,7 @@ run::Snapshot Trainer::Snapshot() { return run::SnapshotOf(Header(), model_.get(
 
 void Trainer::SaveCheckpoint(const std::string& path) {
   Header().Save(path, {opt_->params(), &opt_->exp_avg(), &opt_->exp_avg_sq(), &masks_.mutable_bits()});
+  saved_step_ = step_;
 }
 
 void Trainer::LoadCheckpoint(const std::string& path) {
@@ -253,9 +264,20 @@ void Trainer::LoadCheckpoint(const std::string& path) {
                   c.act_dim, ds_.obs_dim, ds_.act_dim);
   HARMODT_REQUIRE(c.cfg.method == cfg_.method, "checkpoint '{}' is a {} run, not {}", path, c.cfg.method,
                   cfg_.method);
+  std::vector<std::string> refused;
+  for (const std::string& k : run::ChangedKeys(c.cfg, cfg_)) {
+    const std::string key = k.substr(0, k.find(' '));
+    if (!run::IsOperationalKey(key) &&
+        std::find(allowed_changes_.begin(), allowed_changes_.end(), key) == allowed_changes_.end())
+      refused.push_back(k);
+  }
+  HARMODT_REQUIRE(refused.empty(),
+                  "checkpoint '{}' was trained with other settings: {}. Resuming would mix them; use another "
+                  "--out, or name the keys to change with --allow-change (e.g. --allow-change train.steps)",
+                  path, fmt::format("{}", fmt::join(refused, ", ")));
   c.LoadTensors(path, {opt_->params(), &opt_->exp_avg(), &opt_->exp_avg_sq(),
                        method_.masked ? &masks_.mutable_bits() : nullptr});
-  step_ = c.step;
+  step_ = saved_step_ = c.step;
   opt_->set_step(c.optimizer_step);
   std::istringstream rs(c.rng);
   rs >> rng_;
@@ -263,6 +285,8 @@ void Trainer::LoadCheckpoint(const std::string& path) {
 
 void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_at) {
   const RunFiles files(out_dir);
+  const core::FolderLock lock(out_dir);  // one trainer per run folder
+  core::RemoveStaleTemporaries(out_dir);
   if (std::ifstream(files.checkpoint).good()) {
     LoadCheckpoint(files.checkpoint);
     files.TruncateAfter(step_);

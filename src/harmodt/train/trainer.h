@@ -33,7 +33,9 @@ class Trainer {
 
   // Trains until `cfg.train.steps` (or until `stop_at` when 0 < stop_at < steps, e.g. to split a
   // long run into sessions), writing into `out_dir` (config.json, metrics.jsonl, checkpoint).
-  // Resumes from out_dir/checkpoint when present. `show_progress` draws a bar.
+  // Resumes from out_dir/checkpoint when present. `show_progress` draws a bar. Holds the folder's
+  // lock (core/folder_lock.h) while it runs and first removes interrupted writes' temporaries.
+  // A non-finite loss or gradient norm stops it (CommandFailed) with the last checkpoint intact.
   void Run(const std::string& out_dir, bool show_progress = true, int64_t stop_at = 0);
   // Periodic online evaluation (train.eval_every > 0): Run calls `hook` with a Snapshot of the live
   // weights every eval_every steps and at the last step, logs {"step", "eval/mean"} with the
@@ -42,6 +44,10 @@ class Trainer {
   // metrics.jsonl on resume.
   using EvalHook = std::function<double(const run::Snapshot&)>;
   void SetEvalHook(EvalHook hook) { eval_hook_ = std::move(hook); }
+  // Config keys ("train.steps", "train.lr") a resume may change. A resume whose config differs
+  // from its checkpoint's in any other key (besides the operational ones, run::IsOperationalKey)
+  // is refused with a UsageError listing them.
+  void AllowChanges(std::vector<std::string> keys) { allowed_changes_ = std::move(keys); }
 
   // One training iteration (already counted in step()) on `task`; returns the loss.
   double TrainStep(int task);
@@ -83,6 +89,8 @@ class Trainer {
   double TaskGradient(int task, const std::vector<data::Batch>& batches, const uint64_t* row, float* out);
   // One set of grad_batches batches per task from the sampler (shared by g_bar_i and g_i).
   std::vector<std::vector<data::Batch>> GradientBatches();
+  // Stops training at a non-finite loss or gradient norm (CommandFailed, exit 1).
+  [[noreturn]] void Diverged(const std::string& what) const;
 
   run::RunConfig cfg_;
   run::MethodSpec method_;
@@ -98,8 +106,10 @@ class Trainer {
   std::unique_ptr<masks::MaskedAdamW> opt_;
   std::mt19937_64 rng_;
   int64_t step_ = 0;
-  data::Batch batch_;  // reused sampling buffer
+  int64_t saved_step_ = -1;  // step of the checkpoint last written or loaded (-1: none)
+  data::Batch batch_;        // reused sampling buffer
   EvalHook eval_hook_;
+  std::vector<std::string> allowed_changes_;
 };
 
 }  // namespace harmodt::train
