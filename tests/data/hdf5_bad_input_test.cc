@@ -98,10 +98,11 @@ void TruncatedFile() {
   const std::string bytes = testing::ReadFile(path);
   testing::WriteFile(path, bytes.substr(0, bytes.size() / 2));
   ExpectUsageError([&] { ReadHdf5(path); }, {path, "truncated"});
-  // Without the checksum header libhdf5's own end-of-file check still refuses it.
-  std::string unsealed = bytes.substr(0, bytes.size() / 2);
-  std::fill(unsealed.begin(), unsealed.begin() + kUserBlockBytes, '\0');
-  testing::WriteFile(path, unsealed);
+  // Without the checksum header (no user block, as h5py writes) libhdf5's own end-of-file check
+  // still refuses it.
+  WriteHdf5(path, testing::MakeDataset(12), WriteHdf5Options{/*seal=*/false});
+  const std::string unsealed = testing::ReadFile(path);
+  testing::WriteFile(path, unsealed.substr(0, unsealed.size() / 2));
   ExpectUsageError([&] { ReadHdf5(path); }, {path, "libhdf5"});
 }
 

@@ -4,6 +4,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>
@@ -45,6 +46,77 @@ int64_t FileSize(FILE* f) {
   return static_cast<int64_t>(std::ftell(f));
 }
 
+// Offset of the HDF5 superblock signature where libhdf5 looks for it (0, 512, 1024, 2048, ...),
+// or -1 if there is none.
+int64_t FindHdf5Signature(FILE* f, int64_t size) {
+  static const unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  for (int64_t at = 0; at + 8 <= size; at = at == 0 ? kUserBlockBytes : 2 * at) {
+    unsigned char buf[8];
+    if (std::fseek(f, static_cast<long>(at), SEEK_SET) != 0 || std::fread(buf, 1, 8, f) != 8) return -1;
+    if (std::memcmp(buf, kSignature, 8) == 0) return at;
+  }
+  return -1;
+}
+
+struct Header {
+  uint64_t payload = 0;  // valid when !overflow
+  bool overflow = false;
+  std::string payload_text;
+  uint32_t crc = 0;
+};
+
+// `s` with bytes outside printable ASCII shown as \xNN.
+std::string Printable(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s)
+    out += c >= 0x20 && c < 0x7f ? std::string(1, static_cast<char>(c)) : fmt::format("\\x{:02x}", c);
+  return out;
+}
+
+// Parses the exact layout SealHdf5Checksum writes: magic, "payload_bytes " and 20 decimal digits,
+// "crc32 " and 8 hex digits, each line ending in '\n', then zeros to the end of the user block.
+Header ParseHeader(const std::string& path, const char* b, size_t got) {
+  const auto damaged = [&](const std::string& what) {
+    core::FailUsage("'{}': damaged checksum header: {} (hint: {})", path, what, kReseal);
+  };
+  if (got < static_cast<size_t>(kUserBlockBytes))
+    damaged(
+        fmt::format("the file has only {} bytes, less than the {}-byte user block", got, kUserBlockBytes));
+  const std::string s(b, kUserBlockBytes);
+  const size_t magic = sizeof(kMagic) - 1;
+  if (s.compare(0, magic, kMagic) != 0)
+    damaged(fmt::format("first line is '{}', expected '{}' (or a newer harmodt wrote it)",
+                        Printable(s.substr(0, s.find('\n'))), Printable(std::string(kMagic, magic - 1))));
+  const auto field = [&](size_t at, const char* key, size_t digits, bool hex) {
+    const size_t k = std::strlen(key);
+    const std::string value = s.substr(at + k, digits);
+    if (s.compare(at, k, key) != 0) damaged(fmt::format("expected '{}' at byte {}", Printable(key), at));
+    const bool ok = std::all_of(value.begin(), value.end(), [&](char c) {
+      return (c >= '0' && c <= '9') || (hex && c >= 'a' && c <= 'f');  // as written: lower case
+    });
+    if (!ok || s[at + k + digits] != '\n')
+      damaged(fmt::format("{}field '{}' is not {} {} digits and a newline", key,
+                          Printable(s.substr(at + k, digits + 1)), digits,
+                          hex ? "lower-case hex" : "decimal"));
+    return value;
+  };
+  const size_t line2 = magic, line3 = line2 + 14 + 20 + 1, end = line3 + 6 + 8 + 1;
+  const std::string payload = field(line2, "payload_bytes ", 20, false);
+  const std::string crc = field(line3, "crc32 ", 8, true);
+  for (size_t i = end; i < s.size(); ++i)
+    if (s[i] != '\0')
+      damaged(fmt::format("byte {} of the user block is {:#04x}, expected 0", i, s[i] & 0xff));
+  Header h;
+  h.payload_text = payload;
+  for (char c : payload) {
+    const uint64_t digit = static_cast<uint64_t>(c - '0');
+    h.overflow = h.overflow || h.payload > (UINT64_MAX - digit) / 10;
+    h.payload = 10 * h.payload + digit;
+  }
+  h.crc = static_cast<uint32_t>(std::stoul(crc, nullptr, 16));
+  return h;
+}
+
 }  // namespace
 
 void SealHdf5Checksum(const std::string& path) {
@@ -68,33 +140,51 @@ void SealHdf5Checksum(const std::string& path) {
 bool VerifyHdf5Checksum(const std::string& path) {
   File f(std::fopen(path.c_str(), "rb"));
   HARMODT_REQUIRE(f != nullptr, "'{}': cannot open: {}", path, std::strerror(errno));
-  char header[kUserBlockBytes + 1] = {};
-  const size_t got = std::fread(header, 1, kUserBlockBytes, f.get());
-  if (std::strncmp(header, kMagicPrefix, sizeof(kMagicPrefix) - 1) != 0) return false;
-  HARMODT_REQUIRE(
-      got == static_cast<size_t>(kUserBlockBytes) && std::strncmp(header, kMagic, sizeof(kMagic) - 1) == 0,
-      "'{}': damaged or unknown checksum header (hint: {})", path, kReseal);
-  uint64_t payload = 0;
-  uint32_t crc = 0;
-  const int n = std::sscanf(header + sizeof(kMagic) - 1, "payload_bytes %20" SCNu64 "\ncrc32 %8" SCNx32,
-                            &payload, &crc);
-  HARMODT_REQUIRE(n == 2, "'{}': damaged checksum header (hint: {})", path, kReseal);
   const int64_t size = FileSize(f.get());
+  HARMODT_REQUIRE(size >= 0 && std::fseek(f.get(), 0, SEEK_SET) == 0, "'{}': cannot read: {}", path,
+                  std::strerror(errno));
+  char header[kUserBlockBytes] = {};
+  const size_t got = std::fread(header, 1, kUserBlockBytes, f.get());
+  const int64_t superblock = FindHdf5Signature(f.get(), size);
+  if (superblock == 0) return false;  // no user block: a plain HDF5 file (h5py), read unsealed
+  const bool has_magic =
+      got >= sizeof(kMagicPrefix) - 1 && std::memcmp(header, kMagicPrefix, sizeof(kMagicPrefix) - 1) == 0;
+  if (superblock < 0 && !has_magic) return false;  // not HDF5 at all; the caller says so
+  // A user block (the HDF5 data starts at 512, 1024, ...) or a harmodt magic: it must be a valid
+  // header, else a damaged magic would turn off the CRC check.
+  HARMODT_REQUIRE(has_magic,
+                  "'{}': damaged checksum header: the {}-byte user block before the HDF5 data does not "
+                  "start with '{}' (hint: {})",
+                  path, superblock, kMagicPrefix, kReseal);
+  const Header h = ParseHeader(path, header, got);
   const uint64_t have = size > kUserBlockBytes ? static_cast<uint64_t>(size - kUserBlockBytes) : 0;
-  HARMODT_REQUIRE(
-      have >= payload,
-      "'{}': file is truncated ({} of {} bytes) (hint: an interrupted copy or download? re-create it)", path,
-      size, payload + kUserBlockBytes);
-  HARMODT_REQUIRE(have == payload, "'{}': file has {} bytes more than when it was written (hint: {})", path,
-                  have - payload, kReseal);
+  HARMODT_REQUIRE(!h.overflow && h.payload <= static_cast<uint64_t>(INT64_MAX - kUserBlockBytes),
+                  "'{}': damaged checksum header: payload_bytes {} is out of range for a file of {} bytes "
+                  "(hint: {})",
+                  path, h.payload_text, size, kReseal);
+  if (have != h.payload) {
+    // A wrong size with a matching CRC of what is there: the header's size field was damaged.
+    uint32_t actual = 0;
+    const bool intact = Crc32Of(f.get(), kUserBlockBytes, have, &actual) && actual == h.crc;
+    HARMODT_REQUIRE(!intact,
+                    "'{}': damaged checksum header: payload_bytes {} does not match the {} bytes after the "
+                    "user block, whose CRC-32 {:08x} is the stored one (hint: {})",
+                    path, h.payload, have, actual, kReseal);
+    HARMODT_REQUIRE(have >= h.payload,
+                    "'{}': file is truncated ({} of {} bytes) (hint: an interrupted copy or download? "
+                    "re-create it)",
+                    path, size, h.payload + kUserBlockBytes);
+    core::FailUsage("'{}': file has {} bytes more than when it was written (hint: {})", path,
+                    have - h.payload, kReseal);
+  }
   uint32_t actual = 0;
-  HARMODT_REQUIRE(Crc32Of(f.get(), kUserBlockBytes, payload, &actual), "'{}': read error while checking",
+  HARMODT_REQUIRE(Crc32Of(f.get(), kUserBlockBytes, h.payload, &actual), "'{}': read error while checking",
                   path);
   HARMODT_REQUIRE(
-      actual == crc,
+      actual == h.crc,
       "'{}': checksum mismatch (stored {:08x}, computed {:08x}): the file is corrupted or was modified "
       "after harmodt wrote it (hint: {})",
-      path, crc, actual, kReseal);
+      path, h.crc, actual, kReseal);
   return true;
 }
 

@@ -13,8 +13,11 @@ constexpr int kUserBlockBytes = 512;
 void SealHdf5Checksum(const std::string& path);
 
 // Returns true if `path` carries a harmodt checksum header that matches its content, false if it
-// has none (e.g. written by h5py). Throws UsageError (truncated, extra bytes, checksum mismatch,
-// unreadable) naming the file, with a hint.
+// has no user block at all (the HDF5 superblock at offset 0, as h5py writes) or is not HDF5 (no
+// superblock signature and no harmodt magic; the caller reports that). A user block that is not
+// exactly a valid harmodt header (a damaged magic, field or padding byte) is refused, so damage
+// cannot turn the CRC check off. Throws UsageError (damaged header, truncated, extra bytes,
+// checksum mismatch, unreadable) naming the file, with a hint.
 bool VerifyHdf5Checksum(const std::string& path);
 
 }  // namespace harmodt::data

@@ -104,13 +104,16 @@ void WriteTask(hid_t tasks, const TaskData& t, int index, int S, int A, const Wh
 }
 
 // Writes the whole file at `tmp` (with a user block for the checksum); errors name `shown`.
-void WriteFile(const std::string& tmp, const std::string& shown, const Dataset& ds) {
+// Without `seal`: no user block and libhdf5's default (earliest) format, as h5py writes.
+void WriteFile(const std::string& tmp, const std::string& shown, const Dataset& ds, bool seal) {
   const Where w{shown, "", "/"};
   Handle fcpl(h5::CheckId(H5Pcreate(H5P_FILE_CREATE), w, "property list"));
-  h5::Check(H5Pset_userblock(fcpl.get(), kUserBlockBytes), w, "user block");
   Handle fapl(h5::CheckId(H5Pcreate(H5P_FILE_ACCESS), w, "property list"));
-  // Format of HDF5 1.8+: checksummed superblock and object headers (readable by h5py / HDF5 >= 1.10).
-  h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110), w, "format bounds");
+  if (seal) {
+    h5::Check(H5Pset_userblock(fcpl.get(), kUserBlockBytes), w, "user block");
+    // Format of HDF5 1.8+: checksummed superblock and object headers (readable by h5py / HDF5 >= 1.10).
+    h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110), w, "format bounds");
+  }
   Handle file(h5::CheckId(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), w, "create file"));
   WriteFileAttrs(file.get(), ds, w);
   {
@@ -347,14 +350,33 @@ Dataset ReadOpenFile(const FileReader& r) {
   return ds;
 }
 
+// Opens `path` with libhdf5 and reads and validates all of it.
+Dataset OpenAndRead(const std::string& path, uint64_t bytes) {
+  const Where w{path, "", ""};
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+  H5Pset_file_locking(fapl.get(), false, true);
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()));
+  if (!file.valid())
+    h5::Fail(w, "cannot open as HDF5: libhdf5: " + h5::TakeErrorMessage(),
+             "the file may be truncated or corrupted");
+  const FileReader r{path, file.get(), bytes};
+  try {
+    return ReadOpenFile(r);
+  } catch (const std::bad_alloc&) {
+    h5::Fail(w, "out of memory while reading", "the file may be corrupted, or too large for this machine");
+  }
+}
+
 }  // namespace
 
-void WriteHdf5(const std::string& path, const Dataset& ds) {
+void WriteHdf5(const std::string& path, const Dataset& ds) { WriteHdf5(path, ds, WriteHdf5Options{}); }
+
+void WriteHdf5(const std::string& path, const Dataset& ds, const WriteHdf5Options& options) {
   h5::SilenceErrors();
   CheckWritable(path, ds);
   core::WritePathAtomic(path, [&](const std::string& tmp) {
-    WriteFile(tmp, path, ds);
-    SealHdf5Checksum(tmp);
+    WriteFile(tmp, path, ds, options.seal);
+    if (options.seal) SealHdf5Checksum(tmp);
   });
 }
 
@@ -369,23 +391,14 @@ Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options) {
              "check the path; make a dataset with `harmodt collect` or `harmodt data import-npz`");
   if (!std::filesystem::is_regular_file(path, ec))
     h5::Fail(w, "not a regular file", "pass an .h5 dataset file");
-  if (options.verify_checksum) VerifyHdf5Checksum(path);
+  const bool verified = options.verify_checksum && VerifyHdf5Checksum(path);
+  // H5Fis_hdf5 only looks for the superblock signature; it parses no metadata.
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     h5::TakeErrorMessage();
     h5::Fail(w, "not an HDF5 file", "pass a file written by `harmodt collect` or `harmodt data import-npz`");
   }
-  Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
-  H5Pset_file_locking(fapl.get(), false, true);
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()));
-  if (!file.valid())
-    h5::Fail(w, "cannot open as HDF5: libhdf5: " + h5::TakeErrorMessage(),
-             "the file may be truncated or corrupted");
-  FileReader r{path, file.get(), static_cast<uint64_t>(std::filesystem::file_size(path, ec))};
-  try {
-    return ReadOpenFile(r);
-  } catch (const std::bad_alloc&) {
-    h5::Fail(w, "out of memory while reading", "the file may be corrupted, or too large for this machine");
-  }
+  const uint64_t bytes = static_cast<uint64_t>(std::filesystem::file_size(path, ec));
+  return OpenAndRead(path, bytes);
 }
 
 }  // namespace harmodt::data

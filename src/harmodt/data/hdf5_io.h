@@ -8,8 +8,15 @@
 
 namespace harmodt::data {
 
-// Writes `ds` to `path` atomically (validates first).
+// Writes `ds` to `path` atomically (validates first), sealed with a checksum (hdf5_checksum.h).
 void WriteHdf5(const std::string& path, const Dataset& ds);
+
+struct WriteHdf5Options {
+  // Off: no user block and no checksum, in libhdf5's default (earliest) format, like a file h5py
+  // writes (for interop and robustness tests).
+  bool seal = true;
+};
+void WriteHdf5(const std::string& path, const Dataset& ds, const WriteHdf5Options& options);
 
 // Reads and validates a dataset file; UsageError (file, task, key, hint) on any problem.
 Dataset ReadHdf5(const std::string& path);
