@@ -70,6 +70,25 @@ TEST_F(CliData, BadInputExitsWithCodeTwo) {
   EXPECT_FALSE(std::filesystem::exists(dir_.File("x.h5")));
 }
 
+TEST_F(CliData, DamagedChecksumHeaderExitsWithCodeTwo) {
+  // A flipped magic byte used to make the file "unsealed", so a data flip passed unnoticed.
+  const std::string path = dir_.File("d.h5");
+  WriteHdf5(path, testing::MakeDataset(43));
+  std::string b = testing::ReadFile(path);
+  b[0] ^= 0x01;
+  b[b.size() - 64] ^= 0x40;
+  testing::WriteFile(path, b);
+  std::string out, err;
+  EXPECT_EQ(Harmodt(dir_, "data stats " + path, &out, &err), 2);
+  EXPECT_NE(err.find(path), std::string::npos) << err;
+  EXPECT_NE(err.find("damaged checksum header"), std::string::npos) << err;
+  EXPECT_EQ(out, "");
+  // A file without user block (as h5py writes) is read, in a child process of the CLI.
+  WriteHdf5(path, testing::MakeDataset(43), WriteHdf5Options{/*seal=*/false});
+  EXPECT_EQ(Harmodt(dir_, "data stats " + path + " --json", &out, &err), 0) << err;
+  EXPECT_EQ(nlohmann::json::parse(out).size(), 3u);
+}
+
 TEST_F(CliData, ResealRepairsAnEditedFile) {
   const std::string path = dir_.File("d.h5");
   WriteHdf5(path, testing::MakeDataset(42));

@@ -1,8 +1,11 @@
-// Fuzz-style robustness: seeded truncations and byte flips of dataset and npz files must make the
-// readers throw UsageError (or, for a flip that does not matter, read the unchanged content), and
-// never crash or throw anything else.
+// Fuzz-style robustness: seeded truncations, byte flips and zeroed blocks of dataset and npz files
+// must make the readers throw UsageError naming the file (or, for a flip that does not matter,
+// read), and never crash, hang or throw anything else. Unsealed files (as h5py writes them) reach
+// libhdf5's parser, which crashes or loops on some corrupted metadata: those reads run in a child
+// process (hdf5_io.cc ReadIsolated), so they too end as a UsageError.
 #include <hdf5.h>
 
+#include <algorithm>
 #include <random>
 
 #include "data_test_util.h"
@@ -50,42 +53,111 @@ TEST(Fuzz, SealedDatasetFileTruncatedOrFlipped) {
     Feed(
         path, good.substr(0, rng() % good.size()), [&] { ReadHdf5(path); }, &cut);
   EXPECT_EQ(cut.errors, 150) << "every truncated file must be refused";
-  for (int i = 0; i < 250; ++i) {
+  for (int i = 0; i < 250; ++i)
     Feed(
-        path, Flip(good, rng),
-        [&] {
-          // A flip that only hits the user block's magic leaves intact HDF5 content: it must read equal.
-          testing::ExpectSameDataset(ds, ReadHdf5(path));
-        },
-        &flip);
-  }
-  EXPECT_GE(flip.errors, 200);
+        path, Flip(good, rng), [&] { ReadHdf5(path); }, &flip);
+  // A flip in the user block (magic, fields or padding) is a damaged header, anywhere else the CRC.
+  EXPECT_EQ(flip.errors, 250) << "every flip of a sealed file must be refused";
   std::printf("sealed: %d/%d truncations refused, %d flips refused, %d read unchanged\n", cut.errors, 150,
               flip.errors, flip.reads);
 }
 
-TEST(Fuzz, UnsealedDatasetFileTruncatedOrFlipped) {
+// Returns `bytes` with a block of 8-512 bytes at a random offset set to zero.
+std::string ZeroBlock(std::string bytes, std::mt19937_64& rng) {
+  const size_t at = rng() % bytes.size();
+  const size_t n = std::min<size_t>(bytes.size() - at, 8 + rng() % 505);
+  std::fill(bytes.begin() + static_cast<std::ptrdiff_t>(at),
+            bytes.begin() + static_cast<std::ptrdiff_t>(at + n), '\0');
+  return bytes;
+}
+
+// Outcomes of unsealed files: clean reads and refusals, split by who refused.
+struct UnsealedOutcome {
+  int reads = 0, schema = 0, libhdf5 = 0, isolated = 0;
+  std::vector<std::string> isolated_cases;  // the crashes and hangs libhdf5 had in the child
+};
+
+// Reads `variant` (an unsealed file) through `path`: it must read, or throw a UsageError that names
+// the file; a crash or hang of libhdf5 must come back as such a UsageError (the isolated read).
+void FeedUnsealed(const std::string& path, const std::string& variant, const std::string& label,
+                  UnsealedOutcome* out) {
+  testing::WriteFile(path, variant);
+  ReadHdf5Options o;
+  o.unsealed_time_limit_s = 3;  // a hang costs this much; valid reads of these files take ms
+  try {
+    ReadHdf5(path, o);
+    ++out->reads;
+  } catch (const core::UsageError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(path), std::string::npos) << label << ": " << m;
+    if (m.find("the HDF5 library failed reading its metadata") != std::string::npos) {
+      ++out->isolated;
+      out->isolated_cases.push_back(label + ": " + m.substr(m.find("(the file is corrupt)")));
+    } else if (m.find("libhdf5") != std::string::npos) {
+      ++out->libhdf5;
+    } else {
+      ++out->schema;
+    }
+  }
+}
+
+// Truncations, 1-3-byte flips and zeroed blocks of the unsealed file `good`.
+UnsealedOutcome FuzzUnsealed(const std::string& path, const std::string& good, uint64_t seed, int cuts,
+                             int flips, int zeros) {
+  std::mt19937_64 rng(seed);
+  UnsealedOutcome out;
+  for (int i = 0; i < cuts; ++i) {
+    const size_t n = rng() % good.size();
+    FeedUnsealed(path, good.substr(0, n), "cut " + std::to_string(n), &out);
+  }
+  EXPECT_EQ(out.reads, 0) << "every truncation must be refused";
+  for (int i = 0; i < flips; ++i) FeedUnsealed(path, Flip(good, rng), "flip " + std::to_string(i), &out);
+  for (int i = 0; i < zeros; ++i) FeedUnsealed(path, ZeroBlock(good, rng), "zero " + std::to_string(i), &out);
+  std::printf(
+      "unsealed (seed %llu): %d read, refused by the schema checks %d, by libhdf5 %d, as a "
+      "libhdf5 crash or hang %d\n",
+      static_cast<unsigned long long>(seed), out.reads, out.schema, out.libhdf5, out.isolated);
+  for (const auto& c : out.isolated_cases) std::printf("  %s\n", c.c_str());
+  return out;
+}
+
+TEST(Fuzz, UnsealedDatasetFileTruncatedFlippedOrZeroed) {
   // Without the checksum header (as from h5py) the input reaches libhdf5 and the schema checks.
   TempDir dir;
   const std::string path = dir.File("d.h5");
-  WriteHdf5(path, testing::MakeDataset(32));
-  std::string good = testing::ReadFile(path);
-  std::fill(good.begin(), good.begin() + kUserBlockBytes, '\0');
-  std::mt19937_64 rng(7);
-  Outcome cut, flip;
-  for (int i = 0; i < 100; ++i)
-    Feed(
-        path, good.substr(0, rng() % good.size()), [&] { ReadHdf5(path); }, &cut);
-  EXPECT_EQ(cut.errors, 100);
-  for (int i = 0; i < 250; ++i) {
-    std::string v = Flip(good, rng);
-    std::fill(v.begin(), v.begin() + kUserBlockBytes, '\0');
-    Feed(
-        path, v, [&] { ReadHdf5(path); }, &flip);
-  }
-  EXPECT_GT(flip.errors, 0);
-  std::printf("unsealed: %d flips refused, %d read (flips in raw data or unused bytes)\n", flip.errors,
-              flip.reads);
+  WriteHdf5(path, testing::MakeDataset(32), WriteHdf5Options{/*seal=*/false});
+  const std::string good = testing::ReadFile(path);
+  const UnsealedOutcome out = FuzzUnsealed(path, good, 7, 100, 300, 100);
+  EXPECT_GT(out.schema + out.libhdf5, 200);
+}
+
+constexpr char kWriteH5py[] = R"PY(
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "w")
+f.attrs.update(format="harmodt-dataset", format_version=1, family="mt-demo", obs_dim=3, act_dim=1,
+               collector="h5py", quality="", seed=9, horizon=4, return_scale=1000.0, target_return=4500)
+f.attrs["num_tasks"] = 2
+for idx, name in enumerate(["push", "reach"]):
+    g = f.create_group("tasks/" + name)
+    g.attrs["name"] = name; g.attrs["index"] = 1 - idx; g.attrs["goal_x"] = 0.25 * idx
+    e = g.create_group("episodes")
+    e["observations"] = np.arange(18, dtype=np.float64).reshape(6, 3)
+    e["actions"] = np.full((6, 1), -0.5, dtype=np.float32)
+    e["rewards"] = np.arange(6, dtype=np.float32)
+    e["terminals"] = np.array([0, 0, 1, 0, 0, 0], dtype=bool)
+    e["truncations"] = np.array([0, 0, 0, 0, 0, 1], dtype=np.int64)
+    e["success"] = np.array([0, 1, 1, 0, 0, 0], dtype=bool)
+    e.create_dataset("episode_offsets", data=np.array([0, 3, 6]), compression="gzip")
+)PY";
+
+TEST(Fuzz, H5pyWrittenFileTruncatedFlippedOrZeroed) {
+  // h5py's layout (its string attributes, bool enums, a chunked gzip dataset): the files on which
+  // libhdf5 1.10 crashed (H5HG_read) or looped before unsealed files were read in a child.
+  TempDir dir;
+  ASSERT_EQ(testing::RunPython(dir, kWriteH5py, dir.File("py.h5")), 0);
+  const std::string good = testing::ReadFile(dir.File("py.h5"));
+  ASSERT_EQ(ReadHdf5(dir.File("py.h5")).tasks.size(), 2u);
+  FuzzUnsealed(dir.File("d.h5"), good, 11, 100, 300, 100);
 }
 
 constexpr char kMakeNpz[] = R"PY(

@@ -9,9 +9,11 @@
 #include <filesystem>
 #include <new>
 #include <set>
+#include <stdexcept>
 
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/isolated.h"
 #include "harmodt/data/h5_util.h"
 #include "harmodt/data/hdf5_checksum.h"
 
@@ -24,6 +26,9 @@ using h5::Where;
 constexpr char kFormat[] = "harmodt-dataset";
 constexpr char kSchemaHint[] = "the file does not follow docs/data-format.md";
 const std::set<std::string> kReservedTaskAttrs = {"name", "index"};
+// Time limit of the isolated read of an unsealed file: a base plus a (slow) read rate.
+constexpr double kUnsealedBaseSeconds = 5;
+constexpr double kUnsealedBytesPerSecond = 5e6;
 
 // ================================================================ writing
 
@@ -367,6 +372,39 @@ Dataset OpenAndRead(const std::string& path, uint64_t bytes) {
   }
 }
 
+// A file without a verified checksum reaches libhdf5's parser, which crashes (H5HG_read) or loops
+// on some corrupted metadata (libhdf5 1.10). So it is read once in a child process first: a crash
+// or a hang there is reported as a corrupt file; a UsageError there is the reader's own verdict.
+void ReadIsolated(const std::string& path, uint64_t bytes, double limit_s) {
+  if (limit_s <= 0) limit_s = kUnsealedBaseSeconds + static_cast<double>(bytes) / kUnsealedBytesPerSecond;
+  const core::IsolatedOutcome out = core::RunIsolated([&] { OpenAndRead(path, bytes); }, limit_s);
+  using Kind = core::IsolatedOutcome::Kind;
+  const Where w{path, "", ""};
+  const char hint[] =
+      "re-create or re-download it; a file harmodt wrote (with a checksum) is verified before libhdf5 "
+      "parses it";
+  switch (out.kind) {
+    case Kind::kOk:
+      return;
+    case Kind::kUsageError:
+      throw core::UsageError(out.message);
+    case Kind::kOtherError:
+      throw std::runtime_error(fmt::format("'{}': reading failed: {}", path, out.message));
+    case Kind::kCrashed:
+      h5::Fail(w,
+               fmt::format("the HDF5 library failed reading its metadata (the file is corrupt): it crashed "
+                           "({})",
+                           out.message),
+               hint);
+    case Kind::kTimedOut:
+      h5::Fail(w,
+               fmt::format("the HDF5 library failed reading its metadata (the file is corrupt): no result "
+                           "within {:.1f} s",
+                           limit_s),
+               std::string(hint) + "; a valid file on a very slow disk: copy it to a local disk first");
+  }
+}
+
 }  // namespace
 
 void WriteHdf5(const std::string& path, const Dataset& ds) { WriteHdf5(path, ds, WriteHdf5Options{}); }
@@ -398,6 +436,7 @@ Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options) {
     h5::Fail(w, "not an HDF5 file", "pass a file written by `harmodt collect` or `harmodt data import-npz`");
   }
   const uint64_t bytes = static_cast<uint64_t>(std::filesystem::file_size(path, ec));
+  if (!verified) ReadIsolated(path, bytes, options.unsealed_time_limit_s);
   return OpenAndRead(path, bytes);
 }
 

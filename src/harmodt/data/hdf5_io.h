@@ -25,6 +25,10 @@ struct ReadHdf5Options {
   // Check the user-block CRC-32 (hdf5_checksum.h) when the file carries one. Off only to repair
   // (`harmodt data reseal`) a file that another tool edited; the content is validated either way.
   bool verify_checksum = true;
+  // A file without a verified checksum (h5py's, or verify_checksum off) is read in a child process
+  // first (core/isolated.h); it is refused as corrupt if libhdf5 crashes there or takes longer than
+  // this. 0: 5 s plus 1 s per 5 MB.
+  double unsealed_time_limit_s = 0;
 };
 Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options);
 

@@ -1,0 +1,145 @@
+// fork + pipe + poll: the child runs fn and writes one record "<tag><message>\0" to the pipe; the
+// parent waits for the record (or the pipe's end, or the deadline) and then reaps the child.
+#include "harmodt/core/isolated.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <stdexcept>
+
+#include "harmodt/core/error.h"
+
+namespace harmodt::core {
+namespace {
+
+constexpr char kOk = 'O', kUsage = 'U', kOther = 'E';
+
+// Child side: default actions for the fatal signals (a handler the caller installed must not run
+// in the child), no core dump, and death with the parent. Only async-signal-safe calls.
+void PrepareChild(pid_t parent) {
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
+  const rlimit no_core{0, 0};
+  ::setrlimit(RLIMIT_CORE, &no_core);
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  sigset_t fatal;
+  sigemptyset(&fatal);
+  for (int s : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGTRAP, SIGSYS, SIGPIPE}) {
+    ::sigaction(s, &dfl, nullptr);
+    sigaddset(&fatal, s);
+  }
+  ::pthread_sigmask(SIG_UNBLOCK, &fatal, nullptr);
+}
+
+void WriteAll(int fd, const std::string& s) {
+  size_t done = 0;
+  while (done < s.size()) {
+    const ssize_t n = ::write(fd, s.data() + done, s.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;
+    done += static_cast<size_t>(n);
+  }
+}
+
+[[noreturn]] void RunChild(const std::function<void()>& fn, int fd, pid_t parent) {
+  PrepareChild(parent);
+  std::string record(1, kOk);
+  try {
+    fn();
+  } catch (const UsageError& e) {
+    record = std::string(1, kUsage) + e.what();
+  } catch (const std::exception& e) {
+    record = std::string(1, kOther) + e.what();
+  } catch (...) {
+    record = std::string(1, kOther) + "an exception that is not a std::exception";
+  }
+  record.push_back('\0');
+  WriteAll(fd, record);
+  ::_exit(0);
+}
+
+std::string StatusText(int status) {
+  if (WIFSIGNALED(status))
+    return "signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
+  return "status " + std::to_string(status);
+}
+
+}  // namespace
+
+IsolatedOutcome RunIsolated(const std::function<void()>& fn, double timeout_s) {
+  using Clock = std::chrono::steady_clock;
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  const pid_t parent = ::getpid();
+  const auto t0 = Clock::now();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(fds[0]);
+    RunChild(fn, fds[1], parent);
+  }
+  ::close(fds[1]);
+  if (pid < 0) {
+    const int err = errno;
+    ::close(fds[0]);
+    throw std::runtime_error(std::string("fork: ") + std::strerror(err));
+  }
+
+  // Read until the record's terminator, the pipe's end (the child died) or the deadline.
+  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(std::max(0.0, timeout_s)));
+  std::string record;
+  bool timed_out = false;
+  while (record.empty() || record.back() != '\0') {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    if (left <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    const int r = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, 1 << 30)));
+    if (r < 0 && errno == EINTR) continue;
+    if (r == 0) continue;  // re-check the deadline
+    char buf[4096];
+    const ssize_t n = r < 0 ? -1 : ::read(fds[0], buf, sizeof(buf));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // end of pipe: the child exited or died
+    record.append(buf, static_cast<size_t>(n));
+  }
+  ::close(fds[0]);
+  if (timed_out) ::kill(pid, SIGKILL);
+  int status = 0;
+  pid_t w;
+  do {
+    w = ::waitpid(pid, &status, 0);
+  } while (w < 0 && errno == EINTR);
+
+  IsolatedOutcome out;
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (timed_out) {
+    out.kind = IsolatedOutcome::Kind::kTimedOut;
+    return out;
+  }
+  if (record.size() >= 2 && record.back() == '\0') {
+    out.message = record.substr(1, record.size() - 2);
+    out.kind = record[0] == kOk      ? IsolatedOutcome::Kind::kOk
+               : record[0] == kUsage ? IsolatedOutcome::Kind::kUsageError
+                                     : IsolatedOutcome::Kind::kOtherError;
+    return out;
+  }
+  out.kind = IsolatedOutcome::Kind::kCrashed;
+  out.message = w == pid ? StatusText(status) : "an unknown status (the child could not be reaped)";
+  return out;
+}
+
+}  // namespace harmodt::core
