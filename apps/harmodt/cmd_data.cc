@@ -50,10 +50,13 @@ void AddStats(CLI::App* data) {
       data->add_subcommand("stats", "per task: episodes, transitions, mean/max return, success share");
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
+  auto opt = std::make_shared<data::ReadHdf5Options>();
   cmd->add_option("file", *file, "dataset file (.h5)")->required();
   cmd->add_flag("--json", *json, "print one JSON object keyed by task name");
-  cmd->callback([file, json] {
-    const data::Dataset ds = data::ReadHdf5(*file);
+  cmd->add_flag("--allow-extreme-values", opt->allow_extreme_values,
+                "read rewards and actions above 1e6 in magnitude (refused by default as corruption)");
+  cmd->callback([file, json, opt] {
+    const data::Dataset ds = data::ReadHdf5(*file, *opt);
     if (*json) {
       std::printf("%s\n", StatsJson(ds).dump(2).c_str());
     } else {
@@ -90,9 +93,13 @@ void AddReseal(CLI::App* data) {
   auto* cmd = data->add_subcommand(
       "reseal", "validate a dataset edited by another tool (e.g. h5py) and rewrite it with a fresh checksum");
   auto file = std::make_shared<std::string>();
+  auto opt = std::make_shared<data::ReadHdf5Options>();
+  opt->verify_checksum = false;
   cmd->add_option("file", *file, "dataset file (.h5), rewritten atomically in place")->required();
-  cmd->callback([file] {
-    const data::Dataset ds = data::ReadHdf5(*file, data::ReadHdf5Options{/*verify_checksum=*/false});
+  cmd->add_flag("--allow-extreme-values", opt->allow_extreme_values,
+                "keep rewards and actions above 1e6 in magnitude (refused by default as corruption)");
+  cmd->callback([file, opt] {
+    const data::Dataset ds = data::ReadHdf5(*file, *opt);
     data::WriteHdf5(*file, ds);
     std::printf("resealed %s (%zu tasks, %lld transitions)\n", file->c_str(), ds.tasks.size(),
                 static_cast<long long>(ds.Transitions()));

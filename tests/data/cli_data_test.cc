@@ -89,6 +89,18 @@ TEST_F(CliData, DamagedChecksumHeaderExitsWithCodeTwo) {
   EXPECT_EQ(nlohmann::json::parse(out).size(), 3u);
 }
 
+TEST_F(CliData, ExtremeRewardsAreRefusedUnlessAllowed) {
+  const std::string path = dir_.File("d.h5");
+  std::string out, err;
+  Dataset ds = testing::MakeDataset(44);
+  ds.tasks[0].episodes[0].rewards[0] = 2.1e38f;
+  WriteHdf5(path, ds);
+  EXPECT_EQ(Harmodt(dir_, "data stats " + path, &out, &err), 2);
+  EXPECT_NE(err.find("above 1e+06"), std::string::npos) << err;
+  EXPECT_EQ(Harmodt(dir_, "data stats --allow-extreme-values --json " + path, &out, &err), 0) << err;
+  EXPECT_GT(nlohmann::json::parse(out)["vel-2.5"]["max_return"].get<double>(), 1e38);
+}
+
 TEST_F(CliData, ResealRepairsAnEditedFile) {
   const std::string path = dir_.File("d.h5");
   WriteHdf5(path, testing::MakeDataset(42));

@@ -223,6 +223,33 @@ void ChecksumCanBeSkippedForRepair() {
   EXPECT_EQ(edited.tasks[0].episodes[0].rewards[0], 42.0f);
 }
 
+void ExtremeValues() {
+  // A flipped exponent bit in an unsealed (or resealed) file gave max_return 2.1e38.
+  TempDir dir;
+  const std::string rew =
+      BrokenFile(dir, [](hid_t f) { PokeDouble(f, "/tasks/vel-0.5/episodes/rewards", 2, 2.1e38); });
+  ExpectUsageError([&] { ReadHdf5(rew); },
+                   {rew, "task 'vel-0.5'", "'/tasks/vel-0.5/episodes/rewards'", "episode 0",
+                    "|value| 2.1e+38 at step 2 is above 1e+06", "--allow-extreme-values"});
+  ReadHdf5Options allow;
+  allow.allow_extreme_values = true;
+  EXPECT_EQ(ReadHdf5(rew, allow).tasks[1].episodes[0].rewards[2], 2.1e38f);
+  const std::string act =
+      BrokenFile(dir, [](hid_t f) { PokeDouble(f, "/tasks/vel-0.5/prompts/actions", 2 * 2 + 1, -3e6); });
+  ExpectUsageError([&] { ReadHdf5(act); },
+                   {"'/tasks/vel-0.5/prompts/actions'", "episode 0", "3e+06 at step 2, column 1"});
+  // The bound itself is allowed.
+  const std::string edge = BrokenFile(dir, [](hid_t f) {
+    PokeDouble(f, "/tasks/vel-2.5/episodes/rewards", 0, -1e6);
+    PokeDouble(f, "/tasks/vel-2.5/episodes/actions", 0, 1e6);
+  });
+  EXPECT_EQ(ReadHdf5(edge).tasks[0].episodes[0].rewards[0], -1e6f);
+  // Observations are not bounded (they are not rewards or actions).
+  const std::string obs =
+      BrokenFile(dir, [](hid_t f) { PokeDouble(f, "/tasks/vel-2.5/episodes/observations", 5, 1e30); });
+  EXPECT_EQ(ReadHdf5(obs).tasks[0].episodes[0].obs[5], 1e30f);
+}
+
 // Grouped into few tests: each test is its own process under ctest, and start-up dominates.
 TEST(Hdf5BadInput, FileLevel) {
   {
@@ -284,6 +311,8 @@ TEST(Hdf5BadInput, ShapesAndValues) {
     BadOffsetsAndFlags();
   }
 }
+
+TEST(Hdf5BadInput, ExtremeRewardsAndActions) { ExtremeValues(); }
 
 TEST(Hdf5BadInput, TasksAndRepair) {
   {

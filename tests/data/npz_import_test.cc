@@ -43,6 +43,8 @@ save("nan/t/0.npz", **dict(ok, observations=np.array([[0, 0, 0], [0, np.nan, 0],
 save("object/t/0.npz", **dict(ok, rewards=np.array([1, "x", None, 2], dtype=object)))
 save("flag/t/0.npz", **dict(ok, terminals=np.array([0, 2, 0, 0])))
 save("complex/t/0.npz", **dict(ok, rewards=np.zeros(4, dtype=np.complex64)))
+save("huge_reward/t/0.npz", **dict(ok, rewards=np.array([0, 0, 2.1e38, 0], dtype=np.float32)))
+save("huge_action/t/0.npz", **dict(ok, actions=np.array([[0, 0], [0, 0], [0, 0], [0, -1e7]])))
 save("badname/t/ep.npz", **ok)
 save("dims/a/0.npz", **ok)
 save("dims/b/0.npz", **dict(ok, observations=np.zeros((4, 5))))
@@ -127,6 +129,10 @@ TEST_F(NpzImport, BadEpisodeFiles) {
   ExpectUsageError([] { ImportNpzDir(Dir("complex"), {}); },
                    {"key 'rewards'", "dtype '<c8' is not supported"});
   ExpectUsageError([] { ImportNpzDir(Dir("flag"), {}); }, {"key 'terminals'", "value 2 at row 1"});
+  ExpectUsageError([] { ImportNpzDir(Dir("huge_reward"), {}); },
+                   {"0.npz", "key 'rewards'", "|value| 2.1e+38 at step 2 is above 1e+06"});
+  ExpectUsageError([] { ImportNpzDir(Dir("huge_action"), {}); },
+                   {"0.npz", "key 'actions'", "1e+07 at step 3, column 1"});
   ExpectUsageError([] { ImportNpzDir(Dir("notzip"), {}); }, {"0.npz", "not a valid .npz"});
 }
 

@@ -63,6 +63,25 @@ static void ValidateEpisode(const std::string& origin, const std::string& task, 
   HARMODT_REQUIRE(finite(e.rewards), "{}: contains NaN or Inf", where("rewards"));
 }
 
+ExtremeValue FindExtremeValue(const Episode& e, int act_dim) {
+  ExtremeValue x;
+  const auto scan = [&](const char* key, const std::vector<float>& v, int width) {
+    for (size_t i = 0; i < v.size() && !x.found; ++i)
+      if (std::fabs(v[i]) > kMaxValueMagnitude) {
+        x = {true, key, static_cast<int64_t>(i / width), static_cast<int>(i % width), v[i]};
+      }
+  };
+  scan("rewards", e.rewards, 1);
+  scan("actions", e.actions, std::max(act_dim, 1));
+  return x;
+}
+
+std::string ExtremeValue::Describe() const {
+  return fmt::format(
+      "|value| {:g} at step {}{} is above {:g}, which no environment produces", std::fabs(value), step,
+      std::string(key) == "actions" ? fmt::format(", column {}", column) : "", kMaxValueMagnitude);
+}
+
 void Dataset::Validate(const std::string& origin) const {
   HARMODT_REQUIRE(format_version == kFormatVersion, "'{}': unknown format version {} (this build reads {})",
                   origin, format_version, kFormatVersion);

@@ -57,6 +57,22 @@ struct Dataset {
   void Validate(const std::string& origin) const;
 };
 
+// Largest |reward| and |action| of any environment harmodt knows, with a wide margin: a larger
+// value in a dataset is corruption (a flipped exponent bit gives 1e38) or a unit error. Readers
+// refuse it unless asked not to (docs/data-format.md, "Value bounds").
+constexpr double kMaxValueMagnitude = 1e6;
+
+// The first reward or action of `e` whose magnitude is above kMaxValueMagnitude.
+struct ExtremeValue {
+  bool found = false;
+  const char* key = "";  // "rewards" or "actions"
+  int64_t step = 0;
+  int column = 0;  // 0 for rewards
+  double value = 0;
+  std::string Describe() const;  // "|value| 2.1e+38 at step 3, column 1 is above 1e+06, ..."
+};
+ExtremeValue FindExtremeValue(const Episode& e, int act_dim);
+
 // Per-dimension state statistics (std already includes +1e-6, method-facts "Data conventions").
 struct StateStats {
   std::vector<float> mean, std;  // [S]

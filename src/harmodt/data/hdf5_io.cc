@@ -135,6 +135,7 @@ struct FileReader {
   std::string path;
   hid_t file = H5I_INVALID_HID;
   uint64_t file_bytes = 0;
+  bool allow_extreme_values = false;
   Where At(const std::string& task, const std::string& key) const { return {path, task, key}; }
 };
 
@@ -347,16 +348,34 @@ void ReadTasks(const FileReader& r, Dataset* ds) {
   }
 }
 
+// Refuses rewards and actions no environment produces (kMaxValueMagnitude), unless allowed.
+void CheckMagnitudes(const FileReader& r, const Dataset& ds) {
+  if (r.allow_extreme_values) return;
+  for (const auto& t : ds.tasks)
+    for (const char* set : {"episodes", "prompts"}) {
+      const auto& eps = std::string(set) == "episodes" ? t.episodes : t.prompts;
+      for (size_t i = 0; i < eps.size(); ++i) {
+        const ExtremeValue x = FindExtremeValue(eps[i], ds.act_dim);
+        if (x.found)
+          h5::Fail(r.At(t.name, fmt::format("/tasks/{}/{}/{}", t.name, set, x.key)),
+                   fmt::format("episode {}: {}", i, x.Describe()),
+                   "the file may be corrupted; `harmodt data stats --allow-extreme-values FILE` reads it "
+                   "anyway");
+      }
+    }
+}
+
 Dataset ReadOpenFile(const FileReader& r) {
   Dataset ds;
   ReadFileAttrs(r, &ds);
   ReadTasks(r, &ds);
   ds.Validate(r.path);
+  CheckMagnitudes(r, ds);
   return ds;
 }
 
 // Opens `path` with libhdf5 and reads and validates all of it.
-Dataset OpenAndRead(const std::string& path, uint64_t bytes) {
+Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
   const Where w{path, "", ""};
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   H5Pset_file_locking(fapl.get(), false, true);
@@ -364,7 +383,7 @@ Dataset OpenAndRead(const std::string& path, uint64_t bytes) {
   if (!file.valid())
     h5::Fail(w, "cannot open as HDF5: libhdf5: " + h5::TakeErrorMessage(),
              "the file may be truncated or corrupted");
-  const FileReader r{path, file.get(), bytes};
+  const FileReader r{path, file.get(), bytes, options.allow_extreme_values};
   try {
     return ReadOpenFile(r);
   } catch (const std::bad_alloc&) {
@@ -375,9 +394,10 @@ Dataset OpenAndRead(const std::string& path, uint64_t bytes) {
 // A file without a verified checksum reaches libhdf5's parser, which crashes (H5HG_read) or loops
 // on some corrupted metadata (libhdf5 1.10). So it is read once in a child process first: a crash
 // or a hang there is reported as a corrupt file; a UsageError there is the reader's own verdict.
-void ReadIsolated(const std::string& path, uint64_t bytes, double limit_s) {
+void ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
+  double limit_s = options.unsealed_time_limit_s;
   if (limit_s <= 0) limit_s = kUnsealedBaseSeconds + static_cast<double>(bytes) / kUnsealedBytesPerSecond;
-  const core::IsolatedOutcome out = core::RunIsolated([&] { OpenAndRead(path, bytes); }, limit_s);
+  const core::IsolatedOutcome out = core::RunIsolated([&] { OpenAndRead(path, bytes, options); }, limit_s);
   using Kind = core::IsolatedOutcome::Kind;
   const Where w{path, "", ""};
   const char hint[] =
@@ -436,8 +456,8 @@ Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options) {
     h5::Fail(w, "not an HDF5 file", "pass a file written by `harmodt collect` or `harmodt data import-npz`");
   }
   const uint64_t bytes = static_cast<uint64_t>(std::filesystem::file_size(path, ec));
-  if (!verified) ReadIsolated(path, bytes, options.unsealed_time_limit_s);
-  return OpenAndRead(path, bytes);
+  if (!verified) ReadIsolated(path, bytes, options);
+  return OpenAndRead(path, bytes, options);
 }
 
 }  // namespace harmodt::data

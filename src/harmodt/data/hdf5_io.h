@@ -29,6 +29,8 @@ struct ReadHdf5Options {
   // first (core/isolated.h); it is refused as corrupt if libhdf5 crashes there or takes longer than
   // this. 0: 5 s plus 1 s per 5 MB.
   double unsealed_time_limit_s = 0;
+  // Read rewards and actions above kMaxValueMagnitude (dataset.h) instead of refusing them.
+  bool allow_extreme_values = false;
 };
 Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options);
 

@@ -162,6 +162,8 @@ Episode ReadNpzEpisode(const std::string& path, const std::string& task) {
   e.success = OptionalFlags(c, a, {"success", "successes"}, T, &has_succ);
   // Without truncation flags, an episode that stops without a terminal was cut by the time limit.
   if (!has_trunc && !e.terminals.back()) e.truncations.back() = 1;
+  const ExtremeValue x = FindExtremeValue(e, act->shape.size() == 2 ? static_cast<int>(act->shape[1]) : 1);
+  if (x.found) c.Fail(x.key, x.Describe() + " (corrupted, or in other units?)");
   return e;
 }
 
