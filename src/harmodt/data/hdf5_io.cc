@@ -136,6 +136,9 @@ struct FileReader {
   hid_t file = H5I_INVALID_HID;
   uint64_t file_bytes = 0;
   bool allow_extreme_values = false;
+  // The isolated pass: check each episode and drop it, so the forked child writes (and copies)
+  // few of the pages it shares with its parent; the parent's full read follows.
+  bool discard_episodes = false;
   Where At(const std::string& task, const std::string& key) const { return {path, task, key}; }
 };
 
@@ -302,6 +305,7 @@ std::vector<Episode> ReadEpisodeSet(const FileReader& r, hid_t parent, const cha
     e.terminals = ReadFlags(term, r0, T);
     e.truncations = ReadFlags(trunc, r0, T);
     e.success = ReadFlags(succ, r0, T);
+    if (r.discard_episodes) e = Episode{};
   }
   return eps;
 }
@@ -369,13 +373,15 @@ Dataset ReadOpenFile(const FileReader& r) {
   Dataset ds;
   ReadFileAttrs(r, &ds);
   ReadTasks(r, &ds);
+  if (r.discard_episodes) return ds;  // everything else is checked by the full read
   ds.Validate(r.path);
   CheckMagnitudes(r, ds);
   return ds;
 }
 
 // Opens `path` with libhdf5 and reads and validates all of it.
-Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
+Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Options& options,
+                    bool discard_episodes = false) {
   const Where w{path, "", ""};
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   H5Pset_file_locking(fapl.get(), false, true);
@@ -383,7 +389,7 @@ Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Optio
   if (!file.valid())
     h5::Fail(w, "cannot open as HDF5: libhdf5: " + h5::TakeErrorMessage(),
              "the file may be truncated or corrupted");
-  const FileReader r{path, file.get(), bytes, options.allow_extreme_values};
+  const FileReader r{path, file.get(), bytes, options.allow_extreme_values, discard_episodes};
   try {
     return ReadOpenFile(r);
   } catch (const std::bad_alloc&) {
@@ -393,11 +399,14 @@ Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Optio
 
 // A file without a verified checksum reaches libhdf5's parser, which crashes (H5HG_read) or loops
 // on some corrupted metadata (libhdf5 1.10). So it is read once in a child process first: a crash
-// or a hang there is reported as a corrupt file; a UsageError there is the reader's own verdict.
+// or a hang there is reported as a corrupt file; a UsageError there is the reader's own verdict
+// (the same as the full read's: both read in the same order, and the child only skips the checks
+// that come after reading).
 void ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
   double limit_s = options.unsealed_time_limit_s;
   if (limit_s <= 0) limit_s = kUnsealedBaseSeconds + static_cast<double>(bytes) / kUnsealedBytesPerSecond;
-  const core::IsolatedOutcome out = core::RunIsolated([&] { OpenAndRead(path, bytes, options); }, limit_s);
+  const core::IsolatedOutcome out =
+      core::RunIsolated([&] { OpenAndRead(path, bytes, options, /*discard_episodes=*/true); }, limit_s);
   using Kind = core::IsolatedOutcome::Kind;
   const Where w{path, "", ""};
   const char hint[] =
