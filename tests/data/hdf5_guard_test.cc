@@ -1,11 +1,13 @@
 // The isolated read of unsealed files (core/isolated.h, hdf5_io.cc ReadIsolated): a crash or a
 // hang in the child is an outcome, the parent's memory and libhdf5 state are untouched, and an
-// unsealed file read this way gives the same dataset and the same errors as before.
+// unsealed file read this way (the child sends the dataset back) gives the same dataset and the
+// same errors as before.
 #include <hdf5.h>
 #include <omp.h>
 
 #include <chrono>
 #include <csignal>
+#include <functional>
 #include <stdexcept>
 
 #include "data_test_util.h"
@@ -26,6 +28,12 @@ TEST(Isolated, ReportsReturnErrorsCrashesAndHangs) {
   IsolatedOutcome ok = RunIsolated([&] { touched = 1; }, 10);
   EXPECT_EQ(ok.kind, Kind::kOk);
   EXPECT_EQ(touched, 0) << "the child has its own copy of the caller's memory";
+
+  // A result of any bytes (NULs, more than a pipe buffer) comes back whole.
+  const std::string big = std::string("a\0b", 3) + std::string(3 << 20, 'x') + "end";
+  IsolatedOutcome bytes = RunIsolated(std::function<std::string()>([&] { return big; }), 10);
+  EXPECT_EQ(bytes.kind, Kind::kOk);
+  EXPECT_TRUE(bytes.payload == big) << bytes.payload.size();
 
   IsolatedOutcome usage = RunIsolated([] { core::FailUsage("'{}': bad {}", "f.h5", 7); }, 10);
   EXPECT_EQ(usage.kind, Kind::kUsageError);

@@ -1,5 +1,6 @@
-// fork + pipe + poll: the child runs fn and writes one record "<tag><message>\0" to the pipe; the
-// parent waits for the record (or the pipe's end, or the deadline) and then reaps the child.
+// fork + pipe + poll: the child runs fn and writes one record to the pipe: a tag byte, the length
+// of the rest (8 bytes, little-endian) and the rest (fn's result, or the error message); the parent
+// waits for the whole record (or the pipe's end, or the deadline) and then reaps the child.
 #include "harmodt/core/isolated.h"
 
 #include <fcntl.h>
@@ -12,6 +13,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
@@ -51,21 +53,39 @@ void WriteAll(int fd, const std::string& s) {
   }
 }
 
-[[noreturn]] void RunChild(const std::function<void()>& fn, int fd, pid_t parent) {
+constexpr size_t kHead = 9;  // tag + length
+
+[[noreturn]] void RunChild(const std::function<std::string()>& fn, int fd, pid_t parent) {
   PrepareChild(parent);
-  std::string record(1, kOk);
+  char tag = kOk;
+  std::string body;
   try {
-    fn();
+    body = fn();
   } catch (const UsageError& e) {
-    record = std::string(1, kUsage) + e.what();
+    tag = kUsage, body = e.what();
   } catch (const std::exception& e) {
-    record = std::string(1, kOther) + e.what();
+    tag = kOther, body = e.what();
   } catch (...) {
-    record = std::string(1, kOther) + "an exception that is not a std::exception";
+    tag = kOther, body = "an exception that is not a std::exception";
   }
-  record.push_back('\0');
-  WriteAll(fd, record);
+  char head[kHead] = {tag};
+  for (int i = 0; i < 8; ++i)
+    head[1 + i] = static_cast<char>((static_cast<uint64_t>(body.size()) >> (8 * i)) & 0xff);
+  WriteAll(fd, std::string(head, kHead));
+  WriteAll(fd, body);
   ::_exit(0);
+}
+
+// Length of the record's body once its head has arrived.
+uint64_t BodyLength(const std::string& record) {
+  uint64_t n = 0;
+  for (int i = 0; i < 8; ++i)
+    n |= static_cast<uint64_t>(static_cast<unsigned char>(record[1 + i])) << (8 * i);
+  return n;
+}
+
+bool Complete(const std::string& record) {
+  return record.size() >= kHead && record.size() - kHead == BodyLength(record);
 }
 
 std::string StatusText(int status) {
@@ -78,6 +98,14 @@ std::string StatusText(int status) {
 }  // namespace
 
 IsolatedOutcome RunIsolated(const std::function<void()>& fn, double timeout_s) {
+  return RunIsolated(std::function<std::string()>([&] {
+                       fn();
+                       return std::string();
+                     }),
+                     timeout_s);
+}
+
+IsolatedOutcome RunIsolated(const std::function<std::string()>& fn, double timeout_s) {
   using Clock = std::chrono::steady_clock;
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
@@ -100,7 +128,7 @@ IsolatedOutcome RunIsolated(const std::function<void()>& fn, double timeout_s) {
                                  std::chrono::duration<double>(std::max(0.0, timeout_s)));
   std::string record;
   bool timed_out = false;
-  while (record.empty() || record.back() != '\0') {
+  while (!Complete(record)) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
     if (left <= 0) {
       timed_out = true;
@@ -110,11 +138,15 @@ IsolatedOutcome RunIsolated(const std::function<void()>& fn, double timeout_s) {
     const int r = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, 1 << 30)));
     if (r < 0 && errno == EINTR) continue;
     if (r == 0) continue;  // re-check the deadline
-    char buf[4096];
+    char buf[1 << 16];
     const ssize_t n = r < 0 ? -1 : ::read(fds[0], buf, sizeof(buf));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;  // end of pipe: the child exited or died
+    const bool had_head = record.size() >= kHead;
     record.append(buf, static_cast<size_t>(n));
+    // One allocation for a large result (each newly touched page costs a fault).
+    if (!had_head && record.size() >= kHead && BodyLength(record) < (uint64_t{1} << 36))
+      record.reserve(kHead + static_cast<size_t>(BodyLength(record)));
   }
   ::close(fds[0]);
   if (timed_out) ::kill(pid, SIGKILL);
@@ -130,8 +162,8 @@ IsolatedOutcome RunIsolated(const std::function<void()>& fn, double timeout_s) {
     out.kind = IsolatedOutcome::Kind::kTimedOut;
     return out;
   }
-  if (record.size() >= 2 && record.back() == '\0') {
-    out.message = record.substr(1, record.size() - 2);
+  if (Complete(record)) {
+    (record[0] == kOk ? out.payload : out.message) = record.substr(kHead);
     out.kind = record[0] == kOk      ? IsolatedOutcome::Kind::kOk
                : record[0] == kUsage ? IsolatedOutcome::Kind::kUsageError
                                      : IsolatedOutcome::Kind::kOtherError;

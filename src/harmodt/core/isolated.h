@@ -14,7 +14,7 @@ namespace harmodt::core {
 
 struct IsolatedOutcome {
   enum class Kind {
-    kOk,          // fn returned
+    kOk,          // fn returned; `payload` is what it returned
     kUsageError,  // fn threw core::UsageError; `message` is its what()
     kOtherError,  // fn threw another std::exception (or something else); `message` says what
     kCrashed,     // the child died without reporting (a signal, or an exit inside fn)
@@ -22,11 +22,14 @@ struct IsolatedOutcome {
   };
   Kind kind = Kind::kOk;
   std::string message;  // for kCrashed: "signal 11 (Segmentation fault)" or "exit code 3"
+  std::string payload;  // kOk: fn's result (bytes, sent back through the pipe)
   double seconds = 0;   // wall time until the outcome was known
 };
 
 // Calls `fn` in a child process and waits at most `timeout_s` seconds for it. Throws
 // std::runtime_error only if the child cannot be started (fork or pipe failed).
 IsolatedOutcome RunIsolated(const std::function<void()>& fn, double timeout_s);
+// The same for a function whose result (any bytes) comes back as the outcome's payload.
+IsolatedOutcome RunIsolated(const std::function<std::string()>& fn, double timeout_s);
 
 }  // namespace harmodt::core

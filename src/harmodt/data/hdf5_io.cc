@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <functional>
 #include <new>
 #include <set>
 #include <stdexcept>
@@ -136,9 +138,6 @@ struct FileReader {
   hid_t file = H5I_INVALID_HID;
   uint64_t file_bytes = 0;
   bool allow_extreme_values = false;
-  // The isolated pass: check each episode and drop it, so the forked child writes (and copies)
-  // few of the pages it shares with its parent; the parent's full read follows.
-  bool discard_episodes = false;
   Where At(const std::string& task, const std::string& key) const { return {path, task, key}; }
 };
 
@@ -305,7 +304,6 @@ std::vector<Episode> ReadEpisodeSet(const FileReader& r, hid_t parent, const cha
     e.terminals = ReadFlags(term, r0, T);
     e.truncations = ReadFlags(trunc, r0, T);
     e.success = ReadFlags(succ, r0, T);
-    if (r.discard_episodes) e = Episode{};
   }
   return eps;
 }
@@ -373,15 +371,13 @@ Dataset ReadOpenFile(const FileReader& r) {
   Dataset ds;
   ReadFileAttrs(r, &ds);
   ReadTasks(r, &ds);
-  if (r.discard_episodes) return ds;  // everything else is checked by the full read
   ds.Validate(r.path);
   CheckMagnitudes(r, ds);
   return ds;
 }
 
 // Opens `path` with libhdf5 and reads and validates all of it.
-Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Options& options,
-                    bool discard_episodes = false) {
+Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
   const Where w{path, "", ""};
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   H5Pset_file_locking(fapl.get(), false, true);
@@ -389,7 +385,7 @@ Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Optio
   if (!file.valid())
     h5::Fail(w, "cannot open as HDF5: libhdf5: " + h5::TakeErrorMessage(),
              "the file may be truncated or corrupted");
-  const FileReader r{path, file.get(), bytes, options.allow_extreme_values, discard_episodes};
+  const FileReader r{path, file.get(), bytes, options.allow_extreme_values};
   try {
     return ReadOpenFile(r);
   } catch (const std::bad_alloc&) {
@@ -397,16 +393,147 @@ Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Optio
   }
 }
 
+// ---------------------------------------------------------------- the isolated read's result
+
+// A Dataset as bytes, sent from the isolated child to its parent (the same binary, so native
+// layout); the parent checks every length against what is left.
+class Bytes {
+ public:
+  void U64(uint64_t v) { Raw(&v, sizeof v); }
+  void F64(double v) { Raw(&v, sizeof v); }
+  void Str(const std::string& v) {
+    U64(v.size());
+    s_ += v;
+  }
+  template <typename T>
+  void Vec(const std::vector<T>& v) {
+    U64(v.size());
+    Raw(v.data(), v.size() * sizeof(T));
+  }
+  void Reserve(size_t n) { s_.reserve(n); }
+  std::string Take() { return std::move(s_); }
+
+ private:
+  void Raw(const void* p, size_t n) { s_.append(static_cast<const char*>(p), n); }
+  std::string s_;
+};
+
+class Unbytes {
+ public:
+  explicit Unbytes(const std::string& s) : s_(s) {}
+  uint64_t U64() {
+    uint64_t v;
+    Raw(&v, sizeof v);
+    return v;
+  }
+  double F64() {
+    double v;
+    Raw(&v, sizeof v);
+    return v;
+  }
+  std::string Str() {
+    const uint64_t n = Count(1);
+    std::string v = s_.substr(pos_, n);
+    pos_ += n;
+    return v;
+  }
+  template <typename T>
+  std::vector<T> Vec() {
+    std::vector<T> v(Count(sizeof(T)));
+    Raw(v.data(), v.size() * sizeof(T));
+    return v;
+  }
+  bool Done() const { return pos_ == s_.size(); }
+
+ private:
+  uint64_t Count(size_t item) {
+    const uint64_t n = U64();
+    if (n > (s_.size() - pos_) / item) throw std::length_error("inconsistent result");
+    return n;
+  }
+  void Raw(void* p, size_t n) {
+    if (n > s_.size() - pos_) throw std::length_error("inconsistent result");
+    if (n) std::memcpy(p, s_.data() + pos_, n);
+    pos_ += n;
+  }
+  const std::string& s_;
+  size_t pos_ = 0;
+};
+
+void PutEpisodes(Bytes* b, const std::vector<Episode>& eps) {
+  b->U64(eps.size());
+  for (const Episode& e : eps) {
+    b->U64(static_cast<uint64_t>(e.length));
+    b->Vec(e.obs), b->Vec(e.actions), b->Vec(e.rewards);
+    b->Vec(e.terminals), b->Vec(e.truncations), b->Vec(e.success);
+  }
+}
+
+std::string Serialize(const Dataset& ds) {
+  Bytes b;
+  size_t n = 4096;
+  for (const TaskData& t : ds.tasks)
+    for (const auto* eps : {&t.episodes, &t.prompts})
+      for (const Episode& e : *eps)
+        n += 64 + 4 * (e.obs.size() + e.actions.size() + e.rewards.size()) + 3 * e.rewards.size();
+  b.Reserve(n);  // one allocation: each newly touched page of the child costs a fault
+  for (const std::string* s : {&ds.family, &ds.collector, &ds.quality}) b.Str(*s);
+  b.U64(static_cast<uint64_t>(ds.obs_dim)), b.U64(static_cast<uint64_t>(ds.act_dim));
+  b.U64(ds.seed), b.U64(static_cast<uint64_t>(ds.horizon)), b.U64(static_cast<uint64_t>(ds.format_version));
+  b.F64(ds.return_scale), b.F64(ds.target_return);
+  b.U64(ds.tasks.size());
+  for (const TaskData& t : ds.tasks) {
+    b.Str(t.name);
+    b.U64(t.params.size());
+    for (const auto& [k, v] : t.params) b.Str(k), b.F64(v);
+    PutEpisodes(&b, t.episodes);
+    PutEpisodes(&b, t.prompts);
+  }
+  return b.Take();
+}
+
+Dataset Deserialize(const std::string& bytes) {
+  Unbytes b(bytes);
+  Dataset ds;
+  for (std::string* s : {&ds.family, &ds.collector, &ds.quality}) *s = b.Str();
+  ds.obs_dim = static_cast<int>(b.U64()), ds.act_dim = static_cast<int>(b.U64());
+  ds.seed = b.U64(), ds.horizon = static_cast<int>(b.U64()), ds.format_version = static_cast<int>(b.U64());
+  ds.return_scale = b.F64(), ds.target_return = b.F64();
+  const auto episodes = [&] {
+    std::vector<Episode> eps;
+    for (uint64_t n = b.U64(), i = 0; i < n; ++i) {
+      Episode e;
+      e.length = static_cast<int>(b.U64());
+      e.obs = b.Vec<float>(), e.actions = b.Vec<float>(), e.rewards = b.Vec<float>();
+      e.terminals = b.Vec<uint8_t>(), e.truncations = b.Vec<uint8_t>(), e.success = b.Vec<uint8_t>();
+      eps.push_back(std::move(e));
+    }
+    return eps;
+  };
+  for (uint64_t n = b.U64(), i = 0; i < n; ++i) {
+    TaskData t;
+    t.name = b.Str();
+    for (uint64_t m = b.U64(), j = 0; j < m; ++j) {
+      std::string k = b.Str();
+      t.params[k] = b.F64();
+    }
+    t.episodes = episodes();
+    t.prompts = episodes();
+    ds.tasks.push_back(std::move(t));
+  }
+  if (!b.Done()) throw std::length_error("inconsistent result");
+  return ds;
+}
+
 // A file without a verified checksum reaches libhdf5's parser, which crashes (H5HG_read) or loops
-// on some corrupted metadata (libhdf5 1.10). So it is read once in a child process first: a crash
-// or a hang there is reported as a corrupt file; a UsageError there is the reader's own verdict
-// (the same as the full read's: both read in the same order, and the child only skips the checks
-// that come after reading).
-void ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
+// on some corrupted metadata (libhdf5 1.10). So it is read in a child process only, which sends
+// the dataset back: a crash or a hang there is reported as a corrupt file, a UsageError there is
+// the reader's own verdict, and the parent never parses the file itself.
+Dataset ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
   double limit_s = options.unsealed_time_limit_s;
   if (limit_s <= 0) limit_s = kUnsealedBaseSeconds + static_cast<double>(bytes) / kUnsealedBytesPerSecond;
-  const core::IsolatedOutcome out =
-      core::RunIsolated([&] { OpenAndRead(path, bytes, options, /*discard_episodes=*/true); }, limit_s);
+  const core::IsolatedOutcome out = core::RunIsolated(
+      std::function<std::string()>([&] { return Serialize(OpenAndRead(path, bytes, options)); }), limit_s);
   using Kind = core::IsolatedOutcome::Kind;
   const Where w{path, "", ""};
   const char hint[] =
@@ -414,7 +541,16 @@ void ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options
       "parses it";
   switch (out.kind) {
     case Kind::kOk:
-      return;
+      try {
+        Dataset ds = Deserialize(out.payload);
+        ds.Validate(path);
+        return ds;
+      } catch (const std::length_error&) {
+        h5::Fail(w,
+                 "the HDF5 library failed reading its metadata (the file is corrupt): its result is "
+                 "inconsistent",
+                 hint);
+      }
     case Kind::kUsageError:
       throw core::UsageError(out.message);
     case Kind::kOtherError:
@@ -432,6 +568,7 @@ void ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options
                            limit_s),
                std::string(hint) + "; a valid file on a very slow disk: copy it to a local disk first");
   }
+  throw std::logic_error("ReadIsolated: unknown outcome");
 }
 
 }  // namespace
@@ -465,7 +602,7 @@ Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options) {
     h5::Fail(w, "not an HDF5 file", "pass a file written by `harmodt collect` or `harmodt data import-npz`");
   }
   const uint64_t bytes = static_cast<uint64_t>(std::filesystem::file_size(path, ec));
-  if (!verified) ReadIsolated(path, bytes, options);
+  if (!verified) return ReadIsolated(path, bytes, options);
   return OpenAndRead(path, bytes, options);
 }
 
