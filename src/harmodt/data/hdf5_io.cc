@@ -532,8 +532,17 @@ Dataset Deserialize(const std::string& bytes) {
 Dataset ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
   double limit_s = options.unsealed_time_limit_s;
   if (limit_s <= 0) limit_s = kUnsealedBaseSeconds + static_cast<double>(bytes) / kUnsealedBytesPerSecond;
-  const core::IsolatedOutcome out = core::RunIsolated(
-      std::function<std::string()>([&] { return Serialize(OpenAndRead(path, bytes, options)); }), limit_s);
+  const core::IsolatedOutcome out =
+      core::RunIsolated(std::function<std::string()>([&] {
+                          Dataset ds = OpenAndRead(path, bytes, options);
+                          try {
+                            return Serialize(ds);
+                          } catch (const std::bad_alloc&) {
+                            h5::Fail({path, "", ""}, "out of memory while reading",
+                                     "the file may be too large for this machine");
+                          }
+                        }),
+                        limit_s);
   using Kind = core::IsolatedOutcome::Kind;
   const Where w{path, "", ""};
   const char hint[] =
@@ -545,6 +554,8 @@ Dataset ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Opti
         Dataset ds = Deserialize(out.payload);
         ds.Validate(path);
         return ds;
+      } catch (const std::bad_alloc&) {
+        h5::Fail(w, "out of memory while reading", "the file may be too large for this machine");
       } catch (const std::length_error&) {
         h5::Fail(w,
                  "the HDF5 library failed reading its metadata (the file is corrupt): its result is "
