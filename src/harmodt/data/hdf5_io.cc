@@ -6,12 +6,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <functional>
 #include <new>
 #include <set>
+#include <stdexcept>
 
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/isolated.h"
 #include "harmodt/data/h5_util.h"
 #include "harmodt/data/hdf5_checksum.h"
 
@@ -24,6 +28,9 @@ using h5::Where;
 constexpr char kFormat[] = "harmodt-dataset";
 constexpr char kSchemaHint[] = "the file does not follow docs/data-format.md";
 const std::set<std::string> kReservedTaskAttrs = {"name", "index"};
+// Time limit of the isolated read of an unsealed file: a base plus a (slow) read rate.
+constexpr double kUnsealedBaseSeconds = 5;
+constexpr double kUnsealedBytesPerSecond = 5e6;
 
 // ================================================================ writing
 
@@ -104,13 +111,16 @@ void WriteTask(hid_t tasks, const TaskData& t, int index, int S, int A, const Wh
 }
 
 // Writes the whole file at `tmp` (with a user block for the checksum); errors name `shown`.
-void WriteFile(const std::string& tmp, const std::string& shown, const Dataset& ds) {
+// Without `seal`: no user block and libhdf5's default (earliest) format, as h5py writes.
+void WriteFile(const std::string& tmp, const std::string& shown, const Dataset& ds, bool seal) {
   const Where w{shown, "", "/"};
   Handle fcpl(h5::CheckId(H5Pcreate(H5P_FILE_CREATE), w, "property list"));
-  h5::Check(H5Pset_userblock(fcpl.get(), kUserBlockBytes), w, "user block");
   Handle fapl(h5::CheckId(H5Pcreate(H5P_FILE_ACCESS), w, "property list"));
-  // Format of HDF5 1.8+: checksummed superblock and object headers (readable by h5py / HDF5 >= 1.10).
-  h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110), w, "format bounds");
+  if (seal) {
+    h5::Check(H5Pset_userblock(fcpl.get(), kUserBlockBytes), w, "user block");
+    // Format of HDF5 1.8+: checksummed superblock and object headers (readable by h5py / HDF5 >= 1.10).
+    h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110), w, "format bounds");
+  }
   Handle file(h5::CheckId(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), w, "create file"));
   WriteFileAttrs(file.get(), ds, w);
   {
@@ -127,6 +137,7 @@ struct FileReader {
   std::string path;
   hid_t file = H5I_INVALID_HID;
   uint64_t file_bytes = 0;
+  bool allow_extreme_values = false;
   Where At(const std::string& task, const std::string& key) const { return {path, task, key}; }
 };
 
@@ -339,22 +350,248 @@ void ReadTasks(const FileReader& r, Dataset* ds) {
   }
 }
 
+// Refuses rewards and actions no environment produces (kMaxValueMagnitude), unless allowed.
+void CheckMagnitudes(const FileReader& r, const Dataset& ds) {
+  if (r.allow_extreme_values) return;
+  for (const auto& t : ds.tasks)
+    for (const char* set : {"episodes", "prompts"}) {
+      const auto& eps = std::string(set) == "episodes" ? t.episodes : t.prompts;
+      for (size_t i = 0; i < eps.size(); ++i) {
+        const ExtremeValue x = FindExtremeValue(eps[i], ds.act_dim);
+        if (x.found)
+          h5::Fail(r.At(t.name, fmt::format("/tasks/{}/{}/{}", t.name, set, x.key)),
+                   fmt::format("episode {}: {}", i, x.Describe()),
+                   "the file may be corrupted; `harmodt data stats --allow-extreme-values FILE` reads it "
+                   "anyway");
+      }
+    }
+}
+
 Dataset ReadOpenFile(const FileReader& r) {
   Dataset ds;
   ReadFileAttrs(r, &ds);
   ReadTasks(r, &ds);
   ds.Validate(r.path);
+  CheckMagnitudes(r, ds);
   return ds;
+}
+
+// Opens `path` with libhdf5 and reads and validates all of it.
+Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
+  const Where w{path, "", ""};
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+  H5Pset_file_locking(fapl.get(), false, true);
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()));
+  if (!file.valid())
+    h5::Fail(w, "cannot open as HDF5: libhdf5: " + h5::TakeErrorMessage(),
+             "the file may be truncated or corrupted");
+  const FileReader r{path, file.get(), bytes, options.allow_extreme_values};
+  try {
+    return ReadOpenFile(r);
+  } catch (const std::bad_alloc&) {
+    h5::Fail(w, "out of memory while reading", "the file may be corrupted, or too large for this machine");
+  }
+}
+
+// ---------------------------------------------------------------- the isolated read's result
+
+// A Dataset as bytes, sent from the isolated child to its parent (the same binary, so native
+// layout); the parent checks every length against what is left.
+class Bytes {
+ public:
+  void U64(uint64_t v) { Raw(&v, sizeof v); }
+  void F64(double v) { Raw(&v, sizeof v); }
+  void Str(const std::string& v) {
+    U64(v.size());
+    s_ += v;
+  }
+  template <typename T>
+  void Vec(const std::vector<T>& v) {
+    U64(v.size());
+    Raw(v.data(), v.size() * sizeof(T));
+  }
+  void Reserve(size_t n) { s_.reserve(n); }
+  std::string Take() { return std::move(s_); }
+
+ private:
+  void Raw(const void* p, size_t n) { s_.append(static_cast<const char*>(p), n); }
+  std::string s_;
+};
+
+class Unbytes {
+ public:
+  explicit Unbytes(const std::string& s) : s_(s) {}
+  uint64_t U64() {
+    uint64_t v;
+    Raw(&v, sizeof v);
+    return v;
+  }
+  double F64() {
+    double v;
+    Raw(&v, sizeof v);
+    return v;
+  }
+  std::string Str() {
+    const uint64_t n = Count(1);
+    std::string v = s_.substr(pos_, n);
+    pos_ += n;
+    return v;
+  }
+  template <typename T>
+  std::vector<T> Vec() {
+    std::vector<T> v(Count(sizeof(T)));
+    Raw(v.data(), v.size() * sizeof(T));
+    return v;
+  }
+  bool Done() const { return pos_ == s_.size(); }
+
+ private:
+  uint64_t Count(size_t item) {
+    const uint64_t n = U64();
+    if (n > (s_.size() - pos_) / item) throw std::length_error("inconsistent result");
+    return n;
+  }
+  void Raw(void* p, size_t n) {
+    if (n > s_.size() - pos_) throw std::length_error("inconsistent result");
+    if (n) std::memcpy(p, s_.data() + pos_, n);
+    pos_ += n;
+  }
+  const std::string& s_;
+  size_t pos_ = 0;
+};
+
+void PutEpisodes(Bytes* b, const std::vector<Episode>& eps) {
+  b->U64(eps.size());
+  for (const Episode& e : eps) {
+    b->U64(static_cast<uint64_t>(e.length));
+    b->Vec(e.obs), b->Vec(e.actions), b->Vec(e.rewards);
+    b->Vec(e.terminals), b->Vec(e.truncations), b->Vec(e.success);
+  }
+}
+
+std::string Serialize(const Dataset& ds) {
+  Bytes b;
+  size_t n = 4096;
+  for (const TaskData& t : ds.tasks)
+    for (const auto* eps : {&t.episodes, &t.prompts})
+      for (const Episode& e : *eps)
+        n += 64 + 4 * (e.obs.size() + e.actions.size() + e.rewards.size()) + 3 * e.rewards.size();
+  b.Reserve(n);  // one allocation: each newly touched page of the child costs a fault
+  for (const std::string* s : {&ds.family, &ds.collector, &ds.quality}) b.Str(*s);
+  b.U64(static_cast<uint64_t>(ds.obs_dim)), b.U64(static_cast<uint64_t>(ds.act_dim));
+  b.U64(ds.seed), b.U64(static_cast<uint64_t>(ds.horizon)), b.U64(static_cast<uint64_t>(ds.format_version));
+  b.F64(ds.return_scale), b.F64(ds.target_return);
+  b.U64(ds.tasks.size());
+  for (const TaskData& t : ds.tasks) {
+    b.Str(t.name);
+    b.U64(t.params.size());
+    for (const auto& [k, v] : t.params) b.Str(k), b.F64(v);
+    PutEpisodes(&b, t.episodes);
+    PutEpisodes(&b, t.prompts);
+  }
+  return b.Take();
+}
+
+Dataset Deserialize(const std::string& bytes) {
+  Unbytes b(bytes);
+  Dataset ds;
+  for (std::string* s : {&ds.family, &ds.collector, &ds.quality}) *s = b.Str();
+  ds.obs_dim = static_cast<int>(b.U64()), ds.act_dim = static_cast<int>(b.U64());
+  ds.seed = b.U64(), ds.horizon = static_cast<int>(b.U64()), ds.format_version = static_cast<int>(b.U64());
+  ds.return_scale = b.F64(), ds.target_return = b.F64();
+  const auto episodes = [&] {
+    std::vector<Episode> eps;
+    for (uint64_t n = b.U64(), i = 0; i < n; ++i) {
+      Episode e;
+      e.length = static_cast<int>(b.U64());
+      e.obs = b.Vec<float>(), e.actions = b.Vec<float>(), e.rewards = b.Vec<float>();
+      e.terminals = b.Vec<uint8_t>(), e.truncations = b.Vec<uint8_t>(), e.success = b.Vec<uint8_t>();
+      eps.push_back(std::move(e));
+    }
+    return eps;
+  };
+  for (uint64_t n = b.U64(), i = 0; i < n; ++i) {
+    TaskData t;
+    t.name = b.Str();
+    for (uint64_t m = b.U64(), j = 0; j < m; ++j) {
+      std::string k = b.Str();
+      t.params[k] = b.F64();
+    }
+    t.episodes = episodes();
+    t.prompts = episodes();
+    ds.tasks.push_back(std::move(t));
+  }
+  if (!b.Done()) throw std::length_error("inconsistent result");
+  return ds;
+}
+
+// A file without a verified checksum reaches libhdf5's parser, which crashes (H5HG_read) or loops
+// on some corrupted metadata (libhdf5 1.10). So it is read in a child process only, which sends
+// the dataset back: a crash or a hang there is reported as a corrupt file, a UsageError there is
+// the reader's own verdict, and the parent never parses the file itself.
+Dataset ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
+  double limit_s = options.unsealed_time_limit_s;
+  if (limit_s <= 0) limit_s = kUnsealedBaseSeconds + static_cast<double>(bytes) / kUnsealedBytesPerSecond;
+  const core::IsolatedOutcome out =
+      core::RunIsolated(std::function<std::string()>([&] {
+                          Dataset ds = OpenAndRead(path, bytes, options);
+                          try {
+                            return Serialize(ds);
+                          } catch (const std::bad_alloc&) {
+                            h5::Fail({path, "", ""}, "out of memory while reading",
+                                     "the file may be too large for this machine");
+                          }
+                        }),
+                        limit_s);
+  using Kind = core::IsolatedOutcome::Kind;
+  const Where w{path, "", ""};
+  const char hint[] =
+      "re-create or re-download it; a file harmodt wrote (with a checksum) is verified before libhdf5 "
+      "parses it";
+  switch (out.kind) {
+    case Kind::kOk:
+      try {
+        Dataset ds = Deserialize(out.payload);
+        ds.Validate(path);
+        return ds;
+      } catch (const std::bad_alloc&) {
+        h5::Fail(w, "out of memory while reading", "the file may be too large for this machine");
+      } catch (const std::length_error&) {
+        h5::Fail(w,
+                 "the HDF5 library failed reading its metadata (the file is corrupt): its result is "
+                 "inconsistent",
+                 hint);
+      }
+    case Kind::kUsageError:
+      throw core::UsageError(out.message);
+    case Kind::kOtherError:
+      throw std::runtime_error(fmt::format("'{}': reading failed: {}", path, out.message));
+    case Kind::kCrashed:
+      h5::Fail(w,
+               fmt::format("the HDF5 library failed reading its metadata (the file is corrupt): it crashed "
+                           "({})",
+                           out.message),
+               hint);
+    case Kind::kTimedOut:
+      h5::Fail(w,
+               fmt::format("the HDF5 library failed reading its metadata (the file is corrupt): no result "
+                           "within {:.1f} s",
+                           limit_s),
+               std::string(hint) + "; a valid file on a very slow disk: copy it to a local disk first");
+  }
+  throw std::logic_error("ReadIsolated: unknown outcome");
 }
 
 }  // namespace
 
-void WriteHdf5(const std::string& path, const Dataset& ds) {
+void WriteHdf5(const std::string& path, const Dataset& ds) { WriteHdf5(path, ds, WriteHdf5Options{}); }
+
+void WriteHdf5(const std::string& path, const Dataset& ds, const WriteHdf5Options& options) {
   h5::SilenceErrors();
   CheckWritable(path, ds);
   core::WritePathAtomic(path, [&](const std::string& tmp) {
-    WriteFile(tmp, path, ds);
-    SealHdf5Checksum(tmp);
+    WriteFile(tmp, path, ds, options.seal);
+    if (options.seal) SealHdf5Checksum(tmp);
   });
 }
 
@@ -369,23 +606,15 @@ Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options) {
              "check the path; make a dataset with `harmodt collect` or `harmodt data import-npz`");
   if (!std::filesystem::is_regular_file(path, ec))
     h5::Fail(w, "not a regular file", "pass an .h5 dataset file");
-  if (options.verify_checksum) VerifyHdf5Checksum(path);
+  const bool verified = options.verify_checksum && VerifyHdf5Checksum(path);
+  // H5Fis_hdf5 only looks for the superblock signature; it parses no metadata.
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     h5::TakeErrorMessage();
     h5::Fail(w, "not an HDF5 file", "pass a file written by `harmodt collect` or `harmodt data import-npz`");
   }
-  Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
-  H5Pset_file_locking(fapl.get(), false, true);
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()));
-  if (!file.valid())
-    h5::Fail(w, "cannot open as HDF5: libhdf5: " + h5::TakeErrorMessage(),
-             "the file may be truncated or corrupted");
-  FileReader r{path, file.get(), static_cast<uint64_t>(std::filesystem::file_size(path, ec))};
-  try {
-    return ReadOpenFile(r);
-  } catch (const std::bad_alloc&) {
-    h5::Fail(w, "out of memory while reading", "the file may be corrupted, or too large for this machine");
-  }
+  const uint64_t bytes = static_cast<uint64_t>(std::filesystem::file_size(path, ec));
+  if (!verified) return ReadIsolated(path, bytes, options);
+  return OpenAndRead(path, bytes, options);
 }
 
 }  // namespace harmodt::data

@@ -8,8 +8,15 @@
 
 namespace harmodt::data {
 
-// Writes `ds` to `path` atomically (validates first).
+// Writes `ds` to `path` atomically (validates first), sealed with a checksum (hdf5_checksum.h).
 void WriteHdf5(const std::string& path, const Dataset& ds);
+
+struct WriteHdf5Options {
+  // Off: no user block and no checksum, in libhdf5's default (earliest) format, like a file h5py
+  // writes (for interop and robustness tests).
+  bool seal = true;
+};
+void WriteHdf5(const std::string& path, const Dataset& ds, const WriteHdf5Options& options);
 
 // Reads and validates a dataset file; UsageError (file, task, key, hint) on any problem.
 Dataset ReadHdf5(const std::string& path);
@@ -18,6 +25,12 @@ struct ReadHdf5Options {
   // Check the user-block CRC-32 (hdf5_checksum.h) when the file carries one. Off only to repair
   // (`harmodt data reseal`) a file that another tool edited; the content is validated either way.
   bool verify_checksum = true;
+  // A file without a verified checksum (h5py's, or verify_checksum off) is read in a child process
+  // first (core/isolated.h); it is refused as corrupt if libhdf5 crashes there or takes longer than
+  // this. 0: 5 s plus 1 s per 5 MB.
+  double unsealed_time_limit_s = 0;
+  // Read rewards and actions above kMaxValueMagnitude (dataset.h) instead of refusing them.
+  bool allow_extreme_values = false;
 };
 Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options);
 
