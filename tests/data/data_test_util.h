@@ -134,6 +134,28 @@ inline int Run(const std::string& cmd) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+// A two-task dataset written by h5py itself, as a user's own writer would (string attributes, bool
+// enums, a chunked gzip dataset, no checksum header); argv[1] is the output file.
+inline constexpr char kH5pyWriteScript[] = R"PY(
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "w")
+f.attrs.update(format="harmodt-dataset", format_version=1, family="mt-demo", obs_dim=3, act_dim=1,
+               collector="h5py", quality="", seed=9, horizon=4, return_scale=1000.0, target_return=4500)
+f.attrs["num_tasks"] = 2
+for idx, name in enumerate(["push", "reach"]):
+    g = f.create_group("tasks/" + name)
+    g.attrs["name"] = name; g.attrs["index"] = 1 - idx; g.attrs["goal_x"] = 0.25 * idx
+    e = g.create_group("episodes")
+    n = 6
+    e["observations"] = (np.arange(n * 3, dtype=np.float64).reshape(n, 3) / 4 + idx)
+    e["actions"] = np.full((n, 1), -0.5, dtype=np.float32)
+    e["rewards"] = np.arange(n, dtype=np.float32)
+    e["terminals"] = np.array([0, 0, 1, 0, 0, 0], dtype=bool)
+    e["truncations"] = np.array([0, 0, 0, 0, 0, 1], dtype=np.int64)
+    e["success"] = np.array([0, 1, 1, 0, 0, 0], dtype=bool)
+    e.create_dataset("episode_offsets", data=np.array([0, 3, 6]), compression="gzip")
+)PY";
+
 // Runs `script` with Debian's python3 (which has h5py and numpy) and extra arguments.
 inline int RunPython(const TempDir& dir, const std::string& script, const std::string& args = "") {
   const std::string path = dir.File("script.py");

@@ -131,30 +131,11 @@ TEST(Fuzz, UnsealedDatasetFileTruncatedFlippedOrZeroed) {
   EXPECT_GT(out.schema + out.libhdf5, 200);
 }
 
-constexpr char kWriteH5py[] = R"PY(
-import sys, h5py, numpy as np
-f = h5py.File(sys.argv[1], "w")
-f.attrs.update(format="harmodt-dataset", format_version=1, family="mt-demo", obs_dim=3, act_dim=1,
-               collector="h5py", quality="", seed=9, horizon=4, return_scale=1000.0, target_return=4500)
-f.attrs["num_tasks"] = 2
-for idx, name in enumerate(["push", "reach"]):
-    g = f.create_group("tasks/" + name)
-    g.attrs["name"] = name; g.attrs["index"] = 1 - idx; g.attrs["goal_x"] = 0.25 * idx
-    e = g.create_group("episodes")
-    e["observations"] = np.arange(18, dtype=np.float64).reshape(6, 3)
-    e["actions"] = np.full((6, 1), -0.5, dtype=np.float32)
-    e["rewards"] = np.arange(6, dtype=np.float32)
-    e["terminals"] = np.array([0, 0, 1, 0, 0, 0], dtype=bool)
-    e["truncations"] = np.array([0, 0, 0, 0, 0, 1], dtype=np.int64)
-    e["success"] = np.array([0, 1, 1, 0, 0, 0], dtype=bool)
-    e.create_dataset("episode_offsets", data=np.array([0, 3, 6]), compression="gzip")
-)PY";
-
 TEST(Fuzz, H5pyWrittenFileTruncatedFlippedOrZeroed) {
   // h5py's layout (its string attributes, bool enums, a chunked gzip dataset): the files on which
   // libhdf5 1.10 crashed (H5HG_read) or looped before unsealed files were read in a child.
   TempDir dir;
-  ASSERT_EQ(testing::RunPython(dir, kWriteH5py, dir.File("py.h5")), 0);
+  ASSERT_EQ(testing::RunPython(dir, testing::kH5pyWriteScript, dir.File("py.h5")), 0);
   const std::string good = testing::ReadFile(dir.File("py.h5"));
   ASSERT_EQ(ReadHdf5(dir.File("py.h5")).tasks.size(), 2u);
   FuzzUnsealed(dir.File("d.h5"), good, 11, 100, 300, 100);

@@ -35,26 +35,6 @@ assert "prompts" not in f["tasks/vel-2.5"]
 print("h5py ok")
 )PY";
 
-constexpr char kWriteScript[] = R"PY(
-import sys, h5py, numpy as np
-f = h5py.File(sys.argv[1], "w")
-f.attrs.update(format="harmodt-dataset", format_version=1, family="mt-demo", obs_dim=3, act_dim=1,
-               collector="h5py", quality="", seed=9, horizon=4, return_scale=1000.0, target_return=4500)
-f.attrs["num_tasks"] = 2
-for idx, name in enumerate(["push", "reach"]):
-    g = f.create_group("tasks/" + name)
-    g.attrs["name"] = name; g.attrs["index"] = 1 - idx; g.attrs["goal_x"] = 0.25 * idx
-    e = g.create_group("episodes")
-    n = 6
-    e["observations"] = (np.arange(n * 3, dtype=np.float64).reshape(n, 3) / 4 + idx)
-    e["actions"] = np.full((n, 1), -0.5, dtype=np.float32)
-    e["rewards"] = np.arange(n, dtype=np.float32)
-    e["terminals"] = np.array([0, 0, 1, 0, 0, 0], dtype=bool)
-    e["truncations"] = np.array([0, 0, 0, 0, 0, 1], dtype=np.int64)
-    e["success"] = np.array([0, 1, 1, 0, 0, 0], dtype=bool)
-    e.create_dataset("episode_offsets", data=np.array([0, 3, 6]), compression="gzip")
-)PY";
-
 TEST(H5pyInterop, H5pyReadsWhatHarmodtWrote) {
   TempDir dir;
   const Dataset ds = testing::MakeDataset(21);
@@ -70,7 +50,7 @@ TEST(H5pyInterop, H5pyReadsWhatHarmodtWrote) {
 
 TEST(H5pyInterop, HarmodtReadsWhatH5pyWrote) {
   TempDir dir;
-  ASSERT_EQ(testing::RunPython(dir, kWriteScript, dir.File("py.h5")), 0);
+  ASSERT_EQ(testing::RunPython(dir, testing::kH5pyWriteScript, dir.File("py.h5")), 0);
   const Dataset ds = ReadHdf5(dir.File("py.h5"));
   ASSERT_EQ(ds.tasks.size(), 2u);
   EXPECT_EQ(ds.tasks[0].name, "reach");  // index 0

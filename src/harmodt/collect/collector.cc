@@ -130,20 +130,9 @@ std::string OutputPath(const std::string& pattern, Quality q, size_t n_qualities
 
 nlohmann::json CollectionReport(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg,
                                 const std::vector<TaskCollection>& tasks) {
-  CollectConfig c = cfg;  // GroupToJson visits mutable groups
-  nlohmann::json report = {{"family", family.name},
-                           {"collector", CollectorName(kind)},
-                           {"seed", c.seed},
-                           {"threads", c.threads},
-                           {"device", c.device},
-                           {"num_envs", c.num_envs},
-                           {"episodes_per_task", c.episodes_per_task},
-                           {"transitions_per_task", c.transitions_per_task},
-                           {"expert_episodes", c.expert_episodes},
-                           {"prompt_episodes", c.prompt_episodes},
-                           {"sac", core::GroupToJson(c.sac)},
-                           {"curriculum", core::GroupToJson(c.curriculum)},
-                           {"tasks", nlohmann::json::object()}};
+  nlohmann::json report = internal::Fingerprint(family, kind, cfg);  // the settings that define the data
+  report["threads"] = cfg.threads;
+  report["tasks"] = nlohmann::json::object();
   for (const auto& t : tasks) report["tasks"][t.report.task] = ToJson(t.report);
   return report;
 }
