@@ -6,13 +6,15 @@
 // (default 2).
 // Second table, the shape users evaluate at (issue 12): the paper preset on MT50, 50 tasks x 10
 // episodes, in waves of 10, 25 and 50 tasks (100 to 500 rows per forward), HARMODT_BENCH_MT50_STEPS
-// (default 30) steps per episode; 0 skips it. HARMODT_BENCH_WAVE=N runs only waves of N tasks.
+// (default 30) steps per episode; 0 skips it. HARMODT_BENCH_WAVE=N runs only waves of N tasks,
+// HARMODT_BENCH_METHOD=NAME only that method.
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <string>
 
 #include "harmodt/core/threads.h"
 #include "harmodt/core/torch_setup.h"
@@ -140,7 +142,9 @@ void Mt50Table(int steps, int threads) {
       "\nmt50, paper preset: %zu tasks x 10 episodes, %d steps per episode, %d threads (policy-steps/s)\n",
       ds50.tasks.size(), steps, threads);
   std::printf("%-10s %12s %12s %12s\n", "method", "wave10", "wave25", "wave50");
+  const char* only = std::getenv("HARMODT_BENCH_METHOD");  // e.g. harmodt-f: only that method
   for (const char* method : {"harmodt-f", "prompt-dt"}) {
+    if (only != nullptr && std::string(only) != method) continue;
     auto s = MakeSetup(mt50, ds50, "paper", method);
     std::printf("%-10s", method);
     for (int wave : {10, 25, 50}) {

@@ -2,13 +2,17 @@
 // re-sealing a file edited by another tool (schema and errors: docs/data-format.md).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "commands.h"
+#include "harmodt/core/error.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/data/npz_import.h"
+#include "harmodt/data/sampler.h"
+#include "harmodt/envs/env.h"
 
 namespace harmodt::cli {
 namespace {
@@ -45,6 +49,26 @@ void PrintStatsTable(const std::string& path, const data::Dataset& ds) {
   }
 }
 
+}  // namespace
+
+void WarnActionsOutsideSpace(const std::string& file, const data::Dataset& ds) {
+  const envs::Family* f = envs::TryFindFamily(ds.family);
+  if (f == nullptr || f->act_dim != ds.act_dim || !f->make) return;
+  const envs::Box box = f->make(f->train_tasks.empty() ? 0 : f->train_tasks.front())->ActionSpace();
+  const data::ActionsOutside x = data::CountActionsOutside(ds, box.low, box.high);
+  if (x.count == 0) return;
+  std::fprintf(stderr, "%s\n",
+               fmt::format("warning: {}: {} of {} action values lie outside the action space of {} "
+                           "(dim {}: [{:g}, {:g}]); the farthest is {:g} (task {}, dim {}). A policy "
+                           "squashed into the box cannot imitate them: were the actions clipped "
+                           "before the environment?",
+                           file, x.count, x.values, f->name, x.column, box.low[x.column], box.high[x.column],
+                           x.worst, x.task, x.column)
+                   .c_str());
+}
+
+namespace {
+
 void AddStats(CLI::App* data) {
   auto* cmd =
       data->add_subcommand("stats", "per task: episodes, transitions, mean/max return, success share");
@@ -57,6 +81,7 @@ void AddStats(CLI::App* data) {
                 "read rewards and actions above 1e6 in magnitude (refused by default as corruption)");
   cmd->callback([file, json, opt] {
     const data::Dataset ds = data::ReadHdf5(*file, *opt);
+    WarnActionsOutsideSpace(*file, ds);
     if (*json) {
       std::printf("%s\n", StatsJson(ds).dump(2).c_str());
     } else {
@@ -65,15 +90,57 @@ void AddStats(CLI::App* data) {
   });
 }
 
+// The family recorded by `data import-npz`: --family when given (a known family must have every
+// task and the dims; an unknown one is kept with a warning), else the family inferred from the task
+// names, else kImportFamily with a warning, since `eval` needs a family with environments.
+std::string ResolveImportFamily(const std::string& dir, const std::string& given, const data::Dataset& ds) {
+  std::vector<std::string> names;
+  for (const auto& t : ds.tasks) names.push_back(t.name);
+  if (!given.empty()) {
+    const envs::Family* f = envs::TryFindFamily(given);
+    if (f == nullptr) {
+      std::fprintf(stderr,
+                   "warning: --family '%s' is not one of harmodt's environment families: the dataset "
+                   "trains, but `harmodt eval` cannot run it (families: harmodt envs list)\n",
+                   given.c_str());
+      return given;
+    }
+    HARMODT_REQUIRE(f->obs_dim == ds.obs_dim && f->act_dim == ds.act_dim,
+                    "--family {}: its tasks have obs_dim {} and act_dim {}, the episodes in '{}' {} and {}",
+                    given, f->obs_dim, f->act_dim, dir, ds.obs_dim, ds.act_dim);
+    for (const auto& n : names)
+      HARMODT_REQUIRE(
+          std::any_of(f->tasks.begin(), f->tasks.end(), [&](const auto& t) { return t.name == n; }),
+          "--family {}: it has no task '{}' (task folder '{}/{}'); its first task is '{}' "
+          "(all: harmodt envs list --json)",
+          given, n, dir, n, f->tasks.front().name);
+    return given;
+  }
+  if (const envs::Family* f = envs::InferFamily(names, ds.obs_dim, ds.act_dim)) {
+    std::printf("family %s: inferred from the %zu task names (--family to choose another)\n", f->name.c_str(),
+                names.size());
+    return f->name;
+  }
+  std::fprintf(stderr,
+               "warning: no environment family has tasks named like the folders in '%s' (e.g. '%s') with "
+               "obs_dim %d and act_dim %d; recorded family '%s': the dataset trains, but `harmodt eval` "
+               "cannot run it. Pass --family NAME to record another (families: harmodt envs list)\n",
+               dir.c_str(), names.front().c_str(), ds.obs_dim, ds.act_dim, data::kImportFamily);
+  return data::kImportFamily;
+}
+
 void AddImportNpz(CLI::App* data) {
   auto* cmd =
       data->add_subcommand("import-npz", "import DIR/<task>/<i>.npz (one episode per file) into an .h5 file");
   auto dir = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto opt = std::make_shared<data::NpzImportOptions>();
+  opt->family.clear();  // not given: inferred (ResolveImportFamily)
   cmd->add_option("dir", *dir, "folder with one sub-folder per task")->required();
   cmd->add_option("--out", *out, "output dataset file (.h5), written atomically")->required();
-  cmd->add_option("--family", opt->family, "env family recorded in the file")->capture_default_str();
+  cmd->add_option("--family", opt->family,
+                  "environment family the tasks belong to (e.g. mt50), which `eval` needs; default: inferred "
+                  "from the task names and dims");
   cmd->add_option("--quality", opt->quality, "data quality label (near-optimal, sub-optimal, expert)");
   cmd->add_option("--return-scale", opt->return_scale, "RTG scale of the suite (Meta-World 1000)")
       ->capture_default_str();
@@ -82,10 +149,16 @@ void AddImportNpz(CLI::App* data) {
   cmd->add_option("--horizon", opt->horizon, "max episode length; 0 = the longest episode")
       ->capture_default_str();
   cmd->callback([dir, out, opt] {
-    const data::Dataset ds = data::ImportNpzDir(*dir, *opt);
+    data::Dataset ds = data::ImportNpzDir(*dir, *opt);
+    ds.family = ResolveImportFamily(*dir, opt->family, ds);
     data::WriteHdf5(*out, ds);
-    std::printf("imported %zu tasks, %lld transitions (obs_dim %d, act_dim %d) into %s\n", ds.tasks.size(),
-                static_cast<long long>(ds.Transitions()), ds.obs_dim, ds.act_dim, out->c_str());
+    std::printf("imported %zu tasks, %lld transitions (obs_dim %d, act_dim %d, family %s) into %s\n",
+                ds.tasks.size(), static_cast<long long>(ds.Transitions()), ds.obs_dim, ds.act_dim,
+                ds.family.c_str(), out->c_str());
+    std::printf(
+        "note: training holds out each task's %d best-return episodes as prompts (sampler.prompt_holdout) "
+        "and does not train on them\n",
+        data::SamplerConfig{}.prompt_holdout);
   });
 }
 

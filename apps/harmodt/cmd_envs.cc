@@ -2,12 +2,15 @@
 // policies (random, zero, expert) and render an episode to a GIF/MP4 or PNG frames.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/progress.h"
 #include "harmodt/envs/check.h"
 #include "harmodt/envs/env.h"
 #include "harmodt/envs/policies.h"
@@ -130,7 +133,8 @@ void RunCheck(const std::string& spec, const std::string& split, const envs::Che
 struct RenderArgs {
   std::string env, task, policy = "random", out, frames_dir;
   uint64_t seed = 0;
-  int width = 480, height = 320;
+  int width = 480, height = 320, steps = 0;
+  bool quiet = false;
 };
 
 void RunRender(const RenderArgs& a) {
@@ -151,8 +155,14 @@ void RunRender(const RenderArgs& a) {
   envs::render::RenderConfig rc;
   rc.width = a.width;
   rc.height = a.height;
-  double ret = 0.0;
-  auto frames = envs::render::RecordEpisode(*mj, *policy, a.seed, rc, &ret);
+  const int horizon = a.steps > 0 ? std::min(a.steps, env->MaxEpisodeSteps()) : env->MaxEpisodeSteps();
+  std::optional<core::Progress> bar;  // rendering is about 10 ms a frame: a 500-step episode takes seconds
+  if (!a.quiet) bar.emplace("render " + f.tasks[task].name, horizon);
+  const auto rec = envs::render::RecordEpisode(*mj, *policy, a.seed, rc, a.steps, [&](int t) {
+    if (bar) bar->Update(t + 1);
+  });
+  if (bar) bar->Finish();
+  const auto& frames = rec.frames;
   if (!a.frames_dir.empty()) {
     std::filesystem::create_directories(a.frames_dir);
     for (size_t i = 0; i < frames.size(); ++i) {
@@ -162,10 +172,11 @@ void RunRender(const RenderArgs& a) {
   if (ext == ".png") {
     envs::render::WritePng(a.out, frames.back());
   } else {
+    if (!a.quiet) fmt::print(stderr, "encoding {} frames into {}\n", frames.size(), a.out);
     envs::render::EncodeVideo(a.out, frames, 1.0 / mj->control_dt());
   }
-  fmt::print("{}/{}: {} frames, return {:.2f} -> {}\n", f.name, f.tasks[task].name, frames.size(), ret,
-             a.out);
+  fmt::print("{}/{}: {} steps, return {:.2f}{} -> {}\n", f.name, f.tasks[task].name, rec.steps, rec.ret,
+             f.eval.has_success ? (rec.success ? ", success" : ", no success") : "", a.out);
 }
 
 }  // namespace
@@ -203,6 +214,10 @@ void AddEnvsCommand(CLI::App& app) {
   render->add_option("--seed", ra->seed, "Episode seed")->capture_default_str();
   render->add_option("--width", ra->width, "Frame width (pixels)")->capture_default_str();
   render->add_option("--height", ra->height, "Frame height (pixels)")->capture_default_str();
+  render->add_option("--steps", ra->steps, "Render at most this many steps (0: the whole episode)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  render->add_flag("--quiet", ra->quiet, "no progress bar");
   render->callback([ra] { RunRender(*ra); });
 }
 

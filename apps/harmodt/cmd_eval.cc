@@ -1,6 +1,8 @@
-// harmodt eval DIR: online evaluation of a run's final checkpoint (eval/evaluator.h), written to
-// DIR/eval.json; --json also prints it. Best-over-training comes from DIR/eval_history.jsonl.
+// harmodt eval DIR: online evaluation of a run's final checkpoint (or with --checkpoint best, the
+// weights of its best periodic evaluation) (eval/evaluator.h), written to DIR/eval.json
+// (DIR/eval_best.json); --json also prints it. Best-over-training comes from DIR/eval_history.jsonl.
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -17,7 +19,7 @@ namespace harmodt::cli {
 namespace {
 
 struct EvalArgs {
-  std::string dir, seeds = "0", prompt_data, out, config_file;
+  std::string dir, seeds = "0", prompt_data, out, config_file, checkpoint = "final";
   std::vector<std::string> sets;
   eval::EvalOptions flags;  // the flags' values; only those given override --config and --set
   int threads = 0;
@@ -47,7 +49,16 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
   HARMODT_REQUIRE(a.unseen_fraction < 0 || a.unseen_fraction < 1,
                   "--unseen-fraction {}: expected a share in [0, 1) of the training tasks",
                   a.unseen_fraction);
-  run::LoadedRun run = run::LoadRun(a.dir);
+  HARMODT_REQUIRE(a.checkpoint == "final" || a.checkpoint == "best",
+                  "--checkpoint '{}': expected final or best", a.checkpoint);
+  const bool best = a.checkpoint == "best";
+  const std::string best_file = a.dir + "/checkpoint.best";
+  HARMODT_REQUIRE(
+      !best || std::filesystem::exists(best_file),
+      "--checkpoint best: '{}' does not exist (it is written by periodic evaluation during training, "
+      "train.eval_every > 0)",
+      best_file);
+  run::LoadedRun run = run::LoadRun(best ? best_file : a.dir);
   run::Snapshot view = run.Snapshot();
   eval::EvalOptions opt = Settings(a, c, view.cfg.masks);
   opt.seeds = core::ParseSeeds(a.seeds);
@@ -61,16 +72,16 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
                   "run '{}' was trained on synthetic data, which has no environment", a.dir);
   const data::Dataset ds = data::ReadHdf5(data_path);
   const eval::EvalResult r = eval::Evaluate(view, ds, opt);
-  const nlohmann::json j = eval::EvalJson(r, opt, a.dir, "final");
-  const std::string out = a.out.empty() ? a.dir + "/eval.json" : a.out;
+  const nlohmann::json j = eval::EvalJson(r, opt, a.dir, a.checkpoint);
+  const std::string out = !a.out.empty() ? a.out : a.dir + (best ? "/eval_best.json" : "/eval.json");
   core::WriteFileAtomic(out, [&](std::ostream& o) { o << j.dump(2) << "\n"; });
   if (a.json) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
-  std::printf("%s on %s (final checkpoint, step %lld): %s over %d episodes x %zu seeds\n", r.method.c_str(),
-              r.family.c_str(), static_cast<long long>(r.step), r.metric.c_str(), r.episodes_per_seed,
-              r.seeds.size());
+  std::printf("%s on %s (%s checkpoint, step %lld): %s over %d episodes x %zu seeds\n", r.method.c_str(),
+              r.family.c_str(), a.checkpoint.c_str(), static_cast<long long>(r.step), r.metric.c_str(),
+              r.episodes_per_seed, r.seeds.size());
   for (const auto& t : r.tasks)
     std::printf("  %-28s %-5s %-10s %10.4f\n", t.name.c_str(), t.split.c_str(), t.conditioning.c_str(),
                 t.metric);
@@ -113,7 +124,12 @@ void AddEvalCommand(CLI::App& app) {
                 "eq. 14 vote threshold as a share of the training tasks (0.5 = the paper's 25 of 50)");
   c->add_option("--wave-tasks", a->flags.wave_tasks, "tasks whose episodes step together")
       ->capture_default_str();
-  c->add_option("--out", a->out, "output file (default DIR/eval.json)");
+  c->add_option(
+       "--checkpoint", a->checkpoint,
+       "final (DIR/checkpoint) or best (DIR/checkpoint.best: the best periodic evaluation's weights)")
+      ->capture_default_str();
+  c->add_option("--out", a->out,
+                "output file (default DIR/eval.json, DIR/eval_best.json for --checkpoint best)");
   c->add_option("--config", a->config_file,
                 "JSON file of evaluation settings: {\"eval\": {...}, \"masks\": {\"unseen_threshold\": x}}");
   c->add_option("--set", a->sets, "override eval.KEY=VALUE or masks.unseen_threshold=VALUE (repeatable)");

@@ -32,7 +32,9 @@ data::Dataset LoadDataset(const std::string& spec, int synthetic_tasks, uint64_t
     sc.seed = seed;
     return data::MakeSyntheticDataset(sc);
   }
-  return data::ReadHdf5(spec);
+  data::Dataset ds = data::ReadHdf5(spec);
+  WarnActionsOutsideSpace(spec, ds);
+  return ds;
 }
 
 void RunTrain(TrainArgs& a) {

@@ -4,6 +4,11 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <string>
+
+namespace harmodt::data {
+struct Dataset;
+}
 
 namespace harmodt::cli {
 
@@ -22,4 +27,8 @@ void AddEnvsCommand(CLI::App& app);     // cmd_envs.cc
 void AddEvalCommand(CLI::App& app);     // cmd_eval.cc
 void AddReportCommand(CLI::App& app);   // cmd_report.cc
 void AddSweepCommand(CLI::App& app);    // cmd_sweep.cc
+
+// Warns on stderr when actions of `ds` (read from `file`) lie outside its family's action space
+// (nothing when the family is not one of harmodt's). Used by `data stats` and `train` (cmd_data.cc).
+void WarnActionsOutsideSpace(const std::string& file, const data::Dataset& ds);
 }  // namespace harmodt::cli

@@ -120,6 +120,22 @@ TEST(ScriptedCollector, SuccessRisesOverTheFile) {
   EXPECT_EQ(c.expert.size(), 7u);
 }
 
+// One bar for the whole job: its total is every task's episodes, so the ETA covers the job, and its
+// metrics name the task in progress.
+TEST(Collector, ProgressCountsTheWholeJob) {
+  envs::Family fam = testing::PointFamily(true);
+  CollectConfig cfg = ScriptedConfig(6);
+  cfg.progress = true;
+  EXPECT_EQ(TaskUnits(fam, CollectorKind::kScripted, cfg), 6);
+  ::testing::internal::CaptureStderr();
+  CollectFamily(fam, CollectorKind::kScripted, cfg);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("collect point (2 tasks)"), std::string::npos) << err;
+  EXPECT_NE(err.find("12/12"), std::string::npos) << "2 tasks x 6 episodes: " << err;
+  EXPECT_NE(err.find("task 2/2 left done"), std::string::npos) << err;
+  EXPECT_EQ(err.find("6/6"), std::string::npos) << "no per-task bar inside the job's: " << err;
+}
+
 TEST(Collector, QualitiesSplitTheRunAndShareThePrompts) {
   envs::Family fam = testing::PointFamily(true);
   CollectConfig cfg = ScriptedConfig(11);

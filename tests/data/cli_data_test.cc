@@ -1,11 +1,14 @@
 // End-to-end tests of `harmodt data stats | import-npz | reseal` through the built binary
 // (HARMODT_BIN): exit code 0 with correct output, exit code 2 and a named file on bad input.
+#include <fmt/format.h>
 #include <hdf5.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "data_test_util.h"
 #include "harmodt/data/hdf5_io.h"
+#include "harmodt/data/npz_import.h"
 
 namespace harmodt::data {
 namespace {
@@ -129,17 +132,90 @@ TEST_F(CliData, ImportNpzWritesAReadableFile) {
   std::string out;
   ASSERT_EQ(Harmodt(dir_,
                     "data import-npz " + dir_.File("npz") + " --out " + dir_.File("mw.h5") +
-                        " --family metaworld --return-scale 1000 --target-return 4500 --horizon 500",
+                        " --family mt50 --return-scale 1000 --target-return 4500 --horizon 500",
                     &out),
             0);
   const Dataset ds = ReadHdf5(dir_.File("mw.h5"));
-  EXPECT_EQ(ds.family, "metaworld");
+  EXPECT_EQ(ds.family, "mt50");
+  EXPECT_NE(out.find("5 best-return episodes as prompts"), std::string::npos) << out;
   EXPECT_EQ(ds.obs_dim, 39);
   EXPECT_EQ(ds.horizon, 500);
   EXPECT_EQ(ds.return_scale, 1000);
   EXPECT_EQ(ds.target_return, 4500);
   EXPECT_EQ(ds.tasks[0].episodes.size(), 3u);
   EXPECT_EQ(ds.tasks[0].episodes[2].Return(), 10.0);
+}
+
+// Actions outside the family's action space (here cheetah-vel's [-1, 1]^6) are warned about, by
+// `data stats` and by `train`; actions inside it are not.
+TEST_F(CliData, StatsWarnsOnActionsOutsideTheActionSpace) {
+  Dataset ds = testing::MakeDataset(41, 20, 6);
+  for (auto& t : ds.tasks)
+    for (auto* eps : {&t.episodes, &t.prompts})
+      for (auto& e : *eps)
+        for (float& a : e.actions) a = std::clamp(a, -1.0f, 1.0f);
+  WriteHdf5(dir_.File("in.h5"), ds);
+  std::string err;
+  ASSERT_EQ(Harmodt(dir_, "data stats " + dir_.File("in.h5"), nullptr, &err), 0);
+  EXPECT_EQ(err.find("outside the action space"), std::string::npos) << err;
+
+  ds.tasks[1].episodes[0].actions[6 + 3] = 1.5f;  // step 1, dim 3
+  ds.tasks[2].episodes[0].actions[0] = -1.25f;
+  WriteHdf5(dir_.File("out.h5"), ds);
+  ASSERT_EQ(Harmodt(dir_, "data stats " + dir_.File("out.h5"), nullptr, &err), 0);
+  int64_t values = 0;
+  for (const auto& t : ds.tasks) {
+    for (const auto& e : t.episodes) values += static_cast<int64_t>(e.actions.size());
+    for (const auto& e : t.prompts) values += static_cast<int64_t>(e.actions.size());
+  }
+  EXPECT_NE(
+      err.find(fmt::format("2 of {} action values lie outside the action space of cheetah-vel", values)),
+      std::string::npos)
+      << err;
+  EXPECT_NE(err.find("the farthest is 1.5 (task vel-0.5, dim 3)"), std::string::npos) << err;
+}
+
+// import-npz names the family that `eval` needs: inferred from the task folders, checked when
+// given, and a warning (not a silent default) when no harmodt family has the tasks.
+TEST_F(CliData, ImportNpzInfersOrChecksTheFamily) {
+  const auto write = [&](const std::string& task) {
+    std::filesystem::create_directories(dir_.path() / task / task);
+    ASSERT_EQ(testing::RunPython(dir_,
+                                 "import sys, numpy as np\n"
+                                 "np.savez(f'{sys.argv[1]}/0.npz', observations=np.ones((4, 39)), "
+                                 "actions=np.zeros((4, 4)), rewards=np.ones(4), dones=np.zeros(4))\n",
+                                 (dir_.path() / task / task).string()),
+              0);
+  };
+  write("reach");
+  write("my-task");
+  std::string out, err;
+  ASSERT_EQ(Harmodt(dir_, "data import-npz " + dir_.File("reach") + " --out " + dir_.File("a.h5"), &out), 0);
+  EXPECT_EQ(ReadHdf5(dir_.File("a.h5")).family, "mt50/reach");
+  EXPECT_NE(out.find("family mt50/reach: inferred"), std::string::npos) << out;
+
+  ASSERT_EQ(
+      Harmodt(dir_, "data import-npz " + dir_.File("my-task") + " --out " + dir_.File("b.h5"), &out, &err),
+      0);
+  EXPECT_EQ(ReadHdf5(dir_.File("b.h5")).family, kImportFamily);
+  EXPECT_NE(err.find("warning: no environment family has tasks named like the folders"), std::string::npos)
+      << err;
+  EXPECT_NE(err.find("--family NAME"), std::string::npos) << err;
+
+  EXPECT_EQ(
+      Harmodt(dir_, "data import-npz " + dir_.File("my-task") + " --family mt50 --out " + dir_.File("c.h5"),
+              nullptr, &err),
+      2);
+  EXPECT_NE(err.find("--family mt50: it has no task 'my-task'"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("c.h5")));
+
+  ASSERT_EQ(
+      Harmodt(dir_,
+              "data import-npz " + dir_.File("my-task") + " --family other-suite --out " + dir_.File("d.h5"),
+              nullptr, &err),
+      0);
+  EXPECT_EQ(ReadHdf5(dir_.File("d.h5")).family, "other-suite");
+  EXPECT_NE(err.find("'other-suite' is not one of harmodt's environment families"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -77,13 +77,24 @@ TEST(EnvsCli, BadInputExitsWithTwo) {
   EXPECT_EQ(RunCli("envs render --env cheetah-vel --task 3 --out x.avi").rc, 2);
 }
 
-TEST(EnvsCli, RenderWritesPng) {
-  auto out = std::filesystem::temp_directory_path() / "harmodt_cli_render.png";
+TEST(EnvsCli, RenderWritesPngAndSaysStepsReturnAndSuccess) {
+  const auto out =
+      std::filesystem::temp_directory_path() / ("harmodt_cli_render_" + std::to_string(getpid()) + ".png");
   std::filesystem::remove(out);
-  Result r = RunCli("envs render --env cheetah-vel --task 3 --policy zero --width 64 --height 48 --out " +
-                    out.string());
+  Result r =
+      RunCli("envs render --env cheetah-vel --task 3 --policy zero --width 64 --height 48 --steps 7 --out " +
+             out.string());
   ASSERT_EQ(r.rc, 0) << r.out;
   EXPECT_GT(std::filesystem::file_size(out), 100u);
+  EXPECT_NE(r.out.find("cheetah-vel/vel-03: 7 steps, return "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("success"), std::string::npos) << "cheetah-vel has no success metric: " << r.out;
+  r = RunCli(
+      "envs render --env mt10 --task reach --policy zero --width 32 --height 32 --steps 2 --quiet --out " +
+      out.string());
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find(": 2 steps, return "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(", no success"), std::string::npos) << r.out;
+  EXPECT_EQ(RunCli("envs render --env mt10 --task reach --steps -1 --out " + out.string()).rc, 2);
   std::filesystem::remove(out);
 }
 

@@ -83,5 +83,24 @@ TEST(EnvRegistry, LookupsAndErrors) {
   }
 }
 
+TEST(EnvRegistry, InferFamilyTakesTheSmallestFamilyWithEveryTask) {
+  std::vector<std::string> mt10;
+  for (const TaskSpec& t : FindFamily("mt10").tasks) mt10.push_back(t.name);
+  ASSERT_EQ(mt10.size(), 10u);
+  const Family* f = InferFamily(mt10, 39, 4);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->name, "mt10") << "mt50 and mt30 have these tasks too, but more of them";
+  f = InferFamily({"reach"}, 39, 4);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->name, "mt50/reach");
+  f = InferFamily({"vel-03", "vel-07"}, 20, 6);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->name, "cheetah-vel");
+  EXPECT_EQ(InferFamily(mt10, 39, 5), nullptr) << "the dims must match";
+  mt10.push_back("my-own-task");
+  EXPECT_EQ(InferFamily(mt10, 39, 4), nullptr) << "every task must be in the family";
+  EXPECT_EQ(InferFamily({}, 39, 4), nullptr);
+}
+
 }  // namespace
 }  // namespace harmodt::envs

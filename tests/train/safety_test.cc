@@ -9,6 +9,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
 
 #include "harmodt/core/error.h"
 #include "harmodt/core/folder_lock.h"
@@ -164,6 +166,51 @@ TEST(Safety, ResumeWithOtherSettingsIsRefusedUnlessNamed) {
   extended.AllowChanges({"train.steps"});
   extended.Run(dir, false);
   EXPECT_EQ(extended.step(), 20);
+}
+
+// checkpoint.best holds the weights of the best periodic evaluation; a resume knows the best score,
+// so a worse evaluation after it does not replace the file.
+TEST(Safety, BestCheckpointFollowsThePeriodicEvaluation) {
+  const data::Dataset ds = Data();
+  const std::string dir = TmpDir("best");
+  run::RunConfig c = TinyRunConfig("harmodt-r", 8);
+  c.train.eval_every = 2;
+  const std::map<int64_t, double> scores = {{2, 0.2}, {4, 0.5}, {6, 0.5}, {8, 0.3}};  // a tie at 6
+  std::vector<int64_t> evaluated;
+  const auto hook = [&](const run::Snapshot& s) {
+    evaluated.push_back(s.step);
+    return scores.at(s.step);
+  };
+  Trainer first(c, ds);
+  first.SetEvalHook(hook);
+  first.Run(dir, false, /*stop_at=*/5);
+  const run::Checkpoint at4 = run::Checkpoint::ReadHeader(dir + "/checkpoint.best");
+  EXPECT_EQ(at4.step, 4);
+  EXPECT_EQ(at4.best_step, 4);
+  EXPECT_EQ(run::Checkpoint::ReadHeader(dir + "/checkpoint").best_step, 4)
+      << "the last checkpoint knows the best";
+  const auto best_bytes = [&] {
+    std::ifstream in(dir + "/checkpoint.best", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string before = best_bytes();
+  Trainer second(c, ds);  // resumes at step 5: evaluations at 6 (tie) and 8 (worse)
+  second.SetEvalHook(hook);
+  second.Run(dir, false);
+  EXPECT_EQ(evaluated, (std::vector<int64_t>{2, 4, 6, 8}));
+  EXPECT_EQ(best_bytes(), before) << "a tie or a worse score after the resume kept step 4's weights";
+  const run::Checkpoint last = run::Checkpoint::ReadHeader(dir + "/checkpoint");
+  EXPECT_EQ(last.step, 8);
+  EXPECT_EQ(last.best_step, 4);
+  EXPECT_DOUBLE_EQ(last.best_score, 0.5);
+  // The best weights are step 4's, not the final ones.
+  run::LoadedRun b = run::LoadRun(dir + "/checkpoint.best"), f = run::LoadRun(dir);
+  EXPECT_EQ(b.Snapshot().step, 4);
+  EXPECT_FALSE(torch::equal(b.model->AllParams()[0].tensor, f.model->AllParams()[0].tensor));
+  // A fresh start in the folder removes the old best checkpoint with the old logs.
+  std::filesystem::remove(dir + "/checkpoint");
+  Trainer(TinyRunConfig("harmodt-r", 2), ds).Run(dir, false);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.best"));
 }
 
 }  // namespace

@@ -61,8 +61,11 @@ std::vector<data::Episode> Rollouts(envs::Env& env, const ActFn& act, int64_t ep
                                     uint64_t stream, std::map<std::string, double>* terms,
                                     const std::function<void(uint64_t seed)>& on_reset = {});
 
-TaskCollection CollectSacTask(const envs::Family& family, int task, const CollectConfig& cfg);
-TaskCollection CollectScriptedTask(const envs::Family& family, int task, const CollectConfig& cfg);
+// One task's collection; `progress` (may be empty) sees the units done (TaskUnits).
+TaskCollection CollectSacTask(const envs::Family& family, int task, const CollectConfig& cfg,
+                              const TaskProgress& progress);
+TaskCollection CollectScriptedTask(const envs::Family& family, int task, const CollectConfig& cfg,
+                                   const TaskProgress& progress);
 
 // Run length of a task in env steps and in episodes (exactly one is > 0).
 struct RunLength {
@@ -79,5 +82,7 @@ bool LoadPart(const std::string& dir, const envs::Family& family, int task, cons
               TaskCollection* out);
 
 RunLength ResolveRunLength(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg);
+// Episodes of a scripted run: as given, or enough `horizon`-step episodes for its steps.
+int64_t ScriptedEpisodes(const RunLength& len, int horizon);
 
 }  // namespace harmodt::collect::internal

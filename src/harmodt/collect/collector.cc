@@ -1,12 +1,17 @@
 // Collector front end: configuration, run lengths, shared episode helpers and dataset assembly.
 #include "harmodt/collect/collector.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "harmodt/collect/collect_internal.h"
 #include "harmodt/core/config.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/progress.h"
+#include "harmodt/core/text.h"
 #include "harmodt/core/torch_setup.h"
 
 namespace harmodt::collect {
@@ -163,13 +168,27 @@ SliceStats ComputeSliceStats(const std::vector<data::Episode>& eps, size_t begin
   return s;
 }
 
-TaskCollection CollectTask(const envs::Family& family, int task, CollectorKind kind,
-                           const CollectConfig& cfg) {
+int64_t TaskUnits(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg) {
+  const internal::RunLength len = internal::ResolveRunLength(family, kind, cfg);
+  const int horizon = family.eval.horizon;
+  if (kind == CollectorKind::kScripted) return internal::ScriptedEpisodes(len, horizon);
+  return len.steps > 0 ? len.steps : len.episodes * horizon;
+}
+
+TaskCollection CollectTask(const envs::Family& family, int task, CollectorKind kind, const CollectConfig& cfg,
+                           const TaskProgress& progress) {
   HARMODT_REQUIRE(task >= 0 && task < static_cast<int>(family.tasks.size()),
                   "task index {} out of range for {}", task, family.name);
   cfg.Validate();
-  TaskCollection c = kind == CollectorKind::kSac ? internal::CollectSacTask(family, task, cfg)
-                                                 : internal::CollectScriptedTask(family, task, cfg);
+  std::optional<core::Progress> bar;  // a task on its own: its own bar
+  TaskProgress report = progress;
+  if (!report && cfg.progress) {
+    bar.emplace("collect " + family.tasks[task].name, TaskUnits(family, kind, cfg));
+    report = [&](int64_t done, const std::string& metrics) { bar->Update(done, metrics); };
+  }
+  TaskCollection c = kind == CollectorKind::kSac ? internal::CollectSacTask(family, task, cfg, report)
+                                                 : internal::CollectScriptedTask(family, task, cfg, report);
+  if (bar) bar->Finish();
   c.run.name = family.tasks[task].name;
   c.run.params = family.tasks[task].params;
   const auto& eps = c.run.episodes;
@@ -190,18 +209,31 @@ std::vector<TaskCollection> CollectFamily(const envs::Family& family, CollectorK
     for (int i = 0; i < static_cast<int>(family.tasks.size()); ++i) ids.push_back(i);
   }
   const nlohmann::json fp = internal::Fingerprint(family, kind, cfg);
+  const int64_t units = TaskUnits(family, kind, cfg), n = static_cast<int64_t>(ids.size());
+  std::optional<core::Progress> bar;  // the whole job, in task units, so its ETA is the job's
+  if (cfg.progress)
+    bar.emplace(fmt::format("collect {} ({})", family.name, core::Count(n, "task")), n * units);
   std::vector<TaskCollection> out;
   for (int id : ids) {
     TaskCollection c;
     bool loaded =
         cfg.resume && !cfg.parts_dir.empty() && internal::LoadPart(cfg.parts_dir, family, id, fp, &c);
+    const int64_t before = static_cast<int64_t>(out.size()) * units;
+    const std::string task = fmt::format("task {}/{} {}", out.size() + 1, n, family.tasks[id].name);
     if (!loaded) {
-      c = CollectTask(family, id, kind, cfg);
+      TaskProgress progress;
+      if (bar)
+        progress = [&](int64_t done, const std::string& metrics) {
+          bar->Update(before + std::min(done, units), task + " " + metrics);
+        };
+      c = CollectTask(family, id, kind, cfg, progress);
       if (!cfg.parts_dir.empty()) internal::SavePart(cfg.parts_dir, family, c, fp);
     }
     out.push_back(std::move(c));
+    if (bar) bar->Update(before + units, task + (loaded ? " (resumed)" : " done"));
     if (on_task) on_task(out.back());
   }
+  if (bar) bar->Finish();
   return out;
 }
 
@@ -311,6 +343,10 @@ std::vector<data::Episode> Rollouts(envs::Env& env, const ActFn& act, int64_t ep
     for (const auto& [k, v] : sums) (*terms)[k] = n > 0 ? v / n : 0.0;
   }
   return out;
+}
+
+int64_t ScriptedEpisodes(const RunLength& len, int horizon) {
+  return len.episodes > 0 ? len.episodes : (len.steps + horizon - 1) / horizon;
 }
 
 RunLength ResolveRunLength(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg) {

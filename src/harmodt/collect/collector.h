@@ -133,11 +133,18 @@ struct TaskCollection {
   TaskReport report;
 };
 
-// Collects task `task` of `family` (one SAC per task, or the scripted curriculum).
-TaskCollection CollectTask(const envs::Family& family, int task, CollectorKind kind,
-                           const CollectConfig& cfg);
+// Progress of one task: the units done so far (episodes for the scripted collector, env steps for
+// SAC; TaskUnits gives a task's total) and the latest metrics.
+using TaskProgress = std::function<void(int64_t done, const std::string& metrics)>;
+int64_t TaskUnits(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg);
+
+// Collects task `task` of `family` (one SAC per task, or the scripted curriculum). `progress` sees
+// its progress; when empty and cfg.progress is set, the task draws its own bar.
+TaskCollection CollectTask(const envs::Family& family, int task, CollectorKind kind, const CollectConfig& cfg,
+                           const TaskProgress& progress = {});
 
 // Collects every task of cfg.tasks (all when empty) in order; `on_task` sees each as it finishes.
+// With cfg.progress, one bar for the whole job (all tasks' units), so its ETA is the job's.
 std::vector<TaskCollection> CollectFamily(const envs::Family& family, CollectorKind kind,
                                           const CollectConfig& cfg,
                                           const std::function<void(const TaskCollection&)>& on_task = {});

@@ -6,7 +6,6 @@
 
 #include "harmodt/collect/collect_internal.h"
 #include "harmodt/core/error.h"
-#include "harmodt/core/progress.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/envs/vector_env.h"
 
@@ -40,7 +39,7 @@ class CurveLog {
 class SacRun {
  public:
   SacRun(const envs::Family& family, int task, const CollectConfig& cfg);
-  TaskCollection Run();
+  TaskCollection Run(const TaskProgress& progress);
 
  private:
   bool StartEpisode(int i);
@@ -180,21 +179,18 @@ void SacRun::FinishEpisode(int i) {
   StartEpisode(i);
 }
 
-TaskCollection SacRun::Run() {
+TaskCollection SacRun::Run(const TaskProgress& progress) {
   t0_ = std::chrono::steady_clock::now();
   const int64_t total = len_.steps > 0 ? len_.steps : len_.episodes * horizon_;
-  std::unique_ptr<core::Progress> bar;
-  if (cfg_.progress) bar = std::make_unique<core::Progress>("collect " + family_.tasks[task_].name, total);
   for (int i = 0; i < venv_->size(); ++i) StartEpisode(i);
   while (std::any_of(slots_.begin(), slots_.end(), [](const Slot& s) { return s.running; })) {
     Step();
-    if (bar) {
+    if (progress) {
       const auto& eps = out_.run.episodes;
       double ret = eps.empty() ? 0.0 : eps.back().Return();
-      bar->Update(std::min(steps_, total), fmt::format("return={:.1f} alpha={:.3f}", ret, last_.alpha));
+      progress(std::min(steps_, total), fmt::format("return={:.1f} alpha={:.3f}", ret, last_.alpha));
     }
   }
-  if (bar) bar->Finish();
 
   // Final policy: deterministic (tanh of the mean) rollouts with their own seeds.
   ActFn greedy = [&](const std::vector<float>& o) {
@@ -218,9 +214,10 @@ TaskCollection SacRun::Run() {
 
 }  // namespace
 
-TaskCollection CollectSacTask(const envs::Family& family, int task, const CollectConfig& cfg) {
+TaskCollection CollectSacTask(const envs::Family& family, int task, const CollectConfig& cfg,
+                              const TaskProgress& progress) {
   SacRun run(family, task, cfg);
-  return run.Run();
+  return run.Run(progress);
 }
 
 }  // namespace harmodt::collect::internal

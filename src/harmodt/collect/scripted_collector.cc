@@ -6,7 +6,6 @@
 
 #include "harmodt/collect/collect_internal.h"
 #include "harmodt/core/error.h"
-#include "harmodt/core/progress.h"
 
 namespace harmodt::collect::internal {
 
@@ -32,7 +31,8 @@ void Perturb(std::vector<float>& a, const envs::Box& box, double p_random, doubl
 
 }  // namespace
 
-TaskCollection CollectScriptedTask(const envs::Family& family, int task, const CollectConfig& cfg) {
+TaskCollection CollectScriptedTask(const envs::Family& family, int task, const CollectConfig& cfg,
+                                   const TaskProgress& progress) {
   HARMODT_REQUIRE(static_cast<bool>(family.expert), "family {} has no scripted expert", family.name);
   auto t0 = std::chrono::steady_clock::now();
   auto env = family.make(task);
@@ -40,13 +40,11 @@ TaskCollection CollectScriptedTask(const envs::Family& family, int task, const C
   const envs::Box& box = env->ActionSpace();
   const int horizon = env->MaxEpisodeSteps();
   RunLength len = ResolveRunLength(family, CollectorKind::kScripted, cfg);
-  const int64_t episodes = len.episodes > 0 ? len.episodes : (len.steps + horizon - 1) / horizon;
+  const int64_t episodes = ScriptedEpisodes(len, horizon);
   const uint64_t ts = TaskSeed(cfg.seed, task);
   CounterRng rng(core::DeriveSeed(ts, kNoise));
 
   TaskCollection c;
-  std::unique_ptr<core::Progress> bar;
-  if (cfg.progress) bar = std::make_unique<core::Progress>("collect " + family.tasks[task].name, episodes);
   int64_t steps = 0, successes = 0;
   for (int64_t e = 0; e < episodes; ++e) {
     CounterRng draws(core::DeriveSeed(ts, kCurriculumDraws, e));
@@ -67,11 +65,9 @@ TaskCollection CollectScriptedTask(const envs::Family& family, int task, const C
     c.run.episodes.push_back(b.Take());
     steps += c.run.episodes.back().length;
     successes += c.run.episodes.back().AnySuccess() ? 1 : 0;
-    if (bar)
-      bar->Update(e + 1,
-                  fmt::format("noise={:.2f} success={:.2f}", noise.sigma, double(successes) / (e + 1)));
+    if (progress)
+      progress(e + 1, fmt::format("noise={:.2f} success={:.2f}", noise.sigma, double(successes) / (e + 1)));
   }
-  if (bar) bar->Finish();
 
   ActFn clean = [&](const std::vector<float>& o) { return expert->Act(o); };
   auto on_reset = [&](uint64_t seed) { expert->Reset(seed); };

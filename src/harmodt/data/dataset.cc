@@ -76,6 +76,29 @@ ExtremeValue FindExtremeValue(const Episode& e, int act_dim) {
   return x;
 }
 
+ActionsOutside CountActionsOutside(const Dataset& ds, const std::vector<float>& low,
+                                   const std::vector<float>& high) {
+  HARMODT_REQUIRE(low.size() == size_t(ds.act_dim) && high.size() == size_t(ds.act_dim),
+                  "action box has {} / {} bounds for act_dim {}", low.size(), high.size(), ds.act_dim);
+  ActionsOutside r;
+  double worst_by = 0;  // how far the worst value lies outside
+  const auto scan = [&](const std::string& task, const Episode& e) {
+    for (size_t i = 0; i < e.actions.size(); ++i) {
+      const int c = static_cast<int>(i % ds.act_dim);
+      const double a = e.actions[i], by = std::max(low[c] - a, a - high[c]);
+      if (by <= 0) continue;
+      ++r.count;
+      if (by > worst_by) worst_by = by, r.worst = a, r.task = task, r.column = c;
+    }
+    r.values += static_cast<int64_t>(e.actions.size());
+  };
+  for (const TaskData& t : ds.tasks) {
+    for (const Episode& e : t.episodes) scan(t.name, e);
+    for (const Episode& e : t.prompts) scan(t.name, e);
+  }
+  return r;
+}
+
 std::string ExtremeValue::Describe() const {
   return fmt::format(
       "|value| {:g} at step {}{} is above {:g}, which no environment produces", std::fabs(value), step,

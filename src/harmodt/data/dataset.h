@@ -73,6 +73,18 @@ struct ExtremeValue {
 };
 ExtremeValue FindExtremeValue(const Episode& e, int act_dim);
 
+// Action values outside a box [low, high] (one bound per action dim), over every task's training
+// and prompt episodes: how many, and the one farthest outside. A policy whose output is squashed
+// into the box (tanh) cannot imitate them, so the CLI warns about them (cmd_data.cc).
+struct ActionsOutside {
+  int64_t count = 0, values = 0;  // outside / all action values
+  double worst = 0;               // the value farthest outside the box
+  std::string task;               // its task
+  int column = 0;                 // its action dim
+};
+ActionsOutside CountActionsOutside(const Dataset& ds, const std::vector<float>& low,
+                                   const std::vector<float>& high);
+
 // Per-dimension state statistics (std already includes +1e-6, method-facts "Data conventions").
 struct StateStats {
   std::vector<float> mean, std;  // [S]

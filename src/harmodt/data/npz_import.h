@@ -7,12 +7,15 @@
 
 namespace harmodt::data {
 
+// The family recorded when none is given or inferred (`harmodt eval` cannot run it).
+inline constexpr const char* kImportFamily = "npz-import";
+
 struct NpzImportOptions {
-  std::string family = "npz-import";  // env family recorded in the file
-  std::string quality;                // free text ("near-optimal", ...), may be empty
-  double return_scale = 1;            // RTG scale of the suite (Meta-World: 1000)
-  double target_return = 0;           // evaluation target return (Meta-World: 4500)
-  int horizon = 0;                    // max episode length; 0 = the longest imported episode
+  std::string family = kImportFamily;  // env family recorded in the file
+  std::string quality;                 // free text ("near-optimal", ...), may be empty
+  double return_scale = 1;             // RTG scale of the suite (Meta-World: 1000)
+  double target_return = 0;            // evaluation target return (Meta-World: 4500)
+  int horizon = 0;                     // max episode length; 0 = the longest imported episode
 };
 
 // Reads one episode from an .npz file. Keys: observations [T, S], actions [T, A] (or [T]),

@@ -110,5 +110,9 @@ const Family& FindFamily(const std::string& name);
 const Family* TryFindFamily(const std::string& name);
 // "cheetah-dir, cheetah-vel, ..." (for messages).
 std::string FamilyNames();
+// The family a dataset's tasks belong to: among the families with these obs and action dims that
+// have a task of every name, the one with the fewest tasks (registration order breaks ties), so
+// MT10's task names give mt10, not mt50, and one MT50 task gives mt50/<task>. Null when none has.
+const Family* InferFamily(const std::vector<std::string>& task_names, int obs_dim, int act_dim);
 
 }  // namespace harmodt::envs

@@ -74,6 +74,18 @@ std::string FamilyNames() {
   return known;
 }
 
+const Family* InferFamily(const std::vector<std::string>& task_names, int obs_dim, int act_dim) {
+  const Family* best = nullptr;
+  for (const Family& f : Families()) {
+    if (f.obs_dim != obs_dim || f.act_dim != act_dim || task_names.empty()) continue;
+    const bool all = std::all_of(task_names.begin(), task_names.end(), [&](const std::string& n) {
+      return std::any_of(f.tasks.begin(), f.tasks.end(), [&](const TaskSpec& t) { return t.name == n; });
+    });
+    if (all && (best == nullptr || f.tasks.size() < best->tasks.size())) best = &f;
+  }
+  return best;
+}
+
 const Family& FindFamily(const std::string& name) {
   const Family* f = TryFindFamily(name);
   if (f == nullptr) core::FailUsage("unknown environment family '{}' (known: {})", name, FamilyNames());

@@ -47,7 +47,14 @@ const envs::Family& FamilyOf(const std::string& name) {
   HARMODT_REQUIRE(
       !name.empty() && name != "synthetic",
       "run has family '{}', which has no environment to evaluate in (train on a collected dataset)", name);
-  return envs::FindFamily(name.substr(0, name.find('/')));
+  const std::string base = name.substr(0, name.find('/'));
+  const envs::Family* f = envs::TryFindFamily(base);
+  HARMODT_REQUIRE(f != nullptr,
+                  "run has family '{}', which is not one of harmodt's environment families, so it cannot be "
+                  "evaluated; HINT: a dataset from `data import-npz` names its family with --family (e.g. "
+                  "mt50, cheetah-vel; all: harmodt envs list), then train on it again",
+                  name);
+  return *f;
 }
 
 double ParamDistance(const envs::TaskSpec& a, const envs::TaskSpec& b) {

@@ -193,6 +193,7 @@ nlohmann::json HeaderJson(const Checkpoint& c) {
     for (const auto& l : c.mask_layers) layers.push_back({{"name", l.name}, {"shape", l.shape}});
     h["mask_layers"] = layers;
   }
+  if (c.best_step >= 0) h["best_eval"] = {{"step", c.best_step}, {"suite_mean", c.best_score}};
   return h;
 }
 
@@ -230,6 +231,10 @@ Checkpoint FromHeaderJson(const nlohmann::json& h, const std::string& path) {
         }
         c.mask_layers.push_back(std::move(L));
       }
+    }
+    if (h.contains("best_eval")) {  // absent in checkpoints without a periodic evaluation
+      c.best_step = h.at("best_eval").at("step").get<int64_t>();
+      c.best_score = h.at("best_eval").at("suite_mean").get<double>();
     }
   } catch (const nlohmann::json::exception& e) {
     core::FailUsage("checkpoint '{}': header is missing a key or has a wrong type ({})", path, e.what());

@@ -44,6 +44,10 @@ struct Checkpoint {
   // The masked set's layers (name, shape), so tools read the masks without building a model.
   // Empty for unmasked methods, and in checkpoints written before this field existed.
   std::vector<masks::LayerInfo> mask_layers;
+  // The best periodic evaluation so far (train.eval_every), whose weights are in checkpoint.best:
+  // its step (-1: none yet) and suite mean. Resume carries it on.
+  int64_t best_step = -1;
+  double best_score = 0;
 
   // Writes this header and the tensors of `t` to `path` atomically.
   void Save(const std::string& path, const CheckpointTensors& t) const;

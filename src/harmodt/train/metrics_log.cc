@@ -31,7 +31,8 @@ RunFiles::RunFiles(const std::string& d)
       checkpoint(d + "/checkpoint"),
       metrics(d + "/metrics.jsonl"),
       eval_history(d + "/eval_history.jsonl"),
-      config(d + "/config.json") {
+      config(d + "/config.json"),
+      best_checkpoint(d + "/checkpoint.best") {
   std::error_code ec;
   std::filesystem::create_directories(d, ec);
   HARMODT_REQUIRE(!ec && std::filesystem::is_directory(d), "--out '{}': cannot create the run folder ({})", d,
@@ -46,6 +47,7 @@ void RunFiles::TruncateAfter(int64_t step) const {
 void RunFiles::RemoveLogs() const {
   std::remove(metrics.c_str());
   std::remove(eval_history.c_str());
+  std::remove(best_checkpoint.c_str());
 }
 
 MetricsLog::MetricsLog(const std::string& path, const std::string& bar_label, int64_t total, int64_t step)

@@ -15,9 +15,11 @@ namespace harmodt::train {
 struct RunFiles {
   explicit RunFiles(const std::string& dir);
   std::string dir, checkpoint, metrics, eval_history, config;
+  std::string best_checkpoint;  // the weights of the best periodic evaluation (checkpoint.best)
   // Drops the log lines written after `step` (a run resumes from its checkpoint at `step`).
   void TruncateAfter(int64_t step) const;
-  // Removes the logs of an earlier, abandoned run (a fresh start without a checkpoint).
+  // Removes the logs (and best checkpoint) of an earlier, abandoned run (a fresh start without a
+  // checkpoint).
   void RemoveLogs() const;
 };
 

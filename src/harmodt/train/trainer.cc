@@ -247,6 +247,7 @@ run::Checkpoint Trainer::Header() const {
   }
   c.masked = method_.masked;
   if (method_.masked) c.mask_layers = masks_.layers();
+  c.best_step = best_step_, c.best_score = best_score_;
   return c;
 }
 
@@ -255,6 +256,12 @@ run::Snapshot Trainer::Snapshot() { return run::SnapshotOf(Header(), model_.get(
 void Trainer::SaveCheckpoint(const std::string& path) {
   Header().Save(path, {opt_->params(), &opt_->exp_avg(), &opt_->exp_avg_sq(), &masks_.mutable_bits()});
   saved_step_ = step_;
+}
+
+void Trainer::KeepIfBest(int64_t t, double score, const std::string& path) {
+  if (best_step_ >= 0 && !(score > best_score_)) return;  // ties keep the earlier one
+  best_step_ = t, best_score_ = score;
+  Header().Save(path, {opt_->params(), &opt_->exp_avg(), &opt_->exp_avg_sq(), &masks_.mutable_bits()});
 }
 
 void Trainer::LoadCheckpoint(const std::string& path) {
@@ -278,6 +285,7 @@ void Trainer::LoadCheckpoint(const std::string& path) {
   c.LoadTensors(path, {opt_->params(), &opt_->exp_avg(), &opt_->exp_avg_sq(),
                        method_.masked ? &masks_.mutable_bits() : nullptr});
   step_ = saved_step_ = c.step;
+  best_step_ = c.best_step, best_score_ = c.best_score;
   opt_->set_step(c.optimizer_step);
   std::istringstream rs(c.rng);
   rs >> rng_;
@@ -308,8 +316,11 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
       log.Write(MaskInterval(t));
     else if (due(t, cfg_.masks.harmony_every))
       log.Write({{"step", t}, {"masks/harmony", Harmony().averaged}});
-    if (eval_hook_ && cfg_.train.eval_every > 0 && (due(t, cfg_.train.eval_every) || t == E))
-      log.Eval(t, eval_hook_(Snapshot()));
+    if (eval_hook_ && cfg_.train.eval_every > 0 && (due(t, cfg_.train.eval_every) || t == E)) {
+      const double score = eval_hook_(Snapshot());
+      log.Eval(t, score);
+      KeepIfBest(t, score, files.best_checkpoint);  // checkpoint.best: the best evaluation's weights
+    }
     if (due(t, cfg_.train.log_every) || t == until) log.Train(t, task, LearningRate(t));
     if (due(t, cfg_.train.checkpoint_every) && t < E) {
       log.Flush();

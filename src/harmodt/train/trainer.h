@@ -62,6 +62,8 @@ class Trainer {
 
   void SaveCheckpoint(const std::string& path);
   void LoadCheckpoint(const std::string& path);
+  // Writes the checkpoint to `path` when `score` (the periodic evaluation at step t) beats the best.
+  void KeepIfBest(int64_t t, double score, const std::string& path);
 
   // The live weights for inference (periodic evaluation); valid until the next step.
   run::Snapshot Snapshot();
@@ -107,7 +109,9 @@ class Trainer {
   std::mt19937_64 rng_;
   int64_t step_ = 0;
   int64_t saved_step_ = -1;  // step of the checkpoint last written or loaded (-1: none)
-  data::Batch batch_;        // reused sampling buffer
+  int64_t best_step_ = -1;   // step of the best periodic evaluation (-1: none), in checkpoint.best
+  double best_score_ = 0;
+  data::Batch batch_;  // reused sampling buffer
   EvalHook eval_hook_;
   std::vector<std::string> allowed_changes_;
 };

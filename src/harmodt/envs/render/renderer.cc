@@ -172,23 +172,24 @@ void EncodeVideo(const std::string& path, const std::vector<Frame>& frames, doub
   }
 }
 
-std::vector<Frame> RecordEpisode(mujoco::MjEnv& env, Policy& policy, uint64_t seed,
-                                 const RenderConfig& config, double* episode_return) {
+Recording RecordEpisode(mujoco::MjEnv& env, Policy& policy, uint64_t seed, const RenderConfig& config,
+                        int max_steps, const std::function<void(int)>& on_step) {
   Renderer renderer(env.model(), config);
-  std::vector<Frame> frames;
+  Recording rec;
   std::vector<float> obs = env.Reset(seed);
   policy.Reset(seed);
-  frames.push_back(renderer.Render(env.data()));
-  double ret = 0.0;
-  for (int t = 0; t < env.MaxEpisodeSteps(); ++t) {
+  rec.frames.push_back(renderer.Render(env.data()));
+  const int horizon = max_steps > 0 ? std::min(max_steps, env.MaxEpisodeSteps()) : env.MaxEpisodeSteps();
+  for (int t = 0; t < horizon; ++t) {
     StepResult r = env.Step(policy.Act(obs));
-    ret += r.reward;
+    rec.ret += r.reward, ++rec.steps;
+    rec.success = rec.success || r.info.success;
     obs = std::move(r.obs);
-    frames.push_back(renderer.Render(env.data()));
+    rec.frames.push_back(renderer.Render(env.data()));
+    if (on_step) on_step(t);
     if (r.terminated || r.truncated) break;
   }
-  if (episode_return) *episode_return = ret;
-  return frames;
+  return rec;
 }
 
 }  // namespace harmodt::envs::render

@@ -2,6 +2,7 @@
 // renderer into an offscreen buffer, PNG frames (libpng) and GIF/MP4 (the Debian ffmpeg tool).
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,9 +45,18 @@ void WritePng(const std::string& path, const Frame& frame);
 // Encodes `frames` at `fps` with ffmpeg; the container follows the extension (.gif or .mp4).
 void EncodeVideo(const std::string& path, const std::vector<Frame>& frames, double fps);
 
+// One rendered episode: the reset frame and one frame per step.
+struct Recording {
+  std::vector<Frame> frames;
+  double ret = 0;        // episode return
+  bool success = false;  // info.success at any step
+  int steps = 0;
+};
+
 // Rolls out one episode of `env` (task already set) with `policy` from `seed`, rendering the
-// reset state and every step. Returns the frames; `episode_return` receives the return.
-std::vector<Frame> RecordEpisode(mujoco::MjEnv& env, Policy& policy, uint64_t seed,
-                                 const RenderConfig& config, double* episode_return = nullptr);
+// reset state and every step, for at most `max_steps` steps (0: the episode's horizon).
+// `on_step(t)` after step t, when set (progress).
+Recording RecordEpisode(mujoco::MjEnv& env, Policy& policy, uint64_t seed, const RenderConfig& config,
+                        int max_steps = 0, const std::function<void(int)>& on_step = {});
 
 }  // namespace harmodt::envs::render
