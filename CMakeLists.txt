@@ -102,7 +102,7 @@ if(HARMODT_BUILD_TESTS)
         target_precompile_headers(harmodt_${mod}_tests REUSE_FROM harmodt_nn)
         gtest_discover_tests(harmodt_${mod}_tests
           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-          PROPERTIES ENVIRONMENT "HARMODT_BIN=$<TARGET_FILE:harmodt>;OMP_NUM_THREADS=2"
+          PROPERTIES ENVIRONMENT "HARMODT_BIN=$<TARGET_FILE:harmodt>;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE"
           DISCOVERY_TIMEOUT 60)
       endif()
     endif()

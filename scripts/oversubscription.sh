@@ -35,7 +35,8 @@ setting() {  # setting LABEL ENV... -- ARGS...
   a=$(cat "$OUT/a.txt") b=$(cat "$OUT/b.txt")
   printf '%-22s alone %7.1f s   two at once %7.1f s %7.1f s\n' "$label" "$alone" "$a" "$b"
 }
-echo "train --data synthetic --steps $STEPS, $(nproc) cores, OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE:-(OpenBLAS's own)}"
+kernels=${OPENBLAS_CORETYPE:-unset}
+echo "train --data synthetic --steps $STEPS, $(nproc) cores, OPENBLAS_CORETYPE=$kernels"
 setting "threads=1" X=1 -- --threads 1
 setting "threads=all,spin" OMP_WAIT_POLICY=active -- --threads 0
-setting "threads=all,default" X=1 -- --threads 0
+setting "threads=all,passive" OMP_WAIT_POLICY=passive -- --threads 0

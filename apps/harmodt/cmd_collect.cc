@@ -120,7 +120,12 @@ void AddCollectCommand(CLI::App& app) {
   cmd->add_option("--transitions-per-task", f->transitions, "run length in env steps per task")
       ->check(kCount);
   cmd->add_option("--seed", f->seed, "run seed")->capture_default_str();
-  cmd->add_option("--threads", f->threads, "LibTorch/OpenMP threads")->capture_default_str()->check(kThreads);
+  cmd->add_option(
+         "--threads", f->threads,
+         "LibTorch/OpenMP threads of the SAC learner (0 = all cores); 1 by default, since SAC's small "
+         "networks run faster on one thread (README \"Threads\")")
+      ->capture_default_str()
+      ->check(kThreads);
   cmd->add_option("--device", f->device, "SAC learner device: cpu or cuda[:N]")->capture_default_str();
   cmd->add_option("--collector", f->collector, "auto, sac or scripted")->capture_default_str();
   cmd->add_option("--num-envs", f->num_envs, "SAC: environments stepped together per task")

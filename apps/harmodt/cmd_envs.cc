@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/progress.h"
+#include "harmodt/core/threads.h"
 #include "harmodt/envs/check.h"
 #include "harmodt/envs/env.h"
 #include "harmodt/envs/policies.h"
@@ -175,7 +176,8 @@ void RunRender(const RenderArgs& a) {
     if (!a.quiet) fmt::print(stderr, "encoding {} frames into {}\n", frames.size(), a.out);
     envs::render::EncodeVideo(a.out, frames, 1.0 / mj->control_dt());
   }
-  fmt::print("{}/{}: {} steps, return {:.2f}{} -> {}\n", f.name, f.tasks[task].name, rec.steps, rec.ret,
+  const std::string name = f.tasks.size() == 1 ? f.name : f.name + "/" + f.tasks[task].name;  // mt50/reach
+  fmt::print("{}: {} steps, return {:.2f}{} -> {}\n", name, rec.steps, rec.ret,
              f.eval.has_success ? (rec.success ? ", success" : ", no success") : "", a.out);
 }
 
@@ -198,11 +200,18 @@ void AddEnvsCommand(CLI::App& app) {
   check->add_option("--env", *spec, "Family (cheetah-vel) or one task (cheetah-vel/vel-03)")->required();
   check->add_option("--policy", cfg->policy, "random | zero | expert")->capture_default_str();
   check->add_option("--episodes", cfg->episodes, "Episodes per task")->capture_default_str();
-  check->add_option("--threads", cfg->threads, "Vector-runner threads")->capture_default_str();
+  cfg->threads = 0;  // 0 = all cores, as train and eval
+  check->add_option("--threads", cfg->threads, "threads stepping the environments (0 = all cores)")
+      ->capture_default_str()
+      ->check(kThreads);
   check->add_option("--seed", cfg->seed, "Seed of the episode seeds")->capture_default_str();
   check->add_option("--tasks", *split, "all | train | test (when --env is a family)")->capture_default_str();
   check->add_flag("--json", *check_json, "Print one JSON object keyed by task name");
-  check->callback([=] { RunCheck(*spec, *split, *cfg, *check_json); });
+  check->callback([=] {
+    envs::CheckConfig c = *cfg;
+    if (c.threads == 0) c.threads = core::HardwareThreads();
+    RunCheck(*spec, *split, c, *check_json);
+  });
 
   CLI::App* render = envs_cmd->add_subcommand("render", "Render one episode to a GIF, MP4 or PNG");
   auto ra = std::make_shared<RenderArgs>();

@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/text.h"
+#include "harmodt/core/threads.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/data/synthetic.h"
@@ -73,8 +74,8 @@ void RunTrain(TrainArgs& a) {
   if (trainer.masked_set())
     std::fprintf(stderr, "; masked set %lld entries, density %.4f",
                  static_cast<long long>(trainer.masked_set()->size()), trainer.task_masks().Density(0));
-  std::fprintf(stderr, "; %s, %d threads, BLAS kernels %s\n", cfg.train.device.c_str(),
-               torch::get_num_threads(), core::BlasCore().c_str());
+  std::fprintf(stderr, "; %s, %d threads, BLAS kernels %s, OpenMP wait %s\n", cfg.train.device.c_str(),
+               torch::get_num_threads(), core::BlasCore().c_str(), core::OpenMpWaitPolicy().c_str());
   if (cfg.train.eval_every > 0) {
     HARMODT_REQUIRE(cfg.data != "synthetic",
                     "train.eval_every: synthetic data has no environment to evaluate in (set it to 0)");

@@ -50,6 +50,11 @@ bool RejectUnknownCommand(const CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The commands that run OpenMP work get the passive wait policy unless the user chose one
+  // (core/threads.h: two runs sharing the cores would otherwise slow each other down 5-8x).
+  const std::vector<std::string> heavy = {"train", "eval", "collect", "sweep", "masks"};
+  if (argc >= 2 && std::find(heavy.begin(), heavy.end(), argv[1]) != heavy.end())
+    harmodt::core::UsePassiveOpenMpWait(argv);
   harmodt::core::ConfigureMalloc();
   CLI::App app{"harmodt: Harmony Multi-Task Decision Transformer (HarmoDT) for offline multi-task RL"};
   app.require_subcommand(1);

@@ -69,7 +69,8 @@ TEST(EnvsCli, BadInputExitsWithTwo) {
   EXPECT_EQ(RunCli("envs check --env cheetah-vel/vel-99 --episodes 1").rc, 2);
   EXPECT_EQ(RunCli("envs check --env cheetah-dir --policy nonsense --episodes 1").rc, 2);
   EXPECT_EQ(RunCli("envs check --env cheetah-dir --episodes 0").rc, 2);
-  EXPECT_EQ(RunCli("envs check --env cheetah-dir --threads 0 --episodes 1").rc, 2);
+  EXPECT_EQ(RunCli("envs check --env cheetah-dir --threads -1 --episodes 1").rc, 2);
+  EXPECT_EQ(RunCli("envs check --env cheetah-dir --threads 5000 --episodes 1").rc, 2);
   EXPECT_EQ(RunCli("envs check --env ant-dir --policy expert --episodes 1").rc, 2) << "ant-dir has no expert";
   EXPECT_EQ(RunCli("envs check --episodes 1").rc, 2) << "--env is required";
   EXPECT_EQ(RunCli("envs check --env cheetah-dir --bogus-flag").rc, 2);

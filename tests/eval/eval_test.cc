@@ -243,6 +243,22 @@ TEST(Eval, DeterministicUnderSeeds) {
   }
 }
 
+// HarmoDT's mask groups run side by side on the evaluation threads; each group's forward is the
+// same single-threaded computation whatever the thread count, so the results are bit-identical.
+TEST(Eval, MaskGroupsInParallelEqualOneThread) {
+  run::Snapshot v = F().runs["harmodt-f"]->Snapshot();
+  EvalOptions o = Quick(3);
+  o.threads = 1;
+  const EvalResult one = Evaluate(v, F().prompt_data, o);
+  ASSERT_GT(one.forwards, 10) << "more than one forward (mask group) per step of the 10";
+  for (int threads : {2, 3, 8}) {
+    o.threads = threads;
+    const EvalResult many = Evaluate(v, F().prompt_data, o);
+    EXPECT_EQ(MaxActionDiff(one, many), 0.0) << threads;
+    for (size_t i = 0; i < one.episodes.size(); ++i) EXPECT_EQ(one.episodes[i].ret, many.episodes[i].ret);
+  }
+}
+
 TEST(Eval, BatchedMatchesOneEpisodeAtATime) {
   for (const char* m : {"harmodt-f", "prompt-dt", "mtdt"}) {
     run::Snapshot v = F().runs[m]->Snapshot();

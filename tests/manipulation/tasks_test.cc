@@ -1,5 +1,5 @@
 // Per-task tests: each task's success predicate on constructed states (just inside / outside the
-// threshold), the scripted experts' success on a short seeded run, and that doing nothing fails.
+// threshold), the scripted experts' success over 50 seeded episodes, and that doing nothing fails.
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -151,10 +151,12 @@ double SuccessRate(const std::string& name, int episodes, bool use_expert, int* 
   return static_cast<double>(wins) / episodes;
 }
 
+// The datasets rest on the scripted experts: each reaches success in at least 95% of 50 seeded
+// episodes (issue 15; hand-insert reached 0.92 before it lifted the block before carrying it).
 TEST(ManipTasks, ExpertsSucceed) {
   for (const auto& [name, make] : Catalog()) {
     int abnormal = 0;
-    EXPECT_GE(SuccessRate(name, 10, true, &abnormal), 0.9) << name;
+    EXPECT_GE(SuccessRate(name, 50, true, &abnormal), 0.95) << name;
     EXPECT_EQ(abnormal, 0) << name;
   }
 }

@@ -15,9 +15,10 @@ struct CliResult {
   std::string out;
 };
 
-inline CliResult RunCli(const std::string& args) {
+// `env` prefixes the command, e.g. "env -u OMP_WAIT_POLICY ".
+inline CliResult RunCli(const std::string& args, const std::string& env = "") {
   const char* bin = std::getenv("HARMODT_BIN");
-  const std::string cmd = std::string(bin ? bin : "build/harmodt") + " " + args + " 2>&1";
+  const std::string cmd = env + std::string(bin ? bin : "build/harmodt") + " " + args + " 2>&1";
   CliResult r{0, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return {-1, "popen failed: " + cmd};

@@ -61,6 +61,20 @@ TEST(TrainCli, ShortRunWithPaperDefaultsWarns) {
       << r.out;
 }
 
+// Without OMP_WAIT_POLICY the trainer executes itself again with the passive policy, so that two
+// runs sharing the cores do not spin against each other (core/threads.h); a policy the user set
+// is kept. The header line says which one runs.
+TEST(TrainCli, OpenMpWaitPolicyIsPassiveUnlessChosen) {
+  auto r = RunCli("train --out " + Tmp("wait") + kTiny + "--method harmodt-r --steps 1",
+                  "env -u OMP_WAIT_POLICY ");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("OpenMP wait PASSIVE"), std::string::npos) << r.out;
+  r = RunCli("train --out " + Tmp("wait2") + kTiny + "--method harmodt-r --steps 1",
+             "env OMP_WAIT_POLICY=active ");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("OpenMP wait active"), std::string::npos) << r.out;
+}
+
 TEST(TrainCli, UnknownMethodNamesTheFlag) {
   auto r = RunCli("train --out " + Tmp("b") + kTiny + "--method harmodt-x");
   EXPECT_EQ(r.code, 2) << r.out;

@@ -2,6 +2,7 @@
 
 #include <malloc.h>
 #include <omp.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <string>
@@ -19,6 +20,18 @@ int SetOmpThreads(int n) {
   ::setenv("OMP_NUM_THREADS", std::to_string(n).c_str(), 1);
   omp_set_num_threads(n);
   return n;
+}
+
+void UsePassiveOpenMpWait(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;  // the user's choice
+  ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+  ::execv("/proc/self/exe", argv);
+  ::unsetenv("OMP_WAIT_POLICY");  // exec failed: libgomp keeps its default
+}
+
+std::string OpenMpWaitPolicy() {
+  const char* p = std::getenv("OMP_WAIT_POLICY");
+  return p != nullptr ? p : "spin (libgomp's default)";
 }
 
 void ConfigureMalloc() {

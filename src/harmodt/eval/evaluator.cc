@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <iterator>
 #include <limits>
@@ -283,12 +284,16 @@ class Wave {
   }
 
   // One batched forward per segment; writes the actions into the VectorEnv. Returns forwards.
+  // Several segments (one per mask group) run side by side, one thread each: inside the parallel
+  // region LibTorch and OpenBLAS run single-threaded, so no OpenMP barrier splits each small op
+  // across threads (measured in docs/eval.md, "Speed"), and a segment's result does not depend on
+  // the thread count. A single segment (dense methods) uses the intra-op threads instead.
   int Decide(int t) {
     const int L = BuildContext(t);
     auto st = FromVec(states_, {R_, L, S_}), ac = FromVec(actions_, {R_, L, A_});
     auto rt = FromVec(rtg_, {R_, L, 1}), mk = FromVec(mask_, {R_, L});
     auto tm = FromVec(time_, {R_, L}), id = FromVec(ids_, {R_});
-    for (const Segment& s : segs_) {
+    const auto act = [&](const Segment& s) {
       model::TensorBatch b = s.prompt;
       b.states = st.narrow(0, s.start, s.count), b.actions = ac.narrow(0, s.start, s.count);
       b.rtg = rt.narrow(0, s.start, s.count), b.mask = mk.narrow(0, s.start, s.count);
@@ -296,10 +301,27 @@ class Wave {
       const model::KVCache* c = opt_.prompt_cache ? (P_ > 0 ? &s.cache : &no_prompt_) : nullptr;
       torch::Tensor a = v_.model->ActLast(b, c, s.body).contiguous();  // [count, A]
       std::copy_n(a.data_ptr<float>(), size_t(s.count) * A_, env_->actions() + size_t(s.start) * A_);
+    };
+    const int n = static_cast<int>(segs_.size()), workers = std::min(opt_.threads, n);
+    if (workers <= 1) {
+      for (const Segment& s : segs_) act(s);
+    } else {
+      std::exception_ptr error;
+#pragma omp parallel for num_threads(workers) schedule(dynamic, 1)
+      for (int k = 0; k < n; ++k) {
+        try {
+          torch::NoGradGuard ng;  // grad mode is per thread
+          act(segs_[k]);
+        } catch (...) {
+#pragma omp critical(harmodt_eval_error)
+          if (!error) error = std::current_exception();
+        }
+      }
+      if (error) std::rethrow_exception(error);
     }
     for (int i = 0; i < R_; ++i)
       std::copy_n(env_->actions() + size_t(i) * A_, A_, &a_hist_[(size_t(i) * (H_ + 1) + t) * A_]);
-    return static_cast<int>(segs_.size());
+    return n;
   }
 
   void Record(int t, std::vector<uint8_t>& live) {

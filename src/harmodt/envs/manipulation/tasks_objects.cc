@@ -142,6 +142,7 @@ void AddSweepTasks(TaskTable& t) {
   CarrySpec insert = Base("mjcf/manipulation/hand_insert.xml", {-0.1, 0.6, 0.02}, {0.1, 0.7, 0.02},
                           {-0.04, 0.8, -0.08}, {0.04, 0.88, -0.08}, 0.05);
   insert.goal_offset = {0, 0, 0.1};  // carry above the hole, then let go
+  insert.carry_z = 0.1;              // lift before travelling: a diagonal drag slipped out of a closing grip
   insert.release_at_goal = true;
   Add(t, "hand-insert", insert);
 }
