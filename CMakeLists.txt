@@ -84,6 +84,23 @@ target_compile_options(harmodt PRIVATE ${HARMODT_WARNINGS})
 target_link_libraries(harmodt PRIVATE harmodt_nn CLI11::CLI11)
 target_precompile_headers(harmodt REUSE_FROM harmodt_nn)
 
+# The Python module `harmodt` (python/module.cc, docs/python.md) for Debian's /usr/bin/python3 with
+# Debian's pybind11: build/python/harmodt.*.so, used with PYTHONPATH=build/python. It links
+# harmodt_base only (environments, datasets), so that library is built position-independent.
+option(HARMODT_BUILD_PYTHON "Build the harmodt Python module" ON)
+if(HARMODT_BUILD_PYTHON)
+  if(NOT PYTHON_EXECUTABLE)
+    set(PYTHON_EXECUTABLE /usr/bin/python3)  # the python3 first on PATH may be another interpreter
+  endif()
+  find_package(pybind11 CONFIG REQUIRED)
+  set_target_properties(harmodt_base PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  pybind11_add_module(harmodt_python MODULE ${PROJECT_SOURCE_DIR}/python/module.cc)
+  set_target_properties(harmodt_python PROPERTIES OUTPUT_NAME harmodt
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_compile_options(harmodt_python PRIVATE ${HARMODT_WARNINGS})
+  target_link_libraries(harmodt_python PRIVATE harmodt_base)
+endif()
+
 if(HARMODT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -107,6 +124,15 @@ if(HARMODT_BUILD_TESTS)
       endif()
     endif()
   endforeach()
+  if(HARMODT_BUILD_PYTHON)  # the Python tests (pytest), one ctest entry per file
+    file(GLOB py_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
+    foreach(t ${py_tests})
+      get_filename_component(name ${t} NAME_WE)
+      add_test(NAME python.${name} COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+      set_tests_properties(python.${name} PROPERTIES
+        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE")
+    endforeach()
+  endif()
 endif()
 
 if(HARMODT_BUILD_BENCH)

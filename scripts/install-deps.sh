@@ -10,7 +10,7 @@ PKGS=(
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libpng-dev gnuplot-nox ffmpeg
-  python3-h5py python3-numpy
+  python3-h5py python3-numpy python3-dev pybind11-dev python3-pybind11 python3-pytest
 )
 missing=()
 for p in "${PKGS[@]}"; do
