@@ -94,7 +94,7 @@ if(HARMODT_BUILD_PYTHON)
   endif()
   find_package(pybind11 CONFIG REQUIRED)
   set_target_properties(harmodt_base PROPERTIES POSITION_INDEPENDENT_CODE ON)
-  pybind11_add_module(harmodt_python MODULE ${PROJECT_SOURCE_DIR}/python/module.cc)
+  pybind11_add_module(harmodt_python MODULE NO_EXTRAS ${PROJECT_SOURCE_DIR}/python/module.cc)  # no LTO
   set_target_properties(harmodt_python PROPERTIES OUTPUT_NAME harmodt
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_compile_options(harmodt_python PRIVATE ${HARMODT_WARNINGS})
