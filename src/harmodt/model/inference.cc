@@ -62,10 +62,12 @@ torch::Tensor PromptDTImpl::ActLast(const TensorBatch& b, const KVCache* cache,
   if (cache == nullptr) {  // the plain path: the training forward over prompt + context
     TensorBatch full = b;
     if (!full.mask.defined()) full.mask = torch::ones({b.states.size(0), L}, b.states.options());
+    // Mode switches only when needed: evaluation calls this from several threads at once on a
+    // module already in eval mode, which must then stay untouched.
     const bool was_training = is_training();
-    eval();
+    if (was_training) eval();
     torch::Tensor a = Forward(full, body_override).select(1, L - 1);  // [B, A]
-    train(was_training);
+    if (was_training) train();
     return a;
   }
   const std::vector<torch::Tensor> w = Body(body_override);
