@@ -243,19 +243,24 @@ TEST(Eval, DeterministicUnderSeeds) {
   }
 }
 
-// HarmoDT's mask groups run side by side on the evaluation threads; each group's forward is the
-// same single-threaded computation whatever the thread count, so the results are bit-identical.
-TEST(Eval, MaskGroupsInParallelEqualOneThread) {
-  run::Snapshot v = F().runs["harmodt-f"]->Snapshot();
-  EvalOptions o = Quick(3);
-  o.threads = 1;
-  const EvalResult one = Evaluate(v, F().prompt_data, o);
-  ASSERT_GT(one.forwards, 10) << "more than one forward (mask group) per step of the 10";
-  for (int threads : {2, 3, 8}) {
-    o.threads = threads;
-    const EvalResult many = Evaluate(v, F().prompt_data, o);
-    EXPECT_EQ(MaxActionDiff(one, many), 0.0) << threads;
-    for (size_t i = 0; i < one.episodes.size(); ++i) EXPECT_EQ(one.episodes[i].ret, many.episodes[i].ret);
+// A wave runs as segments side by side on the evaluation threads (one per mask group, cut at 50
+// rows); each segment's forward is the same single-threaded computation whatever the thread count,
+// so the results are bit-identical. HarmoDT-F: 3 tasks x 3 episodes = 3 segments; Prompt-DT: one
+// group of 3 tasks x 20 episodes = 60 rows, cut into 2 segments.
+TEST(Eval, SegmentsInParallelEqualOneThread) {
+  for (const auto& [m, episodes] : {std::pair{"harmodt-f", 3}, std::pair{"prompt-dt", 20}}) {
+    run::Snapshot v = F().runs[m]->Snapshot();
+    EvalOptions o = Quick(episodes);
+    o.threads = 1;
+    const EvalResult one = Evaluate(v, F().prompt_data, o);
+    ASSERT_GT(one.forwards, 10) << m << ": more than one forward (segment) per step of the 10";
+    for (int threads : {2, 3, 8}) {
+      o.threads = threads;
+      const EvalResult many = Evaluate(v, F().prompt_data, o);
+      EXPECT_EQ(MaxActionDiff(one, many), 0.0) << m << " " << threads;
+      for (size_t i = 0; i < one.episodes.size(); ++i)
+        EXPECT_EQ(one.episodes[i].ret, many.episodes[i].ret) << m;
+    }
   }
 }
 

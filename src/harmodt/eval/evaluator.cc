@@ -219,11 +219,16 @@ class Wave {
     for (int k = 0; k < S_; ++k) d[k] = st.mean.empty() ? o[k] : (o[k] - st.mean[k]) / st.std[k];
   }
 
+  // Segments: runs of rows with one mask group, cut at kSegmentRows rows, so a dense method's wave
+  // of 100-500 rows also runs as several forwards side by side (Decide). The cut does not depend
+  // on the thread count, so neither do the results.
+  static constexpr int kSegmentRows = 50;
+
   void MakeSegments(std::map<int, std::vector<torch::Tensor>>& bodies) {
     for (int i = 0; i < R_;) {
       const int g = jobs_[rows_[i].job].group;
       int e = i;
-      while (e < R_ && jobs_[rows_[e].job].group == g) ++e;
+      while (e < R_ && e - i < kSegmentRows && jobs_[rows_[e].job].group == g) ++e;
       Segment s;
       s.start = i, s.count = e - i, s.body = bodies.at(g).empty() ? nullptr : &bodies.at(g);  // null: theta
       if (P_ > 0) s.prompt = PromptTensors(i, e);
@@ -284,10 +289,10 @@ class Wave {
   }
 
   // One batched forward per segment; writes the actions into the VectorEnv. Returns forwards.
-  // Several segments (one per mask group) run side by side, one thread each: inside the parallel
-  // region LibTorch and OpenBLAS run single-threaded, so no OpenMP barrier splits each small op
-  // across threads (measured in docs/eval.md, "Speed"), and a segment's result does not depend on
-  // the thread count. A single segment (dense methods) uses the intra-op threads instead.
+  // Several segments (mask groups, cut at kSegmentRows) run side by side, one thread each: inside
+  // the parallel region LibTorch and OpenBLAS run single-threaded, so no OpenMP barrier splits each
+  // small op across threads (measured in docs/eval.md, "Speed"), and a segment's result does not
+  // depend on the thread count. A single segment uses the intra-op threads instead.
   int Decide(int t) {
     const int L = BuildContext(t);
     auto st = FromVec(states_, {R_, L, S_}), ac = FromVec(actions_, {R_, L, A_});
