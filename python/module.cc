@@ -48,8 +48,7 @@ FloatArray Copy(const float* p, std::vector<py::ssize_t> shape) {
 
 // "mt50/drawer-open", or a family and a task given apart: the family and the task index.
 std::pair<const envs::Family*, int> Resolve(const std::string& id, const std::optional<std::string>& task) {
-  const envs::Family* f = envs::TryFindFamily(id);
-  HARMODT_REQUIRE(f != nullptr, "unknown environment '{}' (known: {})", id, envs::FamilyNames());
+  const envs::Family* f = &envs::FindFamily(id);  // UsageError listing the families
   if (task) return {f, f->TaskIndex(*task)};
   HARMODT_REQUIRE(f->tasks.size() == 1, "environment '{}' has {} tasks: pass task=NAME (e.g. task='{}')", id,
                   f->tasks.size(), f->tasks.front().name);
@@ -150,8 +149,7 @@ class PyVectorEnv {
  public:
   PyVectorEnv(const std::string& id, std::vector<std::string> tasks, int num_envs, uint64_t seed, int threads)
       : seed_(seed) {
-    const envs::Family* f = envs::TryFindFamily(id);
-    HARMODT_REQUIRE(f != nullptr, "unknown environment '{}' (known: {})", id, envs::FamilyNames());
+    const envs::Family* f = &envs::FindFamily(id);
     std::vector<int> ids;
     if (tasks.empty())
       ids.assign(num_envs > 0 ? num_envs : 1, 0);
