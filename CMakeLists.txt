@@ -46,20 +46,34 @@ foreach(d ${HARMODT_NN_DIRS})
 endforeach()
 
 add_library(harmodt_base STATIC ${base_sources})
-target_include_directories(harmodt_base PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(harmodt_base PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src> $<INSTALL_INTERFACE:include>)
 target_compile_options(harmodt_base PRIVATE ${HARMODT_WARNINGS})
-target_compile_definitions(harmodt_base PUBLIC HARMODT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(harmodt_base PUBLIC $<BUILD_INTERFACE:HARMODT_SOURCE_DIR="${PROJECT_SOURCE_DIR}">)  # tests
 target_link_libraries(harmodt_base PUBLIC mujoco::mujoco ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
   fmt::fmt nlohmann_json::nlohmann_json Threads::Threads OpenMP::OpenMP_CXX PNG::PNG ZLIB::ZLIB ${EGL_LIBRARY} ${OPENGL_LIBRARY})
 target_include_directories(harmodt_base PUBLIC ${HDF5_INCLUDE_DIRS})
 
-add_library(harmodt_nn STATIC ${nn_sources})
-target_include_directories(harmodt_nn PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_compile_options(harmodt_nn PRIVATE ${HARMODT_WARNINGS})
-# The attention kernel calls sgemm_ of the BLAS LibTorch uses (libblas.so.3 -> OpenBLAS).
+# harmodt_infer: exported policies (.hdtp) acting without LibTorch, MuJoCo or HDF5 (src/harmodt/infer,
+# docs/export.md): the file format, the forward pass on BLAS sgemm, and a C API.
+# The attention kernel and harmodt_infer call sgemm_ of the BLAS LibTorch uses (libblas.so.3 -> OpenBLAS).
 find_library(HARMODT_BLAS NAMES blas REQUIRED)
-target_link_libraries(harmodt_nn PUBLIC harmodt_base ${TORCH_LIBRARIES} ${HARMODT_BLAS})
+file(GLOB infer_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/harmodt/infer/*.cc)
+add_library(harmodt_infer STATIC ${infer_sources})
+target_include_directories(harmodt_infer PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src> $<INSTALL_INTERFACE:include>)
+target_compile_options(harmodt_infer PRIVATE ${HARMODT_WARNINGS})
+target_link_libraries(harmodt_infer PRIVATE nlohmann_json::nlohmann_json PUBLIC ${HARMODT_BLAS})
+set_target_properties(harmodt_infer PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(harmodt_nn STATIC ${nn_sources})
+target_include_directories(harmodt_nn PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src> $<INSTALL_INTERFACE:include>)
+target_compile_options(harmodt_nn PRIVATE ${HARMODT_WARNINGS})
+target_link_libraries(harmodt_nn PUBLIC harmodt_base harmodt_infer ${TORCH_LIBRARIES} ${HARMODT_BLAS})
 target_precompile_headers(harmodt_nn PRIVATE <torch/torch.h>)
+# Position-independent, as harmodt_base: the Python module's policy, training and evaluation
+# (python/nn_module.cc) link it. The targets that reuse its precompiled header compile with -fPIC
+# too (HARMODT_PCH_USER), or GCC refuses the header and parses <torch/torch.h> in every file.
+set_target_properties(harmodt_nn PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set(HARMODT_PCH_USER -fPIC)
 # Hot element kernels: vectorised loops (target_clones) that must round like the scalar formula on
 # every CPU (no FMA contraction) and may vectorise sqrt (no errno). Their flags differ from the
 # precompiled header's, so they compile without it.
@@ -80,26 +94,61 @@ target_sources(harmodt_base PRIVATE ${asset_cc})
 
 file(GLOB app_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/harmodt/*.cc)
 add_executable(harmodt ${app_sources})
-target_compile_options(harmodt PRIVATE ${HARMODT_WARNINGS})
+target_compile_options(harmodt PRIVATE ${HARMODT_WARNINGS} ${HARMODT_PCH_USER})
 target_link_libraries(harmodt PRIVATE harmodt_nn CLI11::CLI11)
 target_precompile_headers(harmodt REUSE_FROM harmodt_nn)
 
-# The Python module `harmodt` (python/module.cc, docs/python.md) for Debian's /usr/bin/python3 with
-# Debian's pybind11: build/python/harmodt.*.so, used with PYTHONPATH=build/python. It links
-# harmodt_base only (environments, datasets), so that library is built position-independent.
-option(HARMODT_BUILD_PYTHON "Build the harmodt Python module" ON)
+# The example program of docs/export.md: an exported policy driving a harmodt environment, with
+# harmodt_infer and the environments only (no LibTorch).
+add_executable(drive_policy ${PROJECT_SOURCE_DIR}/examples/drive_policy.cc)
+target_compile_options(drive_policy PRIVATE ${HARMODT_WARNINGS})
+target_link_libraries(drive_policy PRIVATE harmodt_infer harmodt_base)
+
+# The Python package `harmodt` (python/harmodt/__init__.py, docs/python.md) for Debian's
+# /usr/bin/python3 with Debian's pybind11, in build/python/harmodt, used with PYTHONPATH=build/python:
+# _core (python/module.cc: environments, datasets, exported policies; harmodt_base and harmodt_infer,
+# no LibTorch) and _nn (python/nn_module.cc: run policies, train, evaluate; harmodt_nn), both built
+# position-independent.
+option(HARMODT_BUILD_PYTHON "Build the harmodt Python package" ON)
 if(HARMODT_BUILD_PYTHON)
   if(NOT PYTHON_EXECUTABLE)
     set(PYTHON_EXECUTABLE /usr/bin/python3)  # the python3 first on PATH may be another interpreter
   endif()
   find_package(pybind11 CONFIG REQUIRED)
   set_target_properties(harmodt_base PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set(py_pkg ${CMAKE_BINARY_DIR}/python/harmodt)
+  configure_file(${PROJECT_SOURCE_DIR}/python/harmodt/__init__.py ${py_pkg}/__init__.py COPYONLY)
   pybind11_add_module(harmodt_python MODULE NO_EXTRAS ${PROJECT_SOURCE_DIR}/python/module.cc)  # no LTO
-  set_target_properties(harmodt_python PROPERTIES OUTPUT_NAME harmodt
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  set_target_properties(harmodt_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${py_pkg})
   target_compile_options(harmodt_python PRIVATE ${HARMODT_WARNINGS})
-  target_link_libraries(harmodt_python PRIVATE harmodt_base)
+  target_link_libraries(harmodt_python PRIVATE harmodt_base harmodt_infer)
+  pybind11_add_module(harmodt_python_nn MODULE NO_EXTRAS ${PROJECT_SOURCE_DIR}/python/nn_module.cc)
+  set_target_properties(harmodt_python_nn PROPERTIES OUTPUT_NAME _nn LIBRARY_OUTPUT_DIRECTORY ${py_pkg})
+  target_compile_options(harmodt_python_nn PRIVATE ${HARMODT_WARNINGS})
+  target_link_libraries(harmodt_python_nn PRIVATE harmodt_nn)
+  target_precompile_headers(harmodt_python_nn REUSE_FROM harmodt_nn)
 endif()
+
+# `cmake --install build --prefix P` installs the headers, the three libraries, the CLI and a
+# package config: find_package(harmodt) gives harmodt::base (core, environments, datasets, reports;
+# no LibTorch), harmodt::infer (exported policies; BLAS only) and harmodt::nn (model, masks, training,
+# evaluation; LibTorch). The config finds each target's dependencies (README "C++ users").
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(harmodt_base PROPERTIES EXPORT_NAME base)
+set_target_properties(harmodt_infer PROPERTIES EXPORT_NAME infer)
+set_target_properties(harmodt_nn PROPERTIES EXPORT_NAME nn)
+install(TARGETS harmodt_base harmodt_infer harmodt_nn EXPORT harmodtTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS harmodt drive_policy RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/harmodt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.h")
+install(EXPORT harmodtTargets NAMESPACE harmodt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/harmodt)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/harmodtConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/harmodtConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/harmodt)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/harmodtConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/harmodtConfig.cmake ${CMAKE_BINARY_DIR}/harmodtConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/harmodt)
 
 if(HARMODT_BUILD_TESTS)
   enable_testing()
@@ -113,17 +162,21 @@ if(HARMODT_BUILD_TESTS)
       file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*_test.cc)
       if(srcs)
         add_executable(harmodt_${mod}_tests ${srcs})
-        target_compile_options(harmodt_${mod}_tests PRIVATE ${HARMODT_WARNINGS})
+        target_compile_options(harmodt_${mod}_tests PRIVATE ${HARMODT_WARNINGS} ${HARMODT_PCH_USER})
         target_include_directories(harmodt_${mod}_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/
         target_link_libraries(harmodt_${mod}_tests PRIVATE harmodt_nn GTest::gtest_main GTest::gmock)
         target_precompile_headers(harmodt_${mod}_tests REUSE_FROM harmodt_nn)
         gtest_discover_tests(harmodt_${mod}_tests
           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-          PROPERTIES ENVIRONMENT "HARMODT_BIN=$<TARGET_FILE:harmodt>;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE"
+          PROPERTIES ENVIRONMENT "HARMODT_BIN=$<TARGET_FILE:harmodt>;HARMODT_DRIVE_POLICY=$<TARGET_FILE:drive_policy>;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE"
           DISCOVERY_TIMEOUT 60)
       endif()
     endif()
   endforeach()
+  # An out-of-tree project (tests/install/consumer) built against the installed package.
+  add_test(NAME install.consumer COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
+    -DSRC=${PROJECT_SOURCE_DIR}/tests/install/consumer -P ${PROJECT_SOURCE_DIR}/tests/install/consumer_test.cmake)
+  set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
   if(HARMODT_BUILD_PYTHON)  # the Python tests (pytest), one ctest entry per file
     file(GLOB py_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
     foreach(t ${py_tests})
@@ -141,7 +194,7 @@ if(HARMODT_BUILD_BENCH)
   foreach(src ${bench_sources})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_compile_options(${name} PRIVATE ${HARMODT_WARNINGS})
+    target_compile_options(${name} PRIVATE ${HARMODT_WARNINGS} ${HARMODT_PCH_USER})
     target_link_libraries(${name} PRIVATE harmodt_nn benchmark::benchmark)
     target_precompile_headers(${name} REUSE_FROM harmodt_nn)
   endforeach()

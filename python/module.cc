@@ -1,6 +1,7 @@
-// The `harmodt` Python module (pybind11), a thin layer over the C++ library: environments with
-// the Gymnasium API (Env, VectorEnv, make), the family registry, and datasets to and from numpy.
-// No LibTorch here: it links harmodt_base only. Docs: docs/python.md.
+// harmodt._core, the LibTorch-free part of the Python package `harmodt` (pybind11; the package is
+// python/harmodt/__init__.py): environments with the Gymnasium API (Env, VectorEnv, make), the
+// family registry, datasets to and from numpy, and exported policies (harmodt_infer). It links
+// harmodt_base and harmodt_infer only; harmodt._nn holds the LibTorch part. Docs: docs/python.md.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -18,6 +19,7 @@
 #include "harmodt/envs/mujoco/mj_env.h"
 #include "harmodt/envs/render/renderer.h"
 #include "harmodt/envs/vector_env.h"
+#include "harmodt/infer/policy.h"
 
 namespace py = pybind11;
 using namespace harmodt;
@@ -364,11 +366,79 @@ void WriteDataset(const std::string& path, const py::dict& d) {
   data::WriteHdf5(path, ds);
 }
 
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// harmodt_infer's errors (a bad file, a bad call) as UsageError (ValueError), with their message.
+template <class F>
+auto Guard(F&& f) {
+  try {
+    return f();
+  } catch (const infer::Error& e) {
+    throw core::UsageError(e.what());
+  }
+}
+
+// An exported policy (.hdtp) in harmodt_infer, stateful: act(obs) for one episode ([S] -> [A]) or
+// a batch ([B, S] -> [B, A]).
+class PyExportedPolicy {
+ public:
+  PyExportedPolicy(const std::string& path, int batch) : p_(Load(path, batch)) {}
+
+  void Reset(std::optional<int> batch) {
+    Guard([&] { p_.Reset(batch ? *batch : 0); });
+  }
+
+  FloatArray Act(const FloatArray& obs, const py::object& reward) {
+    const int B = p_.batch(), S = p_.obs_dim(), A = p_.act_dim();
+    const bool single = obs.ndim() == 1;
+    HARMODT_REQUIRE((single && B == 1 && obs.shape(0) == S) ||
+                        (obs.ndim() == 2 && obs.shape(0) == B && obs.shape(1) == S),
+                    "obs: expected shape ({},) or ({}, {}) for batch {}, got {} dims", S, B, S, B,
+                    obs.ndim());
+    std::vector<double> rew(B, 0.0);
+    if (!reward.is_none()) {
+      const DoubleArray r = DoubleArray::ensure(reward);
+      HARMODT_REQUIRE(r && r.size() == B, "reward: expected {} values (one per row), got {}", B,
+                      r ? r.size() : 0);
+      std::copy_n(r.data(), B, rew.begin());
+    }
+    FloatArray out = single ? FloatArray(A) : FloatArray(std::vector<py::ssize_t>{B, A});
+    py::gil_scoped_release nogil;
+    p_.Act(obs.data(), rew.data(), out.mutable_data());
+    return out;
+  }
+
+  const infer::PolicyFile& file() const { return p_.file(); }
+  int batch() const { return p_.batch(); }
+  int steps() const { return p_.steps(); }
+
+ private:
+  static infer::Policy Load(const std::string& path, int batch) {
+    return Guard([&] { return infer::Policy::Load(path, batch); });
+  }
+  infer::Policy p_;
+};
+
 }  // namespace
 
-PYBIND11_MODULE(harmodt, m) {
-  m.doc() = "harmodt: HarmoDT environments and datasets from Python (docs/python.md)";
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "harmodt: HarmoDT environments, datasets and exported policies from Python (docs/python.md)";
   py::register_exception<core::UsageError>(m, "UsageError", PyExc_ValueError);
+
+  py::class_<PyExportedPolicy>(m, "ExportedPolicy",
+                               "an exported policy (.hdtp) in harmodt_infer, no LibTorch")
+      .def(py::init<const std::string&, int>(), py::arg("path"), py::arg("batch") = 1)
+      .def("reset", &PyExportedPolicy::Reset, py::arg("batch") = py::none())
+      .def("act", &PyExportedPolicy::Act, py::arg("obs"), py::arg("reward") = py::none())
+      .def_property_readonly("batch", &PyExportedPolicy::batch)
+      .def_property_readonly("steps", &PyExportedPolicy::steps)
+      .def_property_readonly("conditioning", [](const PyExportedPolicy& p) { return p.file().conditioning; })
+      .def_property_readonly("task", [](const PyExportedPolicy& p) { return p.file().task; })
+      .def_property_readonly("family", [](const PyExportedPolicy& p) { return p.file().family; })
+      .def_property_readonly("method", [](const PyExportedPolicy& p) { return p.file().method; });
+  m.def("eval_episode_seed", &core::EvalEpisodeSeed, py::arg("seed"), py::arg("task_index"),
+        py::arg("episode"),
+        "the env seed the evaluator gives episode `episode` of family task `task_index` under seed `seed`");
 
   py::class_<Space>(m, "Box", "a flat box of float32 values, as gymnasium.spaces.Box")
       .def_property_readonly("shape", [](const Space& s) { return py::tuple(py::cast(s.shape)); })

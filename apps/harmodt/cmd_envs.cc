@@ -16,6 +16,7 @@
 #include "harmodt/envs/env.h"
 #include "harmodt/envs/policies.h"
 #include "harmodt/envs/render/renderer.h"
+#include "harmodt/infer/policy.h"
 
 namespace harmodt::cli {
 namespace {
@@ -131,54 +132,111 @@ void RunCheck(const std::string& spec, const std::string& split, const envs::Che
   if (as_json) std::cout << out.dump(2) << "\n";
 }
 
-struct RenderArgs {
-  std::string env, task, policy = "random", out, frames_dir;
-  uint64_t seed = 0;
-  int width = 480, height = 320, steps = 0;
-  bool quiet = false;
+struct RenderArgs : RenderOptions {
+  std::string env, task, policy = "random";
 };
 
+// A learned policy (an exported .hdtp, or a run's policy exported in memory) as an envs::Policy:
+// it keeps the reward of its previous action for the return-to-go (RecordEpisode's on_step).
+class LearnedPolicy : public envs::Policy {
+ public:
+  explicit LearnedPolicy(infer::PolicyFile f) : p_(std::move(f)) {}
+  void Reset(uint64_t) override { p_.Reset(1), reward_ = 0; }
+  std::vector<float> Act(const std::vector<float>& obs) override {
+    std::vector<float> a(p_.act_dim());
+    p_.Act(obs.data(), &reward_, a.data());
+    return a;
+  }
+  void SetReward(double r) { reward_ = r; }
+
+ private:
+  infer::Policy p_;
+  double reward_ = 0;
+};
+
+bool IsLearned(const std::string& policy) {
+  return std::filesystem::is_directory(policy) || std::filesystem::path(policy).extension() == ".hdtp";
+}
+
+}  // namespace
+
+Rendered RenderEpisode(const std::string& family, int task, const std::string& policy,
+                       const infer::PolicyFile* learned, const RenderOptions& o) {
+  const Family& f = envs::FindFamily(family);
+  std::string ext = std::filesystem::path(o.out).extension().string();
+  HARMODT_REQUIRE(ext == ".gif" || ext == ".mp4" || ext == ".png",
+                  "--out: expected a .gif, .mp4 or .png file (got '{}')", o.out);
+  HARMODT_REQUIRE(o.width >= 16 && o.height >= 16 && o.width <= 4096 && o.height <= 4096,
+                  "--width/--height must be in [16, 4096]");
+  std::unique_ptr<envs::Env> env = f.make(task);
+  auto* mj = dynamic_cast<envs::mujoco::MjEnv*>(env.get());
+  HARMODT_REQUIRE(mj != nullptr, "--env: '{}' is not a MuJoCo environment and cannot be rendered", f.name);
+  std::unique_ptr<envs::Policy> pol;
+  LearnedPolicy* lp = nullptr;
+  if (learned) {
+    auto p = std::make_unique<LearnedPolicy>(*learned);
+    lp = p.get();
+    pol = std::move(p);
+  } else {
+    pol = envs::MakePolicy(f, task, policy, env->ActionSpace());
+  }
+  envs::render::RenderConfig rc;
+  rc.width = o.width;
+  rc.height = o.height;
+  const int horizon = o.steps > 0 ? std::min(o.steps, env->MaxEpisodeSteps()) : env->MaxEpisodeSteps();
+  std::optional<core::Progress> bar;  // rendering is about 10 ms a frame: a 500-step episode takes seconds
+  if (!o.quiet) bar.emplace("render " + f.tasks[task].name, horizon);
+  double ret = 0;
+  const auto rec =
+      envs::render::RecordEpisode(*mj, *pol, o.seed, rc, o.steps, [&](int t, const envs::StepResult& r) {
+        if (lp) lp->SetReward(r.reward);
+        ret += r.reward;
+        if (bar) bar->Update(t + 1, fmt::format("return {:.1f}{}", ret, r.info.success ? ", success" : ""));
+      });
+  if (bar) bar->Finish();
+  const auto& frames = rec.frames;
+  if (!o.frames_dir.empty()) {
+    std::filesystem::create_directories(o.frames_dir);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      envs::render::WritePng(fmt::format("{}/frame_{:04d}.png", o.frames_dir, i), frames[i]);
+    }
+  }
+  if (ext == ".png") {
+    envs::render::WritePng(o.out, frames.back());
+  } else {
+    if (!o.quiet) fmt::print(stderr, "encoding {} frames into {}\n", frames.size(), o.out);
+    envs::render::EncodeVideo(o.out, frames, 1.0 / mj->control_dt());
+  }
+  const std::string name = f.tasks.size() == 1 ? f.name : f.name + "/" + f.tasks[task].name;  // mt50/reach
+  if (o.print)
+    fmt::print("{}: {} steps, return {:.2f}{} -> {}\n", name, rec.steps, rec.ret,
+               f.eval.has_success ? (rec.success ? ", success" : ", no success") : "", o.out);
+  return {rec.steps, rec.ret, rec.success};
+}
+
+namespace {
+
 void RunRender(const RenderArgs& a) {
+  if (IsLearned(a.policy)) {  // the family and task come from the policy
+    HARMODT_REQUIRE(std::filesystem::is_directory(a.policy) ? !a.task.empty() : true,
+                    "--policy {}: a run folder needs --task NAME (a trained task, or an unseen test task)",
+                    a.policy);
+    const infer::PolicyFile pf = LearnedPolicyFile(a.policy, a.task);
+    const std::string base = pf.family.substr(0, pf.family.find('/'));
+    const Family& f = envs::FindFamily(base);
+    HARMODT_REQUIRE(a.env.empty() || a.env == base || a.env == base + "/" + pf.task,
+                    "--env '{}': the policy acts in {}/{}", a.env, base, pf.task);
+    fmt::print("{} policy ({}, step {}) on {}/{}\n", pf.method, pf.conditioning, pf.step, base, pf.task);
+    RenderEpisode(base, f.TaskIndex(pf.task), "", &pf, a);
+    return;
+  }
+  HARMODT_REQUIRE(!a.env.empty(), "--env is required (or --policy RUN_DIR|FILE.hdtp with --task)");
   EnvSelection sel = SelectEnv(a.env, "all");
   const Family& f = *sel.family;
   int task = sel.tasks.size() == 1 ? sel.tasks[0] : -1;
   if (!a.task.empty()) task = ParseTask(f, a.task, "--task");
   HARMODT_REQUIRE(task >= 0, "--task is required for family '{}' ({} tasks)", f.name, f.tasks.size());
-  HARMODT_REQUIRE(a.width >= 16 && a.height >= 16 && a.width <= 4096 && a.height <= 4096,
-                  "--width/--height must be in [16, 4096]");
-  std::string ext = std::filesystem::path(a.out).extension().string();
-  HARMODT_REQUIRE(ext == ".gif" || ext == ".mp4" || ext == ".png",
-                  "--out: expected a .gif, .mp4 or .png file (got '{}')", a.out);
-  std::unique_ptr<envs::Env> env = f.make(task);
-  auto* mj = dynamic_cast<envs::mujoco::MjEnv*>(env.get());
-  HARMODT_REQUIRE(mj != nullptr, "--env: '{}' is not a MuJoCo environment and cannot be rendered", f.name);
-  auto policy = envs::MakePolicy(f, task, a.policy, env->ActionSpace());
-  envs::render::RenderConfig rc;
-  rc.width = a.width;
-  rc.height = a.height;
-  const int horizon = a.steps > 0 ? std::min(a.steps, env->MaxEpisodeSteps()) : env->MaxEpisodeSteps();
-  std::optional<core::Progress> bar;  // rendering is about 10 ms a frame: a 500-step episode takes seconds
-  if (!a.quiet) bar.emplace("render " + f.tasks[task].name, horizon);
-  const auto rec = envs::render::RecordEpisode(*mj, *policy, a.seed, rc, a.steps, [&](int t) {
-    if (bar) bar->Update(t + 1);
-  });
-  if (bar) bar->Finish();
-  const auto& frames = rec.frames;
-  if (!a.frames_dir.empty()) {
-    std::filesystem::create_directories(a.frames_dir);
-    for (size_t i = 0; i < frames.size(); ++i) {
-      envs::render::WritePng(fmt::format("{}/frame_{:04d}.png", a.frames_dir, i), frames[i]);
-    }
-  }
-  if (ext == ".png") {
-    envs::render::WritePng(a.out, frames.back());
-  } else {
-    if (!a.quiet) fmt::print(stderr, "encoding {} frames into {}\n", frames.size(), a.out);
-    envs::render::EncodeVideo(a.out, frames, 1.0 / mj->control_dt());
-  }
-  const std::string name = f.tasks.size() == 1 ? f.name : f.name + "/" + f.tasks[task].name;  // mt50/reach
-  fmt::print("{}: {} steps, return {:.2f}{} -> {}\n", name, rec.steps, rec.ret,
-             f.eval.has_success ? (rec.success ? ", success" : ", no success") : "", a.out);
+  RenderEpisode(f.name, task, a.policy, nullptr, a);
 }
 
 }  // namespace
@@ -215,9 +273,13 @@ void AddEnvsCommand(CLI::App& app) {
 
   CLI::App* render = envs_cmd->add_subcommand("render", "Render one episode to a GIF, MP4 or PNG");
   auto ra = std::make_shared<RenderArgs>();
-  render->add_option("--env", ra->env, "Family or family/task")->required();
+  render->add_option("--env", ra->env, "Family or family/task (not needed with a learned --policy)");
   render->add_option("--task", ra->task, "Task index or name");
-  render->add_option("--policy", ra->policy, "random | zero | expert")->capture_default_str();
+  render
+      ->add_option(
+          "--policy", ra->policy,
+          "random | zero | expert, or a learned policy: a run folder (with --task) or an exported .hdtp")
+      ->capture_default_str();
   render->add_option("--out", ra->out, "Output file: .gif or .mp4 (ffmpeg), .png (last frame)")->required();
   render->add_option("--frames-dir", ra->frames_dir, "Also write every frame as PNG into this folder");
   render->add_option("--seed", ra->seed, "Episode seed")->capture_default_str();

@@ -9,17 +9,20 @@
 #include "commands.h"
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/rng.h"
 #include "harmodt/core/text.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
+#include "harmodt/eval/export.h"
 #include "harmodt/eval/results.h"
+#include "harmodt/infer/policy_file.h"
 #include "harmodt/run/loader.h"
 
 namespace harmodt::cli {
 namespace {
 
 struct EvalArgs {
-  std::string dir, seeds = "0", prompt_data, out, config_file, checkpoint = "final";
+  std::string dir, seeds = "0", prompt_data, out, config_file, checkpoint = "final", render_dir;
   std::vector<std::string> sets;
   eval::EvalOptions flags;  // the flags' values; only those given override --config and --set
   int threads = 0;
@@ -43,22 +46,32 @@ eval::EvalOptions Settings(const EvalArgs& a, const CLI::App& c, masks::MaskConf
   return opt;
 }
 
+// --render-dir: the first episode (first seed) of every evaluated task, acted by the task's policy
+// exported in memory (harmodt_infer, within 1e-5 of the evaluator's actions), as DIR/<task>.gif.
+void RenderTasks(const EvalArgs& a, const run::Snapshot& view, const data::Dataset& ds,
+                 const eval::EvalResult& r, const eval::EvalOptions& opt) {
+  std::filesystem::create_directories(a.render_dir);
+  const std::string family = r.family.substr(0, r.family.find('/'));
+  for (const auto& t : r.tasks) {
+    const infer::PolicyFile pf = eval::ExportPolicy(view, ds, t.name, a.dir);
+    RenderOptions o;
+    o.out = a.render_dir + "/" + t.name + ".gif";
+    o.seed = core::EvalEpisodeSeed(opt.seeds.front(), t.family_index, 0);
+    o.steps = opt.max_steps;
+    o.quiet = a.quiet || a.json;
+    o.print = !a.json;
+    RenderEpisode(family, t.family_index, "", &pf, o);
+  }
+}
+
 void RunEval(const EvalArgs& a, const CLI::App& c) {
   HARMODT_REQUIRE(a.unseen_threshold < 0 || a.unseen_fraction < 0,
                   "--unseen-threshold and --unseen-fraction: give one of them");
   HARMODT_REQUIRE(a.unseen_fraction < 0 || a.unseen_fraction < 1,
                   "--unseen-fraction {}: expected a share in [0, 1) of the training tasks",
                   a.unseen_fraction);
-  HARMODT_REQUIRE(a.checkpoint == "final" || a.checkpoint == "best",
-                  "--checkpoint '{}': expected final or best", a.checkpoint);
   const bool best = a.checkpoint == "best";
-  const std::string best_file = a.dir + "/checkpoint.best";
-  HARMODT_REQUIRE(
-      !best || std::filesystem::exists(best_file),
-      "--checkpoint best: '{}' does not exist (it is written by periodic evaluation during training, "
-      "train.eval_every > 0)",
-      best_file);
-  run::LoadedRun run = run::LoadRun(best ? best_file : a.dir);
+  run::LoadedRun run = run::LoadRun(CheckpointPath(a.dir, a.checkpoint));
   run::Snapshot view = run.Snapshot();
   eval::EvalOptions opt = Settings(a, c, view.cfg.masks);
   opt.seeds = core::ParseSeeds(a.seeds);
@@ -72,6 +85,7 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
                   "run '{}' was trained on synthetic data, which has no environment", a.dir);
   const data::Dataset ds = data::ReadHdf5(data_path);
   const eval::EvalResult r = eval::Evaluate(view, ds, opt);
+  if (!a.render_dir.empty()) RenderTasks(a, view, ds, r, opt);
   const nlohmann::json j = eval::EvalJson(r, opt, a.dir, a.checkpoint);
   const std::string out = !a.out.empty() ? a.out : a.dir + (best ? "/eval_best.json" : "/eval.json");
   core::WriteFileAtomic(out, [&](std::ostream& o) { o << j.dump(2) << "\n"; });
@@ -100,6 +114,18 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
 }
 
 }  // namespace
+
+std::string CheckpointPath(const std::string& dir, const std::string& which) {
+  HARMODT_REQUIRE(which == "final" || which == "best", "--checkpoint '{}': expected final or best", which);
+  if (which == "final") return dir;
+  const std::string best_file = dir + "/checkpoint.best";
+  HARMODT_REQUIRE(
+      std::filesystem::exists(best_file),
+      "--checkpoint best: '{}' does not exist (it is written by periodic evaluation during training, "
+      "train.eval_every > 0)",
+      best_file);
+  return best_file;
+}
 
 void AddEvalCommand(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
@@ -133,6 +159,8 @@ void AddEvalCommand(CLI::App& app) {
   c->add_option("--config", a->config_file,
                 "JSON file of evaluation settings: {\"eval\": {...}, \"masks\": {\"unseen_threshold\": x}}");
   c->add_option("--set", a->sets, "override eval.KEY=VALUE or masks.unseen_threshold=VALUE (repeatable)");
+  c->add_option("--render-dir", a->render_dir,
+                "also render each task's first episode (first seed) as DIR/<task>.gif");
   c->add_flag("--no-batch", a->no_batch, "one episode at a time (for comparison)");
   c->add_flag("--no-prompt-cache", a->no_cache, "recompute the prompt every step (for comparison)");
   c->add_flag("--json", a->json, "print the eval.json object");

@@ -9,6 +9,9 @@
 namespace harmodt::data {
 struct Dataset;
 }
+namespace harmodt::infer {
+struct PolicyFile;
+}
 
 namespace harmodt::cli {
 
@@ -27,6 +30,32 @@ void AddEnvsCommand(CLI::App& app);     // cmd_envs.cc
 void AddEvalCommand(CLI::App& app);     // cmd_eval.cc
 void AddReportCommand(CLI::App& app);   // cmd_report.cc
 void AddSweepCommand(CLI::App& app);    // cmd_sweep.cc
+void AddExportCommand(CLI::App& app);   // cmd_export.cc
+
+// The checkpoint `which` ("final": DIR/checkpoint, "best": DIR/checkpoint.best) of run folder
+// `dir`, for --checkpoint; UsageError when it is neither or the best one was never written.
+std::string CheckpointPath(const std::string& dir, const std::string& which);
+
+// A learned policy for rendering: an exported .hdtp file (its task must be `task` when given), or
+// the policy of `task` of a run folder exported in memory (cmd_export.cc).
+infer::PolicyFile LearnedPolicyFile(const std::string& policy, const std::string& task);
+
+// Renders one episode to o.out (.gif, .mp4 or .png) and prints its steps, return and success
+// (cmd_envs.cc): with `learned` when set, else the learning-free `policy` (random, zero, expert).
+struct RenderOptions {
+  std::string out, frames_dir;
+  uint64_t seed = 0;
+  int width = 480, height = 320, steps = 0;
+  bool quiet = false;  // no progress bar
+  bool print = true;   // the summary line on stdout
+};
+struct Rendered {
+  int steps = 0;
+  double ret = 0;
+  bool success = false;
+};
+Rendered RenderEpisode(const std::string& family, int task, const std::string& policy,
+                       const infer::PolicyFile* learned, const RenderOptions& o);
 
 // Warns on stderr when actions of `ds` (read from `file`) lie outside its family's action space
 // (nothing when the family is not one of harmodt's). Used by `data stats` and `train` (cmd_data.cc).

@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   harmodt::cli::AddEvalCommand(app);
   harmodt::cli::AddReportCommand(app);
   harmodt::cli::AddSweepCommand(app);
+  harmodt::cli::AddExportCommand(app);
   if (RejectUnknownCommand(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);

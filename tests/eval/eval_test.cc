@@ -19,6 +19,7 @@
 #include "harmodt/run/loader.h"
 #include "harmodt/train/trainer.h"
 #include "support/cli.h"
+#include "support/random_data.h"
 #include "support/temp_dir.h"
 #include "support/tiny_run.h"
 
@@ -29,45 +30,7 @@ std::string TmpDir(const std::string& name) {
   return harmodt::testing::FreshTempDir("eval_" + name, harmodt::testing::Create::kYes);
 }
 
-// Random-action episodes of cheetah-vel tasks `tasks` (family indices).
-data::Dataset RandomData(const std::vector<int>& tasks, int episodes, int T) {
-  const envs::Family& f = envs::FindFamily("cheetah-vel");
-  data::Dataset ds;
-  ds.family = f.name;
-  ds.obs_dim = f.obs_dim;
-  ds.act_dim = f.act_dim;
-  ds.collector = "random";
-  ds.quality = "random";
-  ds.horizon = T;
-  ds.return_scale = f.eval.return_scale;
-  ds.target_return = f.eval.target_return;
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<float> u(-1, 1);
-  for (int ti : tasks) {
-    data::TaskData td;
-    td.name = f.tasks[ti].name;
-    td.params = f.tasks[ti].params;
-    auto env = f.make(ti);
-    for (int e = 0; e < episodes; ++e) {
-      data::Episode ep;
-      std::vector<float> obs = env->Reset(100 * ti + e);
-      for (int t = 0; t < T; ++t) {
-        std::vector<float> a(f.act_dim);
-        for (float& x : a) x = u(rng);
-        ep.obs.insert(ep.obs.end(), obs.begin(), obs.end());
-        ep.actions.insert(ep.actions.end(), a.begin(), a.end());
-        envs::StepResult r = env->Step(a);
-        ep.rewards.push_back(static_cast<float>(r.reward));
-        ep.terminals.push_back(r.terminated), ep.truncations.push_back(t + 1 == T), ep.success.push_back(0);
-        obs = r.obs;
-        ++ep.length;
-      }
-      td.episodes.push_back(std::move(ep));
-    }
-    ds.tasks.push_back(std::move(td));
-  }
-  return ds;
-}
+using harmodt::testing::RandomCheetahData;
 
 run::RunConfig Tiny(const std::string& method) {
   run::RunConfig c = harmodt::testing::TinyRunConfig(method, 12);
@@ -78,8 +41,8 @@ run::RunConfig Tiny(const std::string& method) {
 const std::vector<int> kTrain = {0, 1, 3};  // cheetah-vel test tasks are {2, 7, 15, 23, 26}
 
 struct Fixture {
-  data::Dataset train_data = RandomData(kTrain, 4, 12);
-  data::Dataset prompt_data = RandomData({0, 1, 3, 2, 7, 15, 23, 26}, 2, 12);
+  data::Dataset train_data = RandomCheetahData(kTrain, 4, 12);
+  data::Dataset prompt_data = RandomCheetahData({0, 1, 3, 2, 7, 15, 23, 26}, 2, 12);
   std::map<std::string, std::unique_ptr<run::LoadedRun>> runs;
   std::map<std::string, std::string> dirs;  // run folder per method
   std::string data_path;

@@ -35,4 +35,10 @@ enum SeedTag : uint64_t {
   kTagCollect = 8,
 };
 
+// The env seed of episode `episode` of family task `family_index` under evaluation seed `seed`
+// (the evaluation protocol: eval/evaluator.h, eval::Policy users and Python rollouts share it).
+inline uint64_t EvalEpisodeSeed(uint64_t seed, int family_index, int episode) {
+  return DeriveSeed(DeriveSeed(seed, kTagEval, family_index), kTagEval, episode);
+}
+
 }  // namespace harmodt::core

@@ -20,132 +20,19 @@
 #include "harmodt/core/progress.h"
 #include "harmodt/core/rng.h"
 #include "harmodt/core/stats.h"
-#include "harmodt/data/sampler.h"
 #include "harmodt/envs/vector_env.h"
+#include "harmodt/eval/conditioning.h"
 
 namespace harmodt::eval {
 namespace {
 
-// One task to evaluate: how it is conditioned and where its prompt and statistics come from.
-struct Job {
-  std::string name, split, conditioning;
-  int family_index = 0;
-  int trained = -1;        // index into Snapshot::task_names, -1 for unseen tasks
-  int task_id = 0;         // MTDT task id (nearest trained task for unseen tasks)
-  int group = 0;           // mask group: trained index (masked methods), -1 voted mask, 0 unmasked
-  data::StateStats stats;  // empty = no normalisation
-  std::vector<float> p_states, p_actions, p_rtg, p_mask;  // [P, S] [P, A] [P] [P]
-  std::vector<int64_t> p_time;                            // [P]
-};
+using Job = TaskConditioning;
 
 // One episode: a (task, seed, episode) triple and its derived env seed.
 struct Row {
   int job = 0, episode = 0;
   uint64_t seed = 0, env_seed = 0;
 };
-
-const envs::Family& FamilyOf(const std::string& name) {
-  HARMODT_REQUIRE(
-      !name.empty() && name != "synthetic",
-      "run has family '{}', which has no environment to evaluate in (train on a collected dataset)", name);
-  const std::string base = name.substr(0, name.find('/'));
-  const envs::Family* f = envs::TryFindFamily(base);
-  HARMODT_REQUIRE(f != nullptr,
-                  "run has family '{}', which is not one of harmodt's environment families, so it cannot be "
-                  "evaluated; HINT: a dataset from `data import-npz` names its family with --family (e.g. "
-                  "mt50, cheetah-vel; all: harmodt envs list), then train on it again",
-                  name);
-  return *f;
-}
-
-double ParamDistance(const envs::TaskSpec& a, const envs::TaskSpec& b) {
-  double d = 0;
-  for (const auto& [k, x] : a.params) {
-    auto it = b.params.find(k);
-    if (it != b.params.end()) d += (x - it->second) * (x - it->second);
-  }
-  return d;
-}
-
-// MTDT on an unseen task: the id of the trained task whose parameters are nearest (documented choice).
-int NearestTrained(const envs::Family& f, const std::vector<int>& trained_fi, int fi) {
-  int best = 0;
-  for (size_t i = 1; i < trained_fi.size(); ++i)
-    if (ParamDistance(f.tasks[fi], f.tasks[trained_fi[i]]) <
-        ParamDistance(f.tasks[fi], f.tasks[trained_fi[best]]))
-      best = static_cast<int>(i);
-  return best;
-}
-
-std::vector<Job> SelectJobs(const run::Snapshot& v, const envs::Family& f, const std::string& split) {
-  std::vector<int> trained_fi;
-  for (const auto& n : v.task_names) trained_fi.push_back(f.TaskIndex(n));
-  std::vector<Job> jobs;
-  auto add_trained = [&](int i) {
-    Job j;
-    j.name = v.task_names[i], j.split = "train", j.family_index = trained_fi[i], j.trained = i, j.task_id = i;
-    j.conditioning = v.method.masked ? "own-mask" : "dense";
-    j.group = v.method.masked ? i : 0;
-    jobs.push_back(j);
-  };
-  if (split != "test")
-    for (size_t i = 0; i < trained_fi.size(); ++i) add_trained(static_cast<int>(i));
-  for (int fi : f.test_tasks) {
-    auto it = std::find(trained_fi.begin(), trained_fi.end(), fi);
-    if (it != trained_fi.end()) {  // a test task that was trained on (e.g. cheetah-dir): its own conditioning
-      if (split == "test") add_trained(static_cast<int>(it - trained_fi.begin()));
-      continue;
-    }
-    if (split == "train") continue;
-    Job j;
-    j.name = f.tasks[fi].name, j.split = "test", j.family_index = fi;
-    j.task_id = NearestTrained(f, trained_fi, fi);
-    j.conditioning = v.method.masked ? "voted-mask" : "dense";
-    j.group = v.method.masked ? -1 : 0;
-    jobs.push_back(j);
-  }
-  HARMODT_REQUIRE(!jobs.empty(), "split '{}' has no tasks for family '{}'", split, f.name);
-  return jobs;
-}
-
-// Fills each job's normalisation statistics and prompt (held-out best-return episode, normalised
-// with the job's statistics exactly as in training).
-void PreparePrompts(const run::Snapshot& v, const data::Dataset& ds, std::vector<Job>& jobs) {
-  const int K = v.cfg.model.context, P = v.cfg.model.prompt_length;
-  data::SamplerConfig sc = v.cfg.sampler;
-  const std::string norm = sc.normalization;
-  sc.normalization = "none";  // normalise below with the run's statistics
-  sc.max_ep_len = v.cfg.model.max_ep_len;
-  std::unique_ptr<data::SegmentSampler> sampler;
-  for (Job& j : jobs) {
-    const int di = ds.TaskIndex(j.name);
-    const bool need = P > 0 || (j.trained < 0 && norm == "per_task");
-    HARMODT_REQUIRE(
-        di >= 0 || !need,
-        "prompt data has no task '{}' (needed for its prompt); HINT: pass --prompt-data FILE holding "
-        "episodes of that task",
-        j.name);
-    if (j.trained >= 0)
-      j.stats = v.stats[j.trained];
-    else if (norm == "per_task")
-      j.stats = data::ComputeStateStats(ds, di);
-    else if (norm == "global")
-      j.stats = v.stats.at(0);
-    if (norm == "none") j.stats = {};
-    if (P == 0) continue;
-    if (!sampler) sampler = std::make_unique<data::SegmentSampler>(ds, sc, K, P);
-    data::Batch b;
-    b.Resize(1, K, P, ds.obs_dim, ds.act_dim);
-    sampler->WritePrompt(di, 0, nullptr, &b);
-    const int S = ds.obs_dim;
-    for (int k = 0; k < P && !j.stats.mean.empty(); ++k)
-      if (b.prompt_mask[k] > 0)
-        for (int d = 0; d < S; ++d)
-          b.prompt_states[k * S + d] = (b.prompt_states[k * S + d] - j.stats.mean[d]) / j.stats.std[d];
-    j.p_states = b.prompt_states, j.p_actions = b.prompt_actions, j.p_rtg = b.prompt_rtg;
-    j.p_mask = b.prompt_mask, j.p_time = b.prompt_timesteps;
-  }
-}
 
 torch::Tensor FromVec(std::vector<float>& x, std::vector<int64_t> shape) {
   return torch::from_blob(x.data(), shape, torch::kFloat);
@@ -457,7 +344,7 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   const bool was_training = v.model->is_training();
   v.model->eval();
   const envs::Family& f = FamilyOf(v.family);
-  std::vector<Job> jobs = SelectJobs(v, f, opt.split);
+  std::vector<Job> jobs = SelectTasks(v, f, opt.split);
   PreparePrompts(v, prompt_data, jobs);
   EvalResult r;
   r.family = v.family, r.method = v.method.name, r.split = opt.split, r.step = v.step;
@@ -474,15 +361,7 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   // eq. 14 voted mask for unseen tasks (one shared mask group).
   std::vector<uint64_t> voted;
   const bool any_unseen = std::any_of(jobs.begin(), jobs.end(), [](const Job& j) { return j.group < 0; });
-  if (v.method.masked && any_unseen) {
-    voted = masks::VoteMask(*v.masks, v.cfg.masks.unseen_threshold);
-    const int64_t on = masks::CountBits(voted.data(), 0, v.masks->size());
-    r.voted_density = static_cast<double>(on) / std::max<int64_t>(1, v.masks->size());
-    HARMODT_REQUIRE(on > 0,
-                    "masks.unseen_threshold {} keeps no entry with {} trained tasks; HINT: evaluate with "
-                    "--unseen-threshold below {}",
-                    v.cfg.masks.unseen_threshold, v.masks->num_tasks(), v.masks->num_tasks());
-  }
+  if (v.method.masked && any_unseen) voted = VotedMask(v, &r.voted_density);
   // The body of mask group g: theta * M_g (trained task g), theta * M_vote (g = -1) or theta.
   auto body_of = [&](int g) {
     const uint64_t* row = !v.method.masked ? nullptr : g >= 0 ? v.masks->row(g) : voted.data();
@@ -493,9 +372,7 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   for (size_t k = 0; k < jobs.size(); ++k)
     for (uint64_t s : opt.seeds)
       for (int e = 0; e < opt.episodes; ++e) {
-        const uint64_t es =
-            core::DeriveSeed(core::DeriveSeed(s, core::kTagEval, jobs[k].family_index), core::kTagEval, e);
-        all_rows.push_back({static_cast<int>(k), e, s, es});
+        all_rows.push_back({static_cast<int>(k), e, s, core::EvalEpisodeSeed(s, jobs[k].family_index, e)});
       }
   const double target = opt.override_target ? opt.target_return : v.target_return;
   const int horizon = opt.max_steps > 0 ? opt.max_steps : f.eval.horizon;

@@ -5,6 +5,7 @@
 #include <png.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -73,7 +74,28 @@ struct Renderer::Impl {
   mjrContext context;
   mjvCamera camera;
   mjvOption option;
+  int hand = -1;             // "follow": the hand body
+  std::vector<int> objects;  // "follow": the bodies with joints outside the gripper
+  double distance = -1;      // "follow": the smoothed camera distance
+  void Follow(const mjData* d);
 };
+
+// The follow camera: lookat the midpoint of the hand and the objects' centroid; distance grows with
+// their separation (smoothed, so the view does not jump), clamped to the table's scale.
+void Renderer::Impl::Follow(const mjData* d) {
+  double c[3] = {0, 0, 0};
+  for (int b : objects)
+    for (int k = 0; k < 3; ++k) c[k] += d->xpos[3 * b + k] / objects.size();
+  double sep = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double h = d->xpos[3 * hand + k], o = objects.empty() ? h : c[k];
+    camera.lookat[k] = 0.5 * (h + o);
+    sep += (h - o) * (h - o);
+  }
+  const double want = std::clamp(1.6 * std::sqrt(sep) + 0.55, 0.6, 1.3);
+  distance = distance < 0 ? want : 0.85 * distance + 0.15 * want;
+  camera.distance = distance;
+}
 
 Renderer::Renderer(const mjModel* m, RenderConfig config) : impl_(new Impl) {
   Impl& r = *impl_;
@@ -95,8 +117,22 @@ Renderer::Renderer(const mjModel* m, RenderConfig config) : impl_(new Impl) {
   mjr_setBuffer(mjFB_OFFSCREEN, &r.context);
   mjv_defaultOption(&r.option);
   mjv_defaultCamera(&r.camera);
-  int cam = mj_name2id(r.model.get(), mjOBJ_CAMERA, config.camera.c_str());
-  if (cam >= 0) {
+  const mjModel* mm = r.model.get();
+  const int hand = mj_name2id(mm, mjOBJ_BODY, "hand");
+  std::string camera = config.camera;
+  if (camera == "auto") camera = hand >= 0 ? "follow" : "track";
+  const int cam = mj_name2id(mm, mjOBJ_CAMERA, camera.c_str());
+  if (camera == "follow" && hand >= 0) {
+    r.hand = hand;
+    for (int b = 1; b < mm->nbody; ++b) {  // bodies that move by a joint and are not the gripper
+      bool gripper = false;
+      for (int p = b; p > 0; p = mm->body_parentid[p]) gripper = gripper || p == hand;
+      if (!gripper && mm->body_jntnum[b] > 0) r.objects.push_back(b);
+    }
+    r.camera.type = mjCAMERA_FREE;
+    r.camera.azimuth = 125;  // from the front left of the table (the robot stands at -y)
+    r.camera.elevation = -28;
+  } else if (cam >= 0) {
     r.camera.type = mjCAMERA_FIXED;
     r.camera.fixedcamid = cam;
   } else {
@@ -116,6 +152,7 @@ Renderer::~Renderer() {
 Frame Renderer::Render(const mjData* d) {
   Impl& r = *impl_;
   mj_copyData(r.scratch.get(), r.model.get(), d);
+  if (r.hand >= 0) r.Follow(d);
   mjv_updateScene(r.model.get(), r.scratch.get(), &r.option, nullptr, &r.camera, mjCAT_ALL, &r.scene);
   mjrRect viewport = {0, 0, r.config.width, r.config.height};
   mjr_render(viewport, &r.scene, &r.context);
@@ -173,7 +210,7 @@ void EncodeVideo(const std::string& path, const std::vector<Frame>& frames, doub
 }
 
 Recording RecordEpisode(mujoco::MjEnv& env, Policy& policy, uint64_t seed, const RenderConfig& config,
-                        int max_steps, const std::function<void(int)>& on_step) {
+                        int max_steps, const std::function<void(int, const StepResult&)>& on_step) {
   Renderer renderer(env.model(), config);
   Recording rec;
   std::vector<float> obs = env.Reset(seed);
@@ -184,9 +221,9 @@ Recording RecordEpisode(mujoco::MjEnv& env, Policy& policy, uint64_t seed, const
     StepResult r = env.Step(policy.Act(obs));
     rec.ret += r.reward, ++rec.steps;
     rec.success = rec.success || r.info.success;
-    obs = std::move(r.obs);
     rec.frames.push_back(renderer.Render(env.data()));
-    if (on_step) on_step(t);
+    if (on_step) on_step(t, r);
+    obs = std::move(r.obs);
     if (r.terminated || r.truncated) break;
   }
   return rec;

@@ -12,9 +12,14 @@
 namespace harmodt::envs::render {
 
 struct RenderConfig {
-  int width = 480;               // pixels
-  int height = 320;              // pixels
-  std::string camera = "track";  // named model camera; a free camera on the model centre if absent
+  int width = 480;   // pixels
+  int height = 320;  // pixels
+  // "auto": "follow" for manipulation scenes (a body named "hand"), else the model camera "track".
+  // "follow": a free camera looking at the midpoint of the hand and the task's moving objects
+  // (bodies with joints, other than the gripper), from the front left and closer the nearer they
+  // are, so the gripper and a small object stay in view. Any other name: that model camera; a free
+  // camera on the model centre if absent.
+  std::string camera = "auto";
 };
 
 // An RGB frame, rows top to bottom: pixels [height, width, 3].
@@ -55,8 +60,8 @@ struct Recording {
 
 // Rolls out one episode of `env` (task already set) with `policy` from `seed`, rendering the
 // reset state and every step, for at most `max_steps` steps (0: the episode's horizon).
-// `on_step(t)` after step t, when set (progress).
+// `on_step(t, r)` after step t with its result, when set (progress; a learned policy's reward).
 Recording RecordEpisode(mujoco::MjEnv& env, Policy& policy, uint64_t seed, const RenderConfig& config,
-                        int max_steps = 0, const std::function<void(int)>& on_step = {});
+                        int max_steps = 0, const std::function<void(int, const StepResult&)>& on_step = {});
 
 }  // namespace harmodt::envs::render

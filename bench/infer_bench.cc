@@ -1,0 +1,88 @@
+// Deployment latency: one Act call (the next action of `batch` episodes stepping together) of an
+// exported policy in harmodt_infer (no LibTorch) against the LibTorch policy (eval/policy.h) on the
+// same weights, same task and same inputs, in the same process. The window is full (K = 20 steps
+// of context: 59 main tokens after a 15-token prompt), the steady state of an episode.
+// Untrained HarmoDT-F weights with 80% ERK masks, cheetah-vel (S = 20, A = 6); the small and paper
+// presets; batch 1 and 32. Threads: OMP_NUM_THREADS (set 1 for single-core latency).
+// Counters: us_per_action (time per call / batch) and, once per (impl, preset), the resident
+// memory the loaded policy added (rss_MB; LibTorch: the model, masks and the task's body; infer:
+// the parsed file), and the .hdtp size (file_MB).
+#include <benchmark/benchmark.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <random>
+
+#include "harmodt/core/threads.h"
+#include "harmodt/core/torch_setup.h"
+#include "harmodt/eval/export.h"
+#include "harmodt/eval/policy.h"
+#include "harmodt/infer/policy.h"
+#include "support.h"
+
+namespace {
+using namespace harmodt;
+
+double RssMB() {
+  std::ifstream in("/proc/self/statm");
+  long pages = 0, resident = 0;
+  in >> pages >> resident;
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1e6;
+}
+
+template <class P>
+void Run(benchmark::State& state, P& p, int batch, int S, int A) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> obs(size_t(batch) * S), act(size_t(batch) * A);
+  for (float& x : obs) x = u(rng);
+  std::vector<double> rew(batch, 0.5);
+  p.Reset(batch);
+  for (int t = 0; t < 25; ++t) p.Act(obs.data(), rew.data(), act.data());  // fill the K = 20 window
+  for (auto _ : state) {
+    p.Act(obs.data(), rew.data(), act.data());
+    benchmark::DoNotOptimize(act.data());
+  }
+  // batch * 1e-6 actions per iteration, as a rate inverted: microseconds per action.
+  state.counters["us_per_action"] = benchmark::Counter(
+      batch * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_Act(benchmark::State& state, const std::string& impl, const std::string& preset) {
+  const int batch = static_cast<int>(state.range(0));
+  const envs::Family& f = envs::FindFamily("cheetah-vel");
+  static const data::Dataset ds = bench::PromptData(f, 10);
+  const double rss0 = RssMB();
+  auto s = bench::MakeSetup(f, ds, preset, "harmodt-f");
+  const std::string task = ds.tasks[0].name;
+  if (impl == "torch") {
+    eval::Policy p(s->view, ds, task, batch);
+    state.counters["rss_MB"] = RssMB() - rss0;
+    Run(state, p, batch, f.obs_dim, f.act_dim);
+  } else {
+    const std::string bytes = infer::Serialize(eval::ExportPolicy(s->view, ds, task, "bench"));
+    s.reset();  // only the parsed file stays
+    const double rss1 = RssMB();
+    infer::Policy p(infer::Parse(bytes, "bench"), batch);
+    state.counters["rss_MB"] = RssMB() - rss1;
+    state.counters["file_MB"] = bytes.size() / 1e6;
+    Run(state, p, batch, f.obs_dim, f.act_dim);
+  }
+}
+
+BENCHMARK_CAPTURE(BM_Act, torch_small, "torch", "small")->Arg(1)->Arg(32)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Act, infer_small, "infer", "small")->Arg(1)->Arg(32)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Act, torch_paper, "torch", "paper")->Arg(1)->Arg(32)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Act, infer_paper, "infer", "paper")->Arg(1)->Arg(32)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  core::ConfigureMalloc();
+  const char* t = std::getenv("OMP_NUM_THREADS");
+  core::ConfigureTorch(t ? std::atoi(t) : 1);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

@@ -1,0 +1,51 @@
+// How a task is conditioned at inference, shared by the evaluator (evaluator.h), the stateful
+// policy (policy.h) and the exporter (export.h): which trained task or voted mask it uses, its MTDT
+// task id, its state statistics and its prompt (method-facts "Evaluation protocol").
+//   - A trained task uses its own mask M_i (masked methods), its id and its training statistics.
+//   - An unseen task (a test task not trained on) uses the voted mask of eq. 14, the id of the
+//     nearest trained task (by task parameters), and statistics from the prompt data (per_task).
+//   - The prompt is the task's held-out best-return episode of the prompt data, normalised with
+//     the task's statistics exactly as in training.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "harmodt/data/dataset.h"
+#include "harmodt/envs/env.h"
+#include "harmodt/run/snapshot.h"
+
+namespace harmodt::eval {
+
+struct TaskConditioning {
+  std::string name, split, conditioning;  // split "train" or "test"; "own-mask", "voted-mask" or "dense"
+  int family_index = 0;
+  int trained = -1;        // index into Snapshot::task_names, -1 for unseen tasks
+  int task_id = 0;         // MTDT task id (nearest trained task for unseen tasks)
+  int group = 0;           // mask group: trained index (masked methods), -1 voted mask, 0 unmasked
+  data::StateStats stats;  // empty = no normalisation
+  std::vector<float> p_states, p_actions, p_rtg, p_mask;  // [P, S] [P, A] [P] [P]
+  std::vector<int64_t> p_time;                            // [P]
+};
+
+// The environment family of a run (its `family` field, "mt50/<task>" included); UsageError when it
+// has none (synthetic data) or is not one of harmodt's families.
+const envs::Family& FamilyOf(const std::string& name);
+
+// The tasks of `split` ("train", "test" or "all") in evaluation order, without statistics and
+// prompts (PreparePrompts fills them).
+std::vector<TaskConditioning> SelectTasks(const run::Snapshot& v, const envs::Family& f,
+                                          const std::string& split);
+// The conditioning of one task by name (trained or a test task of the family); UsageError naming
+// the task and listing the choices when it is neither.
+TaskConditioning SelectTask(const run::Snapshot& v, const envs::Family& f, const std::string& task);
+
+// Fills each task's statistics and prompt from `prompt_data` (matched by task name).
+void PreparePrompts(const run::Snapshot& v, const data::Dataset& prompt_data,
+                    std::vector<TaskConditioning>& tasks);
+
+// The eq. 14 voted mask of a masked run at v.cfg.masks.unseen_threshold, and its density;
+// UsageError when it keeps no entry.
+std::vector<uint64_t> VotedMask(const run::Snapshot& v, double* density = nullptr);
+
+}  // namespace harmodt::eval

@@ -1,0 +1,128 @@
+#include "harmodt/eval/export.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "harmodt/core/rng.h"
+#include "harmodt/eval/conditioning.h"
+#include "harmodt/eval/policy.h"
+#include "harmodt/infer/policy.h"
+
+namespace harmodt::eval {
+namespace {
+
+infer::Array Dense(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat).contiguous();
+  infer::Array a;
+  a.shape = c.sizes().vec();
+  a.data.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+  return a;
+}
+
+torch::Tensor Blob(std::vector<float>& x, std::vector<int64_t> shape) {
+  return torch::from_blob(x.data(), shape, torch::kFloat);
+}
+
+}  // namespace
+
+infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prompt_data,
+                               const std::string& task, const std::string& source) {
+  torch::NoGradGuard ng;
+  const envs::Family& f = FamilyOf(v.family);
+  std::vector<TaskConditioning> one = {SelectTask(v, f, task)};
+  PreparePrompts(v, prompt_data, one);
+  const TaskConditioning& c = one[0];
+  const model::ModelConfig& m = v.cfg.model;
+  model::PromptDTImpl& net = *v.model;
+
+  infer::PolicyFile p;
+  p.layers = m.layers, p.heads = m.heads, p.embed = m.embed, p.context = m.context;
+  p.prompt_length = m.prompt_length, p.max_ep_len = m.max_ep_len;
+  p.obs_dim = net.obs_dim(), p.act_dim = net.act_dim(), p.task_embed_dim = m.task_embed_dim;
+  p.activation = m.activation, p.return_conditioning = m.return_conditioning;
+  p.family = v.family, p.task = c.name, p.method = v.method.name, p.conditioning = c.conditioning;
+  p.source = source, p.step = v.step, p.task_id = v.method.task_id ? c.task_id : -1;
+  p.return_scale = v.return_scale, p.target_return = v.target_return;
+  p.state_mean = c.stats.mean, p.state_std = c.stats.std;
+
+  // The body: theta * M (own or voted mask), or theta for unmasked methods.
+  std::vector<uint64_t> voted;
+  const uint64_t* row = nullptr;
+  if (v.method.masked) {
+    if (c.group < 0) voted = VotedMask(v, &p.density);
+    row = c.group >= 0 ? v.masks->row(c.group) : voted.data();
+    if (c.group >= 0)
+      p.density = static_cast<double>(masks::CountBits(row, 0, v.masks->size())) / v.masks->size();
+  }
+  const std::vector<torch::Tensor> body = v.set ? v.set->Masked(row) : std::vector<torch::Tensor>{};
+  const std::vector<model::NamedParam>& bp = net.BodyParams();
+  for (size_t i = 0; i < bp.size(); ++i) {
+    const torch::Tensor t = body.empty() ? bp[i].tensor : body[i];
+    infer::Array a = Dense(t);
+    if (bp[i].is_block_weight) a = infer::CompactMatrix(std::move(a.data), a.shape[0], a.shape[1]);
+    p.arrays[bp[i].name] = std::move(a);
+  }
+  // The dense parameters inference reads (the prompt's own embeddings live on in the cache below).
+  for (const model::NamedParam& np : net.AllParams()) {
+    if (p.arrays.count(np.name) || np.name.rfind("prompt_embed", 0) == 0) continue;
+    if (np.name == "task_embed.weight")
+      p.arrays["task_embed"] = Dense(np.tensor[c.task_id]);
+    else
+      p.arrays[np.name] = Dense(np.tensor);
+  }
+  // The prompt's keys and values, computed once with the task's body (PromptDTImpl::EncodePrompt).
+  if (m.prompt_length > 0) {
+    TaskConditioning pc = c;
+    const int P = m.prompt_length, S = p.obs_dim, A = p.act_dim;
+    model::TensorBatch tb;
+    tb.prompt_states = Blob(pc.p_states, {1, P, S});
+    tb.prompt_actions = Blob(pc.p_actions, {1, P, A});
+    tb.prompt_rtg = Blob(pc.p_rtg, {1, P, 1});
+    tb.prompt_mask = Blob(pc.p_mask, {1, P});
+    tb.prompt_timesteps = torch::from_blob(pc.p_time.data(), {1, P}, torch::kLong);
+    const model::KVCache cache = net.EncodePrompt(tb, body.empty() ? nullptr : &body);
+    for (size_t l = 0; l < cache.k.size(); ++l) {
+      p.arrays["prompt.k." + std::to_string(l)] = Dense(cache.k[l][0]);
+      p.arrays["prompt.v." + std::to_string(l)] = Dense(cache.v[l][0]);
+    }
+    p.arrays["prompt.key_valid"] = Dense((cache.key_bias.view({-1}) == 0).to(torch::kFloat));
+    p.prompt_tokens = 3 * P;
+  }
+  return p;
+}
+
+double VerifyExport(const run::Snapshot& v, const data::Dataset& prompt_data, const infer::PolicyFile& file,
+                    int steps, int batch) {
+  const envs::Family& f = FamilyOf(v.family);
+  const int fi = f.TaskIndex(file.task), S = f.obs_dim, A = f.act_dim;
+  Policy p(v, prompt_data, file.task, batch);
+  infer::Policy q(file, batch);
+  std::vector<std::unique_ptr<envs::Env>> env;
+  std::vector<float> obs(size_t(batch) * S), a(size_t(batch) * A), b(size_t(batch) * A);
+  std::vector<double> rew(batch, 0.0);
+  std::vector<int> restarts(batch, 0);
+  for (int i = 0; i < batch; ++i) {
+    env.push_back(f.make(fi));
+    const std::vector<float> o = env[i]->Reset(core::EvalEpisodeSeed(0, fi, i));
+    std::copy(o.begin(), o.end(), obs.begin() + size_t(i) * S);
+  }
+  double d = 0;
+  for (int t = 0; t < steps; ++t) {
+    p.Act(obs.data(), rew.data(), a.data());
+    q.Act(obs.data(), rew.data(), b.data());
+    for (size_t k = 0; k < a.size(); ++k) d = std::max(d, static_cast<double>(std::fabs(a[k] - b[k])));
+    for (int i = 0; i < batch; ++i) {
+      envs::StepResult r =
+          env[i]->Step(std::vector<float>(a.begin() + size_t(i) * A, a.begin() + size_t(i + 1) * A));
+      if (r.terminated || r.truncated)
+        r.obs = env[i]->Reset(core::EvalEpisodeSeed(0, fi, i + batch * ++restarts[i]));
+      std::copy(r.obs.begin(), r.obs.end(), obs.begin() + size_t(i) * S);
+      rew[i] = r.reward;
+    }
+  }
+  return d;
+}
+
+}  // namespace harmodt::eval

@@ -1,0 +1,26 @@
+// `harmodt export`: one task's policy of a trained run as a self-contained file for harmodt_infer
+// (infer/policy_file.h, docs/export.md): the body theta * M_i (whole masked rows and columns of the
+// block matrices dropped), the dense embeddings and head, the task's state statistics, return scale
+// and target, and the prompt's keys and values per layer computed once here.
+#pragma once
+#include <string>
+
+#include "harmodt/data/dataset.h"
+#include "harmodt/infer/policy_file.h"
+#include "harmodt/run/snapshot.h"
+
+namespace harmodt::eval {
+
+// The policy of `task` (trained: its own mask; unseen test task: the voted mask of eq. 14) with its
+// prompt from `prompt_data`. `source` names the checkpoint in the file. UsageError for an unknown task.
+infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prompt_data,
+                               const std::string& task, const std::string& source);
+
+// The largest |a_infer - a_torch| over `steps` steps of `batch` episodes of `file`'s task: the run's
+// LibTorch policy (eval::Policy) acts in the environment from the evaluator's episode seeds, and
+// harmodt_infer acts on the same observations and rewards (an episode that ends restarts; both
+// policies keep their window). What `harmodt export --verify` reports.
+double VerifyExport(const run::Snapshot& v, const data::Dataset& prompt_data, const infer::PolicyFile& file,
+                    int steps, int batch = 1);
+
+}  // namespace harmodt::eval

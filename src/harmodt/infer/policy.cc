@@ -1,0 +1,264 @@
+#include "harmodt/infer/policy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+extern "C" void sgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+                       const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
+                       const float* beta, float* c, const int* ldc);
+
+namespace harmodt::infer {
+namespace {
+
+constexpr float kEps = 1e-5f;  // the model's LayerNorm epsilon
+
+std::string Shape(const std::vector<int64_t>& s) {
+  std::string o = "[";
+  for (size_t i = 0; i < s.size(); ++i) o += (i ? ", " : "") + std::to_string(s[i]);
+  return o + "]";
+}
+
+// The array `name` with shape `shape`; Error naming it otherwise.
+const Array& Need(const PolicyFile& f, const std::string& name, const std::vector<int64_t>& shape) {
+  const Array& a = f.Get(name);
+  if (a.shape != shape)
+    throw Error("policy file array '" + name + "' has shape " + Shape(a.shape) + ", the model needs " +
+                Shape(shape));
+  return a;
+}
+
+void LayerNorm(const float* x, int n, int D, const float* w, const float* b, float* y) {
+  for (int i = 0; i < n; ++i, x += D, y += D) {
+    double mean = 0, var = 0;
+    for (int d = 0; d < D; ++d) mean += x[d];
+    mean /= D;
+    for (int d = 0; d < D; ++d) var += (x[d] - mean) * (x[d] - mean);
+    const float m = static_cast<float>(mean), rstd = static_cast<float>(1.0 / std::sqrt(var / D + kEps));
+    for (int d = 0; d < D; ++d) y[d] = (x[d] - m) * rstd * w[d] + b[d];
+  }
+}
+
+}  // namespace
+
+Policy::Policy(PolicyFile file, int batch) : f_(std::move(file)) {
+  const PolicyFile& f = f_;
+  if (f.layers < 1 || f.heads < 1 || f.embed < 1 || f.embed % f.heads != 0 || f.context < 1 ||
+      f.max_ep_len < 1 || f.obs_dim < 1 || f.act_dim < 1 || f.task_embed_dim < 0 || f.prompt_tokens < 0 ||
+      !(f.return_scale > 0))
+    throw Error("policy file '" + f.source + "' has an invalid model shape");
+  if (f.activation != "relu" && f.activation != "gelu")
+    throw Error("policy file: unknown activation '" + f.activation + "' (relu or gelu)");
+  D_ = f.embed, H_ = f.heads, hd_ = D_ / H_, Tp_ = f.prompt_tokens;
+  const int64_t D = D_, S = f.obs_dim, A = f.act_dim;
+  auto lin = [&](const std::string& n, int64_t out, int64_t in) {
+    return Linear{&Need(f, n + ".weight", {out, in}), Need(f, n + ".bias", {out}).data.data()};
+  };
+  auto vec = [&](const std::string& n, int64_t size) { return Need(f, n, {size}).data.data(); };
+  state_ = lin("embed_state", D, S + f.task_embed_dim);
+  action_ = lin("embed_action", D, A);
+  head_ = lin("predict_action", A, D);
+  w_return_ = Need(f, "embed_return.weight", {D, 1}).data.data(), b_return_ = vec("embed_return.bias", D);
+  time_ = Need(f, "embed_timestep.weight", {f.max_ep_len, D}).data.data();
+  eln_w_ = vec("embed_ln.weight", D), eln_b_ = vec("embed_ln.bias", D);
+  lnf_w_ = vec("ln_f.weight", D), lnf_b_ = vec("ln_f.bias", D);
+  if (f.task_embed_dim > 0) task_row_ = vec("task_embed", f.task_embed_dim);
+  if (Tp_ > 0) key_valid_ = Need(f, "prompt.key_valid", {Tp_}).data;
+  for (int l = 0; l < f.layers; ++l) {
+    const std::string p = "h" + std::to_string(l) + ".";
+    Layer y{};
+    y.ln1_w = vec(p + "ln1.weight", D), y.ln1_b = vec(p + "ln1.bias", D);
+    y.ln2_w = vec(p + "ln2.weight", D), y.ln2_b = vec(p + "ln2.bias", D);
+    y.attn = lin(p + "attn.c_attn", 3 * D, D), y.proj = lin(p + "attn.c_proj", D, D);
+    y.fc = lin(p + "mlp.c_fc", 4 * D, D), y.fc2 = lin(p + "mlp.c_proj", D, 4 * D);
+    if (Tp_ > 0) {
+      y.pk = Need(f, "prompt.k." + std::to_string(l), {H_, Tp_, hd_}).data.data();
+      y.pv = Need(f, "prompt.v." + std::to_string(l), {H_, Tp_, hd_}).data.data();
+    }
+    layers_.push_back(y);
+  }
+  Reset(batch);
+}
+
+void Policy::Reset(int batch) {
+  if (batch < 0) throw Error("Policy::Reset: batch must be >= 0 (got " + std::to_string(batch) + ")");
+  if (batch > 0) B_ = batch;
+  if (B_ < 1) throw Error("Policy: batch must be >= 1");
+  const int K = f_.context;
+  s_.assign(size_t(B_) * K * f_.obs_dim, 0.0f);
+  a_.assign(size_t(B_) * K * f_.act_dim, 0.0f);
+  r_.assign(size_t(B_) * K, 0.0f);
+  tau_.assign(K, 0);
+  t_ = 0, L_ = 0;
+}
+
+void Policy::Act(const float* obs, const double* reward, float* action) {
+  const int K = f_.context, S = f_.obs_dim, A = f_.act_dim;
+  if (L_ == K) {  // slide the window by one step
+    for (int b = 0; b < B_; ++b) {
+      std::memmove(&s_[size_t(b) * K * S], &s_[(size_t(b) * K + 1) * S], sizeof(float) * (K - 1) * S);
+      std::memmove(&a_[size_t(b) * K * A], &a_[(size_t(b) * K + 1) * A], sizeof(float) * (K - 1) * A);
+      std::memmove(&r_[size_t(b) * K], &r_[size_t(b) * K + 1], sizeof(float) * (K - 1));
+    }
+    std::memmove(tau_.data(), tau_.data() + 1, sizeof(int) * (K - 1));
+    --L_;
+  }
+  const int k = L_++;
+  tau_[k] = std::min(t_, f_.max_ep_len - 1);
+  for (int b = 0; b < B_; ++b) {
+    float* s = &s_[(size_t(b) * K + k) * S];
+    const float* o = obs + size_t(b) * S;
+    for (int d = 0; d < S; ++d)
+      s[d] = f_.state_mean.empty() ? o[d] : (o[d] - f_.state_mean[d]) / f_.state_std[d];
+    float& r = r_[size_t(b) * K + k];
+    if (t_ == 0)
+      r = static_cast<float>(f_.target_return / f_.return_scale);
+    else  // the RTG falls by the previous step's reward / scale
+      r = static_cast<float>(r_[size_t(b) * K + k - 1] - (reward ? reward[b] : 0.0) / f_.return_scale);
+    std::fill_n(&a_[(size_t(b) * K + k) * A], A, 0.0f);  // a_t is not known yet (never attended to)
+  }
+  Forward(L_, action);
+  for (int b = 0; b < B_; ++b) std::copy_n(action + size_t(b) * A, A, &a_[(size_t(b) * K + k) * A]);
+  ++t_;
+}
+
+void Policy::Apply(const Linear& l, const float* x, int n, int in, int out, float* y) {
+  for (int i = 0; i < n; ++i) std::copy_n(l.b, out, y + size_t(i) * out);
+  const Array& w = *l.w;
+  const float one = 1, zero = 0;
+  if (w.rows.empty() && w.cols.empty()) {  // y += x W^T (row-major x [n, in], W [out, in])
+    sgemm_("T", "N", &out, &n, &in, &one, w.data.data(), &in, x, &in, &one, y, &out);
+    return;
+  }
+  const int kr = static_cast<int>(w.KeptRows()), kc = static_cast<int>(w.KeptCols());
+  const float* xc = x;
+  if (!w.cols.empty()) {  // gather the kept input columns
+    gather_.resize(size_t(n) * kc);
+    for (int i = 0; i < n; ++i)
+      for (int c = 0; c < kc; ++c) gather_[size_t(i) * kc + c] = x[size_t(i) * in + w.cols[c]];
+    xc = gather_.data();
+  }
+  tmp_.resize(size_t(n) * kr);
+  sgemm_("T", "N", &kr, &n, &kc, &one, w.data.data(), &kc, xc, &kc, &zero, tmp_.data(), &kr);
+  for (int i = 0; i < n; ++i)
+    for (int r = 0; r < kr; ++r)
+      y[size_t(i) * out + (w.rows.empty() ? r : w.rows[r])] += tmp_[size_t(i) * kr + r];
+}
+
+// softmax(q k^T / sqrt(hd)) v for row b's queries (all Tm, or only the last), over the valid prompt
+// keys and the causal main keys; y [Tq, D].
+void Policy::Attend(const Layer& ly, const float* qkv, int b, int Tm, bool last, float* y) {
+  const int D = D_, hd = hd_;
+  const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(hd)));
+  std::vector<float>& p = m_;  // scores of one query
+  p.resize(Tp_ + Tm);
+  const float* base = qkv + size_t(b) * Tm * 3 * D;
+  const int first = last ? Tm - 1 : 0;
+  for (int i = first; i < Tm; ++i) {
+    float* yi = y + size_t(i - first) * D;
+    for (int h = 0; h < H_; ++h) {
+      const float* q = base + size_t(i) * 3 * D + h * hd;
+      const float* pk = Tp_ > 0 ? ly.pk + size_t(h) * Tp_ * hd : nullptr;
+      const float* pv = Tp_ > 0 ? ly.pv + size_t(h) * Tp_ * hd : nullptr;
+      float mx = -INFINITY;
+      for (int j = 0; j < Tp_; ++j) {
+        if (key_valid_[j] == 0) continue;
+        float s = 0;
+        for (int c = 0; c < hd; ++c) s += q[c] * pk[size_t(j) * hd + c];
+        p[j] = s * scale, mx = std::max(mx, p[j]);
+      }
+      for (int j = 0; j <= i; ++j) {
+        const float* kj = base + size_t(j) * 3 * D + D + h * hd;
+        float s = 0;
+        for (int c = 0; c < hd; ++c) s += q[c] * kj[c];
+        p[Tp_ + j] = s * scale, mx = std::max(mx, p[Tp_ + j]);
+      }
+      double sum = 0;
+      for (int j = 0; j < Tp_; ++j)
+        if (key_valid_[j] != 0) sum += (p[j] = std::exp(p[j] - mx));
+      for (int j = 0; j <= i; ++j) sum += (p[Tp_ + j] = std::exp(p[Tp_ + j] - mx));
+      const float inv = static_cast<float>(1.0 / sum);
+      float* out = yi + h * hd;
+      std::fill_n(out, hd, 0.0f);
+      for (int j = 0; j < Tp_; ++j) {
+        if (key_valid_[j] == 0) continue;
+        const float w = p[j] * inv;
+        for (int c = 0; c < hd; ++c) out[c] += w * pv[size_t(j) * hd + c];
+      }
+      for (int j = 0; j <= i; ++j) {
+        const float w = p[Tp_ + j] * inv;
+        const float* vj = base + size_t(j) * 3 * D + 2 * D + h * hd;
+        for (int c = 0; c < hd; ++c) out[c] += w * vj[c];
+      }
+    }
+  }
+}
+
+void Policy::Forward(int L, float* action) {
+  const int K = f_.context, S = f_.obs_dim, A = f_.act_dim, D = D_, dz = f_.task_embed_dim;
+  const int Tm = 3 * L - 1, N = B_ * L;
+  // Embeddings of the window's steps: r, s, a tokens each plus the timestep's row, then LayerNorm.
+  sin_.resize(size_t(N) * (S + dz));
+  std::vector<float> as(size_t(N) * A);
+  for (int b = 0; b < B_; ++b)
+    for (int k = 0; k < L; ++k) {
+      float* si = &sin_[(size_t(b) * L + k) * (S + dz)];
+      std::copy_n(&s_[(size_t(b) * K + k) * S], S, si);
+      if (dz > 0) std::copy_n(task_row_, dz, si + S);
+      std::copy_n(&a_[(size_t(b) * K + k) * A], A, &as[(size_t(b) * L + k) * A]);
+    }
+  std::vector<float> se(size_t(N) * D), ae(size_t(N) * D);
+  Apply(state_, sin_.data(), N, S + dz, D, se.data());
+  Apply(action_, as.data(), N, A, D, ae.data());
+  x_.resize(size_t(B_) * Tm * D);
+  for (int b = 0; b < B_; ++b)
+    for (int k = 0; k < L; ++k) {
+      const float* time = time_ + size_t(tau_[k]) * D;
+      const float rtg = f_.return_conditioning ? r_[size_t(b) * K + k] : 0.0f;
+      float* xr = &x_[(size_t(b) * Tm + 3 * k) * D];
+      const size_t e = (size_t(b) * L + k) * D;
+      for (int d = 0; d < D; ++d) {
+        xr[d] = rtg * w_return_[d] + b_return_[d] + time[d];
+        xr[D + d] = se[e + d] + time[d];
+        if (k + 1 < L) xr[2 * D + d] = ae[e + d] + time[d];  // the last action token is dropped
+      }
+    }
+  LayerNorm(x_.data(), B_ * Tm, D, eln_w_, eln_b_, x_.data());
+
+  int rows = B_ * Tm;  // rows of x_: every token, then only each row's last state token
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    const Layer& ly = layers_[l];
+    const bool last = l + 1 == layers_.size();
+    h_.resize(size_t(rows) * D);
+    LayerNorm(x_.data(), rows, D, ly.ln1_w, ly.ln1_b, h_.data());
+    qkv_.resize(size_t(rows) * 3 * D);
+    Apply(ly.attn, h_.data(), rows, D, 3 * D, qkv_.data());
+    const int Tq = last ? 1 : Tm;
+    y_.resize(size_t(B_) * Tq * D);
+    for (int b = 0; b < B_; ++b) Attend(ly, qkv_.data(), b, Tm, last, &y_[size_t(b) * Tq * D]);
+    if (last) {  // keep each row's last token
+      for (int b = 0; b < B_; ++b)
+        std::memmove(&x_[size_t(b) * D], &x_[(size_t(b) * Tm + Tm - 1) * D], sizeof(float) * D);
+      rows = B_;
+    }
+    h_.resize(size_t(rows) * D);
+    Apply(ly.proj, y_.data(), rows, D, D, h_.data());
+    for (size_t i = 0; i < size_t(rows) * D; ++i) x_[i] += h_[i];
+    LayerNorm(x_.data(), rows, D, ly.ln2_w, ly.ln2_b, h_.data());
+    std::vector<float>& u = qkv_;  // [rows, 4D], reusing the qkv buffer
+    u.resize(size_t(rows) * 4 * D);
+    Apply(ly.fc, h_.data(), rows, D, 4 * D, u.data());
+    if (f_.activation == "gelu")
+      for (float& v : u) v = 0.5f * v * (1.0f + std::erf(v * static_cast<float>(M_SQRT1_2)));
+    else
+      for (float& v : u) v = v > 0 ? v : 0.0f;
+    Apply(ly.fc2, u.data(), rows, 4 * D, D, h_.data());
+    for (size_t i = 0; i < size_t(rows) * D; ++i) x_[i] += h_[i];
+  }
+  h_.resize(size_t(B_) * D);
+  LayerNorm(x_.data(), B_, D, lnf_w_, lnf_b_, h_.data());
+  Apply(head_, h_.data(), B_, D, A, action);
+  for (int i = 0; i < B_ * A; ++i) action[i] = std::tanh(action[i]);
+}
+
+}  // namespace harmodt::infer

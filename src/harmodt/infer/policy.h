@@ -1,0 +1,63 @@
+// harmodt_infer: an exported policy (.hdtp, policy_file.h) acting without LibTorch. The same
+// forward as PromptDTImpl::ActLast (model/prompt_dt.h) with the prompt's keys and values read from
+// the file: float32, BLAS sgemm for the linear layers, plain loops for attention and LayerNorm.
+//
+// Stateful, like the evaluator (eval/evaluator.h): Reset starts `batch` episodes, and each Act
+// call takes the rows' raw observations and the rewards of their previous actions and returns
+// their next actions. The policy keeps the last K steps (normalised states, actions, returns-to-go
+// starting at target / scale and falling by reward / scale, timesteps). All rows step together.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "harmodt/infer/policy_file.h"
+
+namespace harmodt::infer {
+
+class Policy {
+ public:
+  explicit Policy(PolicyFile file, int batch = 1);  // Error when the file's arrays do not fit its model
+  static Policy Load(const std::string& path, int batch = 1) { return Policy(ReadPolicyFile(path), batch); }
+
+  // Starts new episodes for `batch` rows (0 keeps the current count).
+  void Reset(int batch = 0);
+  // obs [batch, obs_dim] raw observations; reward [batch]: the reward each row got for its previous
+  // action (ignored on the first call after Reset; null = 0); action [batch, act_dim] out.
+  void Act(const float* obs, const double* reward, float* action);
+
+  int batch() const { return B_; }
+  int obs_dim() const { return f_.obs_dim; }
+  int act_dim() const { return f_.act_dim; }
+  int steps() const { return t_; }  // Act calls since Reset
+  // The return-to-go the next episodes start from, in the environment's units (default: the run's).
+  void set_target_return(double target) { f_.target_return = target; }
+  const PolicyFile& file() const { return f_; }
+
+ private:
+  struct Linear {  // y = x W^T + b with W's kept rows and columns (policy_file.h)
+    const Array* w = nullptr;
+    const float* b = nullptr;
+  };
+  struct Layer {
+    const float *ln1_w, *ln1_b, *ln2_w, *ln2_b;
+    Linear attn, proj, fc, fc2;
+    const float *pk = nullptr, *pv = nullptr;  // prompt keys and values [H, Tp, hd]
+  };
+  void Forward(int L, float* action);
+  void Apply(const Linear& l, const float* x, int n, int in, int out, float* y);
+  void Attend(const Layer& ly, const float* qkv, int b, int Tm, bool last, float* y);
+
+  PolicyFile f_;
+  int B_ = 0, t_ = 0, D_ = 0, H_ = 0, hd_ = 0, Tp_ = 0;
+  std::vector<Layer> layers_;
+  Linear state_, action_, head_;
+  const float *w_return_, *b_return_, *time_, *eln_w_, *eln_b_, *lnf_w_, *lnf_b_;
+  const float* task_row_ = nullptr;                              // MTDT task embedding [task_embed_dim]
+  std::vector<float> key_valid_;                                 // [Tp]: 1 for valid prompt tokens
+  std::vector<float> s_, a_, r_;                                 // the window: [B, K, S] [B, K, A] [B, K]
+  std::vector<int> tau_;                                         // [K] timesteps of the window's steps
+  int L_ = 0;                                                    // steps in the window
+  std::vector<float> x_, h_, qkv_, y_, m_, gather_, tmp_, sin_;  // work buffers
+};
+
+}  // namespace harmodt::infer
