@@ -60,7 +60,8 @@ find_library(HARMODT_BLAS NAMES blas REQUIRED)
 file(GLOB infer_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/harmodt/infer/*.cc)
 add_library(harmodt_infer STATIC ${infer_sources})
 target_include_directories(harmodt_infer PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src> $<INSTALL_INTERFACE:include>)
-target_compile_options(harmodt_infer PRIVATE ${HARMODT_WARNINGS})
+# Its loops are target clones (core/simd.h) that round like the scalar formula on every CPU.
+target_compile_options(harmodt_infer PRIVATE ${HARMODT_WARNINGS} -ffp-contract=off -fno-math-errno -Wno-psabi)
 target_link_libraries(harmodt_infer PRIVATE nlohmann_json::nlohmann_json PUBLIC ${HARMODT_BLAS})
 set_target_properties(harmodt_infer PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -166,9 +167,13 @@ if(HARMODT_BUILD_TESTS)
         target_include_directories(harmodt_${mod}_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/
         target_link_libraries(harmodt_${mod}_tests PRIVATE harmodt_nn GTest::gtest_main GTest::gmock)
         target_precompile_headers(harmodt_${mod}_tests REUSE_FROM harmodt_nn)
+        # The tests run `harmodt` from HARMODT_BIN and the other programs from the build folder,
+        # which is compiled in. gtest_discover_tests passes PROPERTIES on as name/value pairs, so
+        # an ENVIRONMENT list keeps only its first entry: HARMODT_BIN is the one entry.
+        target_compile_definitions(harmodt_${mod}_tests PRIVATE HARMODT_BUILD_DIR="${CMAKE_BINARY_DIR}")
         gtest_discover_tests(harmodt_${mod}_tests
           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-          PROPERTIES ENVIRONMENT "HARMODT_BIN=$<TARGET_FILE:harmodt>;HARMODT_DRIVE_POLICY=$<TARGET_FILE:drive_policy>;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE"
+          PROPERTIES ENVIRONMENT "HARMODT_BIN=$<TARGET_FILE:harmodt>"
           DISCOVERY_TIMEOUT 60)
       endif()
     endif()

@@ -4,14 +4,10 @@
 // of context: 59 main tokens after a 15-token prompt), the steady state of an episode.
 // Untrained HarmoDT-F weights with 80% ERK masks, cheetah-vel (S = 20, A = 6); the small and paper
 // presets; batch 1 and 32. Threads: OMP_NUM_THREADS (set 1 for single-core latency).
-// Counters: us_per_action (time per call / batch) and, once per (impl, preset), the resident
-// memory the loaded policy added (rss_MB; LibTorch: the model, masks and the task's body; infer:
-// the parsed file), and the .hdtp size (file_MB).
+// Counters: us_per_action (time per call / batch) and the .hdtp size (file_MB).
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
-#include <unistd.h>
 
-#include <fstream>
 #include <random>
 
 #include "harmodt/core/threads.h"
@@ -23,13 +19,6 @@
 
 namespace {
 using namespace harmodt;
-
-double RssMB() {
-  std::ifstream in("/proc/self/statm");
-  long pages = 0, resident = 0;
-  in >> pages >> resident;
-  return resident * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1e6;
-}
 
 template <class P>
 void Run(benchmark::State& state, P& p, int batch, int S, int A) {
@@ -53,19 +42,15 @@ void BM_Act(benchmark::State& state, const std::string& impl, const std::string&
   const int batch = static_cast<int>(state.range(0));
   const envs::Family& f = envs::FindFamily("cheetah-vel");
   static const data::Dataset ds = bench::PromptData(f, 10);
-  const double rss0 = RssMB();
   auto s = bench::MakeSetup(f, ds, preset, "harmodt-f");
   const std::string task = ds.tasks[0].name;
   if (impl == "torch") {
     eval::Policy p(s->view, ds, task, batch);
-    state.counters["rss_MB"] = RssMB() - rss0;
     Run(state, p, batch, f.obs_dim, f.act_dim);
   } else {
     const std::string bytes = infer::Serialize(eval::ExportPolicy(s->view, ds, task, "bench"));
     s.reset();  // only the parsed file stays
-    const double rss1 = RssMB();
     infer::Policy p(infer::Parse(bytes, "bench"), batch);
-    state.counters["rss_MB"] = RssMB() - rss1;
     state.counters["file_MB"] = bytes.size() / 1e6;
     Run(state, p, batch, f.obs_dim, f.act_dim);
   }

@@ -11,13 +11,14 @@
 #
 # Resumable: rerun the script and finished runs are skipped (also those committed under
 # results/mt10-study/runs by an earlier session), unfinished ones resume from their checkpoints
-# (train) or are re-evaluated (eval). The runs of session 4 used the binary of commit f74b104; later
+# (train) or are re-evaluated (eval). `stash` keeps unfinished runs in results/mt10-study/inprogress
+# across sessions (a new session has no $WORK); the data are collected again, bit-identical. The runs of session 4 used the binary of commit f74b104; later
 # commits do not change training or evaluation numerics (session 5 checked this for the issue 12
 # redesign: identical metrics and eval returns). Runs are started in the order of PHASES, JOBS at
 # a time with one thread each. Heavy files stay in $WORK; results/mt10-study gets the JSON files
 # and the report.
 #
-# Usage: scripts/exp_mt10_study.sh [BUILD] [all|data|ablation|table|sub|report]
+# Usage: scripts/exp_mt10_study.sh [BUILD] [all|data|ablation|table|sub|report|stash]
 #   env: STEPS (30000), SEEDS ("0 1 2"), JOBS (2), WORK (runs/mt10-study).
 set -euo pipefail
 BUILD=${1:-build}
@@ -58,6 +59,12 @@ job() {
   if [ ! -f "$dir/eval.json" ] && [ -f "$committed/eval.json" ]; then  # finished in an earlier session
     echo "done $dir (committed in $committed)"
     return 0
+  fi
+  local stashed="$RES/inprogress/${dir#"$WORK"/}"
+  if [ ! -d "$dir" ] && [ -f "$stashed/checkpoint" ]; then  # stashed by an earlier session (stash)
+    mkdir -p "$(dirname "$dir")"
+    cp -r "$stashed" "$dir"
+    echo "resuming $dir from $stashed (step $(tail -1 "$dir/metrics.jsonl" | grep -o '"step":[0-9]*'))"
   fi
   if [ ! -f "$dir/eval.json" ]; then
     mkdir -p "$(dirname "$dir")"
@@ -129,6 +136,22 @@ report() {
   "$BIN" report "${dirs[@]}" --out "$RES/report" --title "harmodt: MT10 study (issue 11) at the 2-core scale"
 }
 
+# stash: the unfinished runs (checkpoint, config, metrics) into $RES/inprogress, to be committed at
+# the end of a session; a session starts from a fresh checkout, without $WORK, and job() resumes
+# from the stash. Runs that finished are removed from the stash.
+stash() {
+  rm -rf "$RES/inprogress"
+  for d in "$WORK"/near/* "$WORK"/sub/*; do
+    [ -d "$d" ] && [ -f "$d/checkpoint" ] && [ ! -f "$d/eval.json" ] || continue
+    local dst="$RES/inprogress/${d#"$WORK"/}"
+    mkdir -p "$dst"
+    cp "$d"/{checkpoint,config.json,metrics.jsonl} "$dst/"
+    for f in eval_history.jsonl checkpoint.best; do [ -f "$d/$f" ] && cp "$d/$f" "$dst/"; done
+    echo "stashed $d at $(tail -1 "$d/metrics.jsonl" | grep -o '"step":[0-9]*')"
+  done
+  return 0
+}
+
 case "$WHAT" in
   all) data; { jobs_ablation; jobs_table; jobs_sub; } | run_jobs; report ;;
   data) data ;;
@@ -136,5 +159,6 @@ case "$WHAT" in
   table) data; jobs_table | run_jobs ;;
   sub) data; jobs_sub | run_jobs ;;
   report) report ;;
+  stash) stash ;;
   *) echo "unknown target '$WHAT' (all|data|ablation|table|sub|report)" >&2; exit 2 ;;
 esac

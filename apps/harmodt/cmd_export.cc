@@ -22,8 +22,9 @@ struct ExportArgs {
   int verify = 0;
 };
 
-// The policy of `a.task` of run folder `a.dir`, with its prompt data, checkpoint and vote threshold.
-infer::PolicyFile FromRun(const ExportArgs& a) {
+// The policy of `a.task` of run folder `a.dir`, with its prompt data, checkpoint and vote threshold;
+// with a.verify > 0 also the largest action difference over that many steps (eval::VerifyExport).
+infer::PolicyFile FromRun(const ExportArgs& a, double* verified = nullptr) {
   HARMODT_REQUIRE(a.unseen_threshold < 0 || a.unseen_fraction < 0,
                   "--unseen-threshold and --unseen-fraction: give one of them");
   HARMODT_REQUIRE(a.unseen_fraction < 1,
@@ -42,19 +43,13 @@ infer::PolicyFile FromRun(const ExportArgs& a) {
   const data::Dataset ds = data::ReadHdf5(data_path);
   const std::string src = std::filesystem::is_directory(ckpt) ? ckpt + "/checkpoint" : ckpt;
   infer::PolicyFile p = eval::ExportPolicy(view, ds, a.task, src);
-  if (a.verify > 0) {
-    const double d = eval::VerifyExport(view, ds, p, a.verify);
-    std::printf("  verified: max |a_infer - a_libtorch| = %.3g over %d steps%s\n", d, a.verify,
-                d <= 1e-5 ? "" : " (above the 1e-5 bound)");
-    if (d > 1e-5)
-      throw core::CommandFailed(
-          fmt::format("export --verify: the exported policy differs from the run's by {:.3g}", d));
-  }
+  if (a.verify > 0 && verified) *verified = eval::VerifyExport(view, ds, p, a.verify);
   return p;
 }
 
 void RunExport(const ExportArgs& a) {
-  const infer::PolicyFile p = FromRun(a);
+  double diff = 0;
+  const infer::PolicyFile p = FromRun(a, &diff);
   const std::string bytes = infer::Serialize(p);
   infer::Policy check(infer::Parse(bytes, a.out));  // what harmodt_infer will read
   core::WriteFileAtomic(a.out, [&](std::ostream& o) { o.write(bytes.data(), bytes.size()); });
@@ -75,6 +70,13 @@ void RunExport(const ExportArgs& a) {
       static_cast<long long>(kept), static_cast<long long>(full));
   std::printf("  %.2f MB (checkpoint %s: %.2f MB)\n", bytes.size() / 1e6, p.source.c_str(),
               std::filesystem::file_size(p.source) / 1e6);
+  if (a.verify > 0) {
+    std::printf("  verified: max |a_infer - a_libtorch| = %.3g over %d steps in the environment%s\n", diff,
+                a.verify, diff <= 1e-5 ? "" : " (above the 1e-5 bound)");
+    if (diff > 1e-5)
+      throw core::CommandFailed(
+          fmt::format("export --verify: the exported policy differs from the run's by {:.3g}", diff));
+  }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 #include "harmodt/core/rng.h"
@@ -304,24 +305,44 @@ TEST(Infer, CApi) {
 // does not have is refused (exit 2) naming it and the choices.
 TEST(Infer, ExportCommandAndExample) {
   const std::string dir = F().dirs["harmodt-f"], out = dir + "/vel-02.hdtp";
-  auto r = testing::RunCli("export " + dir + " --task vel-02 --prompt-data " + F().prompts + " --out " + out);
+  auto r = testing::RunCli("export " + dir + " --task vel-02 --prompt-data " + F().prompts + " --out " + out +
+                           " --verify 250");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("voted-mask"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("verified: max |a_infer - a_libtorch| = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("over 250 steps in the environment\n"), std::string::npos) << r.out;  // within 1e-5
   auto bad = testing::RunCli("export " + dir + " --task vel-99 --out " + dir + "/x.hdtp");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find("--task 'vel-99': the run has no such task; trained: vel-00, vel-01, vel-03"),
             std::string::npos)
       << bad.out;
-  const char* ex = std::getenv("HARMODT_DRIVE_POLICY");
-  if (!ex) GTEST_SKIP() << "HARMODT_DRIVE_POLICY not set (run through ctest)";
+  // Rendering a learned policy: an exported file, a run folder (exported in memory) and eval's clips.
+  auto file = testing::RunCli("envs render --policy " + out + " --out " + dir + "/f.png --steps 4 --quiet");
+  ASSERT_EQ(file.code, 0) << file.out;
+  EXPECT_NE(file.out.find("harmodt-f policy (voted-mask, step 12) on cheetah-vel/vel-02"), std::string::npos)
+      << file.out;
+  EXPECT_NE(file.out.find("cheetah-vel/vel-02: 4 steps, return"), std::string::npos) << file.out;
+  auto from_run = testing::RunCli("envs render --policy " + dir + " --task vel-01 --out " + dir +
+                                  "/r.png --steps 3 --quiet");
+  ASSERT_EQ(from_run.code, 0) << from_run.out;
+  EXPECT_NE(from_run.out.find("cheetah-vel/vel-01: 3 steps"), std::string::npos) << from_run.out;
+  EXPECT_EQ(testing::RunCli("envs render --policy " + dir + " --out " + dir + "/r.png").code,
+            2);  // no --task
+  auto clips = testing::RunCli("eval " + dir + " --episodes 1 --max-steps 3 --threads 1 --quiet --out " +
+                               dir + "/e.json --render-dir " + dir + "/clips");
+  ASSERT_EQ(clips.code, 0) << clips.out;
+  for (const char* t : {"vel-00", "vel-01", "vel-03"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/clips/" + t + ".gif")) << t << "\n" << clips.out;
+
+  const std::string ex = std::string(HARMODT_BUILD_DIR) + "/drive_policy";
   const std::string log = dir + "/drive.log";
-  ASSERT_EQ(std::system((std::string(ex) + " " + out + " 1 > " + log + " 2>&1").c_str()), 0);
+  ASSERT_EQ(std::system((ex + " " + out + " 1 > " + log + " 2>&1").c_str()), 0);
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("harmodt-f on cheetah-vel/vel-02 (voted-mask)"), std::string::npos) << text;
   EXPECT_NE(text.find("episode 0: return"), std::string::npos) << text;
   std::ofstream(dir + "/junk.hdtp") << "junk";
-  const int rc = std::system((std::string(ex) + " " + dir + "/junk.hdtp > " + log + " 2>&1").c_str());
+  const int rc = std::system((ex + " " + dir + "/junk.hdtp > " + log + " 2>&1").c_str());
   EXPECT_EQ(WEXITSTATUS(rc), 2);
 }
 

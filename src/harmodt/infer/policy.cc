@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "harmodt/core/simd.h"
+
 extern "C" void sgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
                        const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
                        const float* beta, float* c, const int* ldc);
@@ -12,6 +14,18 @@ namespace harmodt::infer {
 namespace {
 
 constexpr float kEps = 1e-5f;  // the model's LayerNorm epsilon
+
+// Row-major products on sgemm (column-major), with leading dimensions (row strides) lda, ldb, ldc:
+// C [M, N] = alpha A [M, K] B [N, K]^T + beta C, and C = A [M, K] B [K, N] + beta C.
+void GemmNT(int M, int N, int K, float alpha, const float* A, int lda, const float* B, int ldb, float beta,
+            float* C, int ldc) {
+  sgemm_("T", "N", &N, &M, &K, &alpha, B, &ldb, A, &lda, &beta, C, &ldc);
+}
+void GemmNN(int M, int N, int K, const float* A, int lda, const float* B, int ldb, float beta, float* C,
+            int ldc) {
+  const float one = 1;
+  sgemm_("N", "N", &N, &M, &K, &one, B, &ldb, A, &lda, &beta, C, &ldc);
+}
 
 std::string Shape(const std::vector<int64_t>& s) {
   std::string o = "[";
@@ -28,14 +42,26 @@ const Array& Need(const PolicyFile& f, const std::string& name, const std::vecto
   return a;
 }
 
-void LayerNorm(const float* x, int n, int D, const float* w, const float* b, float* y) {
+// The hot loops, built for AVX-512, AVX2 and the baseline (core/simd.h; -ffp-contract=off keeps
+// every version's rounding). Sums over a row run in 16 lanes, so they vectorise.
+HARMODT_CLONES float Sum16(const float* x, int n) {
+  float acc[16] = {0};
+  int d = 0;
+  for (; d + 16 <= n; d += 16)
+    for (int k = 0; k < 16; ++k) acc[k] += x[d + k];
+  float s = 0;
+  for (; d < n; ++d) s += x[d];
+  for (int k = 0; k < 16; ++k) s += acc[k];
+  return s;
+}
+
+HARMODT_CLONES void LayerNorm(const float* x, int n, int D, const float* w, const float* b, float* y) {
+  std::vector<float> c(D);
   for (int i = 0; i < n; ++i, x += D, y += D) {
-    double mean = 0, var = 0;
-    for (int d = 0; d < D; ++d) mean += x[d];
-    mean /= D;
-    for (int d = 0; d < D; ++d) var += (x[d] - mean) * (x[d] - mean);
-    const float m = static_cast<float>(mean), rstd = static_cast<float>(1.0 / std::sqrt(var / D + kEps));
-    for (int d = 0; d < D; ++d) y[d] = (x[d] - m) * rstd * w[d] + b[d];
+    const float mean = Sum16(x, D) / D;
+    for (int d = 0; d < D; ++d) c[d] = (x[d] - mean) * (x[d] - mean);
+    const float rstd = 1.0f / std::sqrt(Sum16(c.data(), D) / D + kEps);
+    for (int d = 0; d < D; ++d) y[d] = (x[d] - mean) * rstd * w[d] + b[d];
   }
 }
 
@@ -52,7 +78,8 @@ Policy::Policy(PolicyFile file, int batch) : f_(std::move(file)) {
   D_ = f.embed, H_ = f.heads, hd_ = D_ / H_, Tp_ = f.prompt_tokens;
   const int64_t D = D_, S = f.obs_dim, A = f.act_dim;
   auto lin = [&](const std::string& n, int64_t out, int64_t in) {
-    return Linear{&Need(f, n + ".weight", {out, in}), Need(f, n + ".bias", {out}).data.data()};
+    Need(f, n + ".weight", {out, in});
+    return MakeLinear(f_.arrays.at(n + ".weight"), Need(f, n + ".bias", {out}).data.data());
   };
   auto vec = [&](const std::string& n, int64_t size) { return Need(f, n, {size}).data.data(); };
   state_ = lin("embed_state", D, S + f.task_embed_dim);
@@ -122,75 +149,74 @@ void Policy::Act(const float* obs, const double* reward, float* action) {
   ++t_;
 }
 
+Policy::Linear Policy::MakeLinear(Array& w, const float* b) {
+  Linear l;
+  l.rows = w.rows, l.cols = w.cols, l.b = b;
+  l.kr = static_cast<int>(w.KeptRows()), l.kc = static_cast<int>(w.KeptCols());
+  l.wt.resize(size_t(l.kr) * l.kc);
+  for (int r = 0; r < l.kr; ++r)
+    for (int c = 0; c < l.kc; ++c) l.wt[size_t(c) * l.kr + r] = w.data[size_t(r) * l.kc + c];
+  std::vector<float>().swap(w.data);
+  return l;
+}
+
 void Policy::Apply(const Linear& l, const float* x, int n, int in, int out, float* y) {
   for (int i = 0; i < n; ++i) std::copy_n(l.b, out, y + size_t(i) * out);
-  const Array& w = *l.w;
-  const float one = 1, zero = 0;
-  if (w.rows.empty() && w.cols.empty()) {  // y += x W^T (row-major x [n, in], W [out, in])
-    sgemm_("T", "N", &out, &n, &in, &one, w.data.data(), &in, x, &in, &one, y, &out);
+  if (l.rows.empty() && l.cols.empty()) {  // y += x W^T = x Wt (row-major x [n, in], Wt [in, out])
+    GemmNN(n, out, in, x, in, l.wt.data(), out, 1.0f, y, out);
     return;
   }
-  const int kr = static_cast<int>(w.KeptRows()), kc = static_cast<int>(w.KeptCols());
+  const int kr = l.kr, kc = l.kc;
   const float* xc = x;
-  if (!w.cols.empty()) {  // gather the kept input columns
+  if (!l.cols.empty()) {  // gather the kept input columns
     gather_.resize(size_t(n) * kc);
     for (int i = 0; i < n; ++i)
-      for (int c = 0; c < kc; ++c) gather_[size_t(i) * kc + c] = x[size_t(i) * in + w.cols[c]];
+      for (int c = 0; c < kc; ++c) gather_[size_t(i) * kc + c] = x[size_t(i) * in + l.cols[c]];
     xc = gather_.data();
   }
   tmp_.resize(size_t(n) * kr);
-  sgemm_("T", "N", &kr, &n, &kc, &one, w.data.data(), &kc, xc, &kc, &zero, tmp_.data(), &kr);
+  GemmNN(n, kr, kc, xc, kc, l.wt.data(), kr, 0.0f, tmp_.data(), kr);
   for (int i = 0; i < n; ++i)
     for (int r = 0; r < kr; ++r)
-      y[size_t(i) * out + (w.rows.empty() ? r : w.rows[r])] += tmp_[size_t(i) * kr + r];
+      y[size_t(i) * out + (l.rows.empty() ? r : l.rows[r])] += tmp_[size_t(i) * kr + r];
 }
 
 // softmax(q k^T / sqrt(hd)) v for row b's queries (all Tm, or only the last), over the valid prompt
-// keys and the causal main keys; y [Tq, D].
+// keys and the causal main keys, per head: scores and outputs by sgemm, the softmax in a loop; y [Tq, D].
 void Policy::Attend(const Layer& ly, const float* qkv, int b, int Tm, bool last, float* y) {
-  const int D = D_, hd = hd_;
+  const int D = D_, hd = hd_, ld = 3 * D, Tp = Tp_;
+  const int first = last ? Tm - 1 : 0, Tq = Tm - first;
   const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(hd)));
-  std::vector<float>& p = m_;  // scores of one query
-  p.resize(Tp_ + Tm);
-  const float* base = qkv + size_t(b) * Tm * 3 * D;
-  const int first = last ? Tm - 1 : 0;
-  for (int i = first; i < Tm; ++i) {
-    float* yi = y + size_t(i - first) * D;
-    for (int h = 0; h < H_; ++h) {
-      const float* q = base + size_t(i) * 3 * D + h * hd;
-      const float* pk = Tp_ > 0 ? ly.pk + size_t(h) * Tp_ * hd : nullptr;
-      const float* pv = Tp_ > 0 ? ly.pv + size_t(h) * Tp_ * hd : nullptr;
+  const float* base = qkv + size_t(b) * Tm * ld;
+  std::vector<float>& sp = m_;   // [Tq, Tp] prompt scores, then probabilities
+  std::vector<float>& sm = kt_;  // [Tq, Tm] main scores, then probabilities (0 above the diagonal)
+  sp.resize(size_t(Tq) * std::max(Tp, 1));
+  sm.resize(size_t(Tq) * Tm);
+  for (int h = 0; h < H_; ++h) {
+    const float* q = base + size_t(first) * ld + h * hd;  // [Tq, hd], row stride 3D
+    const float* k = base + D + h * hd;                   // [Tm, hd]
+    const float* v = base + 2 * D + h * hd;               // [Tm, hd]
+    if (Tp > 0) GemmNT(Tq, Tp, hd, scale, q, ld, ly.pk + size_t(h) * Tp * hd, hd, 0.0f, sp.data(), Tp);
+    GemmNT(Tq, Tm, hd, scale, q, ld, k, ld, 0.0f, sm.data(), Tm);
+    for (int r = 0; r < Tq; ++r) {
+      const int i = first + r;  // the query's position: keys 0..i of the main sequence
+      float* pp = sp.data() + size_t(r) * Tp;
+      float* pm = sm.data() + size_t(r) * Tm;
       float mx = -INFINITY;
-      for (int j = 0; j < Tp_; ++j) {
-        if (key_valid_[j] == 0) continue;
-        float s = 0;
-        for (int c = 0; c < hd; ++c) s += q[c] * pk[size_t(j) * hd + c];
-        p[j] = s * scale, mx = std::max(mx, p[j]);
-      }
-      for (int j = 0; j <= i; ++j) {
-        const float* kj = base + size_t(j) * 3 * D + D + h * hd;
-        float s = 0;
-        for (int c = 0; c < hd; ++c) s += q[c] * kj[c];
-        p[Tp_ + j] = s * scale, mx = std::max(mx, p[Tp_ + j]);
-      }
+      for (int j = 0; j < Tp; ++j)
+        if (key_valid_[j] != 0) mx = std::max(mx, pp[j]);
+      for (int j = 0; j <= i; ++j) mx = std::max(mx, pm[j]);
       double sum = 0;
-      for (int j = 0; j < Tp_; ++j)
-        if (key_valid_[j] != 0) sum += (p[j] = std::exp(p[j] - mx));
-      for (int j = 0; j <= i; ++j) sum += (p[Tp_ + j] = std::exp(p[Tp_ + j] - mx));
+      for (int j = 0; j < Tp; ++j) sum += (pp[j] = key_valid_[j] != 0 ? std::exp(pp[j] - mx) : 0.0f);
+      for (int j = 0; j <= i; ++j) sum += (pm[j] = std::exp(pm[j] - mx));
       const float inv = static_cast<float>(1.0 / sum);
-      float* out = yi + h * hd;
-      std::fill_n(out, hd, 0.0f);
-      for (int j = 0; j < Tp_; ++j) {
-        if (key_valid_[j] == 0) continue;
-        const float w = p[j] * inv;
-        for (int c = 0; c < hd; ++c) out[c] += w * pv[size_t(j) * hd + c];
-      }
-      for (int j = 0; j <= i; ++j) {
-        const float w = p[Tp_ + j] * inv;
-        const float* vj = base + size_t(j) * 3 * D + 2 * D + h * hd;
-        for (int c = 0; c < hd; ++c) out[c] += w * vj[c];
-      }
+      for (int j = 0; j < Tp; ++j) pp[j] *= inv;
+      for (int j = 0; j <= i; ++j) pm[j] *= inv;
+      std::fill(pm + i + 1, pm + Tm, 0.0f);
     }
+    float* out = y + h * hd;  // [Tq, hd], row stride D
+    GemmNN(Tq, hd, Tm, sm.data(), Tm, v, ld, 0.0f, out, D);
+    if (Tp > 0) GemmNN(Tq, hd, Tp, sp.data(), Tp, ly.pv + size_t(h) * Tp * hd, hd, 1.0f, out, D);
   }
 }
 

@@ -18,6 +18,9 @@ class Policy {
  public:
   explicit Policy(PolicyFile file, int batch = 1);  // Error when the file's arrays do not fit its model
   static Policy Load(const std::string& path, int batch = 1) { return Policy(ReadPolicyFile(path), batch); }
+  Policy(Policy&&) = default;  // the layers point into the file's arrays, which a move keeps in place
+  Policy(const Policy&) = delete;
+  Policy& operator=(const Policy&) = delete;
 
   // Starts new episodes for `batch` rows (0 keeps the current count).
   void Reset(int batch = 0);
@@ -31,11 +34,14 @@ class Policy {
   int steps() const { return t_; }  // Act calls since Reset
   // The return-to-go the next episodes start from, in the environment's units (default: the run's).
   void set_target_return(double target) { f_.target_return = target; }
+  // The file's header fields and arrays; the linear layers' weights have moved into the policy.
   const PolicyFile& file() const { return f_; }
 
  private:
-  struct Linear {  // y = x W^T + b with W's kept rows and columns (policy_file.h)
-    const Array* w = nullptr;
+  struct Linear {                     // y = x W^T + b with W's kept rows and columns (policy_file.h)
+    std::vector<int32_t> rows, cols;  // kept indices (empty = all)
+    int kr = 0, kc = 0;               // kept rows and columns
+    std::vector<float> wt;            // the kept block transposed, [kc, kr]: sgemm's faster layout
     const float* b = nullptr;
   };
   struct Layer {
@@ -46,18 +52,20 @@ class Policy {
   void Forward(int L, float* action);
   void Apply(const Linear& l, const float* x, int n, int in, int out, float* y);
   void Attend(const Layer& ly, const float* qkv, int b, int Tm, bool last, float* y);
+  // Moves weight `w` (its values then leave the file's array) into the transposed layout.
+  static Linear MakeLinear(Array& w, const float* b);
 
   PolicyFile f_;
   int B_ = 0, t_ = 0, D_ = 0, H_ = 0, hd_ = 0, Tp_ = 0;
   std::vector<Layer> layers_;
   Linear state_, action_, head_;
   const float *w_return_, *b_return_, *time_, *eln_w_, *eln_b_, *lnf_w_, *lnf_b_;
-  const float* task_row_ = nullptr;                              // MTDT task embedding [task_embed_dim]
-  std::vector<float> key_valid_;                                 // [Tp]: 1 for valid prompt tokens
-  std::vector<float> s_, a_, r_;                                 // the window: [B, K, S] [B, K, A] [B, K]
-  std::vector<int> tau_;                                         // [K] timesteps of the window's steps
-  int L_ = 0;                                                    // steps in the window
-  std::vector<float> x_, h_, qkv_, y_, m_, gather_, tmp_, sin_;  // work buffers
+  const float* task_row_ = nullptr;  // MTDT task embedding [task_embed_dim]
+  std::vector<float> key_valid_;     // [Tp]: 1 for valid prompt tokens
+  std::vector<float> s_, a_, r_;     // the window: [B, K, S] [B, K, A] [B, K]
+  std::vector<int> tau_;             // [K] timesteps of the window's steps
+  int L_ = 0;                        // steps in the window
+  std::vector<float> x_, h_, qkv_, y_, m_, kt_, gather_, tmp_, sin_;  // work buffers
 };
 
 }  // namespace harmodt::infer
