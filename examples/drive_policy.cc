@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   }
   const int episodes = argc > 2 ? std::atoi(argv[2]) : 3;
   const uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 0;
+  harmodt::infer::SetBlasThreads(1);  // one action is too small to split over threads
   try {
     harmodt::infer::Policy policy = harmodt::infer::Policy::Load(argv[1]);
     const harmodt::infer::PolicyFile& f = policy.file();

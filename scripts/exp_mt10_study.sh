@@ -146,7 +146,7 @@ stash() {
     local dst="$RES/inprogress/${d#"$WORK"/}"
     mkdir -p "$dst"
     cp "$d"/{checkpoint,config.json,metrics.jsonl} "$dst/"
-    for f in eval_history.jsonl checkpoint.best; do [ -f "$d/$f" ] && cp "$d/$f" "$dst/"; done
+    [ -f "$d/eval_history.jsonl" ] && cp "$d/eval_history.jsonl" "$dst/"  # not checkpoint.best: the study reads the history
     echo "stashed $d at $(tail -1 "$d/metrics.jsonl" | grep -o '"step":[0-9]*')"
   done
   return 0

@@ -295,6 +295,7 @@ TEST(Infer, CApi) {
   for (float a : act) EXPECT_LT(std::fabs(a), 1.0f);
   EXPECT_EQ(hdtp_act(p, nullptr, nullptr, act.data()), -1);
   EXPECT_NE(std::string(hdtp_last_error(p)).find("must not be NULL"), std::string::npos);
+  EXPECT_EQ(hdtp_set_blas_threads(1), 0);  // this build's BLAS is OpenBLAS
   EXPECT_EQ(hdtp_reset(p, -1), -1);
   EXPECT_EQ(hdtp_reset(p, 1), 0);
   EXPECT_EQ(hdtp_batch(p), 1);

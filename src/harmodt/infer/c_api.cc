@@ -60,5 +60,6 @@ int hdtp_set_target_return(hdtp_policy* p, double target) {
   return Guard(p, [&] { p->policy->set_target_return(target); });
 }
 const char* hdtp_last_error(const hdtp_policy* p) { return p ? p->error.c_str() : "null policy"; }
+int hdtp_set_blas_threads(int threads) { return harmodt::infer::SetBlasThreads(threads) ? 0 : -1; }
 
 }  // extern "C"

@@ -33,6 +33,8 @@ int hdtp_reset(hdtp_policy* p, int batch);
 int hdtp_act(hdtp_policy* p, const float* obs, const double* reward, float* action);
 int hdtp_set_target_return(hdtp_policy* p, double target);
 const char* hdtp_last_error(const hdtp_policy* p);
+/* Sets the process's BLAS threads (OpenBLAS; returns -1 with another BLAS). 1 suits one action. */
+int hdtp_set_blas_threads(int threads);
 
 #ifdef __cplusplus
 }

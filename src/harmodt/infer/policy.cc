@@ -10,7 +10,16 @@ extern "C" void sgemm_(const char* transa, const char* transb, const int* m, con
                        const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
                        const float* beta, float* c, const int* ldc);
 
+extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+
 namespace harmodt::infer {
+
+bool SetBlasThreads(int threads) {
+  if (!openblas_set_num_threads) return false;
+  openblas_set_num_threads(threads);
+  return true;
+}
+
 namespace {
 
 constexpr float kEps = 1e-5f;  // the model's LayerNorm epsilon

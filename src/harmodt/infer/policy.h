@@ -14,6 +14,11 @@
 
 namespace harmodt::infer {
 
+// Sets the BLAS threads of the process (OpenBLAS's openblas_set_num_threads; a no-op with another
+// BLAS). One action is too small to split: with the OpenMP default, two threads on a busy machine
+// made a 500-step episode 16x slower (docs/export.md). Returns false when the BLAS has no such call.
+bool SetBlasThreads(int threads);
+
 class Policy {
  public:
   explicit Policy(PolicyFile file, int batch = 1);  // Error when the file's arrays do not fit its model
