@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "act.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/rng.h"
 #include "harmodt/data/dataset.h"
@@ -366,8 +367,6 @@ void WriteDataset(const std::string& path, const py::dict& d) {
   data::WriteHdf5(path, ds);
 }
 
-using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
 // harmodt_infer's errors (a bad file, a bad call) as UsageError (ValueError), with their message.
 template <class F>
 auto Guard(F&& f) {
@@ -388,25 +387,7 @@ class PyExportedPolicy {
     Guard([&] { p_.Reset(batch ? *batch : 0); });
   }
 
-  FloatArray Act(const FloatArray& obs, const py::object& reward) {
-    const int B = p_.batch(), S = p_.obs_dim(), A = p_.act_dim();
-    const bool single = obs.ndim() == 1;
-    HARMODT_REQUIRE((single && B == 1 && obs.shape(0) == S) ||
-                        (obs.ndim() == 2 && obs.shape(0) == B && obs.shape(1) == S),
-                    "obs: expected shape ({},) or ({}, {}) for batch {}, got {} dims", S, B, S, B,
-                    obs.ndim());
-    std::vector<double> rew(B, 0.0);
-    if (!reward.is_none()) {
-      const DoubleArray r = DoubleArray::ensure(reward);
-      HARMODT_REQUIRE(r && r.size() == B, "reward: expected {} values (one per row), got {}", B,
-                      r ? r.size() : 0);
-      std::copy_n(r.data(), B, rew.begin());
-    }
-    FloatArray out = single ? FloatArray(A) : FloatArray(std::vector<py::ssize_t>{B, A});
-    py::gil_scoped_release nogil;
-    p_.Act(obs.data(), rew.data(), out.mutable_data());
-    return out;
-  }
+  FloatArray Act(const FloatArray& obs, const py::object& reward) { return python::Act(p_, obs, reward); }
 
   const infer::PolicyFile& file() const { return p_.file(); }
   int batch() const { return p_.batch(); }

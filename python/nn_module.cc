@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "act.h"
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/torch_setup.h"
@@ -31,7 +32,6 @@ using namespace harmodt;
 namespace {
 
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
-using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 nlohmann::json ToJson(const py::object& o) {
   return nlohmann::json::parse(py::module_::import("json").attr("dumps")(o).cast<std::string>());
@@ -67,25 +67,7 @@ class TorchPolicy {
   }
 
   FloatArray Act(const FloatArray& obs, const py::object& reward) {
-    const int B = policy_->batch(), S = policy_->obs_dim(), A = policy_->act_dim();
-    const bool single = obs.ndim() == 1;
-    HARMODT_REQUIRE((single && B == 1 && obs.shape(0) == S) ||
-                        (obs.ndim() == 2 && obs.shape(0) == B && obs.shape(1) == S),
-                    "obs: expected shape ({},) or ({}, {}) for batch {}, got {} dims", S, B, S, B,
-                    obs.ndim());
-    std::vector<double> rew(B, 0.0);
-    if (!reward.is_none()) {
-      const DoubleArray r = DoubleArray::ensure(reward);
-      HARMODT_REQUIRE(r && r.size() == B, "reward: expected {} values (one per row), got {}", B,
-                      r ? r.size() : 0);
-      std::copy_n(r.data(), B, rew.begin());
-    }
-    FloatArray out = single ? FloatArray(A) : FloatArray(std::vector<py::ssize_t>{B, A});
-    {
-      py::gil_scoped_release nogil;
-      policy_->Act(obs.data(), rew.data(), out.mutable_data());
-    }
-    return out;
+    return python::Act(*policy_, obs, reward);
   }
 
   int batch() const { return policy_->batch(); }
