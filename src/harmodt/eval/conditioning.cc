@@ -140,6 +140,20 @@ void PreparePrompts(const run::Snapshot& v, const data::Dataset& ds, std::vector
   }
 }
 
+TaskConditioning ConditionTask(const run::Snapshot& v, const data::Dataset& prompt_data,
+                               const std::string& task) {
+  std::vector<TaskConditioning> one = {SelectTask(v, FamilyOf(v.family), task)};
+  PreparePrompts(v, prompt_data, one);
+  return one[0];
+}
+
+std::vector<uint64_t> TaskMask(const run::Snapshot& v, const TaskConditioning& c) {
+  if (!v.method.masked) return {};
+  if (c.group < 0) return VotedMask(v);
+  const uint64_t* row = v.masks->row(c.group);
+  return std::vector<uint64_t>(row, row + v.masks->words_per_task());
+}
+
 std::vector<uint64_t> VotedMask(const run::Snapshot& v, double* density) {
   std::vector<uint64_t> voted = masks::VoteMask(*v.masks, v.cfg.masks.unseen_threshold);
   const int64_t on = masks::CountBits(voted.data(), 0, v.masks->size());

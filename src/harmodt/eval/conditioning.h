@@ -44,6 +44,14 @@ TaskConditioning SelectTask(const run::Snapshot& v, const envs::Family& f, const
 void PreparePrompts(const run::Snapshot& v, const data::Dataset& prompt_data,
                     std::vector<TaskConditioning>& tasks);
 
+// FamilyOf, SelectTask and PreparePrompts for one task: what a single-task policy starts from.
+TaskConditioning ConditionTask(const run::Snapshot& v, const data::Dataset& prompt_data,
+                               const std::string& task);
+
+// The packed mask a task acts with: its own row M_i, or the voted mask for an unseen task (empty
+// for unmasked methods).
+std::vector<uint64_t> TaskMask(const run::Snapshot& v, const TaskConditioning& c);
+
 // The eq. 14 voted mask of a masked run at v.cfg.masks.unseen_threshold, and its density;
 // UsageError when it keeps no entry.
 std::vector<uint64_t> VotedMask(const run::Snapshot& v, double* density = nullptr);

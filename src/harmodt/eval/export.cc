@@ -30,10 +30,7 @@ torch::Tensor Blob(std::vector<float>& x, std::vector<int64_t> shape) {
 infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prompt_data,
                                const std::string& task, const std::string& source) {
   torch::NoGradGuard ng;
-  const envs::Family& f = FamilyOf(v.family);
-  std::vector<TaskConditioning> one = {SelectTask(v, f, task)};
-  PreparePrompts(v, prompt_data, one);
-  const TaskConditioning& c = one[0];
+  TaskConditioning c = ConditionTask(v, prompt_data, task);  // not const: the prompt is wrapped below
   const model::ModelConfig& m = v.cfg.model;
   model::PromptDTImpl& net = *v.model;
 
@@ -48,15 +45,11 @@ infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prom
   p.state_mean = c.stats.mean, p.state_std = c.stats.std;
 
   // The body: theta * M (own or voted mask), or theta for unmasked methods.
-  std::vector<uint64_t> voted;
-  const uint64_t* row = nullptr;
-  if (v.method.masked) {
-    if (c.group < 0) voted = VotedMask(v, &p.density);
-    row = c.group >= 0 ? v.masks->row(c.group) : voted.data();
-    if (c.group >= 0)
-      p.density = static_cast<double>(masks::CountBits(row, 0, v.masks->size())) / v.masks->size();
-  }
-  const std::vector<torch::Tensor> body = v.set ? v.set->Masked(row) : std::vector<torch::Tensor>{};
+  const std::vector<uint64_t> mask = TaskMask(v, c);
+  if (!mask.empty())
+    p.density = static_cast<double>(masks::CountBits(mask.data(), 0, v.masks->size())) / v.masks->size();
+  const std::vector<torch::Tensor> body =
+      v.set ? v.set->Masked(mask.empty() ? nullptr : mask.data()) : std::vector<torch::Tensor>{};
   const std::vector<model::NamedParam>& bp = net.BodyParams();
   for (size_t i = 0; i < bp.size(); ++i) {
     const torch::Tensor t = body.empty() ? bp[i].tensor : body[i];
@@ -74,14 +67,13 @@ infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prom
   }
   // The prompt's keys and values, computed once with the task's body (PromptDTImpl::EncodePrompt).
   if (m.prompt_length > 0) {
-    TaskConditioning pc = c;
     const int P = m.prompt_length, S = p.obs_dim, A = p.act_dim;
     model::TensorBatch tb;
-    tb.prompt_states = Blob(pc.p_states, {1, P, S});
-    tb.prompt_actions = Blob(pc.p_actions, {1, P, A});
-    tb.prompt_rtg = Blob(pc.p_rtg, {1, P, 1});
-    tb.prompt_mask = Blob(pc.p_mask, {1, P});
-    tb.prompt_timesteps = torch::from_blob(pc.p_time.data(), {1, P}, torch::kLong);
+    tb.prompt_states = Blob(c.p_states, {1, P, S});
+    tb.prompt_actions = Blob(c.p_actions, {1, P, A});
+    tb.prompt_rtg = Blob(c.p_rtg, {1, P, 1});
+    tb.prompt_mask = Blob(c.p_mask, {1, P});
+    tb.prompt_timesteps = torch::from_blob(c.p_time.data(), {1, P}, torch::kLong);
     const model::KVCache cache = net.EncodePrompt(tb, body.empty() ? nullptr : &body);
     for (size_t l = 0; l < cache.k.size(); ++l) {
       p.arrays["prompt.k." + std::to_string(l)] = Dense(cache.k[l][0]);

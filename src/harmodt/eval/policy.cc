@@ -16,15 +16,8 @@ Policy::Policy(const run::Snapshot& v, const data::Dataset& prompt_data, const s
       K_(v.cfg.model.context),
       P_(v.cfg.model.prompt_length),
       target_(v.target_return) {
-  const envs::Family& f = FamilyOf(v.family);
-  std::vector<TaskConditioning> one = {SelectTask(v, f, task)};
-  PreparePrompts(v, prompt_data, one);
-  c_ = one[0];
-  if (v.method.masked) {
-    std::vector<uint64_t> voted;
-    if (c_.group < 0) voted = VotedMask(v);
-    body_ = v.set->Masked(c_.group >= 0 ? v.masks->row(c_.group) : voted.data());
-  }
+  c_ = ConditionTask(v, prompt_data, task);
+  if (v.method.masked) body_ = v.set->Masked(TaskMask(v, c_).data());
   Reset(batch);
 }
 

@@ -64,12 +64,13 @@ HARMODT_CLONES float Sum16(const float* x, int n) {
   return s;
 }
 
-HARMODT_CLONES void LayerNorm(const float* x, int n, int D, const float* w, const float* b, float* y) {
-  std::vector<float> c(D);
+// y = LayerNorm(x) over rows of D; `c` is scratch of D floats.
+HARMODT_CLONES void LayerNorm(const float* x, int n, int D, const float* w, const float* b, float* y,
+                              float* c) {
   for (int i = 0; i < n; ++i, x += D, y += D) {
     const float mean = Sum16(x, D) / D;
     for (int d = 0; d < D; ++d) c[d] = (x[d] - mean) * (x[d] - mean);
-    const float rstd = 1.0f / std::sqrt(Sum16(c.data(), D) / D + kEps);
+    const float rstd = 1.0f / std::sqrt(Sum16(c, D) / D + kEps);
     for (int d = 0; d < D; ++d) y[d] = (x[d] - mean) * rstd * w[d] + b[d];
   }
 }
@@ -198,7 +199,7 @@ void Policy::Attend(const Layer& ly, const float* qkv, int b, int Tm, bool last,
   const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(hd)));
   const float* base = qkv + size_t(b) * Tm * ld;
   std::vector<float>& sp = m_;   // [Tq, Tp] prompt scores, then probabilities
-  std::vector<float>& sm = kt_;  // [Tq, Tm] main scores, then probabilities (0 above the diagonal)
+  std::vector<float>& sm = sm_;  // [Tq, Tm] main scores, then probabilities (0 above the diagonal)
   sp.resize(size_t(Tq) * std::max(Tp, 1));
   sm.resize(size_t(Tq) * Tm);
   for (int h = 0; h < H_; ++h) {
@@ -232,9 +233,11 @@ void Policy::Attend(const Layer& ly, const float* qkv, int b, int Tm, bool last,
 void Policy::Forward(int L, float* action) {
   const int K = f_.context, S = f_.obs_dim, A = f_.act_dim, D = D_, dz = f_.task_embed_dim;
   const int Tm = 3 * L - 1, N = B_ * L;
+  ln_.resize(D);
   // Embeddings of the window's steps: r, s, a tokens each plus the timestep's row, then LayerNorm.
   sin_.resize(size_t(N) * (S + dz));
-  std::vector<float> as(size_t(N) * A);
+  std::vector<float>& as = as_;  // [N, A]
+  as.resize(size_t(N) * A);
   for (int b = 0; b < B_; ++b)
     for (int k = 0; k < L; ++k) {
       float* si = &sin_[(size_t(b) * L + k) * (S + dz)];
@@ -242,7 +245,8 @@ void Policy::Forward(int L, float* action) {
       if (dz > 0) std::copy_n(task_row_, dz, si + S);
       std::copy_n(&a_[(size_t(b) * K + k) * A], A, &as[(size_t(b) * L + k) * A]);
     }
-  std::vector<float> se(size_t(N) * D), ae(size_t(N) * D);
+  std::vector<float>&se = se_, &ae = ae_;  // [N, D] state and action embeddings
+  se.resize(size_t(N) * D), ae.resize(size_t(N) * D);
   Apply(state_, sin_.data(), N, S + dz, D, se.data());
   Apply(action_, as.data(), N, A, D, ae.data());
   x_.resize(size_t(B_) * Tm * D);
@@ -258,14 +262,14 @@ void Policy::Forward(int L, float* action) {
         if (k + 1 < L) xr[2 * D + d] = ae[e + d] + time[d];  // the last action token is dropped
       }
     }
-  LayerNorm(x_.data(), B_ * Tm, D, eln_w_, eln_b_, x_.data());
+  LayerNorm(x_.data(), B_ * Tm, D, eln_w_, eln_b_, x_.data(), ln_.data());
 
   int rows = B_ * Tm;  // rows of x_: every token, then only each row's last state token
   for (size_t l = 0; l < layers_.size(); ++l) {
     const Layer& ly = layers_[l];
     const bool last = l + 1 == layers_.size();
     h_.resize(size_t(rows) * D);
-    LayerNorm(x_.data(), rows, D, ly.ln1_w, ly.ln1_b, h_.data());
+    LayerNorm(x_.data(), rows, D, ly.ln1_w, ly.ln1_b, h_.data(), ln_.data());
     qkv_.resize(size_t(rows) * 3 * D);
     Apply(ly.attn, h_.data(), rows, D, 3 * D, qkv_.data());
     const int Tq = last ? 1 : Tm;
@@ -279,7 +283,7 @@ void Policy::Forward(int L, float* action) {
     h_.resize(size_t(rows) * D);
     Apply(ly.proj, y_.data(), rows, D, D, h_.data());
     for (size_t i = 0; i < size_t(rows) * D; ++i) x_[i] += h_[i];
-    LayerNorm(x_.data(), rows, D, ly.ln2_w, ly.ln2_b, h_.data());
+    LayerNorm(x_.data(), rows, D, ly.ln2_w, ly.ln2_b, h_.data(), ln_.data());
     std::vector<float>& u = qkv_;  // [rows, 4D], reusing the qkv buffer
     u.resize(size_t(rows) * 4 * D);
     Apply(ly.fc, h_.data(), rows, D, 4 * D, u.data());
@@ -291,7 +295,7 @@ void Policy::Forward(int L, float* action) {
     for (size_t i = 0; i < size_t(rows) * D; ++i) x_[i] += h_[i];
   }
   h_.resize(size_t(B_) * D);
-  LayerNorm(x_.data(), B_, D, lnf_w_, lnf_b_, h_.data());
+  LayerNorm(x_.data(), B_, D, lnf_w_, lnf_b_, h_.data(), ln_.data());
   Apply(head_, h_.data(), B_, D, A, action);
   for (int i = 0; i < B_ * A; ++i) action[i] = std::tanh(action[i]);
 }

@@ -70,7 +70,7 @@ class Policy {
   std::vector<float> s_, a_, r_;     // the window: [B, K, S] [B, K, A] [B, K]
   std::vector<int> tau_;             // [K] timesteps of the window's steps
   int L_ = 0;                        // steps in the window
-  std::vector<float> x_, h_, qkv_, y_, m_, kt_, gather_, tmp_, sin_;  // work buffers
+  std::vector<float> x_, h_, qkv_, y_, m_, sm_, gather_, tmp_, sin_, as_, se_, ae_, ln_;  // work buffers
 };
 
 }  // namespace harmodt::infer
