@@ -1,5 +1,6 @@
 # harmodt: Harmony Multi-Task Decision Transformer in C++ (LibTorch + MuJoCo + HDF5).
-cmake_minimum_required(VERSION 3.25)
+# 3.25 policies; 3.18 is enough for HARMODT_CORE_ONLY on machines with an older CMake.
+cmake_minimum_required(VERSION 3.18...3.25)
 project(harmodt VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -10,6 +11,11 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 option(HARMODT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HARMODT_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(HARMODT_CORE_ONLY "Build only model, masks, run, dist, train and synthetic data (no MuJoCo, HDF5, rendering, CLI); for machines without the Debian packages" OFF)
+if(HARMODT_CORE_ONLY)  # harmodt_core and the masks/model/train tests (README "Building for a GPU machine")
+  include(${PROJECT_SOURCE_DIR}/cmake/core_only.cmake)
+  return()
+endif()
 
 find_package(Torch REQUIRED)
 find_package(mujoco REQUIRED)
@@ -30,7 +36,7 @@ set(HARMODT_WARNINGS -Wall -Wextra -Wno-unused-parameter)
 # model, masks, run, train, eval, collect, sweep, and core's torch_*.cc). Keeping torch out of the
 # base library keeps its translation units cheap; harmodt_nn uses a precompiled torch header.
 set(HARMODT_BASE_DIRS core envs data report)
-set(HARMODT_NN_DIRS model masks run train eval collect sweep)
+set(HARMODT_NN_DIRS model masks run dist train eval collect sweep)
 
 set(base_sources "")
 foreach(d ${HARMODT_BASE_DIRS})

@@ -4,7 +4,7 @@
 set -euo pipefail
 PKGS=(
   build-essential cmake ninja-build pkg-config clang-format
-  libtorch-dev libopenblas0-openmp libblas-dev
+  libtorch-dev libopenblas0-openmp libblas-dev libgloo-dev
   libmujoco-dev libqhull-dev libegl-dev libegl-mesa0 libgl-dev libopengl-dev
   libhdf5-dev zlib1g-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev

@@ -1,9 +1,11 @@
 // harmodt train: trains one method on a dataset file (or the built-in synthetic tasks) into DIR,
-// resuming from DIR/checkpoint when present. Ctrl-C stops cleanly with a checkpoint.
+// resuming from DIR/checkpoint when present. Ctrl-C stops cleanly with a checkpoint. `--nproc N`
+// (or a launcher's RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT) trains on N ranks (docs/distributed.md).
 #include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "commands.h"
 #include "harmodt/core/error.h"
@@ -12,6 +14,8 @@
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/data/synthetic.h"
+#include "harmodt/dist/group.h"
+#include "harmodt/dist/launch.h"
 #include "harmodt/eval/periodic.h"
 #include "harmodt/train/trainer.h"
 
@@ -22,7 +26,7 @@ struct TrainArgs {
   std::string data, method, out, config_file, device, allow_change;  // empty: the config's
   std::vector<std::string> sets;
   int64_t steps = -1, seed = -1, stop_at = 0;
-  int threads = -1, synthetic_tasks = 4;
+  int threads = -1, synthetic_tasks = 4, nproc = 1;
   bool help_config = false, quiet = false;
 };
 
@@ -38,7 +42,33 @@ data::Dataset LoadDataset(const std::string& spec, int synthetic_tasks, uint64_t
   return ds;
 }
 
+// This process's arguments (after the program name) without --nproc, for the ranks to rerun.
+std::vector<std::string> ArgsWithoutNproc() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::vector<std::string> args;
+  for (std::string a; std::getline(in, a, '\0');) args.push_back(a);
+  std::vector<std::string> out;
+  for (size_t i = 1; i < args.size(); ++i) {
+    if (args[i] == "--nproc") {
+      ++i;  // and its value
+      continue;
+    }
+    if (args[i].rfind("--nproc=", 0) == 0) continue;
+    out.push_back(args[i]);
+  }
+  return out;
+}
+
 void RunTrain(TrainArgs& a) {
+  const dist::Env env = dist::FromEnvironment();
+  if (a.nproc > 1 && !env.launched) {  // the launcher: N ranks of this command, then their outcome
+    const int code = dist::LaunchLocal(a.nproc, ArgsWithoutNproc());
+    if (code != 0) throw core::CommandFailed("--nproc " + std::to_string(a.nproc) + ": the job failed", code);
+    return;
+  }
+  HARMODT_REQUIRE(!env.launched || a.nproc == 1 || a.nproc == env.world,
+                  "--nproc {} disagrees with WORLD_SIZE={} (a launcher started this process)", a.nproc,
+                  env.world);
   run::RunConfig cfg;
   if (!a.config_file.empty()) cfg.ApplyFile(a.config_file, "--config");  // a run's config.json replays
   if (!a.method.empty()) cfg.method = a.method;
@@ -48,6 +78,10 @@ void RunTrain(TrainArgs& a) {
   if (a.seed >= 0) cfg.train.seed = a.seed;
   if (a.threads >= 0) cfg.train.threads = a.threads;
   if (!a.device.empty()) cfg.train.device = a.device;
+  if (env.world > 1 && cfg.train.tasks_per_iter == 1)
+    cfg.train.tasks_per_iter = env.world;       // a task per rank
+  if (env.world > 1 && cfg.train.threads == 0)  // the cores are shared by this machine's ranks
+    cfg.train.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / env.local_world);
   if (a.help_config) {
     for (const auto& f : cfg.List())
       std::printf("  %-26s %-12s %s\n", f.key.c_str(), f.value.c_str(), f.doc.c_str());
@@ -55,9 +89,11 @@ void RunTrain(TrainArgs& a) {
   }
   HARMODT_REQUIRE(!a.out.empty(), "--out is required");
   cfg.Validate();
-  for (const auto& w : cfg.Warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (env.rank == 0)
+    for (const auto& w : cfg.Warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
   const data::Dataset ds = LoadDataset(cfg.data, a.synthetic_tasks, static_cast<uint64_t>(cfg.train.seed));
-  train::Trainer trainer(cfg, ds);
+  dist::Group group(env);  // one process, or the job's rendezvous and Gloo group
+  train::Trainer trainer(cfg, ds, &group);
   std::vector<std::string> allowed = core::SplitList(a.allow_change, "--allow-change");
   for (const auto& k : allowed) {
     bool known = k == "method" || k == "dataset";
@@ -65,17 +101,24 @@ void RunTrain(TrainArgs& a) {
     HARMODT_REQUIRE(known, "--allow-change {}: unknown config key (see `harmodt train --help-config`)", k);
   }
   trainer.AllowChanges(std::move(allowed));
-  std::fprintf(stderr, "%s on %s: %s, %lld transitions; model %lld parameters (%s, %s, %d embed)",
-               cfg.method.c_str(), cfg.data.c_str(),
-               core::Count(static_cast<int64_t>(ds.tasks.size()), "task").c_str(),
-               static_cast<long long>(ds.Transitions()), static_cast<long long>(trainer.model()->NumParams()),
-               core::Count(cfg.model.layers, "layer").c_str(), core::Count(cfg.model.heads, "head").c_str(),
-               cfg.model.embed);
-  if (trainer.masked_set())
+  const bool speak = group.root();  // rank 0 speaks for the job
+  if (!speak) a.quiet = true;
+  if (speak)
+    std::fprintf(stderr, "%s on %s: %s, %lld transitions; model %lld parameters (%s, %s, %d embed)",
+                 cfg.method.c_str(), cfg.data.c_str(),
+                 core::Count(static_cast<int64_t>(ds.tasks.size()), "task").c_str(),
+                 static_cast<long long>(ds.Transitions()),
+                 static_cast<long long>(trainer.model()->NumParams()),
+                 core::Count(cfg.model.layers, "layer").c_str(), core::Count(cfg.model.heads, "head").c_str(),
+                 cfg.model.embed);
+  if (trainer.masked_set() && speak)
     std::fprintf(stderr, "; masked set %lld entries, density %.4f",
                  static_cast<long long>(trainer.masked_set()->size()), trainer.task_masks().Density(0));
-  std::fprintf(stderr, "; %s, %d threads, BLAS kernels %s, OpenMP wait %s\n", cfg.train.device.c_str(),
-               torch::get_num_threads(), core::BlasCore().c_str(), core::OpenMpWaitPolicy().c_str());
+  if (speak)
+    std::fprintf(stderr, "; %s, %d threads%s, %d tasks per iteration, BLAS kernels %s, OpenMP wait %s\n",
+                 cfg.train.device.c_str(), torch::get_num_threads(),
+                 group.single() ? "" : fmt::format(" x {} ranks", group.world()).c_str(),
+                 cfg.train.tasks_per_iter, core::BlasCore().c_str(), core::OpenMpWaitPolicy().c_str());
   if (cfg.train.eval_every > 0) {
     HARMODT_REQUIRE(cfg.data != "synthetic",
                     "train.eval_every: synthetic data has no environment to evaluate in (set it to 0)");
@@ -88,7 +131,7 @@ void RunTrain(TrainArgs& a) {
   std::signal(SIGINT, [](int) { train::Trainer::RequestStop(); });
   trainer.Run(a.out, !a.quiet, a.stop_at);
   std::signal(SIGINT, SIG_DFL);
-  std::printf("%s\n", a.out.c_str());
+  if (group.root()) std::printf("%s\n", a.out.c_str());
 }
 
 }  // namespace
@@ -117,6 +160,10 @@ void AddTrainCommand(CLI::App& app) {
   c->add_option("--synthetic-tasks", a->synthetic_tasks, "number of tasks for --data synthetic")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  c->add_option("--nproc", a->nproc,
+                "train on N local ranks (c10d Gloo); train.tasks_per_iter defaults to N. Launchers set RANK, "
+                "WORLD_SIZE, MASTER_ADDR, MASTER_PORT instead (docs/distributed.md)")
+      ->check(CLI::Range(1, 1024));
   c->add_flag("--help-config", a->help_config, "list every config key with its default and exit");
   c->add_flag("--quiet", a->quiet, "no progress bar");
   c->callback([a]() { RunTrain(*a); });

@@ -3,6 +3,7 @@
 // on top, e.g. c.train.lr or c.masks.eta_max.
 #pragma once
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 
 #include "harmodt/run/config.h"
@@ -26,6 +27,8 @@ inline run::RunConfig TinyRunConfig(const std::string& method, int64_t steps) {
   c.masks.sparsity = 0.3;
   c.masks.interval = 6;
   c.masks.eta_max = 30;
+  // scripts/gpu_check.sh runs the train tests on the GPU machine's device.
+  if (const char* d = std::getenv("HARMODT_TEST_DEVICE"); d != nullptr && *d != '\0') c.train.device = d;
   return c;
 }
 

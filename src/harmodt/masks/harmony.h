@@ -20,4 +20,10 @@ struct HarmonyResult {
 // g: [N, n] row-major task gradients.
 HarmonyResult HarmonyScore(const float* g, int N, int64_t n);
 
+// The same in two parts, for tasks sharded across ranks: the sign agreement counts of `rows` task
+// rows g against g_hat (agree[r] = sum over defined terms of +1 / -1, defined[r] = their count),
+// then the result from every task's counts, added over the shards.
+void HarmonyCounts(const float* g, int rows, int64_t n, const float* g_hat, int64_t* agree, int64_t* defined);
+HarmonyResult HarmonyFromCounts(const int64_t* agree, const int64_t* defined, int N, int64_t n);
+
 }  // namespace harmodt::masks

@@ -24,6 +24,11 @@ HARMODT_CLONES void MaskBlock(const float* __restrict__ s, const int32_t* __rest
   for (int i = 0; i < cnt; ++i) d[i] = on[i] ? s[i] : 0.0f;
 }
 
+HARMODT_CLONES void AddMaskedBlock(const float* __restrict__ s, const int32_t* __restrict__ on, int cnt,
+                                   float* __restrict__ d) {
+  for (int i = 0; i < cnt; ++i) d[i] = on[i] ? d[i] + s[i] : d[i];
+}
+
 // Sum of x^2 over set bits, in 8 double lanes (a fixed order, so the same for any thread count and
 // every clone). Written with vector types: the plain loop stayed scalar, with a branch per entry.
 typedef double V8d __attribute__((vector_size(64)));
@@ -93,6 +98,15 @@ void ApplyMaskRaw(const float* s, const uint64_t* row, int64_t off, int64_t n, f
   at::parallel_for(0, n, kGrain, [&](int64_t b, int64_t e) {
     ForBlocks(row, off, b, e,
               [&](int64_t j, const int32_t* on, int cnt) { MaskBlock(s + j, on, cnt, d + j); });
+  });
+}
+
+void AddMasked(const torch::Tensor& src, const uint64_t* row, int64_t off, torch::Tensor& dst) {
+  const float* s = src.data_ptr<float>();
+  float* d = dst.data_ptr<float>();
+  at::parallel_for(0, src.numel(), kGrain, [&](int64_t b, int64_t e) {
+    ForBlocks(row, off, b, e,
+              [&](int64_t j, const int32_t* on, int cnt) { AddMaskedBlock(s + j, on, cnt, d + j); });
   });
 }
 

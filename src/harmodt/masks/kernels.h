@@ -18,6 +18,9 @@ struct AdamWScalars {
 void ApplyMaskRaw(const float* s, const uint64_t* row, int64_t off, int64_t n, float* d);
 // dst = src where the bit is set, 0 elsewhere (theta * M_i). Tensors contiguous float32 CPU.
 void ApplyMask(const torch::Tensor& src, const uint64_t* row, int64_t off, torch::Tensor& dst);
+// dst += src where the bit is set; other entries of dst are left as they are. Accumulates the masked
+// gradients g_bar_i of several tasks (train.tasks_per_iter > 1).
+void AddMasked(const torch::Tensor& src, const uint64_t* row, int64_t off, torch::Tensor& dst);
 // Sum of g^2 over active entries.
 double MaskedSumSquares(const torch::Tensor& g, const uint64_t* row, int64_t off);
 // AdamW (torch semantics, decoupled weight decay) on active entries only: p, m, v at inactive

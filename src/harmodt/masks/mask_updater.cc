@@ -175,32 +175,35 @@ MaskUpdateStats MaskUpdater::Step(TaskMasks& masks, const MaskUpdateInputs& in, 
   stats.changed.assign(N, 0);
   if (cfg_.diagnostics) stats.diag.assign(N, TaskUpdateDiagnostics{});
   if (alpha <= 0) return stats;
-  const std::vector<float> g_hat = MeanGradient(in.g_bar, N, n);  // g_hat = 1/N sum_i g_bar_i
-  std::vector<double> rank;                                       // the rank form's scores, reused
-  for (int i = 0; i < N; ++i) {
+  const int rows = in.rows < 0 ? N : in.rows;
+  std::vector<float> own_g_hat;
+  if (!in.g_hat) own_g_hat = MeanGradient(in.g_bar, N, n);  // g_hat = 1/N sum_i g_bar_i
+  const float* g_hat = in.g_hat ? in.g_hat : own_g_hat.data();
+  std::vector<double> rank;  // the rank form's scores, reused
+  for (int r = 0; r < rows; ++r) {
+    const int i = in.first_task + r;
     const int64_t active = masks.ActiveCount(i);
     const int64_t k = std::min({alpha, active, n - active});
     if (k <= 0) continue;
     uint64_t* row = masks.row(i);
-    const float* g_bar_i = in.g_bar + static_cast<int64_t>(i) * n;
+    const float* g_bar_i = in.g_bar + static_cast<int64_t>(r) * n;
     const float* g_i = in.dense_grad(i);
     ScoreMoments mom;
     if (cfg_.diagnostics || cfg_.form == ScoreForm::kNormalized)
-      mom = Moments(row, n, g_bar_i, g_hat.data(), in.theta);
-    const ScoreCoefficients c = Coefficients(mom, in.loss[i]);
+      mom = Moments(row, n, g_bar_i, g_hat, in.theta);
+    const ScoreCoefficients c = Coefficients(mom, in.loss[r]);
     // One pass over the task's data for every set, chosen from the mask before this update:
     //   weights evaluation + masking: the k lowest harmony scores H among active entries (eq. 12);
     //   weights recovery: the k highest g_i * g_hat among inactive entries (eq. 13);
     //   (diagnostics) the k lowest importance terms alone, i.e. H with A left out.
-    ScoreSpec h = HarmonyScoreSpec(g_bar_i, g_hat.data(), in.theta, c);
+    ScoreSpec h = HarmonyScoreSpec(g_bar_i, g_hat, in.theta, c);
     if (cfg_.form == ScoreForm::kRank) {
-      RankScores(row, n, g_bar_i, g_hat.data(), in.theta, &rank);
+      RankScores(row, n, g_bar_i, g_hat, in.theta, &rank);
       h.kind = ScoreSpec::kPrecomputed, h.score = rank.data();
     }
-    std::vector<Selection> sel = {Selection{h, true, k},
-                                  Selection{RecoveryScoreSpec(g_i, g_hat.data()), false, k}};
+    std::vector<Selection> sel = {Selection{h, true, k}, Selection{RecoveryScoreSpec(g_i, g_hat), false, k}};
     if (cfg_.diagnostics)
-      sel.push_back(Selection{HarmonyScoreSpec(g_bar_i, g_hat.data(), in.theta, {0.0, 1.0}), true, k});
+      sel.push_back(Selection{HarmonyScoreSpec(g_bar_i, g_hat, in.theta, {0.0, 1.0}), true, k});
     const auto sets = SmallestK(row, n, sel);
     if (cfg_.diagnostics) {
       auto& d = stats.diag[i];

@@ -56,8 +56,13 @@ struct MaskUpdateConfig {
 
 struct MaskUpdateInputs {
   const float* theta = nullptr;  // [n] current parameters of the masked set (flat)
-  const float* g_bar = nullptr;  // [N, n] masked gradients (zero outside M_i)
-  const double* loss = nullptr;  // [N] task losses L_i(theta * M_i), for the Fisher importance
+  // Masked gradients (zero outside M_i), one row per updated task: tasks [first_task, first_task +
+  // rows), all N by default. A rank updates its shard of the tasks (docs/distributed.md).
+  const float* g_bar = nullptr;
+  int first_task = 0, rows = -1;  // rows < 0: every task
+  // g_hat = 1/N sum_i g_bar_i over all N tasks; null: computed from g_bar (which then holds them all).
+  const float* g_hat = nullptr;
+  const double* loss = nullptr;  // [rows] task losses L_i(theta * M_i), for the Fisher importance
   // The dense gradient g_i = grad L_i(theta) of task i: n floats, valid until the next call.
   std::function<const float*(int task)> dense_grad;
 };
@@ -92,7 +97,8 @@ struct MaskUpdateStats {
 class MaskUpdater {
  public:
   explicit MaskUpdater(MaskUpdateConfig cfg) : cfg_(cfg) {}
-  // One mask update with alpha_t = `alpha` (Algorithm 2) on all tasks of `masks`.
+  // One mask update with alpha_t = `alpha` (Algorithm 2) on the tasks of `in` (all tasks of `masks`
+  // by default); the rows of other tasks stay as they are, and their stats are zero.
   MaskUpdateStats Step(TaskMasks& masks, const MaskUpdateInputs& in, int64_t alpha) const;
 
   // The alpha entries with the smallest H among active entries of `row` (sorted by (H, index)).

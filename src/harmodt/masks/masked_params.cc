@@ -111,18 +111,31 @@ int MaskedAdamW::MaskedLayer(size_t k, const uint64_t* row) const {
 double MaskedAdamW::Step(const uint64_t* row, double lr, double clip) {
   TORCH_CHECK(row == nullptr || (set_ != nullptr && set_->bound_row() == row),
               "MaskedAdamW::Step: row is not the one bound");
+  return Update(row, nullptr, lr, clip);
+}
+
+double MaskedAdamW::StepSummed(const uint64_t* row, const std::vector<torch::Tensor>& masked_grads, double lr,
+                               double clip) {
+  TORCH_CHECK(row != nullptr && set_ != nullptr && masked_grads.size() == set_->layers().size(),
+              "MaskedAdamW::StepSummed: needs the union row and one gradient per masked layer");
+  return Update(row, &masked_grads, lr, clip);
+}
+
+double MaskedAdamW::Update(const uint64_t* row, const std::vector<torch::Tensor>* masked_grads, double lr,
+                           double clip) {
   // Gradient norm over the masked gradient grad L(theta * M_i) * M_i (and the dense tensors).
   std::vector<torch::Tensor> grads(all_.size()), masks(all_.size());
+  torch::Tensor row_cache;  // torch-op path: `row` unpacked on the device, once
   double sumsq = 0;
   torch::Tensor sumsq_dev;  // the torch-op path sums on its device and syncs once
   for (size_t k = 0; k < all_.size(); ++k) {
     const int l = MaskedLayer(k, row);
-    grads[k] = l >= 0 ? set_->Grad(l) : all_[k].tensor.grad();
+    grads[k] = l < 0 ? all_[k].tensor.grad() : masked_grads ? (*masked_grads)[l] : set_->Grad(l);
     if (!grads[k].defined()) continue;
     if (UsesCpuKernels(grads[k])) {
       sumsq += MaskedSumSquares(grads[k], l >= 0 ? row : nullptr, l >= 0 ? set_->layers()[l].offset : 0);
     } else {
-      if (l >= 0) masks[k] = set_->BoundMask(l);
+      if (l >= 0) masks[k] = masked_grads ? set_->RowMask(l, row, row_cache) : set_->BoundMask(l);
       auto g = l >= 0 ? grads[k] * masks[k] : grads[k];
       auto part = g.pow(2).sum().to(torch::kDouble);
       sumsq_dev = sumsq_dev.defined() ? sumsq_dev + part : part;

@@ -41,6 +41,11 @@ class MaskedParamSet {
   // device, shaped like the tensor: the packed words are uploaded and unpacked once per Bind.
   const uint64_t* bound_row() const { return bound_row_; }
   torch::Tensor BoundMask(int layer);
+  // The same for any `row` (e.g. the union of several tasks' masks); `cache` keeps the row unpacked
+  // on the device between calls for the same row (pass an undefined tensor for a new row).
+  torch::Tensor RowMask(int layer, const uint64_t* row, torch::Tensor& cache) const {
+    return LayerMask(layer, row, cache);
+  }
   // Gradient buffer of masked layer l after a backward through Bind()'s override (may be undefined).
   torch::Tensor Grad(int layer) const { return eff_[body_of_[layer]].grad(); }
   // Drops the buffers' gradients (set to none, so the next backward writes them fresh).
@@ -81,6 +86,13 @@ class MaskedAdamW {
   // Returns the (masked) gradient norm before clipping. A non-finite norm changes nothing (no
   // parameter, moment or step count moves).
   double Step(const uint64_t* row, double lr, double clip);
+  // The step of several tasks at once (train.tasks_per_iter = B): `masked_grads[l]` is the sum over
+  // the B tasks of g_bar_i for masked layer l (zero outside each M_i), `row` the union of the B
+  // masks. Entries in the union take AdamW on the summed gradient; entries outside it, their
+  // parameters and moments stay bit-identical, as outside M_i for one task. Dense tensors read their
+  // .grad (summed over the tasks). With B = 1 this is Step(row, ...).
+  double StepSummed(const uint64_t* row, const std::vector<torch::Tensor>& masked_grads, double lr,
+                    double clip);
   void ZeroGrad();
 
   int64_t step() const { return step_; }
@@ -93,6 +105,8 @@ class MaskedAdamW {
  private:
   // Masked layer index of parameter k under `row`, or -1 when it updates densely.
   int MaskedLayer(size_t k, const uint64_t* row) const;
+  // Step and StepSummed: masked layers take `masked_grads` when given, else the set's buffers.
+  double Update(const uint64_t* row, const std::vector<torch::Tensor>* masked_grads, double lr, double clip);
 
   std::vector<model::NamedParam> all_;
   MaskedParamSet* set_;

@@ -129,22 +129,30 @@ std::vector<int64_t> SmallestK(const uint64_t* row, bool want, int64_t n, int64_
   return std::move(SmallestK(row, n, {Selection{spec, want, k}})[0]);
 }
 
-std::vector<float> MeanGradient(const float* g, int N, int64_t n) {
-  std::vector<float> out(n, 0.0f);
+void AddRowSums(const float* g, int rows, int64_t n, double* acc) {
   constexpr int64_t kBlock = 1024;  // per block: rows read sequentially, sums kept in double
   at::parallel_for(0, (n + kBlock - 1) / kBlock, 1, [&](int64_t bb, int64_t be) {
-    double acc[kBlock];
     for (int64_t blk = bb; blk < be; ++blk) {
       const int64_t j0 = blk * kBlock, cnt = std::min(kBlock, n - j0);
-      std::fill(acc, acc + cnt, 0.0);
-      for (int i = 0; i < N; ++i) {
+      double* a = acc + j0;
+      for (int i = 0; i < rows; ++i) {
         const float* gi = g + static_cast<int64_t>(i) * n + j0;
-        for (int64_t jj = 0; jj < cnt; ++jj) acc[jj] += gi[jj];
+        for (int64_t jj = 0; jj < cnt; ++jj) a[jj] += gi[jj];
       }
-      for (int64_t jj = 0; jj < cnt; ++jj) out[j0 + jj] = static_cast<float>(acc[jj] / N);
     }
   });
+}
+
+std::vector<float> MeanOfSums(const double* acc, int N, int64_t n) {
+  std::vector<float> out(n);
+  for (int64_t j = 0; j < n; ++j) out[j] = static_cast<float>(acc[j] / N);
   return out;
+}
+
+std::vector<float> MeanGradient(const float* g, int N, int64_t n) {
+  std::vector<double> acc(n, 0.0);
+  AddRowSums(g, N, n, acc.data());
+  return MeanOfSums(acc.data(), N, n);
 }
 
 }  // namespace harmodt::masks

@@ -40,5 +40,10 @@ std::vector<std::vector<int64_t>> SmallestK(const uint64_t* row, int64_t n,
 
 // g_hat[j] = (1/N) sum_i g[i * n + j], summed in double over i = 0..N-1 in order.
 std::vector<float> MeanGradient(const float* g, int N, int64_t n);
+// The sums behind MeanGradient, for tasks sharded across ranks: acc[j] += sum over the `rows` rows
+// of g (in row order, in double). Partial sums of consecutive shards, added in shard order and
+// finished by MeanOfSums(acc, N), give MeanGradient(g, N, n) when one shard holds every row.
+void AddRowSums(const float* g, int rows, int64_t n, double* acc);
+std::vector<float> MeanOfSums(const double* acc, int N, int64_t n);
 
 }  // namespace harmodt::masks

@@ -23,18 +23,24 @@ class UpdateInputsBuilder {
 
   UpdateInputsBuilder(const MaskedParamSet& set, int num_tasks) : set_(set), num_tasks_(num_tasks) {}
 
-  // Fills the bank with every task's gradient, masked by `masks` (null: dense), and the losses.
-  void FillBank(const TaskMasks* masks, const TaskGradientFn& grad);
-  // The inputs of MaskUpdater::Step after FillBank(&masks, grad); valid until the next call.
-  const MaskUpdateInputs& Inputs(const TaskGradientFn& grad);
+  // Fills the bank with the gradients of tasks [first, first + rows) (all by default; a rank's shard
+  // under several ranks), masked by `masks` (null: dense), and their losses.
+  void FillBank(const TaskMasks* masks, const TaskGradientFn& grad, int first = 0, int rows = -1);
+  // The inputs of MaskUpdater::Step after FillBank(&masks, grad, ...) for the bank's tasks, with
+  // g_hat given (null: computed from the bank, which must then hold every task); valid until the
+  // next call.
+  const MaskUpdateInputs& Inputs(const TaskGradientFn& grad, const float* g_hat = nullptr);
 
-  const float* bank() const { return bank_.data(); }  // [N, n]
+  const float* bank() const { return bank_.data(); }  // [rows, n]: tasks first() .. first() + rows() - 1
+  int first() const { return first_; }
+  int rows() const { return rows_; }
   int num_tasks() const { return num_tasks_; }
   int64_t size() const { return set_.size(); }
 
  private:
   const MaskedParamSet& set_;
   int num_tasks_;
+  int first_ = 0, rows_ = 0;
   std::vector<float> bank_, theta_, dense_;
   std::vector<double> loss_;
   MaskUpdateInputs in_;

@@ -36,6 +36,7 @@ void TrainConfig::Validate() const {
   HARMODT_REQUIRE(grad_clip >= 0, "train.grad_clip must be >= 0");
   HARMODT_REQUIRE(task_order == "round_robin" || task_order == "uniform",
                   "train.task_order '{}': expected round_robin or uniform", task_order);
+  HARMODT_REQUIRE(tasks_per_iter >= 1, "train.tasks_per_iter must be >= 1 (got {})", tasks_per_iter);
   HARMODT_REQUIRE(seed >= 0, "train.seed must be >= 0");
   HARMODT_REQUIRE(threads >= 0, "train.threads must be >= 0");
   HARMODT_REQUIRE(log_every >= 1 && checkpoint_every >= 1,

@@ -22,6 +22,7 @@ struct TrainConfig {
   int64_t warmup = 10000;
   double grad_clip = 0.25;
   std::string task_order = "round_robin";
+  int tasks_per_iter = 1;
   int64_t seed = 0;
   int threads = 0;
   std::string device = "cpu";
@@ -39,6 +40,9 @@ struct TrainConfig {
     v("warmup", warmup, "linear warm-up steps");
     v("grad_clip", grad_clip, "gradient-norm clip (0 = off)");
     v("task_order", task_order, "round_robin or uniform task sampling per iteration");
+    v("tasks_per_iter", tasks_per_iter,
+      "B, different tasks per iteration: their masked gradients are summed into one step "
+      "(docs/distributed.md)");
     v("seed", seed, "run seed (init, masks, sampling, dropout)");
     v("threads", threads, "intra-op threads (0 = all cores)");
     v("device", device, "cpu or cuda");

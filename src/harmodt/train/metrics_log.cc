@@ -50,13 +50,19 @@ void RunFiles::RemoveLogs() const {
   std::remove(best_checkpoint.c_str());
 }
 
-MetricsLog::MetricsLog(const std::string& path, const std::string& bar_label, int64_t total, int64_t step)
-    : out_(path, std::ios::app), last_step_(step), last_time_(std::chrono::steady_clock::now()) {
-  HARMODT_REQUIRE(out_.good(), "cannot write '{}'", path);
+MetricsLog::MetricsLog(const std::string& path, const std::string& bar_label, int64_t total, int64_t step,
+                       int tasks_per_iter)
+    : last_step_(step), last_time_(std::chrono::steady_clock::now()), tasks_per_iter_(tasks_per_iter) {
+  if (!path.empty()) {
+    out_.open(path, std::ios::app);
+    HARMODT_REQUIRE(out_.good(), "cannot write '{}'", path);
+  }
   if (!bar_label.empty()) bar_.emplace(bar_label, total);
 }
 
-void MetricsLog::Write(const nlohmann::json& record) { out_ << record.dump() << "\n"; }
+void MetricsLog::Write(const nlohmann::json& record) {
+  if (out_.is_open()) out_ << record.dump() << "\n";
+}
 
 void MetricsLog::Eval(int64_t t, double mean) {
   Write({{"step", t}, {"eval/mean", mean}});
@@ -69,9 +75,16 @@ void MetricsLog::Train(int64_t t, int task, double lr) {
   const double ips = dt > 0 ? static_cast<double>(t - last_step_) / dt : 0;
   last_time_ = now, last_step_ = t;
   const double mean_loss = loss_sum_ / static_cast<double>(std::max<int64_t>(1, loss_n_));
-  Write({{"step", t}, {"task", task}, {"train/loss", mean_loss}, {"train/lr", lr}, {"perf/it_per_s", ips}});
+  nlohmann::json rec{
+      {"step", t}, {"task", task}, {"train/loss", mean_loss}, {"train/lr", lr}, {"perf/it_per_s", ips}};
+  std::string rate;
+  if (tasks_per_iter_ > 1) {  // the job's throughput: B tasks per iteration, over all ranks
+    rec["perf/task_it_per_s"] = ips * tasks_per_iter_;
+    rate = fmt::format(" {:.1f} task-it/s", ips * tasks_per_iter_);
+  }
+  Write(rec);
   out_.flush();
-  if (bar_) bar_->Update(t, fmt::format("loss {:.4f} lr {:.2e}{}", mean_loss, lr, eval_note_));
+  if (bar_) bar_->Update(t, fmt::format("loss {:.4f} lr {:.2e}{}{}", mean_loss, lr, rate, eval_note_));
   loss_sum_ = 0, loss_n_ = 0;
 }
 

@@ -25,8 +25,11 @@ struct RunFiles {
 
 class MetricsLog {
  public:
-  // Appends to `path`. `bar_label` empty: no progress bar (tests, --quiet); otherwise a bar to `total`.
-  MetricsLog(const std::string& path, const std::string& bar_label, int64_t total, int64_t step);
+  // Appends to `path` (empty: writes nothing, e.g. on ranks other than 0). `bar_label` empty: no
+  // progress bar (tests, --quiet); otherwise a bar to `total`. `tasks_per_iter` B > 1 adds the
+  // throughput in task-iterations per second (iterations x B) to the records and the bar.
+  MetricsLog(const std::string& path, const std::string& bar_label, int64_t total, int64_t step,
+             int tasks_per_iter = 1);
 
   void Write(const nlohmann::json& record);
   void AddLoss(double loss) { loss_sum_ += loss, ++loss_n_; }
@@ -46,6 +49,7 @@ class MetricsLog {
   int64_t last_step_;
   std::chrono::steady_clock::time_point last_time_;
   std::string eval_note_;
+  int tasks_per_iter_ = 1;
 };
 
 }  // namespace harmodt::train

@@ -2,6 +2,11 @@
 // (round robin or uniform), a masked AdamW step for masked methods (eq. 9), the mask update of
 // Algorithm 2 every t_m iterations with alpha_t from the cosine schedule, harmony metrics
 // (Definitions 3.1-3.2), metrics.jsonl, atomic checkpoints and exact resume.
+//
+// train.tasks_per_iter = B > 1 takes B different tasks per iteration and sums their masked
+// gradients into one step over the union of their masks; over W ranks (dist::Group) each rank
+// computes B / W of them and one all-reduce sums them, and the mask update is sharded by task.
+// docs/distributed.md states the rules.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -13,6 +18,7 @@
 
 #include "harmodt/data/dataset.h"
 #include "harmodt/data/sampler.h"
+#include "harmodt/dist/group.h"
 #include "harmodt/masks/harmony.h"
 #include "harmodt/masks/mask_updater.h"
 #include "harmodt/masks/masked_params.h"
@@ -28,8 +34,10 @@ namespace harmodt::train {
 
 class Trainer {
  public:
-  // Builds model, masks (ERK), optimiser and sampler; `ds` must outlive the trainer.
-  Trainer(run::RunConfig cfg, const data::Dataset& ds);
+  // Builds model, masks (ERK), optimiser and sampler; `ds` must outlive the trainer. `group` (not
+  // owned; null: this process alone) is the job's ranks: train.tasks_per_iter must be a multiple of
+  // its size. Only its rank 0 writes files.
+  Trainer(run::RunConfig cfg, const data::Dataset& ds, dist::Group* group = nullptr);
 
   // Trains until `cfg.train.steps` (or until `stop_at` when 0 < stop_at < steps, e.g. to split a
   // long run into sessions), writing into `out_dir` (config.json, metrics.jsonl, checkpoint).
@@ -50,7 +58,10 @@ class Trainer {
   void AllowChanges(std::vector<std::string> keys) { allowed_changes_ = std::move(keys); }
 
   // One training iteration (already counted in step()) on `task`; returns the loss.
-  double TrainStep(int task);
+  double TrainStep(int task) { return TrainIteration({task}); }
+  // One iteration on B = tasks.size() different tasks (this rank computes its shard of them):
+  // theta <- AdamW on sum_i g_bar_i over the union of the M_i. Returns the mean loss over the B.
+  double TrainIteration(const std::vector<int>& tasks);
   // Algorithm 2 at iteration t with alpha_t; returns the stats and logs harmony into `harmony`.
   masks::MaskUpdateStats UpdateMasks(int64_t t, masks::HarmonyResult* harmony = nullptr);
   // Averaged harmony score of the current parameters (masked gradients for masked methods).
@@ -71,7 +82,10 @@ class Trainer {
   run::Checkpoint Header() const;
 
   int64_t step() const { return step_; }
-  int NextTask();
+  int NextTask() { return NextTasks(1)[0]; }
+  // The B different tasks of the next iteration: round robin (slot j of iteration t takes task
+  // (t * B + j) mod N) or uniform without replacement from the run's sampler stream.
+  std::vector<int> NextTasks(int B);
   double LearningRate(int64_t t) const;
   model::PromptDT& model() { return model_; }
   masks::TaskMasks& task_masks() { return masks_; }
@@ -86,6 +100,16 @@ class Trainer {
 
  private:
   model::TensorBatch ToTensors(const data::Batch& b) const;
+  // Forward and backward of one task's batch with theta * M_task bound (eq. 9); returns the loss.
+  double Backward(int task, std::mt19937_64& rng, uint64_t dropout_seed);
+  // Algorithm 1's iteration on one task on one process (B = 1): the step reads the bound buffers.
+  double SingleTaskStep(int task);
+  // g_hat = 1/N sum_i g_bar_i over every rank's shard of the bank (one all-reduce).
+  std::vector<float> HarmonyGradient(const std::string& what);
+  // The averaged harmony score of the bank's tasks against g_hat, gathered over the ranks.
+  masks::HarmonyResult GatheredHarmony(const float* g_hat, const std::string& what);
+  // Every rank's shard of the mask rows to every rank (after a sharded mask update).
+  void ExchangeMaskRows(const std::string& what);
   // Task `task`'s gradient over `batches` into out [n]: masked by `row` (g_bar_i) or dense (g_i, row
   // null), without dropout; returns the mean loss.
   double TaskGradient(int task, const std::vector<data::Batch>& batches, const uint64_t* row, float* out);
@@ -97,6 +121,8 @@ class Trainer {
   run::RunConfig cfg_;
   run::MethodSpec method_;
   const data::Dataset& ds_;
+  dist::Group single_;  // used when no group is given
+  dist::Group* group_;
   torch::Device device_;
   model::PromptDT model_{nullptr};
   std::unique_ptr<data::SegmentSampler> sampler_;
@@ -111,7 +137,12 @@ class Trainer {
   int64_t saved_step_ = -1;  // step of the checkpoint last written or loaded (-1: none)
   int64_t best_step_ = -1;   // step of the best periodic evaluation (-1: none), in checkpoint.best
   double best_score_ = 0;
-  data::Batch batch_;  // reused sampling buffer
+  data::Batch batch_;                  // reused sampling buffer
+  torch::Tensor flat_;                 // B > 1: what the ranks sum, in one buffer
+  std::vector<torch::Tensor> summed_;  // B > 1: sum of the B masked gradients, per masked layer (in flat_)
+  std::vector<uint64_t> union_;        // B > 1: the union of the B masks
+  bool stop_agreed_ = false;           // several ranks: a stop request reached every rank
+  bool StopRequested() const;
   EvalHook eval_hook_;
   std::vector<std::string> allowed_changes_;
 };
