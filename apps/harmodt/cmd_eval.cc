@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "commands.h"
 #include "harmodt/core/atomic_file.h"
@@ -13,6 +14,8 @@
 #include "harmodt/core/text.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
+#include "harmodt/dist/group.h"
+#include "harmodt/dist/launch.h"
 #include "harmodt/eval/export.h"
 #include "harmodt/eval/results.h"
 #include "harmodt/infer/policy_file.h"
@@ -25,7 +28,7 @@ struct EvalArgs {
   std::string dir, seeds = "0", prompt_data, out, config_file, checkpoint = "final", render_dir;
   std::vector<std::string> sets;
   eval::EvalOptions flags;  // the flags' values; only those given override --config and --set
-  int threads = 0;
+  int threads = 0, nproc = 1;
   double unseen_threshold = -1;
   double unseen_fraction = -1;  // eq. 14 threshold as a share of the training tasks
   bool json = false, no_batch = false, no_cache = false, quiet = false;
@@ -70,13 +73,22 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
   HARMODT_REQUIRE(a.unseen_fraction < 0 || a.unseen_fraction < 1,
                   "--unseen-fraction {}: expected a share in [0, 1) of the training tasks",
                   a.unseen_fraction);
+  const dist::Env env = dist::FromEnvironment();
+  if (dist::LaunchIfAsked(a.nproc, env.launched, env.world)) return;  // --nproc N: this was the launcher
   const bool best = a.checkpoint == "best";
   run::LoadedRun run = run::LoadRun(CheckpointPath(a.dir, a.checkpoint));
   run::Snapshot view = run.Snapshot();
   eval::EvalOptions opt = Settings(a, c, view.cfg.masks);
   opt.seeds = core::ParseSeeds(a.seeds);
-  opt.threads = core::ConfigureTorch(a.threads);
-  opt.progress = !a.json && !a.quiet;
+  // Several ranks share the cores of a machine; each steps its share of the episodes.
+  const int threads =
+      env.world > 1 && a.threads == 0
+          ? std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / env.local_world)
+          : a.threads;
+  opt.threads = core::ConfigureTorch(threads);
+  dist::Group group(env);
+  opt.group = &group;
+  opt.progress = !a.json && !a.quiet && group.root();
   opt.Validate();
   if (a.unseen_fraction >= 0)  // e.g. 0.5 of 50 training tasks = the paper's 25
     view.cfg.masks.unseen_threshold = a.unseen_fraction * static_cast<double>(run.task_names().size());
@@ -85,6 +97,7 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
                   "run '{}' was trained on synthetic data, which has no environment", a.dir);
   const data::Dataset ds = data::ReadHdf5(data_path);
   const eval::EvalResult r = eval::Evaluate(view, ds, opt);
+  if (!group.root()) return;  // rank 0 renders, writes and prints for the job
   if (!a.render_dir.empty()) RenderTasks(a, view, ds, r, opt);
   const nlohmann::json j = eval::EvalJson(r, opt, a.dir, a.checkpoint);
   const std::string out = !a.out.empty() ? a.out : a.dir + (best ? "/eval_best.json" : "/eval.json");
@@ -140,6 +153,9 @@ void AddEvalCommand(CLI::App& app) {
   c->add_option("--threads", a->threads, "threads for the model and the environments (0 = all cores)")
       ->capture_default_str()
       ->check(kThreads);
+  c->add_option("--nproc", a->nproc,
+                "evaluate on N local ranks, each stepping its share of the episodes (docs/distributed.md)")
+      ->check(CLI::Range(1, 1024));
   c->add_option("--max-steps", a->flags.max_steps, "steps per episode (0 = the family's horizon)")
       ->check(kCountOrZero);
   c->add_option("--prompt-data", a->prompt_data,

@@ -42,33 +42,9 @@ data::Dataset LoadDataset(const std::string& spec, int synthetic_tasks, uint64_t
   return ds;
 }
 
-// This process's arguments (after the program name) without --nproc, for the ranks to rerun.
-std::vector<std::string> ArgsWithoutNproc() {
-  std::ifstream in("/proc/self/cmdline", std::ios::binary);
-  std::vector<std::string> args;
-  for (std::string a; std::getline(in, a, '\0');) args.push_back(a);
-  std::vector<std::string> out;
-  for (size_t i = 1; i < args.size(); ++i) {
-    if (args[i] == "--nproc") {
-      ++i;  // and its value
-      continue;
-    }
-    if (args[i].rfind("--nproc=", 0) == 0) continue;
-    out.push_back(args[i]);
-  }
-  return out;
-}
-
 void RunTrain(TrainArgs& a) {
   const dist::Env env = dist::FromEnvironment();
-  if (a.nproc > 1 && !env.launched) {  // the launcher: N ranks of this command, then their outcome
-    const int code = dist::LaunchLocal(a.nproc, ArgsWithoutNproc());
-    if (code != 0) throw core::CommandFailed("--nproc " + std::to_string(a.nproc) + ": the job failed", code);
-    return;
-  }
-  HARMODT_REQUIRE(!env.launched || a.nproc == 1 || a.nproc == env.world,
-                  "--nproc {} disagrees with WORLD_SIZE={} (a launcher started this process)", a.nproc,
-                  env.world);
+  if (dist::LaunchIfAsked(a.nproc, env.launched, env.world)) return;  // --nproc N: this was the launcher
   run::RunConfig cfg;
   if (!a.config_file.empty()) cfg.ApplyFile(a.config_file, "--config");  // a run's config.json replays
   if (!a.method.empty()) cfg.method = a.method;
@@ -125,6 +101,7 @@ void RunTrain(TrainArgs& a) {
     eval::EvalOptions opt;
     opt.episodes = cfg.train.eval_episodes;
     opt.threads = std::max(1, cfg.train.threads);
+    opt.group = &group;  // several ranks: each evaluates its share of the episodes
     opt.Validate();
     trainer.SetEvalHook(eval::PeriodicEval(ds, opt, a.out));
   }

@@ -28,6 +28,7 @@
 #include "harmodt/masks/kernels.h"
 #include "harmodt/train/trainer.h"
 #include "support/cli.h"
+#include "support/ranks.h"
 #include "support/temp_dir.h"
 #include "support/tiny_run.h"
 
@@ -35,6 +36,7 @@ namespace harmodt::train {
 namespace {
 
 using harmodt::testing::FreshTempDir;
+using harmodt::testing::OnRanks;
 
 data::Dataset Tasks(int n) {
   data::SyntheticConfig sc;
@@ -46,30 +48,6 @@ run::RunConfig Tiny(const std::string& method, int64_t steps, int B) {
   run::RunConfig c = harmodt::testing::TinyRunConfig(method, steps);
   c.train.tasks_per_iter = B;
   return c;
-}
-
-// Runs f(rank, group) on W threads joined in one Gloo group on a free loopback port.
-void OnRanks(int W, const std::function<void(int, dist::Group&)>& f) {
-  const int port = dist::FreePort();
-  std::vector<std::thread> threads;
-  std::mutex mu;
-  std::vector<std::string> errors;
-  for (int r = 0; r < W; ++r) {
-    threads.emplace_back([&, r] {
-      try {
-        dist::Env e;
-        e.rank = r, e.world = W, e.master_port = port;
-        e.timeout = std::chrono::seconds(60);
-        dist::Group g(e);
-        f(r, g);
-      } catch (const std::exception& ex) {
-        std::lock_guard<std::mutex> lock(mu);
-        errors.push_back("rank " + std::to_string(r) + ": " + ex.what());
-      }
-    });
-  }
-  for (auto& t : threads) t.join();
-  for (const auto& e : errors) ADD_FAILURE() << e;
 }
 
 // A trainer of rank `g` built on a rank thread: one at a time, since the model's initialisation

@@ -20,6 +20,7 @@
 #include "harmodt/train/trainer.h"
 #include "support/cli.h"
 #include "support/random_data.h"
+#include "support/ranks.h"
 #include "support/temp_dir.h"
 #include "support/tiny_run.h"
 
@@ -133,6 +134,22 @@ TEST(Eval, JsonSchemaAndHistory) {
   std::filesystem::remove(dir + "/eval_history.jsonl");
 }
 
+TEST(Eval, CommandOnTwoRanksWritesTheSameEvalJson) {
+  const char* bin = std::getenv("HARMODT_BIN");
+  if (!bin) GTEST_SKIP() << "HARMODT_BIN not set (run through ctest)";
+  const std::string dir = F().dirs["harmodt-f"];
+  const std::string common =
+      std::string(bin) + " eval " + dir + " --episodes 2 --max-steps 8 --seeds 0,1 --threads 1";
+  ASSERT_EQ(std::system((common + " --out " + dir + "/one.json > /dev/null 2>&1").c_str()), 0);
+  ASSERT_EQ(
+      std::system((common + " --nproc 2 --out " + dir + "/two.json > " + dir + "/two.log 2>&1").c_str()), 0);
+  const nlohmann::json a = nlohmann::json::parse(std::ifstream(dir + "/one.json"));
+  const nlohmann::json b = nlohmann::json::parse(std::ifstream(dir + "/two.json"));
+  ASSERT_EQ(a["tasks"].size(), b["tasks"].size());
+  const double ma = a["suite"]["train"]["mean"].get<double>(), mb = b["suite"]["train"]["mean"].get<double>();
+  EXPECT_NEAR(ma, mb, 1e-4 * (1 + std::fabs(ma)));
+}
+
 TEST(Eval, CommandWritesEvalJson) {
   const char* bin = std::getenv("HARMODT_BIN");
   if (!bin) GTEST_SKIP() << "HARMODT_BIN not set (run through ctest)";
@@ -189,6 +206,41 @@ TEST(Eval, CommandTakesConfigAndSet) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("'train'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(cfg), std::string::npos) << r.out;
+}
+
+// Several ranks share the episodes (consecutive shares that cut through tasks and waves) and gather
+// them: every rank ends with the one-process result, episode by episode. A share changes which rows
+// are batched together, so the returns agree to the batched forward's rounding (as batched and
+// one-at-a-time do, BatchedMatchesOneEpisodeAtATime), not to the bit.
+TEST(Eval, EpisodesShardedOverTwoRanksEqualOneProcess) {
+  for (const char* m : {"harmodt-f", "prompt-dt"}) {
+    EvalOptions o = Quick(3);  // 3 tasks x 3 episodes x 2 seeds = 18 rows: 9 per rank
+    o.record_actions = false;
+    o.seeds = {0, 1};
+    const EvalResult one = Evaluate(F().runs[m]->Snapshot(), F().prompt_data, o);
+    std::vector<EvalResult> got(2);
+    harmodt::testing::OnRanks(2, [&](int r, dist::Group& g) {
+      run::LoadedRun own = run::LoadRun(F().dirs[m]);  // a model per rank, as in separate processes
+      EvalOptions ro = o;
+      ro.group = &g;
+      got[r] = Evaluate(own.Snapshot(), F().prompt_data, ro);
+    });
+    for (const EvalResult& r : got) {
+      ASSERT_EQ(r.episodes.size(), one.episodes.size()) << m;
+      for (size_t i = 0; i < one.episodes.size(); ++i) {
+        EXPECT_EQ(r.episodes[i].env_seed, one.episodes[i].env_seed) << m;
+        EXPECT_NEAR(r.episodes[i].ret, one.episodes[i].ret, 1e-4 * (1 + std::fabs(one.episodes[i].ret)))
+            << m << " episode " << i;
+        EXPECT_EQ(r.episodes[i].success, one.episodes[i].success) << m;
+        EXPECT_EQ(r.episodes[i].length, one.episodes[i].length) << m;
+      }
+      ASSERT_EQ(r.tasks.size(), one.tasks.size());
+      for (size_t k = 0; k < one.tasks.size(); ++k)
+        EXPECT_NEAR(r.tasks[k].metric, one.tasks[k].metric, 1e-4 * (1 + std::fabs(one.tasks[k].metric))) << m;
+      EXPECT_EQ(r.policy_steps, one.policy_steps) << m;
+      EXPECT_GT(r.forwards, one.forwards) << m;  // the shares ran apart: each rank its own waves
+    }
+  }
 }
 
 TEST(Eval, DeterministicUnderSeeds) {

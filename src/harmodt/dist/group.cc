@@ -100,16 +100,20 @@ void Group::Failed(const std::string& what, const std::string& cause) const {
       rank_, world_, what, cause, timeout_.count()));
 }
 
-void Group::AllReduceSum(std::vector<torch::Tensor>& tensors, const std::string& what) {
+void Group::AllReduceSum(std::vector<torch::Tensor>& tensors, const std::string& what,
+                         std::chrono::seconds timeout) {
   if (world_ == 1 || tensors.empty()) return;
   try {
     // One collective per tensor: Gloo's allreduce takes one tensor per device. Each is in flight at
     // once and waited for in order.
+    c10d::AllreduceOptions o;
+    o.timeout =
+        std::chrono::duration_cast<std::chrono::milliseconds>(timeout.count() > 0 ? timeout : timeout_);
     std::vector<c10::intrusive_ptr<c10d::Work>> work;
     work.reserve(tensors.size());
     for (auto& t : tensors) {
       std::vector<at::Tensor> one{t};
-      work.push_back(pg_->allreduce(one));
+      work.push_back(pg_->allreduce(one, o));
     }
     for (auto& w : work) w->wait();
   } catch (const std::exception& e) {
@@ -117,9 +121,9 @@ void Group::AllReduceSum(std::vector<torch::Tensor>& tensors, const std::string&
   }
 }
 
-void Group::AllReduceSum(torch::Tensor t, const std::string& what) {
+void Group::AllReduceSum(torch::Tensor t, const std::string& what, std::chrono::seconds timeout) {
   std::vector<torch::Tensor> v{std::move(t)};
-  AllReduceSum(v, what);
+  AllReduceSum(v, what, timeout);
 }
 
 void Group::Barrier(const std::string& what, std::chrono::seconds timeout) {

@@ -59,9 +59,12 @@ class Group {
   Shard ShardOf(int count) const { return dist::ShardOf(count, rank_, world_); }
 
   // Sums the tensors over the ranks, in place (contiguous CPU tensors of one dtype each; float,
-  // double or int64). `what` names the collective in errors ("gradients of step 12").
-  void AllReduceSum(std::vector<torch::Tensor>& tensors, const std::string& what);
-  void AllReduceSum(torch::Tensor t, const std::string& what);
+  // double or int64). `what` names the collective in errors ("gradients of step 12"). `timeout`
+  // (0: the group's) is for collectives that wait for long work on another rank (an evaluation).
+  void AllReduceSum(std::vector<torch::Tensor>& tensors, const std::string& what,
+                    std::chrono::seconds timeout = std::chrono::seconds(0));
+  void AllReduceSum(torch::Tensor t, const std::string& what,
+                    std::chrono::seconds timeout = std::chrono::seconds(0));
   // Waits for every rank, with `timeout` (0: the group's).
   void Barrier(const std::string& what, std::chrono::seconds timeout = std::chrono::seconds(0));
 

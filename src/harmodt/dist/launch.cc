@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <thread>
 
@@ -146,6 +147,26 @@ int LaunchLocal(int nproc, const std::vector<std::string>& args) {
       if (Failed(status[r]) && (pass == 1 || (WIFSIGNALED(status[r]) && WTERMSIG(status[r]) != SIGTERM)))
         code = ExitCode(status[r]);
   return code;
+}
+
+bool LaunchIfAsked(int nproc, bool launched, int world) {
+  HARMODT_REQUIRE(!launched || nproc == 1 || nproc == world,
+                  "--nproc {} disagrees with WORLD_SIZE={} (a launcher started this process)", nproc, world);
+  if (nproc <= 1 || launched) return false;
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::vector<std::string> argv;
+  for (std::string a; std::getline(in, a, '\0');) argv.push_back(a);
+  std::vector<std::string> args;  // without the program name and --nproc N / --nproc=N
+  for (size_t i = 1; i < argv.size(); ++i) {
+    if (argv[i] == "--nproc") {
+      ++i;
+      continue;
+    }
+    if (argv[i].rfind("--nproc=", 0) != 0) args.push_back(argv[i]);
+  }
+  const int code = LaunchLocal(nproc, args);
+  if (code != 0) throw core::CommandFailed("--nproc " + std::to_string(nproc) + ": the job failed", code);
+  return true;
 }
 
 }  // namespace harmodt::dist

@@ -17,4 +17,11 @@ int LaunchLocal(int nproc, const std::vector<std::string>& args);
 // A TCP port on 127.0.0.1 that was free a moment ago (bound to port 0, then released).
 int FreePort();
 
+// For a command's `--nproc N`: when N > 1 and no launcher started this process (RANK unset), runs
+// this command as N local ranks (its arguments from /proc/self/cmdline, without --nproc) and
+// returns true once they all succeeded (CommandFailed with the failed rank's code otherwise); the
+// caller then returns. Returns false when this process is a rank or the only process. `world` is
+// WORLD_SIZE when a launcher set it: --nproc must then agree with it (or be 1).
+bool LaunchIfAsked(int nproc, bool launched, int world);
+
 }  // namespace harmodt::dist

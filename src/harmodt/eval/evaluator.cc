@@ -20,6 +20,7 @@
 #include "harmodt/core/progress.h"
 #include "harmodt/core/rng.h"
 #include "harmodt/core/stats.h"
+#include "harmodt/dist/group.h"
 #include "harmodt/envs/vector_env.h"
 #include "harmodt/eval/conditioning.h"
 
@@ -252,6 +253,28 @@ class Wave {
 using core::Mean;
 using core::Std;
 
+// Every rank's episodes (rows [first, first + r->episodes.size()) of `rows` here) to every rank, in
+// row order, as one process would have them: one all-reduce, zeros outside each rank's share.
+void GatherEpisodes(dist::Group& group, const std::vector<Row>& rows, size_t first, EvalResult* r) {
+  const int64_t n = static_cast<int64_t>(rows.size());
+  auto d = torch::zeros({3 * n + 2}, torch::kDouble);  // ret, success, length per row; steps, forwards
+  double* p = d.data_ptr<double>();
+  for (size_t i = 0; i < r->episodes.size(); ++i) {
+    const EpisodeResult& e = r->episodes[i];
+    p[3 * (first + i)] = e.ret, p[3 * (first + i) + 1] = e.success, p[3 * (first + i) + 2] = e.length;
+  }
+  p[3 * n] = static_cast<double>(r->policy_steps), p[3 * n + 1] = static_cast<double>(r->forwards);
+  // The ranks' shares may take minutes apart: the gather waits up to a day, not the step's timeout.
+  group.AllReduceSum(d, fmt::format("the evaluation's {} episodes", n), std::chrono::hours(24));
+  r->episodes.assign(rows.size(), EpisodeResult{});
+  for (int64_t i = 0; i < n; ++i) {
+    EpisodeResult& e = r->episodes[i];
+    e.task = rows[i].job, e.seed = rows[i].seed, e.episode = rows[i].episode, e.env_seed = rows[i].env_seed;
+    e.ret = p[3 * i], e.success = p[3 * i + 1] > 0.5, e.length = static_cast<int>(p[3 * i + 2]);
+  }
+  r->policy_steps = static_cast<int64_t>(p[3 * n]), r->forwards = static_cast<int64_t>(p[3 * n + 1]);
+}
+
 void Aggregate(const std::vector<Job>& jobs, bool success_metric, EvalResult* r) {
   for (size_t k = 0; k < jobs.size(); ++k) {
     TaskResult& t = r->tasks[k];
@@ -376,29 +399,36 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
       }
   const double target = opt.override_target ? opt.target_return : v.target_return;
   const int horizon = opt.max_steps > 0 ? opt.max_steps : f.eval.horizon;
+  // This rank's consecutive share of the episodes (all of them on one process).
+  const bool sharded = opt.group != nullptr && !opt.group->single();
+  const dist::Shard mine = sharded ? opt.group->ShardOf(static_cast<int>(all_rows.size()))
+                                   : dist::Shard{0, static_cast<int>(all_rows.size())};
+  const size_t first = static_cast<size_t>(mine.begin), last = static_cast<size_t>(mine.end);
   std::optional<core::Progress> bar;  // in env-step budget (rows x horizon), so the ETA holds
-  if (opt.progress) bar.emplace("eval " + v.method.name, static_cast<int64_t>(all_rows.size()) * horizon);
+  if (opt.progress && (!sharded || opt.group->root()))
+    bar.emplace("eval " + v.method.name, static_cast<int64_t>(last - first) * horizon);
   std::map<int, std::vector<torch::Tensor>> bodies;  // per mask group of the current wave
   // Waves: `wave_tasks` tasks at a time (batched) or a single episode (one at a time).
-  for (size_t b = 0; b < all_rows.size();) {
+  for (size_t b = first; b < last;) {
     size_t e = b + 1;
     if (opt.batched)
-      while (e < all_rows.size() && all_rows[e].job < all_rows[b].job + opt.wave_tasks) ++e;
+      while (e < last && all_rows[e].job < all_rows[b].job + opt.wave_tasks) ++e;
     std::vector<Row> rows(all_rows.begin() + b, all_rows.begin() + e);
     // Bodies of this wave's groups only (theta * M_i is made once per wave, never per step).
     for (auto it = bodies.begin(); it != bodies.end();) it = it->first < 0 ? std::next(it) : bodies.erase(it);
     for (const Row& row : rows)
       if (!bodies.count(jobs[row.job].group)) bodies[jobs[row.job].group] = body_of(jobs[row.job].group);
-    const int64_t before = static_cast<int64_t>(b) * horizon, n = static_cast<int64_t>(rows.size());
+    const int64_t before = static_cast<int64_t>(b - first) * horizon, n = static_cast<int64_t>(rows.size());
     const auto on_step = [&](int t) {
       bar->Update(before + n * (t + 1),
-                  fmt::format("{} of {} episodes done", r.episodes.size(), all_rows.size()));
+                  fmt::format("{} of {} episodes done", r.episodes.size(), last - first));
     };
     Wave(v, f, jobs, rows, opt, target, bodies)
         .Run(&r.episodes, &r.policy_steps, &r.forwards, bar ? std::function<void(int)>(on_step) : nullptr);
     b = e;
   }
   if (bar) bar->Finish();
+  if (sharded) GatherEpisodes(*opt.group, all_rows, first, &r);
   Aggregate(jobs, f.eval.has_success, &r);
   if (was_training) v.model->train();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -15,6 +15,10 @@
 #include "harmodt/data/dataset.h"
 #include "harmodt/run/snapshot.h"
 
+namespace harmodt::dist {
+class Group;
+}
+
 namespace harmodt::eval {
 
 struct EvalOptions {
@@ -43,6 +47,9 @@ struct EvalOptions {
   bool progress = false;              // a progress bar on stderr (the CLI's; not during training)
   double target_return = 0;           // used when override_target is set (else the run's)
   bool override_target = false;
+  // Several ranks (docs/distributed.md): each steps its consecutive share of the episodes, and the
+  // results are gathered on every rank (record_actions is not gathered). Null: this process alone.
+  dist::Group* group = nullptr;
   void Validate() const;
 };
 

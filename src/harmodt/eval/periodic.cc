@@ -3,6 +3,7 @@
 
 #include <torch/torch.h>
 
+#include "harmodt/dist/group.h"
 #include "harmodt/eval/results.h"
 
 namespace harmodt::eval {
@@ -11,8 +12,8 @@ std::function<double(const run::Snapshot&)> PeriodicEval(const data::Dataset& pr
                                                          const EvalOptions& opt, const std::string& run_dir) {
   return [&prompt_data, opt, run_dir](const run::Snapshot& s) {
     torch::NoGradGuard ng;
-    const EvalResult r = Evaluate(s, prompt_data, opt);
-    AppendEvalHistory(run_dir, r);
+    const EvalResult r = Evaluate(s, prompt_data, opt);  // on several ranks: sharded, then gathered
+    if (opt.group == nullptr || opt.group->root()) AppendEvalHistory(run_dir, r);
     return r.SuiteMean("train");
   };
 }

@@ -516,12 +516,11 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
     else if (due(t, cfg_.masks.harmony_every))
       log.Write({{"step", t}, {"masks/harmony", Harmony().averaged}});
     if (eval_hook_ && cfg_.train.eval_every > 0 && (due(t, cfg_.train.eval_every) || t == E)) {
+      const double score = eval_hook_(Snapshot());  // every rank (the CLI's hook shards the episodes)
       if (root) {
-        const double score = eval_hook_(Snapshot());
         log.Eval(t, score);
         KeepIfBest(t, score, files.best_checkpoint);  // checkpoint.best: the best evaluation's weights
       }
-      group_->Barrier(fmt::format("the periodic evaluation of step {}", t), std::chrono::hours(24));
     }
     if (due(t, cfg_.train.log_every) || t == until) log.Train(t, tasks[0], LearningRate(t));
     if (root && due(t, cfg_.train.checkpoint_every) && t < E) {
