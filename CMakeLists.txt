@@ -188,6 +188,11 @@ if(HARMODT_BUILD_TESTS)
   add_test(NAME install.consumer COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
     -DSRC=${PROJECT_SOURCE_DIR}/tests/install/consumer -P ${PROJECT_SOURCE_DIR}/tests/install/consumer_test.cmake)
   set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
+  # The core-only build (cmake/core_only.cmake, for a GPU machine) still configures; session 9 built
+  # it in full and ran its 65 tests by hand (a full build here costs 16 min at -j1).
+  add_test(NAME core_only.configure COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}
+    -B ${CMAKE_BINARY_DIR}/core-only-check -G Ninja -DCMAKE_BUILD_TYPE=Release -DHARMODT_CORE_ONLY=ON)
+  set_tests_properties(core_only.configure PROPERTIES TIMEOUT 120)
   if(HARMODT_BUILD_PYTHON)  # the Python tests (pytest), one ctest entry per file
     file(GLOB py_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
     foreach(t ${py_tests})
