@@ -107,6 +107,12 @@ target_precompile_headers(harmodt REUSE_FROM harmodt_nn)
 
 # The example program of docs/export.md: an exported policy driving a harmodt environment, with
 # harmodt_infer and the environments only (no LibTorch).
+# Training timings without Google Benchmark, for machines that lack it (scripts/gpu_check.sh).
+add_executable(step_timer ${PROJECT_SOURCE_DIR}/bench/step_timer.cc)
+target_compile_options(step_timer PRIVATE ${HARMODT_WARNINGS} ${HARMODT_PCH_USER})
+target_link_libraries(step_timer PRIVATE harmodt_nn)
+target_precompile_headers(step_timer REUSE_FROM harmodt_nn)
+
 add_executable(drive_policy ${PROJECT_SOURCE_DIR}/examples/drive_policy.cc)
 target_compile_options(drive_policy PRIVATE ${HARMODT_WARNINGS})
 target_link_libraries(drive_policy PRIVATE harmodt_infer harmodt_base)
@@ -193,6 +199,8 @@ if(HARMODT_BUILD_TESTS)
   add_test(NAME core_only.configure COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}
     -B ${CMAKE_BINARY_DIR}/core-only-check -G Ninja -DCMAKE_BUILD_TYPE=Release -DHARMODT_CORE_ONLY=ON)
   set_tests_properties(core_only.configure PROPERTIES TIMEOUT 120)
+  add_test(NAME step_timer.smoke COMMAND step_timer --preset tiny --iters 2 --tasks 3 --updates 1)
+  set_tests_properties(step_timer.smoke PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "mask_update_N3")
   if(HARMODT_BUILD_PYTHON)  # the Python tests (pytest), one ctest entry per file
     file(GLOB py_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
     foreach(t ${py_tests})

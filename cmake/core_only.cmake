@@ -121,6 +121,12 @@ set(HARMODT_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/harmodt/masks/kernels.cc
 set_source_files_properties(${HARMODT_KERNEL_SOURCES} PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-Wno-psabi" SKIP_PRECOMPILE_HEADERS ON)
 
+# The training timings without Google Benchmark (bench/step_timer.cc; scripts/gpu_check.sh runs it).
+add_executable(step_timer ${PROJECT_SOURCE_DIR}/bench/step_timer.cc)
+target_compile_options(step_timer PRIVATE ${HARMODT_WARNINGS})
+target_link_libraries(step_timer PRIVATE harmodt_core)
+target_precompile_headers(step_timer REUSE_FROM harmodt_core)
+
 if(HARMODT_BUILD_TESTS)
   enable_testing()
   find_package(GTest QUIET)
@@ -137,7 +143,8 @@ if(HARMODT_BUILD_TESTS)
   include(GoogleTest)
   # As the full build, one program per folder, minus the files that need more than this build:
   #   tests/train/cli_test.cc   runs the harmodt CLI (tests/support/cli.h)
-  # tests/masks and tests/model need nothing else. The tests choose no device: they run on the CPU.
+  # tests/masks and tests/model need nothing else. HARMODT_TEST_DEVICE=cuda moves the train tests'
+  # runs (tests/support/tiny_run.h) to the GPU; the other tests run on the CPU.
   set(HARMODT_CORE_TEST_EXCLUDE ${PROJECT_SOURCE_DIR}/tests/train/cli_test.cc)
   foreach(mod masks model train)
     file(GLOB srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/${mod}/*_test.cc)

@@ -128,7 +128,15 @@ else
   note "tests: none built (build rc=$BUILD_RC)"
 fi
 
-# 5. Benchmarks: bench/train_bench.cc (the paper-preset iteration) needs Google Benchmark, which
-# this build does not have, and trains on the CPU; the core-only build has none.
-note "bench: not built (bench/*_bench.cc need Google Benchmark)"
+# 5. Timings (bench/step_timer.cc, no Google Benchmark): ms per paper-preset iteration, masked and
+# dense, and s per mask update with N = 50, on CUDA (the masked step uploads the task's packed words
+# once per step and unpacks them on the device) and on the CPU for comparison.
+if [[ -x $BUILD/step_timer ]]; then
+  ((CUDA_OK)) && step timing_cuda 150 "$BUILD/step_timer" --device cuda --preset paper --iters 20 --tasks 50 --updates 2
+  ((CUDA_OK)) && grep '^{' "$OUT/timing_cuda.log" | tee -a "$SUMMARY" || true
+  step timing_cpu 150 "$BUILD/step_timer" --device cpu --preset paper --iters 5 --tasks 50 --updates 1
+  grep '^{' "$OUT/timing_cpu.log" | tee -a "$SUMMARY" || true
+else
+  note "timing: step_timer not built (build rc=$BUILD_RC)"
+fi
 note "done, $((DEADLINE - $(date +%s))) s of the budget left"
