@@ -5,7 +5,7 @@
 //
 //   step_timer [--device cpu|cuda] [--preset paper|small|tiny] [--iters 20] [--tasks 50] [--updates 2]
 //
-// Batch 8, K = 20, K* = 5 and obs 39 / act 4 as bench/train_bench.cc (the paper's Meta-World setting).
+// The setting of bench/train_bench.cc (bench/train_setup.h).
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -17,31 +17,17 @@
 #include <vector>
 
 #include "harmodt/core/torch_setup.h"
-#include "harmodt/data/synthetic.h"
 #include "harmodt/train/trainer.h"
+#include "train_setup.h"
 
 namespace {
 
 using harmodt::train::Trainer;
 
-harmodt::data::Dataset Data(int tasks) {
-  harmodt::data::SyntheticConfig sc;
-  sc.tasks = tasks;
-  sc.obs_dim = 39;
-  sc.act_dim = 4;
-  sc.horizon = 100;
-  sc.episodes = 8;
-  return harmodt::data::MakeSyntheticDataset(sc);
-}
-
 harmodt::run::RunConfig Config(const std::string& preset, const std::string& method,
                                const std::string& device) {
-  harmodt::run::RunConfig c;
-  c.method = method;
-  c.model.ApplyPreset(preset);
+  harmodt::run::RunConfig c = harmodt::bench::TimedRunConfig(preset, method);
   c.train.device = device;
-  c.train.warmup = 10;
-  c.train.steps = 1000000;
   return c;
 }
 
@@ -86,7 +72,7 @@ int main(int argc, char** argv) {
     }
   }
   harmodt::core::ConfigureTorch(0);
-  const harmodt::data::Dataset five = Data(5);
+  const harmodt::data::Dataset five = harmodt::bench::MetaWorldShapedTasks(5);
   for (const char* method : {"harmodt-f", "prompt-dt"}) {  // masked and dense iteration
     Trainer tr(Config(preset, method, device), five);
     for (int i = 0; i < 3; ++i) tr.TrainStep(i % 5);  // warm-up: allocator, caches, kernels
@@ -102,7 +88,7 @@ int main(int argc, char** argv) {
            "ms", 1e3);
   }
   if (updates > 0) {  // Algorithm 2 over N tasks at alpha_t = eta_max (gradient passes + selection)
-    const harmodt::data::Dataset many = Data(tasks);
+    const harmodt::data::Dataset many = harmodt::bench::MetaWorldShapedTasks(tasks);
     Trainer tr(Config(preset, "harmodt-f", device), many);
     std::vector<double> s;
     for (int i = 0; i < updates; ++i) {

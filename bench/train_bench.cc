@@ -12,6 +12,7 @@
 #include "harmodt/data/synthetic.h"
 #include "harmodt/masks/mask_updater.h"
 #include "harmodt/train/trainer.h"
+#include "train_setup.h"
 
 namespace {
 using harmodt::run::RunConfig;
@@ -25,25 +26,13 @@ int Threads() {
 harmodt::data::Dataset& Data(int tasks) {
   static std::map<int, harmodt::data::Dataset> cache;
   auto it = cache.find(tasks);
-  if (it == cache.end()) {
-    harmodt::data::SyntheticConfig sc;
-    sc.tasks = tasks;
-    sc.obs_dim = 39;
-    sc.act_dim = 4;
-    sc.horizon = 100;
-    sc.episodes = 8;
-    it = cache.emplace(tasks, harmodt::data::MakeSyntheticDataset(sc)).first;
-  }
+  if (it == cache.end()) it = cache.emplace(tasks, harmodt::bench::MetaWorldShapedTasks(tasks)).first;
   return it->second;
 }
 
 RunConfig Config(const std::string& preset, const std::string& method) {
-  RunConfig c;
-  c.method = method;
-  c.model.ApplyPreset(preset);
+  RunConfig c = harmodt::bench::TimedRunConfig(preset, method);
   c.train.threads = Threads();
-  c.train.warmup = 10;
-  c.train.steps = 1000000;
   return c;
 }
 

@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "commands.h"
 #include "harmodt/core/atomic_file.h"
@@ -80,12 +79,7 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
   run::Snapshot view = run.Snapshot();
   eval::EvalOptions opt = Settings(a, c, view.cfg.masks);
   opt.seeds = core::ParseSeeds(a.seeds);
-  // Several ranks share the cores of a machine; each steps its share of the episodes.
-  const int threads =
-      env.world > 1 && a.threads == 0
-          ? std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / env.local_world)
-          : a.threads;
-  opt.threads = core::ConfigureTorch(threads);
+  opt.threads = core::ConfigureTorch(dist::ThreadsPerRank(env, a.threads));  // ranks share the cores
   dist::Group group(env);
   opt.group = &group;
   opt.progress = !a.json && !a.quiet && group.root();

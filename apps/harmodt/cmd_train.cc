@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "commands.h"
 #include "harmodt/core/error.h"
@@ -55,9 +54,8 @@ void RunTrain(TrainArgs& a) {
   if (a.threads >= 0) cfg.train.threads = a.threads;
   if (!a.device.empty()) cfg.train.device = a.device;
   if (env.world > 1 && cfg.train.tasks_per_iter == 1)
-    cfg.train.tasks_per_iter = env.world;       // a task per rank
-  if (env.world > 1 && cfg.train.threads == 0)  // the cores are shared by this machine's ranks
-    cfg.train.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / env.local_world);
+    cfg.train.tasks_per_iter = env.world;                            // a task per rank
+  cfg.train.threads = dist::ThreadsPerRank(env, cfg.train.threads);  // the machine's ranks share its cores
   if (a.help_config) {
     for (const auto& f : cfg.List())
       std::printf("  %-26s %-12s %s\n", f.key.c_str(), f.value.c_str(), f.doc.c_str());

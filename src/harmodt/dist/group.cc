@@ -5,8 +5,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <exception>
+#include <thread>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
@@ -43,6 +45,11 @@ Env FromEnvironment() {
   e.master_port = static_cast<int>(EnvInt("MASTER_PORT", e.master_port, 1, 65535));
   e.timeout = std::chrono::seconds(EnvInt("HARMODT_DIST_TIMEOUT", e.timeout.count(), 1, 7 * 24 * 3600));
   return e;
+}
+
+int ThreadsPerRank(const Env& env, int threads) {
+  if (threads != 0 || env.world == 1) return threads;
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / env.local_world);
 }
 
 Shard ShardOf(int count, int rank, int world) {
@@ -126,12 +133,11 @@ void Group::AllReduceSum(torch::Tensor t, const std::string& what, std::chrono::
   AllReduceSum(v, what, timeout);
 }
 
-void Group::Barrier(const std::string& what, std::chrono::seconds timeout) {
+void Group::Barrier(const std::string& what) {
   if (world_ == 1) return;
   try {
     c10d::BarrierOptions o;
-    o.timeout =
-        std::chrono::duration_cast<std::chrono::milliseconds>(timeout.count() > 0 ? timeout : timeout_);
+    o.timeout = std::chrono::duration_cast<std::chrono::milliseconds>(timeout_);
     pg_->barrier(o)->wait();
   } catch (const std::exception& e) {
     Failed("the barrier of " + what, FirstLine(e.what()));

@@ -33,6 +33,10 @@ struct Env {
 // Reads the variables; a malformed one is a UsageError naming it. Without RANK: one process.
 Env FromEnvironment();
 
+// The threads a rank takes for `threads` = 0 ("all cores"): the machine's cores over its ranks
+// (LOCAL_WORLD_SIZE), at least 1. Any other value, or one process, is returned as it is.
+int ThreadsPerRank(const Env& env, int threads);
+
 // The shard [begin, end) of `count` items (tasks, episodes, slots) that rank `rank` of `world` takes:
 // consecutive blocks, the first count % world ranks one item more.
 struct Shard {
@@ -65,8 +69,8 @@ class Group {
                     std::chrono::seconds timeout = std::chrono::seconds(0));
   void AllReduceSum(torch::Tensor t, const std::string& what,
                     std::chrono::seconds timeout = std::chrono::seconds(0));
-  // Waits for every rank, with `timeout` (0: the group's).
-  void Barrier(const std::string& what, std::chrono::seconds timeout = std::chrono::seconds(0));
+  // Waits for every rank (the group's timeout).
+  void Barrier(const std::string& what);
 
  private:
   [[noreturn]] void Failed(const std::string& what, const std::string& cause) const;
