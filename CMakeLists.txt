@@ -201,6 +201,11 @@ if(HARMODT_BUILD_TESTS)
   set_tests_properties(core_only.configure PROPERTIES TIMEOUT 120)
   add_test(NAME step_timer.smoke COMMAND step_timer --preset tiny --iters 2 --tasks 3 --updates 1)
   set_tests_properties(step_timer.smoke PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "mask_update_N3")
+  # harmodt_infer's BLAS fallback (infer/gemm.h: HARMODT_INFER_GEMM=blas, what a CPU without AVX-512
+  # runs) against the LibTorch policy and the reference product.
+  add_test(NAME infer.blas_kernel COMMAND harmodt_infer_tests
+    --gtest_filter=Gemm.*:Infer.MatchesTheLibTorchPolicy:Infer.DroppedRowsAndColumnsActTheSame)
+  set_tests_properties(infer.blas_kernel PROPERTIES TIMEOUT 300 ENVIRONMENT "HARMODT_INFER_GEMM=blas")
   if(HARMODT_BUILD_PYTHON)  # the Python tests (pytest), one ctest entry per file
     file(GLOB py_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
     foreach(t ${py_tests})

@@ -6,10 +6,6 @@
 
 #include "harmodt/core/simd.h"
 
-extern "C" void sgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
-                       const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
-                       const float* beta, float* c, const int* ldc);
-
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));
 
 namespace harmodt::infer {
@@ -23,18 +19,6 @@ bool SetBlasThreads(int threads) {
 namespace {
 
 constexpr float kEps = 1e-5f;  // the model's LayerNorm epsilon
-
-// Row-major products on sgemm (column-major), with leading dimensions (row strides) lda, ldb, ldc:
-// C [M, N] = alpha A [M, K] B [N, K]^T + beta C, and C = A [M, K] B [K, N] + beta C.
-void GemmNT(int M, int N, int K, float alpha, const float* A, int lda, const float* B, int ldb, float beta,
-            float* C, int ldc) {
-  sgemm_("T", "N", &N, &M, &K, &alpha, B, &ldb, A, &lda, &beta, C, &ldc);
-}
-void GemmNN(int M, int N, int K, const float* A, int lda, const float* B, int ldb, float beta, float* C,
-            int ldc) {
-  const float one = 1;
-  sgemm_("N", "N", &N, &M, &K, &one, B, &ldb, A, &lda, &beta, C, &ldc);
-}
 
 std::string Shape(const std::vector<int64_t>& s) {
   std::string o = "[";
@@ -108,11 +92,18 @@ Policy::Policy(PolicyFile file, int batch) : f_(std::move(file)) {
     y.ln2_w = vec(p + "ln2.weight", D), y.ln2_b = vec(p + "ln2.bias", D);
     y.attn = lin(p + "attn.c_attn", 3 * D, D), y.proj = lin(p + "attn.c_proj", D, D);
     y.fc = lin(p + "mlp.c_fc", 4 * D, D), y.fc2 = lin(p + "mlp.c_proj", D, 4 * D);
-    if (Tp_ > 0) {
-      y.pk = Need(f, "prompt.k." + std::to_string(l), {H_, Tp_, hd_}).data.data();
-      y.pv = Need(f, "prompt.v." + std::to_string(l), {H_, Tp_, hd_}).data.data();
+    if (Tp_ > 0) {  // packed per head; the file's copies are dropped
+      const std::string kn = "prompt.k." + std::to_string(l), vn = "prompt.v." + std::to_string(l);
+      Need(f, kn, {H_, Tp_, hd_}), Need(f, vn, {H_, Tp_, hd_});
+      Array &pk = f_.arrays.at(kn), &pv = f_.arrays.at(vn);
+      for (int h = 0; h < H_; ++h) {
+        const size_t off = size_t(h) * Tp_ * hd_;
+        y.pk.emplace_back(pk.data.data() + off, Tp_, hd_);
+        y.pv.emplace_back().Pack(pv.data.data() + off, hd_, hd_, Tp_, Source::kInByOut);
+      }
+      std::vector<float>().swap(pk.data), std::vector<float>().swap(pv.data);
     }
-    layers_.push_back(y);
+    layers_.push_back(std::move(y));
   }
   Reset(batch);
 }
@@ -126,7 +117,8 @@ void Policy::Reset(int batch) {
   a_.assign(size_t(B_) * K * f_.act_dim, 0.0f);
   r_.assign(size_t(B_) * K, 0.0f);
   tau_.assign(K, 0);
-  t_ = 0, L_ = 0;
+  t_ = 0, L_ = 0, cached_ = 0;
+  kv0_.assign(size_t(B_) * (3 * K - 1) * 3 * D_, 0.0f);
 }
 
 void Policy::Act(const float* obs, const double* reward, float* action) {
@@ -138,6 +130,10 @@ void Policy::Act(const float* obs, const double* reward, float* action) {
       std::memmove(&r_[size_t(b) * K], &r_[size_t(b) * K + 1], sizeof(float) * (K - 1));
     }
     std::memmove(tau_.data(), tau_.data() + 1, sizeof(int) * (K - 1));
+    const size_t rows = 3 * K - 1, ld = 3 * size_t(D_);  // the first block's cached tokens shift too
+    for (int b = 0; b < B_; ++b)
+      std::memmove(&kv0_[b * rows * ld], &kv0_[(b * rows + 3) * ld], sizeof(float) * (rows - 3) * ld);
+    cached_ = std::max(cached_ - 1, 0);
     --L_;
   }
   const int k = L_++;
@@ -163,19 +159,14 @@ Policy::Linear Policy::MakeLinear(Array& w, const float* b) {
   Linear l;
   l.rows = w.rows, l.cols = w.cols, l.b = b;
   l.kr = static_cast<int>(w.KeptRows()), l.kc = static_cast<int>(w.KeptCols());
-  l.wt.resize(size_t(l.kr) * l.kc);
-  for (int r = 0; r < l.kr; ++r)
-    for (int c = 0; c < l.kc; ++c) l.wt[size_t(c) * l.kr + r] = w.data[size_t(r) * l.kc + c];
+  l.w = PackedWeight(w.data.data(), l.kr, l.kc);
   std::vector<float>().swap(w.data);
   return l;
 }
 
 void Policy::Apply(const Linear& l, const float* x, int n, int in, int out, float* y) {
   for (int i = 0; i < n; ++i) std::copy_n(l.b, out, y + size_t(i) * out);
-  if (l.rows.empty() && l.cols.empty()) {  // y += x W^T = x Wt (row-major x [n, in], Wt [in, out])
-    GemmNN(n, out, in, x, in, l.wt.data(), out, 1.0f, y, out);
-    return;
-  }
+  if (l.rows.empty() && l.cols.empty()) return l.w.Multiply(n, x, in, true, y, out);  // y += x W^T
   const int kr = l.kr, kc = l.kc;
   const float* xc = x;
   if (!l.cols.empty()) {  // gather the kept input columns
@@ -185,37 +176,37 @@ void Policy::Apply(const Linear& l, const float* x, int n, int in, int out, floa
     xc = gather_.data();
   }
   tmp_.resize(size_t(n) * kr);
-  GemmNN(n, kr, kc, xc, kc, l.wt.data(), kr, 0.0f, tmp_.data(), kr);
+  l.w.Multiply(n, xc, kc, false, tmp_.data(), kr);
   for (int i = 0; i < n; ++i)
     for (int r = 0; r < kr; ++r)
       y[size_t(i) * out + (l.rows.empty() ? r : l.rows[r])] += tmp_[size_t(i) * kr + r];
 }
 
-// softmax(q k^T / sqrt(hd)) v for row b's queries (all Tm, or only the last), over the valid prompt
-// keys and the causal main keys, per head: scores and outputs by sgemm, the softmax in a loop; y [Tq, D].
-void Policy::Attend(const Layer& ly, const float* qkv, int b, int Tm, bool last, float* y) {
+// softmax(q k^T / sqrt(hd)) v for one row's queries (all Tm, or only the last), over the valid prompt
+// keys and the causal main keys, per head: scores and outputs by the packed kernel (gemm.h), the
+// softmax in a loop; y [Tq, D].
+void Policy::Attend(const Layer& ly, const float* base, int Tm, bool last, float* y) {
   const int D = D_, hd = hd_, ld = 3 * D, Tp = Tp_;
   const int first = last ? Tm - 1 : 0, Tq = Tm - first;
   const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(hd)));
-  const float* base = qkv + size_t(b) * Tm * ld;
   std::vector<float>& sp = m_;   // [Tq, Tp] prompt scores, then probabilities
   std::vector<float>& sm = sm_;  // [Tq, Tm] main scores, then probabilities (0 above the diagonal)
   sp.resize(size_t(Tq) * std::max(Tp, 1));
   sm.resize(size_t(Tq) * Tm);
   for (int h = 0; h < H_; ++h) {
-    const float* q = base + size_t(first) * ld + h * hd;  // [Tq, hd], row stride 3D
-    const float* k = base + D + h * hd;                   // [Tm, hd]
-    const float* v = base + 2 * D + h * hd;               // [Tm, hd]
-    if (Tp > 0) GemmNT(Tq, Tp, hd, scale, q, ld, ly.pk + size_t(h) * Tp * hd, hd, 0.0f, sp.data(), Tp);
-    GemmNT(Tq, Tm, hd, scale, q, ld, k, ld, 0.0f, sm.data(), Tm);
+    const float* q = base + size_t(first) * ld + h * hd;               // [Tq, hd], row stride 3D
+    kpack_.Pack(base + D + h * hd, ld, Tm, hd, Source::kOutByIn);      // keys [Tm, hd]
+    vpack_.Pack(base + 2 * D + h * hd, ld, hd, Tm, Source::kInByOut);  // values [Tm, hd] = (V^T)^T
+    if (Tp > 0) ly.pk[h].Multiply(Tq, q, ld, false, sp.data(), Tp);
+    kpack_.Multiply(Tq, q, ld, false, sm.data(), Tm);
     for (int r = 0; r < Tq; ++r) {
       const int i = first + r;  // the query's position: keys 0..i of the main sequence
       float* pp = sp.data() + size_t(r) * Tp;
       float* pm = sm.data() + size_t(r) * Tm;
       float mx = -INFINITY;
       for (int j = 0; j < Tp; ++j)
-        if (key_valid_[j] != 0) mx = std::max(mx, pp[j]);
-      for (int j = 0; j <= i; ++j) mx = std::max(mx, pm[j]);
+        if (key_valid_[j] != 0) mx = std::max(mx, pp[j] *= scale);
+      for (int j = 0; j <= i; ++j) mx = std::max(mx, pm[j] *= scale);
       double sum = 0;
       for (int j = 0; j < Tp; ++j) sum += (pp[j] = key_valid_[j] != 0 ? std::exp(pp[j] - mx) : 0.0f);
       for (int j = 0; j <= i; ++j) sum += (pm[j] = std::exp(pm[j] - mx));
@@ -225,8 +216,23 @@ void Policy::Attend(const Layer& ly, const float* qkv, int b, int Tm, bool last,
       std::fill(pm + i + 1, pm + Tm, 0.0f);
     }
     float* out = y + h * hd;  // [Tq, hd], row stride D
-    GemmNN(Tq, hd, Tm, sm.data(), Tm, v, ld, 0.0f, out, D);
-    if (Tp > 0) GemmNN(Tq, hd, Tp, sp.data(), Tp, ly.pv + size_t(h) * Tp * hd, hd, 1.0f, out, D);
+    vpack_.Multiply(Tq, sm.data(), Tm, false, out, D);
+    if (Tp > 0) ly.pv[h].Multiply(Tq, sp.data(), Tp, true, out, D);
+  }
+}
+
+// qkv_ [rows, 3D] = the block's query, key and value projection of h_. In the last block only each
+// row's last query is used, so only those are computed.
+void Policy::QKV(const Layer& ly, int rows, int Tm, bool last) {
+  const int D = D_;
+  qkv_.resize(size_t(rows) * 3 * D);
+  if (last && ly.attn.rows.empty() && ly.attn.cols.empty() && D % 32 == 0) {
+    for (int i = 0; i < rows; ++i) std::copy_n(ly.attn.b, 3 * D, &qkv_[size_t(i) * 3 * D]);
+    ly.attn.w.Multiply(rows, h_.data(), D, true, qkv_.data(), 3 * D, D, 3 * D);
+    ly.attn.w.Multiply(B_, &h_[size_t(Tm - 1) * D], Tm * D, true, &qkv_[size_t(Tm - 1) * 3 * D], Tm * 3 * D,
+                       0, D);
+  } else {
+    Apply(ly.attn, h_.data(), rows, D, 3 * D, qkv_.data());
   }
 }
 
@@ -269,12 +275,26 @@ void Policy::Forward(int L, float* action) {
     const Layer& ly = layers_[l];
     const bool last = l + 1 == layers_.size();
     h_.resize(size_t(rows) * D);
-    LayerNorm(x_.data(), rows, D, ly.ln1_w, ly.ln1_b, h_.data(), ln_.data());
-    qkv_.resize(size_t(rows) * 3 * D);
-    Apply(ly.attn, h_.data(), rows, D, 3 * D, qkv_.data());
     const int Tq = last ? 1 : Tm;
     y_.resize(size_t(B_) * Tq * D);
-    for (int b = 0; b < B_; ++b) Attend(ly, qkv_.data(), b, Tm, last, &y_[size_t(b) * Tq * D]);
+    if (l == 0 && !last) {
+      // The first block's queries, keys and values depend on their own token only (its embedding),
+      // so they are kept across calls: only the tokens from the first step not complete in the
+      // previous call are computed (the previous step's action token has just become known).
+      const int from = 3 * cached_, fresh = Tm - from, Kt = 3 * K - 1;
+      for (int b = 0; b < B_; ++b) {
+        float* kv = &kv0_[(size_t(b) * Kt + from) * 3 * D];
+        LayerNorm(&x_[(size_t(b) * Tm + from) * D], fresh, D, ly.ln1_w, ly.ln1_b, h_.data(), ln_.data());
+        Apply(ly.attn, h_.data(), fresh, D, 3 * D, kv);
+        Attend(ly, &kv0_[size_t(b) * Kt * 3 * D], Tm, false, &y_[size_t(b) * Tm * D]);
+      }
+      cached_ = L - 1;  // the last step's action token is not part of this call
+    } else {
+      LayerNorm(x_.data(), rows, D, ly.ln1_w, ly.ln1_b, h_.data(), ln_.data());
+      QKV(ly, rows, Tm, last);
+      for (int b = 0; b < B_; ++b)
+        Attend(ly, &qkv_[size_t(b) * Tm * 3 * D], Tm, last, &y_[size_t(b) * Tq * D]);
+    }
     if (last) {  // keep each row's last token
       for (int b = 0; b < B_; ++b)
         std::memmove(&x_[size_t(b) * D], &x_[(size_t(b) * Tm + Tm - 1) * D], sizeof(float) * D);

@@ -1,6 +1,9 @@
 // harmodt_infer: an exported policy (.hdtp, policy_file.h) acting without LibTorch. The same
 // forward as PromptDTImpl::ActLast (model/prompt_dt.h) with the prompt's keys and values read from
-// the file: float32, BLAS sgemm for the linear layers, plain loops for attention and LayerNorm.
+// the file: float32; every product (linear layers, attention scores and outputs) on the packed kernel
+// of gemm.h, the softmax and LayerNorm in plain loops. Work that does not change between calls is not
+// redone: the first block's queries, keys and values of the window's tokens are kept (each depends on
+// its own token only), and the last block computes only the last token's query.
 //
 // Stateful, like the evaluator (eval/evaluator.h): Reset starts `batch` episodes, and each Act
 // call takes the rows' raw observations and the rewards of their previous actions and returns
@@ -10,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "harmodt/infer/gemm.h"
 #include "harmodt/infer/policy_file.h"
 
 namespace harmodt::infer {
@@ -46,17 +50,19 @@ class Policy {
   struct Linear {                     // y = x W^T + b with W's kept rows and columns (policy_file.h)
     std::vector<int32_t> rows, cols;  // kept indices (empty = all)
     int kr = 0, kc = 0;               // kept rows and columns
-    std::vector<float> wt;            // the kept block transposed, [kc, kr]: sgemm's faster layout
+    PackedWeight w;                   // the kept block [kr, kc], laid out for the product (gemm.h)
     const float* b = nullptr;
   };
   struct Layer {
     const float *ln1_w, *ln1_b, *ln2_w, *ln2_b;
     Linear attn, proj, fc, fc2;
-    const float *pk = nullptr, *pv = nullptr;  // prompt keys and values [H, Tp, hd]
+    std::vector<PackedWeight> pk, pv;  // per head: the prompt's keys [Tp, hd] and values^T [hd, Tp]
   };
   void Forward(int L, float* action);
   void Apply(const Linear& l, const float* x, int n, int in, int out, float* y);
-  void Attend(const Layer& ly, const float* qkv, int b, int Tm, bool last, float* y);
+  void QKV(const Layer& ly, int rows, int Tm, bool last);
+  // base: one row's [Tm, 3D] queries, keys and values.
+  void Attend(const Layer& ly, const float* base, int Tm, bool last, float* y);
   // Moves weight `w` (its values then leave the file's array) into the transposed layout.
   static Linear MakeLinear(Array& w, const float* b);
 
@@ -70,7 +76,10 @@ class Policy {
   std::vector<float> s_, a_, r_;     // the window: [B, K, S] [B, K, A] [B, K]
   std::vector<int> tau_;             // [K] timesteps of the window's steps
   int L_ = 0;                        // steps in the window
+  int cached_ = 0;                   // leading steps of the window whose kv0_ rows are complete
+  std::vector<float> kv0_;           // [B, 3K - 1, 3D]: the first block's qkv of the window's tokens
   std::vector<float> x_, h_, qkv_, y_, m_, sm_, gather_, tmp_, sin_, as_, se_, ae_, ln_;  // work buffers
+  PackedWeight kpack_, vpack_;  // one head's main keys [Tm, hd] and values^T [hd, Tm], packed per call
 };
 
 }  // namespace harmodt::infer
