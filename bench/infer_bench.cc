@@ -4,6 +4,8 @@
 // of context: 59 main tokens after a 15-token prompt), the steady state of an episode.
 // Untrained HarmoDT-F weights with 80% ERK masks, cheetah-vel (S = 20, A = 6); the small and paper
 // presets; batch 1 and 32. Threads: OMP_NUM_THREADS (set 1 for single-core latency).
+// HARMODT_INFER_GEMM=blas runs harmodt_infer's products on sgemm instead of its packed kernel, and
+// OPENBLAS_CORETYPE pins the kernel set of the LibTorch side (state it with the figures).
 // Counters: us_per_action (time per call / batch) and the .hdtp size (file_MB).
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
