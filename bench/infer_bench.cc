@@ -16,6 +16,7 @@
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/eval/export.h"
 #include "harmodt/eval/policy.h"
+#include "harmodt/infer/gemm.h"
 #include "harmodt/infer/policy.h"
 #include "support.h"
 
@@ -57,6 +58,36 @@ void BM_Act(benchmark::State& state, const std::string& impl, const std::string&
     Run(state, p, batch, f.obs_dim, f.act_dim);
   }
 }
+
+// One product y [n, out] = x [n, in] W^T of the model's shapes, on the packed kernel and on sgemm
+// (infer/gemm.h); counter GFLOPS = 2 n out in per call. The packed weight is laid out before the loop,
+// as at load.
+void BM_Gemm(benchmark::State& state, infer::GemmKernel kernel) {
+  const int n = static_cast<int>(state.range(0)), out = static_cast<int>(state.range(1));
+  const int in = static_cast<int>(state.range(2));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> w(size_t(out) * in), x(size_t(n) * in), y(size_t(n) * out);
+  for (float& v : w) v = u(rng);
+  for (float& v : x) v = u(rng);
+  const infer::PackedWeight pw(w.data(), out, in, kernel);
+  for (auto _ : state) {
+    pw.Multiply(n, x.data(), in, false, y.data(), out);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["GFLOPS"] =
+      benchmark::Counter(2e-9 * n * out * in, benchmark::Counter::kIsIterationInvariantRate);
+}
+// {n, out, in}: the paper preset's qkv, fc and fc2 over the 59-token window, the small preset's qkv,
+// and the paper's qkv at batch 32.
+#define GEMM_SHAPES           \
+  ->Args({59, 768, 256})      \
+      ->Args({59, 1024, 256}) \
+      ->Args({59, 256, 1024}) \
+      ->Args({59, 384, 128})  \
+      ->Args({1888, 768, 256})
+BENCHMARK_CAPTURE(BM_Gemm, packed, infer::AutoGemmKernel()) GEMM_SHAPES->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Gemm, sgemm, infer::GemmKernel::kBlas) GEMM_SHAPES->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_CAPTURE(BM_Act, torch_small, "torch", "small")->Arg(1)->Arg(32)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Act, infer_small, "infer", "small")->Arg(1)->Arg(32)->Unit(benchmark::kMicrosecond);
