@@ -1,0 +1,180 @@
+#!/usr/bin/env bash
+# Issue 11, section 4: unseen tasks on cheetah-vel and ant-dir with SAC replay data, as in the paper.
+#   data:  one SAC per task (`harmodt collect --collector sac`), TRANS transitions per task. The
+#          training tasks' replay is the training data (near-optimal: the whole run); the test tasks
+#          get their own SAC runs only for their prompts (held-out episodes of the final policy).
+#          Resumable per task (`--resume`, OUT.parts/); each task's learning curve is in
+#          OUT.curve.jsonl and copied to results/.
+#   train: HarmoDT-F, Prompt-DT and MTDT on the training tasks, SEEDS seeds, small preset.
+#   eval:  the final checkpoint on the training tasks (eval.json) and on the unseen test tasks:
+#          HarmoDT-F with the eq. 14 voted mask at vote thresholds of FRACTIONS of the training tasks
+#          (eval_test_f<F>.json; evaluation only, the paper's 25 of 50 is 0.5), Prompt-DT and MTDT
+#          once (eval_test.json; MTDT takes the nearest training task's id).
+# Same data, model, budget and evaluation for every method. Rerun the script and finished steps are
+# skipped; unfinished runs resume from their checkpoints. `stash` keeps unfinished runs in
+# results/unseen-study/inprogress for a later session (the data are collected again, bit-identical).
+#
+# Usage: scripts/exp_unseen_study.sh [BUILD] [all|data|runs|report|stash] [FAMILIES]
+#   env: TRANS (40000), STEPS_PER_TASK (1000), SEEDS ("0 1 2"), JOBS (1), FRACTIONS
+#        ("0.25 0.5 0.75"), EPISODES (10 per task and seed), WORK (runs/unseen-study).
+set -euo pipefail
+BUILD=${1:-build}
+WHAT=${2:-all}
+FAMILIES=${3:-"cheetah-vel ant-dir"}
+BIN="$BUILD/harmodt"
+TRANS=${TRANS:-40000}
+STEPS_PER_TASK=${STEPS_PER_TASK:-1000}
+SEEDS=${SEEDS:-"0 1 2"}
+JOBS=${JOBS:-1}
+FRACTIONS=${FRACTIONS:-"0.25 0.5 0.75"}
+EPISODES=${EPISODES:-10}
+WORK=${WORK:-runs/unseen-study}
+RES=${RES:-results/unseen-study}
+export OMP_NUM_THREADS=1
+if [ -n "${BLAS_CORE:-}" ]; then export OPENBLAS_CORETYPE=$BLAS_CORE; else unset OPENBLAS_CORETYPE; fi
+mkdir -p "$WORK" "$RES"
+
+# tasks FAMILY train|test: the split's task names, comma-separated.
+tasks() {
+  "$BIN" envs list --json | /usr/bin/env python3 -c '
+import json, sys
+f = json.load(sys.stdin)[sys.argv[1]]
+name = lambda t: t if isinstance(t, str) else t["name"]
+print(",".join(name(f["tasks"][i]) for i in f[sys.argv[2] + "_tasks"]))' "$1" "$2"
+}
+
+data() {
+  local fam split
+  for fam in $FAMILIES; do
+    for split in train test; do
+      local out="$WORK/$fam-$split-{quality}.h5"
+      [ -f "$WORK/$fam-$split-near-optimal.h5" ] && continue
+      # shellcheck disable=SC2046
+      "$BIN" collect --env "$fam" --collector sac --tasks "$(tasks "$fam" "$split")" \
+        --quality near-optimal --transitions-per-task "$TRANS" --seed 0 --threads 1 --quiet --resume \
+        --out "$out" | tee "$WORK/$fam-$split-collect.txt"
+    done
+    for split in train test; do
+      local base="$WORK/$fam-$split-near-optimal.h5"
+      cp "$base.report.json" "$RES/$fam-$split-data.report.json"
+      cp "$base.curve.jsonl" "$RES/$fam-$split-sac-curve.jsonl"
+      [ -f "$WORK/$fam-$split-collect.txt" ] && cp "$WORK/$fam-$split-collect.txt" "$RES/$fam-$split-data.txt"
+    done
+  done
+  return 0
+}
+
+# job DIR FAMILY METHOD SEED: train (or resume), then evaluate on the training and the test tasks.
+job() {
+  local dir=$1 fam=$2 method=$3 seed=$4
+  local committed="$RES/runs/${dir#"$WORK"/runs/}" stashed="$RES/inprogress/${dir#"$WORK"/runs/}"
+  if [ ! -f "$dir/eval.json" ] && [ -f "$committed/eval.json" ]; then
+    echo "done $dir (committed in $committed)"
+    return 0
+  fi
+  if [ ! -d "$dir" ] && [ -f "$stashed/checkpoint" ]; then
+    mkdir -p "$(dirname "$dir")"
+    cp -r "$stashed" "$dir"
+    echo "resuming $dir from $stashed"
+  fi
+  mkdir -p "$(dirname "$dir")"
+  local train="$WORK/$fam-train-near-optimal.h5" test="$WORK/$fam-test-near-optimal.h5"
+  local ntasks
+  ntasks=$(tasks "$fam" train | tr ',' '\n' | wc -l)
+  local steps=$((ntasks * STEPS_PER_TASK))
+  if [ ! -f "$dir/eval.json" ]; then
+    local t0=$SECONDS
+    "$BIN" train --data "$train" --method "$method" --seed "$seed" --out "$dir" --steps "$steps" --threads 1 \
+      --quiet --set model.preset=small --set train.lr=3e-4 --set train.warmup=1000 \
+      --set masks.interval="$STEPS_PER_TASK" --set masks.eta_max=2500 --set train.log_every=250 \
+      --set train.checkpoint_every=1000 --set train.eval_every=$((steps / 10)) \
+      --set train.eval_episodes=3 >>"$dir.log" 2>&1
+    local t1=$SECONDS
+    "$BIN" eval "$dir" --split train --episodes "$EPISODES" --seeds 0 --threads 1 --quiet >>"$dir.log" 2>&1
+    echo "wall: train $((t1 - t0)) s, eval train $((SECONDS - t1)) s (this invocation)" >>"$dir.log"
+  fi
+  if [ "$method" = harmodt-f ]; then
+    local f
+    for f in $FRACTIONS; do
+      [ -f "$dir/eval_test_f$f.json" ] && continue
+      "$BIN" eval "$dir" --split test --prompt-data "$test" --unseen-fraction "$f" --episodes "$EPISODES" \
+        --seeds 0 --threads 1 --quiet --out "$dir/eval_test_f$f.json" >>"$dir.log" 2>&1
+    done
+  elif [ ! -f "$dir/eval_test.json" ]; then
+    "$BIN" eval "$dir" --split test --prompt-data "$test" --episodes "$EPISODES" --seeds 0 --threads 1 \
+      --quiet --out "$dir/eval_test.json" >>"$dir.log" 2>&1
+  fi
+  echo "done $dir: $(grep -h '^suite' "$dir.log" | tr '\n' ' ')"
+}
+export -f job tasks
+export BIN WORK RES STEPS_PER_TASK FRACTIONS EPISODES
+
+jobs_all() {
+  local fam seed m
+  for fam in $FAMILIES; do
+    for seed in $SEEDS; do
+      for m in harmodt-f prompt-dt mtdt; do echo "$WORK/runs/$fam/$m-s$seed $fam $m $seed"; done
+    done
+  done
+}
+run_jobs() { xargs -P "$JOBS" -L 1 bash -c 'job "$@"' _; }
+
+report() {
+  local dirs=() d
+  for d in "$WORK"/runs/*/*; do
+    [ -d "$d" ] && [ -f "$d/eval.json" ] || continue
+    dirs+=("$d")
+    local dst="$RES/runs/${d#"$WORK"/runs/}"
+    mkdir -p "$dst"
+    cp "$d"/{config.json,metrics.jsonl,eval.json} "$dst/"
+    cp "$d"/eval_test*.json "$dst/" 2>/dev/null || true
+    [ -f "$d/eval_history.jsonl" ] && cp "$d/eval_history.jsonl" "$dst/"
+    [ -f "$d.log" ] && grep -h '^wall\|^suite' "$d.log" >"$dst/wall.txt" || true
+  done
+  for d in "$RES"/runs/*/*; do
+    [ -f "$d/eval.json" ] && [ ! -f "$WORK/runs/${d#"$RES"/runs/}/eval.json" ] && dirs+=("$d")
+  done
+  [ ${#dirs[@]} -gt 0 ] || { echo "no finished runs yet"; return 0; }
+  "$BIN" report "${dirs[@]}" --out "$RES/report" --title "harmodt: unseen tasks with SAC data (issue 11)"
+  # The unseen-task table: test-split suite means per method (and vote fraction), over seeds.
+  /usr/bin/env python3 - "$RES" <<'EOF'
+import glob, json, os, statistics, sys
+res = sys.argv[1]
+rows = {}
+for f in sorted(glob.glob(os.path.join(res, "runs", "*", "*", "eval_test*.json"))):
+    fam, run = f.split(os.sep)[-3:-1]
+    j = json.load(open(f))
+    tag = os.path.basename(f)[len("eval_test"):-len(".json")].lstrip("_")
+    key = (fam, j["method"] + (f" [vote {tag[1:]}]" if tag else ""))
+    rows.setdefault(key, []).append(j["suite"]["test"]["mean"])
+with open(os.path.join(res, "unseen.md"), "w") as out:
+    out.write("| family | method | unseen test tasks: mean ± population std over seeds | seeds |\n|---|---|---|---|\n")
+    for (fam, m), v in sorted(rows.items()):
+        sd = statistics.pstdev(v) if len(v) > 1 else 0.0
+        out.write(f"| {fam} | {m} | {statistics.mean(v):.2f} ± {sd:.2f} | {len(v)} |\n")
+print(open(os.path.join(res, "unseen.md")).read())
+EOF
+}
+
+stash() {
+  rm -rf "$RES/inprogress"
+  local d
+  for d in "$WORK"/runs/*/*; do
+    [ -d "$d" ] && [ -f "$d/checkpoint" ] && [ ! -f "$d/eval.json" ] || continue
+    local dst="$RES/inprogress/${d#"$WORK"/runs/}"
+    mkdir -p "$dst"
+    cp "$d"/{checkpoint,config.json,metrics.jsonl} "$dst/"
+    [ -f "$d/eval_history.jsonl" ] && cp "$d/eval_history.jsonl" "$dst/"
+    echo "stashed $d"
+  done
+  return 0
+}
+
+case "$WHAT" in
+  all) data; jobs_all | run_jobs; report ;;
+  data) data ;;
+  runs) data; jobs_all | run_jobs ;;
+  report) report ;;
+  stash) stash ;;
+  *) echo "unknown target '$WHAT' (all|data|runs|report|stash)" >&2; exit 2 ;;
+esac
