@@ -4,7 +4,8 @@
 #          training tasks' replay is the training data (near-optimal: the whole run); the test tasks
 #          get their own SAC runs only for their prompts (held-out episodes of the final policy).
 #          Resumable per task (`--resume`, OUT.parts/); each task's learning curve is in
-#          OUT.curve.jsonl and copied to results/.
+#          OUT.curve.jsonl, copied to results/ and drawn by `harmodt report --collection`
+#          (results/unseen-study/data/sac_*.md: the mean over tasks with its band, a per-task table).
 #   train: HarmoDT-F, Prompt-DT and MTDT on the training tasks, SEEDS seeds, small preset.
 #   eval:  the final checkpoint on the training tasks (eval.json) and on the unseen test tasks:
 #          HarmoDT-F with the eq. 14 voted mask at vote thresholds of FRACTIONS of the training tasks
@@ -59,6 +60,7 @@ data() {
       cp "$base.report.json" "$RES/$fam-$split-data.report.json"
       cp "$base.curve.jsonl" "$RES/$fam-$split-sac-curve.jsonl"
       [ -f "$WORK/$fam-$split-collect.txt" ] && cp "$WORK/$fam-$split-collect.txt" "$RES/$fam-$split-data.txt"
+      "$BIN" report --collection "$base.curve.jsonl" --out "$RES/data"  # the per-task learning curves
     done
   done
   return 0

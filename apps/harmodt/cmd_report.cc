@@ -1,11 +1,14 @@
-// harmodt report DIR... --out OUT: tables and figures from run folders (report/report.h). This file
+// harmodt report DIR... --out OUT: tables and figures from run folders (report/report.h), and
+// --collection FILE: a SAC collection's learning curves (report/collection.h). This file
 // reads each masked run's task masks from its checkpoint (without building the model) and hands them
 // to the torch-free report library as packed bit rows.
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "commands.h"
 #include "harmodt/core/error.h"
+#include "harmodt/report/collection.h"
 #include "harmodt/report/report.h"
 #include "harmodt/run/loader.h"
 
@@ -13,7 +16,7 @@ namespace harmodt::cli {
 namespace {
 
 struct ReportArgs {
-  std::vector<std::string> dirs;
+  std::vector<std::string> dirs, collections;
   report::ReportOptions opt;
   bool no_masks = false;
 };
@@ -32,6 +35,19 @@ report::MaskRows ReadMasks(const std::string& dir) {
 
 void RunReport(ReportArgs& a) {
   HARMODT_REQUIRE(!a.opt.out_dir.empty(), "--out is required");
+  HARMODT_REQUIRE(!a.dirs.empty() || !a.collections.empty(),
+                  "give run folders (DIR...) or --collection FILE");
+  for (const auto& f : a.collections) {  // SAC learning curves: OUT/<file stem>.md and .png
+    const report::CollectionCurves c = report::ReadCollectionCurves(f);
+    std::string name = std::filesystem::path(f).filename().string();
+    for (const char* ext : {".jsonl", ".curve", ".h5"})
+      if (name.size() > std::strlen(ext) &&
+          name.compare(name.size() - std::strlen(ext), std::string::npos, ext) == 0)
+        name.resize(name.size() - std::strlen(ext));
+    std::printf("%s (%zu tasks)\n", report::WriteCollectionReport(c, a.opt.out_dir, "sac_" + name).c_str(),
+                c.tasks.size());
+  }
+  if (a.dirs.empty()) return;
   std::vector<report::RunInfo> runs;
   for (const auto& d : a.dirs) {
     report::RunInfo r = report::LoadRunInfo(d);
@@ -52,8 +68,10 @@ void AddReportCommand(CLI::App& app) {
   auto a = std::make_shared<ReportArgs>();
   auto* c =
       app.add_subcommand("report", "write OUT/report.md and report.html with tables and figures from runs");
-  c->add_option("DIR", a->dirs, "run folders (config.json, metrics.jsonl, eval.json, checkpoint)")
-      ->required();
+  c->add_option("DIR", a->dirs, "run folders (config.json, metrics.jsonl, eval.json, checkpoint)");
+  c->add_option(
+      "--collection", a->collections,
+      "a SAC collection's learning curves (FILE.h5.curve.jsonl): OUT/sac_FILE.md and .png (repeatable)");
   c->add_option("--out", a->opt.out_dir, "output folder")->required();
   c->add_option("--title", a->opt.title, "report title")->capture_default_str();
   c->add_option("--tsne-iterations", a->opt.tsne_iterations, "t-SNE iterations")->capture_default_str();

@@ -1,0 +1,46 @@
+// The learning curves of a SAC collection (`harmodt collect` writes FILE.h5.curve.jsonl: one line per
+// finished episode, with "task", "env_steps" and "charts/episode_return"). Torch-free.
+//
+// `harmodt report --collection FILE.curve.jsonl --out DIR` draws, per file, the episode return
+// against the task's environment steps: the mean over tasks with a min-max band over tasks (one
+// curve, not one unlabelled line per task), and writes a per-task table of the run's start, end and
+// best (docs/report.md).
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+#include "harmodt/report/plot.h"
+#include "harmodt/report/runs.h"
+
+namespace harmodt::report {
+
+struct CollectionCurves {
+  std::string source;                    // the file
+  std::vector<std::string> tasks;        // in order of first appearance
+  std::map<std::string, Curve> returns;  // per task: (env_steps, episode return), in file order
+};
+
+// Reads a curve file; UsageError naming the file (and the line) when it cannot be read, a line is not
+// a JSON object with the three keys, or it holds no episode.
+CollectionCurves ReadCollectionCurves(const std::string& path);
+
+// The mean over tasks on `bins` equal bins of environment steps, from 0 to the largest step: in each
+// bin a task's value is the mean of its episodes that end there, and tasks without an episode in the
+// bin are left out of it. x is the bin's right edge; lo and hi are the minimum and maximum over tasks.
+Series MeanOverTasks(const CollectionCurves& c, int bins);
+
+struct TaskSummary {
+  std::string task;
+  int episodes = 0;
+  double first = 0, last = 0, best = 0;  // first episode; mean of the last 10% (at least 1); maximum
+  double env_steps = 0;                  // the task's last episode's env_steps
+};
+std::vector<TaskSummary> SummarizeTasks(const CollectionCurves& c);
+
+// OUT_DIR/NAME.png (the figure) and OUT_DIR/NAME.md (the table with the figure); returns the .md path.
+// UsageError when gnuplot fails.
+std::string WriteCollectionReport(const CollectionCurves& c, const std::string& out_dir,
+                                  const std::string& name);
+
+}  // namespace harmodt::report

@@ -1,0 +1,109 @@
+// The SAC collection report (report/collection.h): the binned mean and band over tasks and the
+// per-task summary on a hand-made curve file, and the errors on bad files.
+#include "harmodt/report/collection.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "harmodt/core/error.h"
+#include "harmodt/report/plot.h"
+#include "support/cli.h"
+#include "support/temp_dir.h"
+
+namespace harmodt::report {
+namespace {
+
+std::string Write(const std::string& dir, const std::string& text) {
+  const std::string p = dir + "/run.h5.curve.jsonl";
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string Ep(const char* task, double steps, double ret) {
+  return fmt::format("{{\"task\":\"{}\",\"env_steps\":{},\"charts/episode_return\":{},\"episode\":0}}\n",
+                     task, steps, ret);
+}
+
+TEST(Collection, MeanAndBandOverTasksByBin) {
+  const std::string dir = testing::FreshTempDir("c", testing::Create::kYes);
+  // Two tasks, 400 steps each; 2 bins of 200 steps. a: episodes ending at 100, 200 (bin 0), 300,
+  // 400 (bin 1); b: only at 200 (bin 0) and 400 (bin 1).
+  const std::string p = Write(dir, Ep("a", 100, -10) + Ep("a", 200, -6) + Ep("b", 200, -20) +
+                                       Ep("a", 300, -4) + "\n" + Ep("a", 400, -2) + Ep("b", 400, -8));
+  const CollectionCurves c = ReadCollectionCurves(p);
+  ASSERT_EQ(c.tasks, (std::vector<std::string>{"a", "b"}));
+  const Series s = MeanOverTasks(c, 2);
+  ASSERT_EQ(s.points.size(), 2u);
+  // bin 0: a = mean(-10, -6) = -8, b = -20 -> mean -14, band [-20, -8]
+  EXPECT_DOUBLE_EQ(s.points[0].first, 200);
+  EXPECT_DOUBLE_EQ(s.points[0].second, -14);
+  EXPECT_DOUBLE_EQ(s.lo[0], -20);
+  EXPECT_DOUBLE_EQ(s.hi[0], -8);
+  // bin 1: a = mean(-4, -2) = -3, b = -8 -> mean -5.5, band [-8, -3]
+  EXPECT_DOUBLE_EQ(s.points[1].first, 400);
+  EXPECT_DOUBLE_EQ(s.points[1].second, -5.5);
+  EXPECT_DOUBLE_EQ(s.lo[1], -8);
+  EXPECT_DOUBLE_EQ(s.hi[1], -3);
+  // 4 bins of 100: b has no episode in bins 0 and 2, which then hold a alone.
+  const Series f = MeanOverTasks(c, 4);
+  ASSERT_EQ(f.points.size(), 4u);
+  EXPECT_DOUBLE_EQ(f.points[0].second, -10);
+  EXPECT_DOUBLE_EQ(f.lo[0], -10);
+  EXPECT_DOUBLE_EQ(f.points[1].second, -13);  // a -6, b -20
+  EXPECT_DOUBLE_EQ(f.points[2].second, -4);
+
+  const std::vector<TaskSummary> t = SummarizeTasks(c);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_EQ(t[0].episodes, 4);
+  EXPECT_DOUBLE_EQ(t[0].first, -10);
+  EXPECT_DOUBLE_EQ(t[0].last, -2);  // the last 10% of 4 episodes is the last one
+  EXPECT_DOUBLE_EQ(t[0].best, -2);
+  EXPECT_DOUBLE_EQ(t[0].env_steps, 400);
+  EXPECT_DOUBLE_EQ(t[1].first, -20);
+  EXPECT_DOUBLE_EQ(t[1].best, -8);
+}
+
+TEST(Collection, ReportWritesTheFigureAndTable) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string dir = testing::FreshTempDir("c", testing::Create::kYes);
+  const std::string p = Write(dir, Ep("vel-00", 200, -150) + Ep("vel-00", 400, -90) + Ep("vel-01", 400, -70));
+  const std::string md = WriteCollectionReport(ReadCollectionCurves(p), dir + "/out", "sac_run");
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/sac_run.png"));
+  std::ifstream in(md);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("| vel-00 | 2 | 400 | -150.00 | -90.00 | -90.00 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("| vel-01 | 1 | 400 | -70.00 | -70.00 | -70.00 |"), std::string::npos) << text;
+}
+
+TEST(Collection, BadFilesNameTheFileAndLine) {
+  const std::string dir = testing::FreshTempDir("c", testing::Create::kYes);
+  try {
+    ReadCollectionCurves(Write(dir, Ep("a", 1, 2) + "{\"task\":\"a\"}\n"));
+    FAIL() << "no error";
+  } catch (const core::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.h5.curve.jsonl' line 2"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ReadCollectionCurves(Write(dir, "\n")), core::UsageError);  // no episode
+  EXPECT_THROW(ReadCollectionCurves(dir + "/missing.jsonl"), core::UsageError);
+}
+
+TEST(Collection, CommandWritesOneReportPerFile) {
+  const std::string dir = testing::FreshTempDir("c", testing::Create::kYes);
+  const std::string p = Write(dir, Ep("vel-00", 200, -150) + Ep("vel-00", 400, -90));
+  const testing::CliResult ok = testing::RunCli("report --collection " + p + " --out " + dir + "/out");
+  ASSERT_EQ(ok.code, 0) << ok.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/sac_run.md")) << ok.out;  // run.h5.curve.jsonl -> sac_run
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/sac_run.png")) << ok.out;
+  const testing::CliResult none = testing::RunCli("report --out " + dir + "/out");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.out.find("--collection"), std::string::npos) << none.out;
+  const testing::CliResult bad =
+      testing::RunCli("report --collection " + dir + "/nope.jsonl --out " + dir + "/out");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("nope.jsonl"), std::string::npos) << bad.out;
+}
+
+}  // namespace
+}  // namespace harmodt::report
