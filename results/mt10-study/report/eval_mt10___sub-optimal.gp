@@ -1,0 +1,8 @@
+set terminal pngcairo noenhanced size 800,520 font 'Sans,10'
+set output "results/mt10-study/report/eval_mt10___sub-optimal.png"
+set title "evaluation during training, mt10 / sub-optimal"
+set xlabel "step"
+set ylabel "success (suite mean)"
+set key outside right
+set grid
+plot "results/mt10-study/report/eval_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/eval_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-f (1 seed)", "results/mt10-study/report/eval_mt10___sub-optimal.dat" index 1 using 1:2 with points pt 7 ps 1.4 lt 1 notitle

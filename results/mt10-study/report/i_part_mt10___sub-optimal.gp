@@ -1,0 +1,9 @@
+set terminal pngcairo noenhanced size 800,520 font 'Sans,10'
+set output "results/mt10-study/report/i_part_mt10___sub-optimal.png"
+set title "mean b I over active entries (importance part of H), mt10 / sub-optimal"
+set xlabel "step"
+set ylabel "mean b I"
+set key outside right
+set grid
+set logscale y
+plot "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-f"

@@ -1,0 +1,8 @@
+set terminal pngcairo noenhanced size 800,520 font 'Sans,10'
+set output "results/mt10-study/report/pairwise_overlap_mt10___sub-optimal.png"
+set title "mean pairwise Jaccard overlap between tasks, mt10 / sub-optimal"
+set xlabel "step"
+set ylabel "Jaccard"
+set key outside right
+set grid
+plot "results/mt10-study/report/pairwise_overlap_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/pairwise_overlap_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-f", "results/mt10-study/report/pairwise_overlap_mt10___sub-optimal.dat" index 1 using 1:2 with lines lw 2 lt 99 title "two independent random ERK masks (expected)"
