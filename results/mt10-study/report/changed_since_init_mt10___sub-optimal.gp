@@ -5,4 +5,4 @@ set xlabel "step"
 set ylabel "entries"
 set key outside right
 set grid
-plot "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-f"
+plot "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-m", "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 2 notitle, "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 1 using 1:2 with lines lw 2 lt 2 title "harmodt-f"

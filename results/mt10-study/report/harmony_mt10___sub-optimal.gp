@@ -5,4 +5,4 @@ set xlabel "step"
 set ylabel "harmony score"
 set key outside right
 set grid
-plot "results/mt10-study/report/harmony_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/harmony_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-f (with masks)"
+plot "results/mt10-study/report/harmony_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/harmony_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-m (with masks)", "results/mt10-study/report/harmony_mt10___sub-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 2 notitle, "results/mt10-study/report/harmony_mt10___sub-optimal.dat" index 1 using 1:2 with lines lw 2 lt 2 title "harmodt-f (with masks)"

@@ -5,4 +5,4 @@ set xlabel "step"
 set ylabel "train/loss (action MSE)"
 set key outside right
 set grid
-plot "results/mt10-study/report/loss_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/loss_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-f (1 seed)"
+plot "results/mt10-study/report/loss_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 1 notitle, "results/mt10-study/report/loss_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-m (1 seed)", "results/mt10-study/report/loss_mt10___sub-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 2 notitle, "results/mt10-study/report/loss_mt10___sub-optimal.dat" index 1 using 1:2 with lines lw 2 lt 2 title "harmodt-f (1 seed)"
