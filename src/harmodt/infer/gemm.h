@@ -3,8 +3,9 @@
 // Two kernels compute it:
 // - avx512: W is packed into panels of 32 output columns, [ceil(out / 32), in, 32], 64-byte aligned
 //   and zero-padded, and a register-tiled kernel (12 x 32 outputs in 24 zmm accumulators, fused
-//   multiply-add over `in`) walks them. The weights are constant, so no call packs anything: OpenBLAS
-//   packs both operands on every call, which at 59 rows costs as much as the arithmetic.
+//   multiply-add over `in`) walks them. The weights are constant, so no call packs them (OpenBLAS packs
+//   both operands on every call). README, "Watching and deploying": about 200 GFLOPS on one core at
+//   the model's shapes, against 76-95 (Haswell kernels) and 117-176 (Cooperlake) for sgemm.
 // - blas: W^T row-major [in, out] and one sgemm call (the BLAS LibTorch uses).
 // kAuto picks avx512 where the CPU has AVX-512F, unless HARMODT_INFER_GEMM=blas is set. The two
 // differ only in rounding (the order of the sums), as two BLAS kernel sets do.
