@@ -45,9 +45,10 @@ data() {
   if [ ! -f "$WORK/mt10-sub-optimal.h5" ]; then
     "$BIN" collect --env mt10 --quality near-optimal,sub-optimal --episodes-per-task 50 --seed 0 \
       --threads 1 --quiet --out "$WORK/mt10-{quality}.h5" | tee "$WORK/collect.txt"
+    # Copied only when collected (the data are bit-identical each time; the timing column is not).
+    cp "$WORK/mt10-near-optimal.h5.report.json" "$RES/data-learning-curve.report.json"
+    cp "$WORK/collect.txt" "$RES/data-learning-curve.txt"
   fi
-  cp "$WORK/mt10-near-optimal.h5.report.json" "$RES/data-learning-curve.report.json"
-  [ -f "$WORK/collect.txt" ] && cp "$WORK/collect.txt" "$RES/data-learning-curve.txt"
   return 0
 }
 
@@ -70,7 +71,11 @@ job() {
     mkdir -p "$(dirname "$dir")"
     local t0=$SECONDS
     # shellcheck disable=SC2086
-    "$BIN" train --data "$data" --method "$method" --seed "$seed" --out "$dir" $COMMON "$@" >>"$dir.log" 2>&1
+    "$BIN" train --data "$data" --method "$method" --seed "$seed" --out "$dir" $COMMON "$@" >>"$dir.log" 2>&1 || {
+      # A stopped training (a signal, a full disk) is not evaluated: its checkpoint is not the final one.
+      echo "train of $dir stopped (exit $?): not evaluated; rerun to resume" | tee -a "$dir.log"
+      return 1
+    }
     local t1=$SECONDS
     # shellcheck disable=SC2086
     "$BIN" eval "$dir" $FINAL_EVAL >>"$dir.log" 2>&1

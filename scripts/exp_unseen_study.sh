@@ -90,7 +90,11 @@ job() {
       --quiet --set model.preset=small --set train.lr=3e-4 --set train.warmup=1000 \
       --set masks.interval="$STEPS_PER_TASK" --set masks.eta_max=2500 --set train.log_every=250 \
       --set train.checkpoint_every=1000 --set train.eval_every=$((steps / 10)) \
-      --set train.eval_episodes=3 >>"$dir.log" 2>&1
+      --set train.eval_episodes=3 >>"$dir.log" 2>&1 || {
+      # A stopped training (a signal, a full disk) is not evaluated: its checkpoint is not the final one.
+      echo "train of $dir stopped (exit $?): not evaluated; rerun to resume" | tee -a "$dir.log"
+      return 1
+    }
     local t1=$SECONDS
     "$BIN" eval "$dir" --split train --episodes "$EPISODES" --seeds 0 --threads 1 --quiet >>"$dir.log" 2>&1
     echo "wall: train $((t1 - t0)) s, eval train $((SECONDS - t1)) s (this invocation)" >>"$dir.log"

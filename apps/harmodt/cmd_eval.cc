@@ -82,6 +82,12 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
   opt.threads = core::ConfigureTorch(dist::ThreadsPerRank(env, a.threads));  // ranks share the cores
   dist::Group group(env);
   opt.group = &group;
+  if (!best && view.step < view.cfg.train.steps && group.root())  // see report::RunInfo::EvalUnfinished
+    std::fprintf(stderr,
+                 "warning: %s is at step %lld of train.steps = %lld: training has not finished "
+                 "(`harmodt report` leaves this evaluation out)\n",
+                 CheckpointPath(a.dir, a.checkpoint).c_str(), static_cast<long long>(view.step),
+                 static_cast<long long>(view.cfg.train.steps));
   opt.progress = !a.json && !a.quiet && group.root();
   opt.Validate();
   if (a.unseen_fraction >= 0)  // e.g. 0.5 of 50 training tasks = the paper's 25

@@ -15,6 +15,7 @@
 #include <regex>
 #include <sstream>
 
+#include "harmodt/core/error.h"
 #include "harmodt/data/synthetic.h"
 #include "harmodt/eval/results.h"
 #include "harmodt/report/plot.h"
@@ -311,6 +312,48 @@ TEST(Report, SweepRunsGetTheirOwnRowsAndAblationFigures) {
   o.out_dir = out2;
   WriteReport(plain, o);
   EXPECT_EQ(Slurp(out2 + "/report.md").find("Ablations"), std::string::npos);
+}
+
+// A run evaluated before its training finished (the final checkpoint at step 2 of train.steps = 10)
+// is left out of the tables and comparisons and named at the top; finished runs, runs without
+// train.steps and evaluations of the best checkpoint are kept.
+TEST(Report, LeavesOutEvaluationsOfUnfinishedTraining) {
+  const std::string base = TmpDir("unfinished");
+  auto set_steps = [](const std::string& dir, int64_t steps, const std::string& checkpoint) {
+    nlohmann::json c = nlohmann::json::parse(Slurp(dir + "/config.json"));
+    c["train"]["steps"] = steps;
+    std::ofstream(dir + "/config.json") << c.dump();
+    nlohmann::json e = nlohmann::json::parse(Slurp(dir + "/eval.json"));
+    e["checkpoint"] = checkpoint;
+    std::ofstream(dir + "/eval.json") << e.dump();
+  };
+  FakeRun(base + "/pdt-s0", "prompt-dt", 0, 0.2, 0.3);
+  FakeRun(base + "/pdt-s1", "prompt-dt", 1, 0.2, 0.5);  // finished: steps 2 of 2
+  set_steps(base + "/pdt-s1", 2, "final");
+  FakeRun(base + "/mtbc-s0", "mtbc", 0, 0.2, 0.9);  // stopped at step 2 of 10, evaluated anyway
+  set_steps(base + "/mtbc-s0", 10, "final");
+  FakeRun(base + "/mtbc-s1", "mtbc", 1, 0.2, 0.45);  // the best checkpoint of a 10-step run
+  set_steps(base + "/mtbc-s1", 10, "best");
+  std::vector<RunInfo> runs;
+  for (const char* d : {"pdt-s0", "pdt-s1", "mtbc-s0", "mtbc-s1"})
+    runs.push_back(LoadRunInfo(base + "/" + d));
+  EXPECT_FALSE(runs[0].EvalUnfinished());  // no train.steps in its config
+  EXPECT_FALSE(runs[1].EvalUnfinished());
+  EXPECT_TRUE(runs[2].EvalUnfinished());
+  EXPECT_FALSE(runs[3].EvalUnfinished());
+  ReportOptions o;
+  o.out_dir = TmpDir("unfinished_out");
+  const ReportSummary s = WriteReport(runs, o);
+  const std::string md = Slurp(o.out_dir + "/report.md");
+  EXPECT_NE(md.find("Left out: 1 run(s)"), std::string::npos) << md;
+  EXPECT_NE(md.find(base + "/mtbc-s0 (step 2 of 10)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| mtbc | **0.450 (1 seed)** |"), std::string::npos) << md;  // not 0.675 over 2 runs
+  EXPECT_NE(md.find("| prompt-dt | 0.400 ± 0.100 (2 seeds) |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| mtbc-s0 |"), std::string::npos) << md;  // not in the run table either
+  ASSERT_FALSE(s.warnings.empty());
+  EXPECT_NE(s.warnings[0].find("training unfinished"), std::string::npos) << s.warnings[0];
+  // Only unfinished runs: an error that names one.
+  EXPECT_THROW(WriteReport({runs[2]}, o), core::UsageError);
 }
 
 }  // namespace

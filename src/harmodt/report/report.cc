@@ -153,7 +153,8 @@ std::vector<std::vector<std::string>> RunRows(const std::vector<RunInfo>& runs) 
 
 class Writer {
  public:
-  Writer(const std::vector<RunInfo>& runs, const ReportOptions& opt) : runs_(runs), opt_(opt) {}
+  Writer(const std::vector<RunInfo>& runs, const std::vector<std::string>& left_out, const ReportOptions& opt)
+      : runs_(runs), left_out_(left_out), opt_(opt) {}
 
   ReportSummary Write() {
     blocks_.push_back({Block::kHeading, opt_.title});
@@ -161,6 +162,15 @@ class Writer {
         {Block::kPara, fmt::format("{} runs. Metric: success rate (manipulation) or mean episode return "
                                    "(locomotion) of the final checkpoint, from each run's eval.json.",
                                    runs_.size())});
+    if (!left_out_.empty()) {
+      std::string list;
+      for (const auto& l : left_out_) list += (list.empty() ? "" : "; ") + l;
+      Para("Left out: " + std::to_string(left_out_.size()) +
+           " run(s) whose eval.json is of an unfinished training (the final checkpoint at an earlier "
+           "step than the configured train.steps): " +
+           list + ".");
+      for (const auto& l : left_out_) sum_.warnings.push_back("left out, training unfinished: " + l);
+    }
     Tables();
     Comparisons();
     PerTaskTables();
@@ -760,6 +770,7 @@ class Writer {
   }
 
   const std::vector<RunInfo>& runs_;
+  const std::vector<std::string>& left_out_;
   const ReportOptions& opt_;
   std::vector<Block> blocks_;
   ReportSummary sum_;
@@ -809,7 +820,18 @@ ReportSummary WriteReport(const std::vector<RunInfo>& runs, const ReportOptions&
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
   HARMODT_REQUIRE(!ec, "--out '{}': cannot create the folder ({})", opt.out_dir, ec.message());
-  return Writer(runs, opt).Write();
+  // An evaluation of an unfinished training is not a result of the configured budget: such runs are
+  // left out of every table, comparison and figure, and named at the top.
+  std::vector<RunInfo> kept;
+  std::vector<std::string> left_out;
+  for (const auto& r : runs)
+    if (r.EvalUnfinished())
+      left_out.push_back(
+          fmt::format("{} (step {} of {})", r.dir, r.eval.value("step", int64_t{0}), r.planned_steps));
+    else
+      kept.push_back(r);
+  HARMODT_REQUIRE(!kept.empty(), "harmodt report: every run given is unfinished ({})", left_out[0]);
+  return Writer(kept, left_out, opt).Write();
 }
 
 }  // namespace harmodt::report

@@ -38,6 +38,11 @@ double RunInfo::SuiteMean(const std::string& split) const {
   return m.is_number() ? m.get<double>() : std::nan("");
 }
 
+bool RunInfo::EvalUnfinished() const {
+  return has_eval() && planned_steps > 0 && eval.value("checkpoint", "final") == "final" &&
+         eval.value("step", int64_t{0}) < planned_steps;
+}
+
 double RunInfo::BestMean() const {
   if (!has_eval() || !eval.contains("best_over_training") || !eval["best_over_training"].is_object())
     return std::nan("");
@@ -89,7 +94,10 @@ RunInfo LoadRunInfo(const std::string& dir) {
     const std::string form = cfg["masks"].value("score", "paper");
     if (form != "paper") r.variant = "score=" + form;
   }
-  if (cfg.contains("train")) r.seed = cfg["train"].value("seed", int64_t{0});
+  if (cfg.contains("train")) {
+    r.seed = cfg["train"].value("seed", int64_t{0});
+    r.planned_steps = cfg["train"].value("steps", int64_t{0});
+  }
   if (cfg.contains("model")) r.preset = cfg["model"].value("preset", "");
   r.eval = ReadJson(dir + "/eval.json", false);
   r.suite = r.has_eval() ? r.eval.value("family", "") : "";

@@ -28,6 +28,7 @@ struct RunInfo {
   // "score=normalized"; empty otherwise): such runs are their own rows in the tables.
   std::string variant;
   int64_t seed = 0;
+  int64_t planned_steps = 0;  // config.json train.steps (0: not given)
   double sparsity = 0;
   bool masked = false;
   nlohmann::json eval;              // eval.json (null when absent)
@@ -42,6 +43,9 @@ struct RunInfo {
   std::map<std::string, std::string> sweep_point;
   std::map<std::string, std::vector<std::string>> sweep_grid;
   bool has_eval() const { return eval.is_object(); }
+  // eval.json is of the final checkpoint but at an earlier step than train.steps: training stopped
+  // before the end and the run was evaluated anyway. The report leaves such evaluations out.
+  bool EvalUnfinished() const;
   // "k=v, k2=v2" of the sweep point ("" outside a sweep).
   std::string PointLabel() const;
   // Suite mean of `split` in eval.json, NaN when absent.
