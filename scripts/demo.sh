@@ -31,7 +31,8 @@ run() {  # METHOD SEED: train and evaluate one run (skipped when done)
   local dir="$OUT/$1-s$2"
   if [ ! -f "$dir/eval.json" ]; then
     # shellcheck disable=SC2086
-    "$BIN" train --method "$1" --seed "$2" --out "$dir" $COMMON >"$dir.log" 2>&1
+    "$BIN" train --method "$1" --seed "$2" --out "$dir" $COMMON >"$dir.log" 2>&1 ||
+      { echo "   $1 seed $2: training stopped (see $dir.log); not evaluated" >&2; return 1; }
     "$BIN" eval "$dir" --episodes "$EPISODES" --seeds 0 --threads 1 >>"$dir.log" 2>&1
   fi
   echo "   $1 seed $2: $(grep -h '^suite' "$dir.log" | head -1)"
