@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "harmodt/core/error.h"
 #include "harmodt/envs/env.h"
@@ -206,6 +208,40 @@ TEST(Collector, SacIsDeterministicUnderTheSeed) {
   cfg.seed = 10;
   auto c = CollectTask(fam, 1, CollectorKind::kSac, cfg);
   EXPECT_FALSE(SameEpisodes(a.run.episodes, c.run.episodes));
+}
+
+// The learning curve holds each task's episodes once: a task collected again (as after an
+// interruption mid-task, when --resume runs it from scratch) replaces its own lines only, and a new
+// collection without --resume starts a new file.
+TEST(Collector, SacCurveHoldsEachTaskOnce) {
+  envs::Family fam = testing::PointFamily(false);
+  CollectConfig cfg = TinySacConfig();
+  const std::string log =
+      (std::filesystem::temp_directory_path() / ("harmodt_curve_" + std::to_string(getpid()) + ".jsonl"))
+          .string();
+  std::filesystem::remove(log);
+  cfg.log_path = log;
+  auto lines_of = [&](const std::string& task) {
+    std::ifstream in(log);
+    int n = 0;
+    for (std::string l; std::getline(in, l);) n += nlohmann::json::parse(l).value("task", "") == task;
+    return n;
+  };
+  const std::string t0 = fam.tasks[0].name, t1 = fam.tasks[1].name;
+  const auto a = CollectTask(fam, 0, CollectorKind::kSac, cfg);
+  const auto b = CollectTask(fam, 1, CollectorKind::kSac, cfg);
+  const int n0 = lines_of(t0), n1 = lines_of(t1);
+  EXPECT_EQ(n0, static_cast<int>(a.run.episodes.size()));
+  EXPECT_EQ(n1, static_cast<int>(b.run.episodes.size()));
+  ASSERT_GT(n1, 0);
+  CollectTask(fam, 1, CollectorKind::kSac, cfg);  // task 1 from scratch again
+  EXPECT_EQ(lines_of(t1), n1);
+  EXPECT_EQ(lines_of(t0), n0);
+  cfg.tasks = {t0};  // a new collection of task 0 only
+  CollectFamily(fam, CollectorKind::kSac, cfg);
+  EXPECT_EQ(lines_of(t0), n0);
+  EXPECT_EQ(lines_of(t1), 0);
+  std::filesystem::remove(log);
 }
 
 TEST(Collector, ResumeReusesFinishedTasksWithTheSameSettings) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 
 #include "harmodt/collect/collect_internal.h"
@@ -208,6 +209,9 @@ std::vector<TaskCollection> CollectFamily(const envs::Family& family, CollectorK
   if (cfg.tasks.empty()) {
     for (int i = 0; i < static_cast<int>(family.tasks.size()); ++i) ids.push_back(i);
   }
+  // A new collection starts a new learning curve; a resumed one keeps the finished tasks' lines.
+  if (kind == CollectorKind::kSac && !cfg.resume && !cfg.log_path.empty())
+    std::filesystem::remove(cfg.log_path);
   const nlohmann::json fp = internal::Fingerprint(family, kind, cfg);
   const int64_t units = TaskUnits(family, kind, cfg), n = static_cast<int64_t>(ids.size());
   std::optional<core::Progress> bar;  // the whole job, in task units, so its ETA is the job's

@@ -82,8 +82,10 @@ struct CollectConfig {
   uint64_t seed = 0;                 // run seed; task i uses DeriveSeed(seed, kTagCollect, i)
   int threads = 1;                   // LibTorch / OpenMP threads
   std::string device = "cpu";        // SAC learner device: cpu, cuda, cuda:N
-  std::string log_path;              // learning curve (jsonl, one line per episode); "" = none
-  bool progress = true;              // progress bar with ETA per task on stderr
+  // SAC learning curve (jsonl, one line per training episode); "" = none. A new collection replaces
+  // the file; a resumed one keeps the finished tasks' lines and rewrites those of the others.
+  std::string log_path;
+  bool progress = true;  // progress bar with ETA per task on stderr
   // Per-task checkpoints: each finished task is written (atomically) to parts_dir/<task>.*; with
   // `resume`, a task whose part exists and was made with the same settings is loaded, not rerun.
   std::string parts_dir;

@@ -1,10 +1,13 @@
 // Locomotion collector: trains one SAC on one task over `num_envs` instances of an envs::VectorEnv
 // (one batched actor call per step) and records every trajectory of the run (random -> converged) plus
 // final-policy rollouts.
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "harmodt/collect/collect_internal.h"
+#include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/envs/vector_env.h"
@@ -19,16 +22,35 @@ struct Slot {
   bool running = false;  // inside an episode of the run (false once the budget is spent)
 };
 
-// Learning-curve writer: one JSON line per finished training episode.
+// Learning-curve writer: one JSON line per finished training episode. A task's SAC run always starts
+// from scratch (a collection resumes per finished task), so the lines an earlier, interrupted attempt
+// left for `task` are dropped first: the curve holds each task's episodes once.
 class CurveLog {
  public:
-  explicit CurveLog(const std::string& path) {
+  CurveLog(const std::string& path, const std::string& task) {
     if (path.empty()) return;
+    DropTask(path, task);
     out_.open(path, std::ios::app);
     HARMODT_REQUIRE(out_.good(), "--log {}: cannot open for writing", path);
   }
   void Write(const nlohmann::json& j) {
     if (out_.is_open()) out_ << j.dump() << '\n' << std::flush;
+  }
+
+  static void DropTask(const std::string& path, const std::string& task) {
+    std::ifstream in(path);
+    if (!in) return;
+    std::ostringstream kept;
+    bool dropped = false;
+    for (std::string line; std::getline(in, line);) {
+      const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+      if (j.is_object() && j.value("task", "") == task)
+        dropped = true;
+      else
+        kept << line << '\n';
+    }
+    in.close();
+    if (dropped) core::WriteFileAtomic(path, [&](std::ostream& o) { o << kept.str(); });
   }
 
  private:
@@ -76,7 +98,7 @@ SacRun::SacRun(const envs::Family& family, int task, const CollectConfig& cfg)
       device_(core::ParseDevice(cfg.device)),
       len_(ResolveRunLength(family, CollectorKind::kSac, cfg)),
       rng_(core::DeriveSeed(task_seed_, kNoise)),
-      curve_(cfg.log_path) {
+      curve_(cfg.log_path, family.tasks[task].name) {
   venv_ = envs::VectorEnv::Make(family, std::vector<int>(cfg.num_envs, task),
                                 {/*num_threads=*/1, /*auto_reset=*/false});
   slots_.resize(cfg.num_envs);
