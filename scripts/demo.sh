@@ -5,7 +5,9 @@
 #   2. train HarmoDT-F and Prompt-DT with the same model and budget, 3 training seeds each,
 #   3. evaluate every run online (10 seeded episodes per task),
 #   4. write the report and print the difference HarmoDT-F - Prompt-DT with its 95% paired-bootstrap
-#      interval over (seed, task) pairs, and whether it is resolved at this scale.
+#      interval over (seed, task) pairs, and whether it is resolved at this scale,
+#   5. print, from the committed MT10 study report, each method's difference to Prompt-DT at 10x the
+#      budget: the scale at which the comparison is resolved (or not).
 # Everything lands in $DEMO_OUT (default runs/demo). Budget: at most 15 minutes on 2 cores (two runs
 # at a time, one thread each). The setting (data, 3000 iterations, small preset) is the MT10 setting
 # of the studies in README "Results"; the demo does not choose it by its own outcome.
@@ -54,6 +56,15 @@ case "$line" in
   *"resolved, worse"*) echo "At this scale HarmoDT-F is worse than Prompt-DT: the 95% interval excludes 0." ;;
   *) echo "At this scale the difference is not resolved (the 95% interval contains 0)." ;;
 esac
-echo "The larger MT10 study (30k iterations, 3 seeds, 20 episodes per task) is in README \"Results\""
-echo "and results/mt10-study/report/report.md."
+# Where the method does win: the committed MT10 study at 10x the budget (read, not rerun).
+study=results/mt10-study/report/report.md
+if [ -f "$study" ]; then
+  echo "At 10x this budget (the MT10 study: 30k iterations, 20 episodes per task; $study),"
+  echo "final checkpoint, near-optimal data, difference to Prompt-DT with its 95% interval:"
+  awk '/^\*\*mt10 \/ near-optimal, train tasks, final checkpoint\*\*/ {on = 1; next}
+       on && /^\*\*/ {exit}
+       on && /^\| (harmodt|mtdt|mtbc)/ {split($0, c, " [|] "); sub(/ [|]$/, "", c[6]); printf "   %-30s %s %s (%s; resolved: %s)\n", substr(c[1], 3), c[3], c[4], c[6], c[5]}' \
+    "$study"
+fi
+echo "The study's full table and what it shows are in README \"Results\"."
 echo "report: $OUT/report/report.md (and report.html); $((SECONDS - t0)) s"
