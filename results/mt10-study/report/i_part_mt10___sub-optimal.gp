@@ -6,4 +6,4 @@ set ylabel "mean b I"
 set key outside right
 set grid
 set logscale y
-plot "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 4 notitle, "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 4 title "harmodt-m", "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 5 notitle, "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 1 using 1:2 with lines lw 2 lt 5 title "harmodt-f"
+plot "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 5 notitle, "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 5 title "harmodt-m", "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 6 notitle, "results/mt10-study/report/i_part_mt10___sub-optimal.dat" index 1 using 1:2 with lines lw 2 lt 6 title "harmodt-f"
