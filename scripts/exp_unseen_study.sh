@@ -142,6 +142,19 @@ report() {
   done
   [ ${#dirs[@]} -gt 0 ] || { echo "no finished runs yet"; return 0; }
   "$BIN" report "${dirs[@]}" --out "$RES/report" --title "harmodt: unseen tasks with SAC data (issue 11)"
+  # The unseen test tasks, one report per vote fraction: HarmoDT-F's voted-mask evaluation at that
+  # fraction against Prompt-DT's and MTDT's test evaluation, with the paired bootstrap over
+  # (seed, task) pairs. The committed copies hold every evaluation file.
+  local f fam
+  : >"$RES/unseen-ci.txt"
+  for f in $FRACTIONS; do
+    for fam in $FAMILIES; do
+      [ -d "$RES/runs/$fam" ] || continue
+      "$BIN" report "$RES"/runs/"$fam"/* --eval-file "eval_test_f$f.json,eval_test.json" --no-masks \
+        --out "$RES/test-vote-$f" --title "harmodt: unseen test tasks, HarmoDT-F's voted mask at vote fraction $f" |
+        grep ', test, final:' | sed "s/^/vote $f: /" >>"$RES/unseen-ci.txt" || true
+    done
+  done
   # The unseen-task table: test-split suite means per method (and vote fraction), over seeds.
   /usr/bin/env python3 - "$RES" <<'EOF'
 import glob, json, os, statistics, sys
@@ -158,6 +171,13 @@ with open(os.path.join(res, "unseen.md"), "w") as out:
     for (fam, m), v in sorted(rows.items()):
         sd = statistics.pstdev(v) if len(v) > 1 else 0.0
         out.write(f"| {fam} | {m} | {statistics.mean(v):.2f} ± {sd:.2f} | {len(v)} |\n")
+    ci = open(os.path.join(res, "unseen-ci.txt")).read().splitlines()
+    if ci:
+        out.write("\nDifferences to Prompt-DT on the unseen test tasks (95% paired bootstrap over (seed, task) "
+                  "pairs; HarmoDT-F with its voted mask at each vote fraction; `harmodt report --eval-file`, "
+                  "reports in test-vote-F/):\n\n")
+        for line in ci:
+            out.write(f"- {line}\n")
 print(open(os.path.join(res, "unseen.md")).read())
 EOF
 }

@@ -16,7 +16,7 @@ namespace harmodt::cli {
 namespace {
 
 struct ReportArgs {
-  std::vector<std::string> dirs, collections;
+  std::vector<std::string> dirs, collections, eval_files = {"eval.json"};
   report::ReportOptions opt;
   bool no_masks = false;
 };
@@ -50,9 +50,10 @@ void RunReport(ReportArgs& a) {
   if (a.dirs.empty()) return;
   std::vector<report::RunInfo> runs;
   for (const auto& d : a.dirs) {
-    report::RunInfo r = report::LoadRunInfo(d);
+    report::RunInfo r = report::LoadRunInfo(d, a.eval_files);
     if (!r.has_eval())
-      std::fprintf(stderr, "note: %s has no eval.json (run `harmodt eval %s` first)\n", d.c_str(), d.c_str());
+      std::fprintf(stderr, "note: %s has no %s (run `harmodt eval %s` first)\n", d.c_str(),
+                   a.eval_files.size() == 1 ? a.eval_files[0].c_str() : "file of --eval-file", d.c_str());
     if (r.masked && !a.no_masks && std::filesystem::exists(d + "/checkpoint")) r.masks = ReadMasks(d);
     runs.push_back(std::move(r));
   }
@@ -76,6 +77,11 @@ void AddReportCommand(CLI::App& app) {
   c->add_option("--title", a->opt.title, "report title")->capture_default_str();
   c->add_option("--tsne-iterations", a->opt.tsne_iterations, "t-SNE iterations")->capture_default_str();
   c->add_flag("--no-masks", a->no_masks, "skip the mask figures (do not read checkpoints)");
+  c->add_option("--eval-file", a->eval_files,
+                "each run's evaluation: the first of these file names found in its folder, e.g. "
+                "eval_test_f0.5.json,eval_test.json for unseen-task evaluations (default eval.json)")
+      ->delimiter(',')
+      ->capture_default_str();
   c->callback([a]() { RunReport(*a); });
 }
 

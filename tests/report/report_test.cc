@@ -356,5 +356,53 @@ TEST(Report, LeavesOutEvaluationsOfUnfinishedTraining) {
   EXPECT_THROW(WriteReport({runs[2]}, o), core::UsageError);
 }
 
+// --eval-file: the unseen-task evaluations (eval_test*.json beside a run's eval.json) compared with
+// the paired bootstrap; the first name found in each folder is used.
+TEST(Report, EvalFileReadsTheUnseenTaskEvaluations) {
+  const std::string base = TmpDir("eval_file");
+  auto write_eval = [](const std::string& path, const std::string& split, const std::vector<double>& v) {
+    nlohmann::json tasks = nlohmann::json::array();
+    double sum = 0;
+    for (size_t i = 0; i < v.size(); ++i) {
+      tasks.push_back({{"name", "t" + std::to_string(i)}, {"split", split}, {"metric", v[i]}});
+      sum += v[i];
+    }
+    std::ofstream(path) << nlohmann::json{{"family", "loco-test"},
+                                          {"quality", "near-optimal"},
+                                          {"checkpoint", "final"},
+                                          {"step", 2},
+                                          {"tasks", tasks},
+                                          {"suite", {{split, {{"mean", sum / v.size()}}}}}}
+                               .dump();
+  };
+  for (const char* m : {"prompt-dt", "harmodt-f"}) FakeRun(base + "/" + m, m, 0, 0.2, 0.5);
+  write_eval(base + "/prompt-dt/eval.json", "train", {-10, -20});
+  write_eval(base + "/harmodt-f/eval.json", "train", {-12, -22});
+  write_eval(base + "/prompt-dt/eval_test.json", "test", {-30, -50, -40});
+  write_eval(base + "/harmodt-f/eval_test_f0.5.json", "test", {-20, -45, -40});  // +5, +5, 0
+  write_eval(base + "/harmodt-f/eval_test.json", "test", {-90, -90, -90});       // not the first name
+  const std::vector<std::string> files = {"eval_test_f0.5.json", "eval_test.json"};
+  std::vector<RunInfo> runs = {LoadRunInfo(base + "/prompt-dt", files),
+                               LoadRunInfo(base + "/harmodt-f", files)};
+  EXPECT_EQ(runs[0].eval_file, "eval_test.json");
+  EXPECT_EQ(runs[1].eval_file, "eval_test_f0.5.json");
+  EXPECT_NEAR(runs[1].SuiteMean("test"), -35.0, 1e-12);
+  EXPECT_TRUE(std::isnan(runs[1].SuiteMean("train")));
+  EXPECT_EQ(LoadRunInfo(base + "/harmodt-f").eval_file, "eval.json");  // the default
+  EXPECT_FALSE(LoadRunInfo(base + "/harmodt-f", {"nope.json"}).has_eval());
+  ReportOptions o;
+  o.out_dir = TmpDir("eval_file_out");
+  const ReportSummary s = WriteReport(runs, o);
+  const std::string md = Slurp(o.out_dir + "/report.md");
+  EXPECT_NE(md.find("from each run's eval_test.json or eval_test_f0.5.json."), std::string::npos) << md;
+  EXPECT_NE(md.find("**loco-test / near-optimal, test tasks, final checkpoint**"), std::string::npos) << md;
+  // The difference over the three (seed 0, task) pairs: (+10 + 5 + 0) / 3 = +5.
+  EXPECT_NE(md.find("| harmodt-f | -35.000 (1 seed) | +5.000 |"), std::string::npos) << md;
+  ASSERT_FALSE(s.comparisons.empty());
+  EXPECT_NE(s.comparisons[0].find("loco-test / near-optimal, test, final: harmodt-f - prompt-dt = +5.000"),
+            std::string::npos)
+      << s.comparisons[0];
+}
+
 }  // namespace
 }  // namespace harmodt::report

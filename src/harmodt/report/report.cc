@@ -158,10 +158,15 @@ class Writer {
 
   ReportSummary Write() {
     blocks_.push_back({Block::kHeading, opt_.title});
+    std::set<std::string> files;  // where the evaluations came from (harmodt report --eval-file)
+    for (const auto& r : runs_)
+      if (!r.eval_file.empty()) files.insert(r.eval_file);
+    std::string from;
+    for (const auto& f : files) from += (from.empty() ? "" : " or ") + f;
     blocks_.push_back(
         {Block::kPara, fmt::format("{} runs. Metric: success rate (manipulation) or mean episode return "
-                                   "(locomotion) of the final checkpoint, from each run's eval.json.",
-                                   runs_.size())});
+                                   "(locomotion) of the final checkpoint, from each run's {}.",
+                                   runs_.size(), from.empty() ? "eval.json" : from)});
     if (!left_out_.empty()) {
       std::string list;
       for (const auto& l : left_out_) list += (list.empty() ? "" : "; ") + l;

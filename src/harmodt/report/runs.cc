@@ -75,7 +75,7 @@ std::string SweepValueText(const nlohmann::json& v) {
   return v.is_string() ? v.get<std::string>() : v.dump();
 }
 
-RunInfo LoadRunInfo(const std::string& dir) {
+RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval_files) {
   RunInfo r;
   r.dir = dir;
   std::filesystem::path norm = std::filesystem::path(dir).lexically_normal();
@@ -99,7 +99,12 @@ RunInfo LoadRunInfo(const std::string& dir) {
     r.planned_steps = cfg["train"].value("steps", int64_t{0});
   }
   if (cfg.contains("model")) r.preset = cfg["model"].value("preset", "");
-  r.eval = ReadJson(dir + "/eval.json", false);
+  for (const auto& f : eval_files)
+    if (std::filesystem::exists(dir + "/" + f)) {
+      r.eval = ReadJson(dir + "/" + f, true);
+      r.eval_file = f;
+      break;
+    }
   r.suite = r.has_eval() ? r.eval.value("family", "") : "";
   if (r.suite.empty()) r.suite = std::filesystem::path(data).stem().string();
   r.quality = r.has_eval() ? r.eval.value("quality", "") : "";

@@ -31,7 +31,8 @@ struct RunInfo {
   int64_t planned_steps = 0;  // config.json train.steps (0: not given)
   double sparsity = 0;
   bool masked = false;
-  nlohmann::json eval;              // eval.json (null when absent)
+  nlohmann::json eval;              // eval.json (null when absent), or the file named by eval_file
+  std::string eval_file;            // the file `eval` came from ("" when absent)
   Curve loss, harmony, eval_curve;  // from metrics.jsonl / eval_history.jsonl
   // Every other numeric "masks/..." metric of metrics.jsonl by key (mask-update diagnostics).
   std::map<std::string, Curve> mask_metrics;
@@ -59,9 +60,12 @@ struct RunInfo {
 };
 
 // Reads DIR's files; UsageError naming the file when config.json is missing or unreadable (or
-// sweep_point.json, when present, is not valid). A sweep run is named "<method>/<point>/s<seed>"
-// after the last three parts of its folder, so that runs of one sweep get distinct names.
-RunInfo LoadRunInfo(const std::string& dir);
+// sweep_point.json, when present, is not valid). The evaluation is the first of `eval_files` that
+// exists in DIR (e.g. {"eval_test_f0.5.json", "eval_test.json"} for the unseen-task evaluations of
+// runs whose eval.json holds the training tasks); none: has_eval() is false. A sweep run is named
+// "<method>/<point>/s<seed>" after the last three parts of its folder, so that runs of one sweep get distinct
+// names.
+RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval_files = {"eval.json"});
 
 // A sweep_point.json value as text: strings as they are, numbers as JSON writes them.
 std::string SweepValueText(const nlohmann::json& v);
