@@ -404,5 +404,53 @@ TEST(Report, EvalFileReadsTheUnseenTaskEvaluations) {
       << s.comparisons[0];
 }
 
+// Evaluation::kLate: per task, the mean of the last 3 periodic evaluations; compared like the others.
+TEST(Report, LastPeriodicEvaluationsAreAveragedPerTask) {
+  const std::string base = TmpDir("late");
+  auto history = [](const std::string& dir, const std::vector<std::pair<double, double>>& t0_t1) {
+    std::ofstream out(dir + "/eval_history.jsonl");
+    int step = 0;
+    for (const auto& [a, b] : t0_t1)
+      out << nlohmann::json{{"step", step += 10},
+                            {"split", "train"},
+                            {"mean", (a + b) / 2},
+                            {"tasks", {{"t0", a}, {"t1", b}}}}
+                 .dump()
+          << "\n";
+  };
+  FakeRun(base + "/pdt", "prompt-dt", 0, 0.2, 0.5);
+  FakeRun(base + "/f", "harmodt-f", 0, 0.2, 0.5);
+  FakeRun(base + "/short", "harmodt-r", 0, 0.2, 0.5);
+  history(base + "/pdt", {{0.9, 0.9}, {0.1, 0.2}, {0.4, 0.5}, {0.4, 0.2}});  // last 3: t0 0.3, t1 0.3
+  history(base + "/f", {{0.0, 0.0}, {0.5, 0.6}, {0.6, 0.7}, {0.7, 0.5}});    // last 3: t0 0.6, t1 0.6
+  history(base + "/short", {{1.0, 1.0}, {1.0, 1.0}});                        // fewer than 3
+  std::vector<RunInfo> runs;
+  for (const char* d : {"pdt", "f", "short"}) runs.push_back(LoadRunInfo(base + "/" + d));
+  const auto late = runs[1].TaskValues(Evaluation::kLate, "train");
+  ASSERT_EQ(late.size(), 2u);
+  EXPECT_NEAR(late.at("t0"), 0.6, 1e-12);
+  EXPECT_NEAR(late.at("t1"), 0.6, 1e-12);
+  EXPECT_NEAR(runs[0].Mean(Evaluation::kLate, "train"), 0.3, 1e-12);
+  EXPECT_TRUE(runs[2].TaskValues(Evaluation::kLate, "train").empty());
+  EXPECT_TRUE(std::isnan(runs[2].Mean(Evaluation::kLate, "train")));
+  EXPECT_TRUE(runs[1].TaskValues(Evaluation::kLate, "test").empty());
+  EXPECT_EQ(EvaluationName(Evaluation::kLate), "last 3 periodic");
+  const ResultTable t = BuildTable(runs, "train", Evaluation::kLate);
+  ASSERT_EQ(t.methods.size(), 3u);  // prompt-dt, harmodt-r (no value), harmodt-f
+  ReportOptions o;
+  o.out_dir = TmpDir("late_out");
+  const ReportSummary s = WriteReport(runs, o);
+  const std::string md = Slurp(o.out_dir + "/report.md");
+  EXPECT_NE(md.find("Mean of the last 3 periodic evaluations"), std::string::npos) << md;
+  EXPECT_NE(md.find("| harmodt-f | **0.600 (1 seed)** |"), std::string::npos) << md;
+  EXPECT_NE(md.find("**mt-test / near-optimal, train tasks, last 3 periodic evaluations (mean)**"),
+            std::string::npos)
+      << md;
+  bool found = false;
+  for (const auto& c : s.comparisons)
+    found = found || c.find("train, last 3 periodic: harmodt-f - prompt-dt = +0.300") != std::string::npos;
+  EXPECT_TRUE(found) << md;
+}
+
 }  // namespace
 }  // namespace harmodt::report

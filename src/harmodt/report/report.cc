@@ -211,16 +211,22 @@ class Writer {
         "columns: suite / dataset quality; cells: mean ± std over training seeds (one run per seed) of the "
         "suite mean over the trained tasks. Best mean per column in bold.");
     blocks_.push_back({Block::kTable, "", TableRows(BuildTable(runs_, "train"))});
-    const ResultTable best = BuildTable(runs_, "train", /*best=*/true);
-    bool any_best = false;
-    for (const auto& m : best.values)
-      for (const auto& c : m) any_best = any_best || !c.empty();
-    if (any_best) {
+    for (Evaluation e : {Evaluation::kBest, Evaluation::kLate}) {
+      const ResultTable t = BuildTable(runs_, "train", e);
+      bool any = false;
+      for (const auto& m : t.values)
+        for (const auto& c : m) any = any || !c.empty();
+      if (!any) continue;
       Para(
-          "Best periodic evaluation over training (eval_history.jsonl, fewer episodes per task, chosen after "
-          "the "
-          "fact; the paper and its code report this one):");
-      blocks_.push_back({Block::kTable, "", TableRows(best)});
+          e == Evaluation::kBest
+              ? "Best periodic evaluation over training (eval_history.jsonl, fewer episodes per task, chosen "
+                "after the fact; the paper and its code report this one):"
+              : fmt::format(
+                    "Mean of the last {} periodic evaluations (eval_history.jsonl; per task, then over "
+                    "tasks): several checkpoints, so less swayed by one checkpoint's luck than the "
+                    "final one, and not chosen after the fact:",
+                    kLateEvaluations));
+      blocks_.push_back({Block::kTable, "", TableRows(t)});
     }
     const ResultTable test = BuildTable(runs_, "test");
     bool any = false;
@@ -434,18 +440,9 @@ class Writer {
     bool heading = false;
     for (const auto& [col, by] : Groups()) {
       for (const char* split : {"train", "test"}) {
-        for (bool best : {false, true}) {
-          if (best && std::string(split) == "test") continue;  // periodic evaluations cover the train split
-          auto values = [&](const RunInfo& r) {
-            if (!best) return r.TaskMetrics(split);
-            std::map<std::string, double> m;
-            if (r.has_eval() && r.eval.contains("best_over_training") &&
-                r.eval["best_over_training"].is_object() && r.eval["best_over_training"].contains("tasks"))
-              for (auto it = r.eval["best_over_training"]["tasks"].begin();
-                   it != r.eval["best_over_training"]["tasks"].end(); ++it)
-                if (it.value().is_number()) m[it.key()] = it.value().get<double>();
-            return m;
-          };
+        for (Evaluation e : {Evaluation::kFinal, Evaluation::kBest, Evaluation::kLate}) {
+          if (e != Evaluation::kFinal && std::string(split) == "test") continue;  // periodic: train split
+          auto values = [&](const RunInfo& r) { return r.TaskValues(e, split); };
           auto base_it = by.find(baseline);
           if (base_it == by.end()) continue;
           std::map<int64_t, std::map<std::string, double>> base;
@@ -481,7 +478,7 @@ class Writer {
               row[3] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
               row[4] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
               row[5] = fmt::format("{} seed{} x {} tasks", diff.size(), diff.size() == 1 ? "" : "s", tasks);
-              const std::string which = best ? "best periodic" : "final";
+              const std::string which = EvaluationName(e);
               sum_.comparisons.push_back(
                   fmt::format("{}, {}, {}: {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", col, split,
                               which, label, baseline, ci.estimate, ci.lo, ci.hi, row[5],
@@ -513,12 +510,15 @@ class Writer {
                 "difference "
                 "is resolved when its interval excludes 0. \"best\" uses each run's best periodic evaluation "
                 "(fewer episodes, chosen after the fact, as the paper reports), \"final\" the last "
-                "checkpoint.",
-                baseline));
+                "checkpoint, and \"last {} periodic\" each task's mean over the last {} periodic "
+                "evaluations.",
+                baseline, kLateEvaluations, kLateEvaluations));
             heading = true;
           }
           Para(fmt::format("**{}, {} tasks, {}**", col, split,
-                           best ? "best periodic evaluation" : "final checkpoint"));
+                           e == Evaluation::kFinal  ? "final checkpoint"
+                           : e == Evaluation::kBest ? "best periodic evaluation"
+                                                    : EvaluationName(e) + " evaluations (mean)"));
           blocks_.push_back({Block::kTable, "", rows});
         }
       }
@@ -785,7 +785,7 @@ class Writer {
 
 }  // namespace
 
-ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split, bool best) {
+ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split, Evaluation e) {
   ResultTable t;
   std::set<std::string> cols;
   // One row per method and sweep point, in paper order, then by the points' values (axis order).
@@ -810,7 +810,7 @@ ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& spli
   t.columns.assign(cols.begin(), cols.end());
   t.values.assign(t.methods.size(), std::vector<std::vector<double>>(t.columns.size()));
   for (const auto& r : runs) {
-    const double v = best ? r.BestMean() : r.SuiteMean(split);
+    const double v = r.Mean(e, split);
     if (!std::isfinite(v)) continue;
     const size_t m = std::find(t.methods.begin(), t.methods.end(), RowLabel(r)) - t.methods.begin();
     const size_t c =

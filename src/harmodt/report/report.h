@@ -39,6 +39,7 @@ struct ResultTable {
   std::vector<std::vector<std::vector<double>>> values;  // [method][column] -> per-run values
 };
 // `best`: the best periodic evaluation (train split) instead of the final checkpoint.
-ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split, bool best = false);
+ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split,
+                       Evaluation e = Evaluation::kFinal);
 
 }  // namespace harmodt::report

@@ -59,6 +59,56 @@ std::map<std::string, double> RunInfo::TaskMetrics(const std::string& split) con
   return out;
 }
 
+std::string EvaluationName(Evaluation e) {
+  switch (e) {
+    case Evaluation::kFinal:
+      return "final";
+    case Evaluation::kBest:
+      return "best periodic";
+    case Evaluation::kLate:
+      return "last " + std::to_string(kLateEvaluations) + " periodic";
+  }
+  return "?";
+}
+
+std::map<std::string, double> RunInfo::TaskValues(Evaluation e, const std::string& split) const {
+  if (e == Evaluation::kFinal) return TaskMetrics(split);
+  std::map<std::string, double> m;
+  if (split != "train") return m;  // periodic evaluations cover the training tasks
+  if (e == Evaluation::kBest) {
+    if (has_eval() && eval.contains("best_over_training") && eval["best_over_training"].is_object() &&
+        eval["best_over_training"].contains("tasks"))
+      for (auto it = eval["best_over_training"]["tasks"].begin();
+           it != eval["best_over_training"]["tasks"].end(); ++it)
+        if (it.value().is_number()) m[it.key()] = it.value().get<double>();
+    return m;
+  }
+  const size_t k = kLateEvaluations;
+  if (history_tasks.size() < k) return m;
+  const auto last = history_tasks.end() - k;
+  for (const auto& [task, v] : *last) {
+    double sum = 0;
+    bool all = true;
+    for (auto h = last; h != history_tasks.end() && all; ++h) {
+      const auto it = h->find(task);
+      all = it != h->end();
+      if (all) sum += it->second;
+    }
+    if (all) m[task] = sum / k;
+  }
+  return m;
+}
+
+double RunInfo::Mean(Evaluation e, const std::string& split) const {
+  if (e == Evaluation::kFinal) return SuiteMean(split);
+  if (e == Evaluation::kBest) return split == "train" ? BestMean() : std::nan("");
+  const auto v = TaskValues(e, split);
+  if (v.empty()) return std::nan("");
+  double sum = 0;
+  for (const auto& [t, x] : v) sum += x;
+  return sum / v.size();
+}
+
 std::string RunInfo::Label() const {
   std::string extra = variant;
   if (!sweep_point.empty()) extra += (extra.empty() ? "" : ", ") + PointLabel();
@@ -138,8 +188,13 @@ RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval
         r.mask_metrics[it.key()].push_back({step, it.value().get<double>()});
   });
   core::ForEachJsonLine(dir + "/eval_history.jsonl", [&](const nlohmann::json& j) {
-    if (j.value("split", "") == "train" && j["mean"].is_number())
-      r.eval_curve.push_back({j.value("step", 0.0), j["mean"].get<double>()});
+    if (j.value("split", "") != "train") return;
+    if (j["mean"].is_number()) r.eval_curve.push_back({j.value("step", 0.0), j["mean"].get<double>()});
+    std::map<std::string, double> tasks;
+    if (j.contains("tasks") && j["tasks"].is_object())
+      for (auto it = j["tasks"].begin(); it != j["tasks"].end(); ++it)
+        if (it.value().is_number()) tasks[it.key()] = it.value().get<double>();
+    r.history_tasks.push_back(std::move(tasks));
   });
   return r;
 }

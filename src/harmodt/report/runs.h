@@ -14,6 +14,17 @@ namespace harmodt::report {
 
 using Curve = std::vector<std::pair<double, double>>;  // (step, value)
 
+// Which evaluation of a run a table or comparison reads.
+enum class Evaluation {
+  kFinal,  // eval.json: the final checkpoint, with the final evaluation's episodes
+  kBest,   // the best periodic evaluation (eval.json best_over_training): chosen after the fact
+  kLate,   // per task, the mean of the last kLateEvaluations periodic evaluations (eval_history.jsonl):
+           // several checkpoints, so less swayed by one checkpoint's luck, and not chosen after the fact
+};
+inline constexpr int kLateEvaluations = 3;
+// "final", "best periodic", "last 3 periodic".
+std::string EvaluationName(Evaluation e);
+
 // A run's task masks: one packed row of `entries` bits per task.
 struct MaskRows {
   std::vector<std::string> task_names;
@@ -34,6 +45,8 @@ struct RunInfo {
   nlohmann::json eval;              // eval.json (null when absent), or the file named by eval_file
   std::string eval_file;            // the file `eval` came from ("" when absent)
   Curve loss, harmony, eval_curve;  // from metrics.jsonl / eval_history.jsonl
+  // The train-split periodic evaluations of eval_history.jsonl, per task, in file order.
+  std::vector<std::map<std::string, double>> history_tasks;
   // Every other numeric "masks/..." metric of metrics.jsonl by key (mask-update diagnostics).
   std::map<std::string, Curve> mask_metrics;
   MaskRows masks;  // empty unless the caller filled it
@@ -55,6 +68,13 @@ struct RunInfo {
   double BestMean() const;
   // Per-task metric (success rate or mean return) of `split` in eval.json by task name.
   std::map<std::string, double> TaskMetrics(const std::string& split) const;
+  // Per-task values of evaluation `e`: TaskMetrics(split) for kFinal; the train split only for the
+  // periodic kinds (empty for "test"). kLate is empty when the run has fewer than kLateEvaluations
+  // periodic evaluations, and holds the tasks present in all of the last ones.
+  std::map<std::string, double> TaskValues(Evaluation e, const std::string& split) const;
+  // The suite mean of evaluation `e`: SuiteMean, BestMean, or the mean of kLate's task values; NaN
+  // when absent.
+  double Mean(Evaluation e, const std::string& split) const;
   // "method" or "method [score=...]" (and the sweep point): the row of this run in the tables.
   std::string Label() const;
 };
