@@ -1,7 +1,6 @@
 // Locomotion collector: trains one SAC on one task over `num_envs` instances of an envs::VectorEnv
 // (one batched actor call per step) and records every trajectory of the run (random -> converged) plus
 // final-policy rollouts.
-#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>

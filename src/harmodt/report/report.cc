@@ -171,7 +171,7 @@ class Writer {
       std::string list;
       for (const auto& l : left_out_) list += (list.empty() ? "" : "; ") + l;
       Para("Left out: " + std::to_string(left_out_.size()) +
-           " run(s) whose eval.json is of an unfinished training (the final checkpoint at an earlier "
+           " run(s) whose evaluation is of an unfinished training (the final checkpoint at an earlier "
            "step than the configured train.steps): " +
            list + ".");
       for (const auto& l : left_out_) sum_.warnings.push_back("left out, training unfinished: " + l);
