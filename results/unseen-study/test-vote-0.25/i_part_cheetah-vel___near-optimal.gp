@@ -6,4 +6,4 @@ set ylabel "mean b I"
 set key outside right
 set grid
 set logscale y
-plot "results/unseen-study/test-vote-0.25/i_part_cheetah-vel___near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 2 notitle, "results/unseen-study/test-vote-0.25/i_part_cheetah-vel___near-optimal.dat" index 0 using 1:2 with lines lw 2 lt 2 title "harmodt-f"
+plot "results/unseen-study/test-vote-0.25/i_part_cheetah-vel___near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 3 notitle, "results/unseen-study/test-vote-0.25/i_part_cheetah-vel___near-optimal.dat" index 0 using 1:2 with lines lw 2 lt 3 title "harmodt-f"

@@ -5,4 +5,4 @@ set xlabel "step"
 set ylabel "Jaccard"
 set key outside right
 set grid
-plot "results/unseen-study/test-vote-0.75/self_overlap_cheetah-vel___near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 2 notitle, "results/unseen-study/test-vote-0.75/self_overlap_cheetah-vel___near-optimal.dat" index 0 using 1:2 with lines lw 2 lt 2 title "harmodt-f"
+plot "results/unseen-study/test-vote-0.75/self_overlap_cheetah-vel___near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 3 notitle, "results/unseen-study/test-vote-0.75/self_overlap_cheetah-vel___near-optimal.dat" index 0 using 1:2 with lines lw 2 lt 3 title "harmodt-f"
