@@ -176,8 +176,13 @@ with open(os.path.join(res, "unseen.md"), "w") as out:
         out.write("\nDifferences to Prompt-DT on the unseen test tasks (95% paired bootstrap over (seed, task) "
                   "pairs; HarmoDT-F with its voted mask at each vote fraction; `harmodt report --eval-file`, "
                   "reports in test-vote-F/):\n\n")
-        for line in ci:
-            out.write(f"- {line}\n")
+        seen = set()
+        for line in ci:  # the baselines' lines are the same at every vote fraction: once
+            rest = line.split(": ", 1)[1]
+            if rest in seen:
+                continue
+            seen.add(rest)
+            out.write(f"- {line if 'harmodt-f -' in line else rest}\n")
 print(open(os.path.join(res, "unseen.md")).read())
 EOF
 }
