@@ -43,6 +43,14 @@ std::string Cell(const std::vector<double>& v) {
   return fmt::format("{:.3f} ± {:.3f} ({} seeds)", Mean(v), Std(v), v.size());
 }
 
+// Whether any cell of `t` holds a value.
+bool HasValues(const ResultTable& t) {
+  for (const auto& m : t.values)
+    for (const auto& c : m)
+      if (!c.empty()) return true;
+  return false;
+}
+
 std::string FileSafe(std::string s) {
   for (char& c : s)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
@@ -213,10 +221,7 @@ class Writer {
     blocks_.push_back({Block::kTable, "", TableRows(BuildTable(runs_, "train"))});
     for (Evaluation e : {Evaluation::kBest, Evaluation::kLate}) {
       const ResultTable t = BuildTable(runs_, "train", e);
-      bool any = false;
-      for (const auto& m : t.values)
-        for (const auto& c : m) any = any || !c.empty();
-      if (!any) continue;
+      if (!HasValues(t)) continue;
       Para(
           e == Evaluation::kBest
               ? "Best periodic evaluation over training (eval_history.jsonl, fewer episodes per task, chosen "
@@ -229,10 +234,7 @@ class Writer {
       blocks_.push_back({Block::kTable, "", TableRows(t)});
     }
     const ResultTable test = BuildTable(runs_, "test");
-    bool any = false;
-    for (const auto& m : test.values)
-      for (const auto& c : m) any = any || !c.empty();
-    if (any) {
+    if (HasValues(test)) {
       Heading("Unseen tasks (test split, voted mask eq. 14)");
       blocks_.push_back({Block::kTable, "", TableRows(test)});
     }

@@ -38,7 +38,8 @@ struct ResultTable {
   std::vector<std::string> methods;  // row labels: "method" or "method [k=v, ...]" for a sweep point
   std::vector<std::vector<std::vector<double>>> values;  // [method][column] -> per-run values
 };
-// `best`: the best periodic evaluation (train split) instead of the final checkpoint.
+// `e`: which evaluation fills the cells (RunInfo::Mean): the final checkpoint, the best periodic
+// evaluation or the mean of the last periodic ones (those two: train split only).
 ResultTable BuildTable(const std::vector<RunInfo>& runs, const std::string& split,
                        Evaluation e = Evaluation::kFinal);
 
