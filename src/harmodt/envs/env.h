@@ -95,6 +95,10 @@ struct Family {
   std::function<std::unique_ptr<Env>(int task)> make;
   // Scripted expert (or hand-tuned) policy for `task`; empty when the family has none.
   std::function<std::unique_ptr<Policy>(int task)> expert;
+  // Distance between the goals of tasks `a` and `b` (indices into `tasks`): |velocity difference|,
+  // the angle between two directions. The report asks with it whether the task masks of close
+  // tasks overlap more. Empty when the tasks have no goal geometry (manipulation).
+  std::function<double(int a, int b)> task_distance;
 
   // Index of the task named `name`; throws UsageError naming the family when absent.
   int TaskIndex(const std::string& name) const;

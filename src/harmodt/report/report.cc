@@ -13,6 +13,8 @@
 #include <set>
 
 #include "harmodt/core/error.h"
+#include "harmodt/envs/env.h"
+#include "harmodt/report/mask_geometry.h"
 #include "harmodt/report/plot.h"
 #include "harmodt/report/stats.h"
 #include "harmodt/report/tsne.h"
@@ -672,12 +674,15 @@ class Writer {
 
   void MaskFigures() {
     bool any = false;
+    std::vector<std::pair<const RunInfo*, MaskGeometry>> geometry;
     for (const auto& r : runs_) {
       const MaskRows& m = r.masks;
       const int n = static_cast<int>(m.rows.size());
       if (n == 0) continue;
       if (!any) Heading("Task masks (Figure 5 and overlap)");
       any = true;
+      if (const envs::Family* fam = envs::TryFindFamily(r.suite))
+        if (auto g = MaskOverlapVsTaskDistance(m, *fam)) geometry.emplace_back(&r, std::move(*g));
       std::vector<double> jac(size_t(n) * n), d2(size_t(n) * n);
       for (int a = 0; a < n; ++a)
         for (int b = 0; b < n; ++b) {
@@ -705,6 +710,54 @@ class Writer {
           "tsne_" + base,
           fmt::format("Exact t-SNE of the task masks of {} (Hamming distances, KL {:.3f}).", r.name,
                       TsneKl(d2, n, y, tc.perplexity)),
+          err);
+    }
+    if (!geometry.empty()) MaskGeometrySection(geometry);
+  }
+
+  // Do close tasks share more of their masks? One table row per masked run of a family with a goal
+  // geometry, and per suite a figure of the mean overlap against the goal distance.
+  void MaskGeometrySection(const std::vector<std::pair<const RunInfo*, MaskGeometry>>& geometry) {
+    Para(
+        "**Mask overlap and task distance.** Pairwise Jaccard overlap of the final task masks against the "
+        "distance between the tasks' goals (velocity difference; angle between directions), over every task "
+        "pair. r: Pearson's correlation; p: two-sided Mantel permutation test (9999 random relabellings of "
+        "the tasks). Independent random masks give r = 0 whatever their density, so r < 0 with a small p "
+        "means close tasks share more of their masks: structure that training put there.");
+    std::vector<std::vector<std::string>> table = {{"run", "tasks", "r (overlap, distance)", "Mantel p",
+                                                    "overlap, closest quarter of pairs",
+                                                    "overlap, farthest quarter"}};
+    std::map<std::string, LinePlot> plots;  // by suite
+    for (const auto& [r, g] : geometry) {
+      const int n = static_cast<int>(r->masks.rows.size());
+      table.push_back({r->name, std::to_string(n), fmt::format("{:+.3f}", g.mantel.r),
+                       fmt::format("{:.4f}", g.mantel.p), fmt::format("{:.4f}", g.near_overlap),
+                       fmt::format("{:.4f}", g.far_overlap)});
+      auto it = plots
+                    .try_emplace(r->suite, "mask overlap vs task distance, " + r->suite, "goal distance",
+                                 "mean pairwise Jaccard overlap")
+                    .first;
+      const double top = *std::max_element(g.distance.begin(), g.distance.end());
+      constexpr int kBins = 8;
+      std::vector<double> sum(kBins, 0.0), count(kBins, 0.0);
+      for (size_t k = 0; k < g.distance.size(); ++k) {
+        const int b = std::min(kBins - 1, static_cast<int>(kBins * g.distance[k] / std::max(top, 1e-300)));
+        sum[b] += g.overlap[k], count[b] += 1;
+      }
+      Series line(r->name);
+      for (int b = 0; b < kBins; ++b)
+        if (count[b] > 0) line.points.emplace_back(top * (b + 0.5) / kBins, sum[b] / count[b]);
+      it->second.series.push_back(std::move(line));
+    }
+    blocks_.push_back({Block::kTable, "", table});
+    for (auto& [suite, plot] : plots) {
+      plot.margin = 0.05;
+      const std::string name = "mask_geometry_" + FileSafe(suite);
+      std::string err;
+      Image(
+          PlotLines(plot, opt_.out_dir, name, &err), name,
+          "Mean pairwise overlap of the task masks in 8 equal bins of the goal distance, one line per run (" +
+              suite + ").",
           err);
     }
   }

@@ -55,4 +55,66 @@ Interval PairedBootstrap(const std::vector<std::vector<double>>& diff, int resam
   return out;
 }
 
+namespace {
+// Pearson's r of a fixed vector (xc: centred, xn: its norm) and y relabelled by pi, over a < b.
+double PermutedR(const std::vector<double>& xc, double xn, const std::vector<double>& y, int n,
+                 const std::vector<int>& pi) {
+  const size_t pairs = xc.size();
+  double sy = 0, syy = 0, sxy = 0;
+  size_t k = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b, ++k) {
+      const double v = y[size_t(pi[a]) * n + pi[b]];
+      sy += v, syy += v * v, sxy += xc[k] * v;
+    }
+  const double yn = std::sqrt(std::max(0.0, syy - sy * sy / static_cast<double>(pairs)));
+  // A matrix constant over the pairs (up to rounding) has no correlation.
+  return xn > 0 && yn > 1e-9 * std::sqrt(syy) ? sxy / (xn * yn) : std::nan("");
+}
+}  // namespace
+
+Mantel MantelTest(const std::vector<double>& x, const std::vector<double>& y, int n, int permutations,
+                  uint64_t seed) {
+  HARMODT_REQUIRE(n >= 3, "Mantel test: needs at least 3 tasks (got {})", n);
+  HARMODT_REQUIRE(x.size() == size_t(n) * n && y.size() == size_t(n) * n,
+                  "Mantel test: both matrices must be [{0}, {0}] (got {1} and {2} values)", n, x.size(),
+                  y.size());
+  HARMODT_REQUIRE(permutations >= 1, "Mantel test: permutations must be >= 1 (got {})", permutations);
+  std::vector<double> xc;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) xc.push_back(x[size_t(a) * n + b]);
+  double mean = 0, xn = 0, raw = 0;
+  for (double v : xc) mean += v / static_cast<double>(xc.size()), raw += v * v;
+  for (double& v : xc) v -= mean, xn += v * v;
+  xn = std::sqrt(xn);
+  if (xn <= 1e-9 * std::sqrt(raw)) xn = 0;  // constant up to rounding
+  std::vector<int> pi(n);
+  for (int i = 0; i < n; ++i) pi[i] = i;
+  Mantel out;
+  out.r = PermutedR(xc, xn, y, n, pi);
+  if (std::isnan(out.r)) return out;
+  const double tol = 1e-12 * std::max(1.0, std::abs(out.r));  // ties with the observed |r| count
+  int64_t at_least = 0;
+  auto count = [&] {
+    ++out.permutations;
+    if (std::abs(PermutedR(xc, xn, y, n, pi)) >= std::abs(out.r) - tol) ++at_least;
+  };
+  double factorial = 1;
+  for (int i = 2; i <= n && factorial <= permutations + 1.0; ++i) factorial *= i;
+  out.exact = factorial <= permutations + 1.0;
+  if (out.exact) {
+    do count();
+    while (std::next_permutation(pi.begin(), pi.end()));
+  } else {
+    count();  // the identity
+    uint64_t state = seed;
+    for (int k = 0; k < permutations; ++k) {
+      for (int i = n - 1; i > 0; --i) std::swap(pi[i], pi[Draw(state, size_t(i) + 1)]);
+      count();
+    }
+  }
+  out.p = static_cast<double>(at_least) / static_cast<double>(out.permutations);
+  return out;
+}
+
 }  // namespace harmodt::report

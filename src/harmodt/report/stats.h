@@ -28,4 +28,21 @@ struct Interval {
 Interval PairedBootstrap(const std::vector<std::vector<double>>& diff, int resamples = 10000,
                          uint64_t seed = 0, double level = 0.95);
 
+// The Mantel test of two symmetric [n, n] matrices, e.g. the task masks' pairwise overlap and the
+// distance between the tasks' goals: do close tasks share more of their masks?
+struct Mantel {
+  double r = 0;  // Pearson's correlation over the n (n - 1) / 2 pairs a < b (NaN: a constant matrix)
+  double p = 1;  // two-sided permutation p-value
+  int64_t permutations = 0;  // relabellings counted, the identity included
+  bool exact = false;        // every one of the n! relabellings was counted
+};
+
+// r as above; p is the share of relabellings pi of the n tasks (the rows and columns of `y`
+// permuted together) whose |r| is at least the observed |r|. Every relabelling is counted when
+// n! <= permutations + 1 (exact); otherwise the identity and `permutations` random ones (Fisher-
+// Yates on splitmix64 draws from `seed`, the same on every platform). UsageError when n < 3 or a
+// matrix is not [n, n].
+Mantel MantelTest(const std::vector<double>& x, const std::vector<double>& y, int n, int permutations = 9999,
+                  uint64_t seed = 0);
+
 }  // namespace harmodt::report

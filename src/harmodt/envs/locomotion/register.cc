@@ -51,6 +51,7 @@ void RegisterCheetahDir() {
     return std::make_unique<locomotion::CheetahGaitPolicy>(
         locomotion::CheetahGaitPolicy::ForVelocity(dirs.at(task) * locomotion::kCheetahTopSpeed));
   };
+  f.task_distance = [dirs](int a, int b) { return std::abs(dirs.at(a) - dirs.at(b)); };
   RegisterFamily(std::move(f));
 }
 
@@ -75,6 +76,7 @@ void RegisterCheetahVel() {
     return std::make_unique<locomotion::CheetahGaitPolicy>(
         locomotion::CheetahGaitPolicy::ForVelocity(vels.at(task)));
   };
+  f.task_distance = [vels](int a, int b) { return std::abs(vels.at(a) - vels.at(b)); };
   RegisterFamily(std::move(f));
 }
 
@@ -93,6 +95,10 @@ void RegisterAntDir() {
   f.eval = {/*horizon=*/200, /*target_return=*/500, /*return_scale=*/500, /*has_success=*/false};
   std::vector<double> angles = Params(f, "goal_angle");
   f.make = [angles](int task) { return std::make_unique<locomotion::AntDirEnv>(angles, task); };
+  f.task_distance = [angles](int a, int b) {  // the angle between the two directions, in [0, pi]
+    const double d = std::fmod(std::abs(angles.at(a) - angles.at(b)), 2.0 * M_PI);
+    return std::min(d, 2.0 * M_PI - d);
+  };
   RegisterFamily(std::move(f));
 }
 
