@@ -1,0 +1,9 @@
+set terminal pngcairo noenhanced size 800,520 font 'Sans,10'
+set output "results/unseen-study/report/mask_geometry_cheetah-vel.png"
+set title "mask overlap vs task distance, cheetah-vel"
+set xlabel "goal distance"
+set ylabel "mean pairwise Jaccard overlap"
+set key outside right
+set grid
+set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05
+plot "results/unseen-study/report/mask_geometry_cheetah-vel.dat" index 0 using 1:2 with lines lw 2 lt 1 title "harmodt-f-s0", "results/unseen-study/report/mask_geometry_cheetah-vel.dat" index 1 using 1:2 with lines lw 2 lt 2 title "harmodt-f-s1"
