@@ -3,6 +3,7 @@
 // runs (sweep_point.json) get their own table rows and the Section 5.3 ablation figures.
 #include "harmodt/report/report.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -190,6 +191,35 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
         "overlap_report_f20.png", "tsne_report_f20.png", "tsne_report_f50.png"})
     EXPECT_TRUE(Has(imgs, f)) << f;
   EXPECT_EQ(imgs.size(), s.figures.size());
+}
+
+TEST(Report, MaskOverlapAgainstTaskDistanceForFamiliesWithGoals) {
+  // A masked run relabelled as cheetah-vel with 4 constructed masks (mask_geometry_test.cc): windows
+  // of 32 bits shifted 4 per task index, so r = -0.997, the exact Mantel p = 2 / 24, and the closest
+  // and farthest pairs overlap 7/9 and 4/12. The synthetic runs (no goal geometry) get no such table.
+  RunInfo r = LoadRunInfo(R().dirs[0]);
+  ASSERT_TRUE(r.masked);
+  r.suite = "cheetah-vel";
+  r.masks = {};
+  r.masks.entries = 64;
+  for (int i : {0, 1, 3, 4}) {
+    r.masks.task_names.push_back(fmt::format("vel-{:02d}", i));
+    r.masks.rows.push_back({0xFFFFFFFFull << (4 * i)});
+  }
+  const std::string out = TmpDir("geometry");
+  ReportOptions o;
+  o.out_dir = out;
+  o.tsne_iterations = 50;
+  const ReportSummary s = WriteReport({r}, o);
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
+  const std::string md = Slurp(out + "/report.md");
+  EXPECT_NE(md.find("**Mask overlap and task distance.**"), std::string::npos) << md;
+  EXPECT_NE(md.find("| report_f20 | 4 | -0.997 | 0.0833 | 0.7778 | 0.3333 |"), std::string::npos) << md;
+  EXPECT_TRUE(Has(CheckImages(out), "mask_geometry_cheetah-vel.png"));
+  r.suite = "mt-test";  // no such family, so no goal geometry
+  o.out_dir = TmpDir("geometry_none");
+  WriteReport({r}, o);
+  EXPECT_EQ(Slurp(o.out_dir + "/report.md").find("Mask overlap and task distance"), std::string::npos);
 }
 
 TEST(Report, CommandWritesReport) {

@@ -721,8 +721,9 @@ class Writer {
     Para(
         "**Mask overlap and task distance.** Pairwise Jaccard overlap of the final task masks against the "
         "distance between the tasks' goals (velocity difference; angle between directions), over every task "
-        "pair. r: Pearson's correlation; p: two-sided Mantel permutation test (9999 random relabellings of "
-        "the tasks). Independent random masks give r = 0 whatever their density, so r < 0 with a small p "
+        "pair. r: Pearson's correlation; p: two-sided Mantel permutation test (the tasks relabelled: every "
+        "relabelling for up to 7 tasks, else 9,999 random ones and the identity, so p >= 1 / 10,000). "
+        "Independent random masks give r = 0 whatever their density, so r < 0 with a small p "
         "means close tasks share more of their masks: structure that training put there.");
     std::vector<std::vector<std::string>> table = {{"run", "tasks", "r (overlap, distance)", "Mantel p",
                                                     "overlap, closest quarter of pairs",
