@@ -214,8 +214,25 @@ TEST(Report, MaskOverlapAgainstTaskDistanceForFamiliesWithGoals) {
   EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
   const std::string md = Slurp(out + "/report.md");
   EXPECT_NE(md.find("**Mask overlap and task distance.**"), std::string::npos) << md;
-  EXPECT_NE(md.find("| report_f20 | 4 | -0.997 | 0.0833 | 0.7778 | 0.3333 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| report_f20 | cheetah-vel / near-optimal | 4 | -0.997 | 0.0833 | 0.7778 | 0.3333 |"),
+            std::string::npos)
+      << md;
   EXPECT_TRUE(Has(CheckImages(out), "mask_geometry_cheetah-vel.png"));
+  EXPECT_TRUE(Has(CheckImages(out), "overlap_report_f20.png"));  // one run of that name: the plain name
+
+  // The same folder name on sub-optimal data (near/X and sub/X): figure names and captions say which.
+  RunInfo sub = r;
+  sub.quality = "sub-optimal";
+  o.out_dir = TmpDir("geometry_two");
+  WriteReport({r, sub}, o);
+  const std::string md2 = Slurp(o.out_dir + "/report.md");
+  const std::vector<std::string> imgs = CheckImages(o.out_dir);
+  for (const std::string q : {"near-optimal", "sub-optimal"}) {
+    const std::string base = "report_f20_cheetah-vel_" + q;
+    EXPECT_TRUE(Has(imgs, "overlap_" + base + ".png")) << base;
+    EXPECT_TRUE(Has(imgs, "tsne_" + base + ".png")) << base;
+    EXPECT_NE(md2.find("task masks of report_f20 (cheetah-vel / " + q + ")."), std::string::npos) << md2;
+  }
   r.suite = "mt-test";  // no such family, so no goal geometry
   o.out_dir = TmpDir("geometry_none");
   WriteReport({r}, o);

@@ -675,10 +675,17 @@ class Writer {
   void MaskFigures() {
     bool any = false;
     std::vector<std::pair<const RunInfo*, MaskGeometry>> geometry;
+    // Runs of the same folder name on other data (near/harmodt-f-s0, sub/harmodt-f-s0) are told apart
+    // by their suite and quality, in the figure names and captions.
+    std::map<std::string, int> name_count;
+    for (const auto& r : runs_)
+      if (!r.masks.rows.empty()) ++name_count[r.name];
     for (const auto& r : runs_) {
       const MaskRows& m = r.masks;
       const int n = static_cast<int>(m.rows.size());
       if (n == 0) continue;
+      const bool shared = name_count[r.name] > 1;
+      const std::string label = shared ? r.name + " (" + r.suite + " / " + r.quality + ")" : r.name;
       if (!any) Heading("Task masks (Figure 5 and overlap)");
       any = true;
       if (const envs::Family* fam = envs::TryFindFamily(r.suite))
@@ -691,26 +698,25 @@ class Writer {
               static_cast<double>(Hamming(m.rows[a], m.rows[b])) / std::max<int64_t>(1, m.entries);
           d2[size_t(a) * n + b] = d * d;
         }
-      std::string base = FileSafe(r.name);  // unique file names when two runs share a name
-      for (int k = 2; !used_bases_.insert(base).second; ++k)
-        base = FileSafe(r.name) + "_" + std::to_string(k);
+      const std::string stem = FileSafe(shared ? r.name + "_" + r.suite + "_" + r.quality : r.name);
+      std::string base = stem;  // unique file names even when two runs share name, suite and quality
+      for (int k = 2; !used_bases_.insert(base).second; ++k) base = stem + "_" + std::to_string(k);
       std::string err;
-      Image(PlotHeatmap("mask overlap " + r.name, m.task_names, jac, opt_.out_dir, "overlap_" + base, &err),
+      Image(PlotHeatmap("mask overlap " + label, m.task_names, jac, opt_.out_dir, "overlap_" + base, &err),
             "overlap_" + base,
-            "Pairwise Jaccard overlap |Ma ∧ Mb| / |Ma ∨ Mb| of the task masks of " + r.name + ".", err);
+            "Pairwise Jaccard overlap |Ma ∧ Mb| / |Ma ∨ Mb| of the task masks of " + label + ".", err);
       if (n < 3) {
-        Para("t-SNE of " + r.name + " skipped: it needs at least 3 tasks.");
+        Para("t-SNE of " + label + " skipped: it needs at least 3 tasks.");
         continue;
       }
       TsneConfig tc;
       tc.iterations = opt_.tsne_iterations;
       const std::vector<double> y = Tsne(d2, n, tc);
-      Image(
-          PlotScatter("t-SNE of task masks, " + r.name, m.task_names, y, opt_.out_dir, "tsne_" + base, &err),
-          "tsne_" + base,
-          fmt::format("Exact t-SNE of the task masks of {} (Hamming distances, KL {:.3f}).", r.name,
-                      TsneKl(d2, n, y, tc.perplexity)),
-          err);
+      Image(PlotScatter("t-SNE of task masks, " + label, m.task_names, y, opt_.out_dir, "tsne_" + base, &err),
+            "tsne_" + base,
+            fmt::format("Exact t-SNE of the task masks of {} (Hamming distances, KL {:.3f}).", label,
+                        TsneKl(d2, n, y, tc.perplexity)),
+            err);
     }
     if (!geometry.empty()) MaskGeometrySection(geometry);
   }
@@ -725,15 +731,15 @@ class Writer {
         "relabelling for up to 7 tasks, else 9,999 random ones and the identity, so p >= 1 / 10,000). "
         "Independent random masks give r = 0 whatever their density, so r < 0 with a small p "
         "means close tasks share more of their masks: structure that training put there.");
-    std::vector<std::vector<std::string>> table = {{"run", "tasks", "r (overlap, distance)", "Mantel p",
-                                                    "overlap, closest quarter of pairs",
+    std::vector<std::vector<std::string>> table = {{"run", "data", "tasks", "r (overlap, distance)",
+                                                    "Mantel p", "overlap, closest quarter of pairs",
                                                     "overlap, farthest quarter"}};
     std::map<std::string, LinePlot> plots;  // by suite
     for (const auto& [r, g] : geometry) {
       const int n = static_cast<int>(r->masks.rows.size());
-      table.push_back({r->name, std::to_string(n), fmt::format("{:+.3f}", g.mantel.r),
-                       fmt::format("{:.4f}", g.mantel.p), fmt::format("{:.4f}", g.near_overlap),
-                       fmt::format("{:.4f}", g.far_overlap)});
+      table.push_back({r->name, r->suite + " / " + r->quality, std::to_string(n),
+                       fmt::format("{:+.3f}", g.mantel.r), fmt::format("{:.4f}", g.mantel.p),
+                       fmt::format("{:.4f}", g.near_overlap), fmt::format("{:.4f}", g.far_overlap)});
       auto it = plots
                     .try_emplace(r->suite, "mask overlap vs task distance, " + r->suite, "goal distance",
                                  "mean pairwise Jaccard overlap")
@@ -745,7 +751,7 @@ class Writer {
         const int b = std::min(kBins - 1, static_cast<int>(kBins * g.distance[k] / std::max(top, 1e-300)));
         sum[b] += g.overlap[k], count[b] += 1;
       }
-      Series line(r->name);
+      Series line(r->name + ", " + r->quality);
       for (int b = 0; b < kBins; ++b)
         if (count[b] > 0) line.points.emplace_back(top * (b + 0.5) / kBins, sum[b] / count[b]);
       it->second.series.push_back(std::move(line));
