@@ -13,6 +13,7 @@
 
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/envs/env.h"
+#include "harmodt/eval/conditioning.h"
 #include "harmodt/eval/evaluator.h"
 #include "harmodt/eval/periodic.h"
 #include "harmodt/eval/results.h"
@@ -349,6 +350,17 @@ TEST(Eval, MtdtUnseenTasksUseTheNearestTrainedTaskId) {
     }
     EXPECT_EQ(t.task_id, want) << t.name;
   }
+}
+
+TEST(Eval, NearestTrainedTaskWrapsAroundTheCircleOfDirections) {
+  // ant-dir: dir-02 points at 6.264 rad, dir-44 at 0.364 and dir-49 at 5.721. Around the circle dir-44
+  // is nearer (0.383 rad against 0.543); on the raw angles it would be dir-49.
+  const envs::Family& ant = envs::FindFamily("ant-dir");
+  EXPECT_EQ(NearestTrained(ant, {44, 49}, 2), 0);
+  EXPECT_EQ(NearestTrained(ant, {49, 44}, 2), 1);
+  const envs::Family& vel = envs::FindFamily("cheetah-vel");  // |velocity difference|
+  EXPECT_EQ(NearestTrained(vel, {0, 5, 9}, 6), 1);
+  EXPECT_EQ(NearestTrained(vel, {0, 5, 9}, 8), 2);
 }
 
 // Periodic evaluation during training (train.eval_every): one history line per interval and at the

@@ -11,24 +11,29 @@
 namespace harmodt::eval {
 namespace {
 
-double ParamDistance(const envs::TaskSpec& a, const envs::TaskSpec& b) {
+// The family's goal distance when it has one (it knows that directions wrap), else the squared
+// Euclidean distance over the parameters the two tasks share.
+double TaskDistance(const envs::Family& f, int a, int b) {
+  if (f.task_distance) return f.task_distance(a, b);
   double d = 0;
-  for (const auto& [k, x] : a.params) {
-    auto it = b.params.find(k);
-    if (it != b.params.end()) d += (x - it->second) * (x - it->second);
+  for (const auto& [k, x] : f.tasks[a].params) {
+    auto it = f.tasks[b].params.find(k);
+    if (it != f.tasks[b].params.end()) d += (x - it->second) * (x - it->second);
   }
   return d;
 }
 
-// MTDT on an unseen task: the id of the trained task whose parameters are nearest (documented choice).
+}  // namespace
+
 int NearestTrained(const envs::Family& f, const std::vector<int>& trained_fi, int fi) {
   int best = 0;
   for (size_t i = 1; i < trained_fi.size(); ++i)
-    if (ParamDistance(f.tasks[fi], f.tasks[trained_fi[i]]) <
-        ParamDistance(f.tasks[fi], f.tasks[trained_fi[best]]))
+    if (TaskDistance(f, fi, trained_fi[i]) < TaskDistance(f, fi, trained_fi[best]))
       best = static_cast<int>(i);
   return best;
 }
+
+namespace {
 
 std::vector<int> TrainedIndices(const run::Snapshot& v, const envs::Family& f) {
   std::vector<int> fi;

@@ -3,7 +3,8 @@
 // task id, its state statistics and its prompt (method-facts "Evaluation protocol").
 //   - A trained task uses its own mask M_i (masked methods), its id and its training statistics.
 //   - An unseen task (a test task not trained on) uses the voted mask of eq. 14, the id of the
-//     nearest trained task (by task parameters), and statistics from the prompt data (per_task).
+//     nearest trained task (by the family's goal distance), and statistics from the prompt data
+//     (per_task).
 //   - The prompt is the task's held-out best-return episode of the prompt data, normalised with
 //     the task's statistics exactly as in training.
 #pragma once
@@ -16,6 +17,11 @@
 #include "harmodt/run/snapshot.h"
 
 namespace harmodt::eval {
+
+// MTDT's id for an unseen task: the position in `trained_fi` (family indices of the trained tasks)
+// of the trained task nearest to task `fi` by Family::task_distance (squared parameter distance when
+// the family has none). Ties go to the first.
+int NearestTrained(const envs::Family& f, const std::vector<int>& trained_fi, int fi);
 
 struct TaskConditioning {
   std::string name, split, conditioning;  // split "train" or "test"; "own-mask", "voted-mask" or "dense"
