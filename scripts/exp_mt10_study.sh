@@ -5,6 +5,8 @@
 #   ablation: the pruning-score forms (masks.score = paper | reference | normalized) for HarmoDT-F
 #             (and HarmoDT-M) against HarmoDT-R and Prompt-DT, near-optimal, 3 seeds each.
 #   table:    MTBC, MTDT, Prompt-DT, HarmoDT-R/M/F on near- and sub-optimal, 3 seeds each.
+#   churn:    how far the masks move: HarmoDT-F (paper form) at eta_max 10000 and 500 around the
+#             study's 2500, near-optimal, 3 seeds, as a `harmodt sweep` in $WORK/eta-sweep.
 # Every run: small preset, 30k iterations (3k per task), 30 mask updates (t_m = 1000, eta_max 2500),
 # 10 periodic evaluations (every 3000 steps, 3 episodes per task) and a final evaluation of 20
 # seeded episodes per task. Same data, model, budget and evaluation for every method.
@@ -18,7 +20,7 @@
 # a time with one thread each. Heavy files stay in $WORK; results/mt10-study gets the JSON files
 # and the report.
 #
-# Usage: scripts/exp_mt10_study.sh [BUILD] [all|data|ablation|table|sub|report|stash]
+# Usage: scripts/exp_mt10_study.sh [BUILD] [all|data|ablation|table|sub|churn|report|stash]
 #   env: STEPS (30000), SEEDS ("0 1 2"), JOBS (2), WORK (runs/mt10-study).
 set -euo pipefail
 BUILD=${1:-build}
@@ -92,9 +94,10 @@ sub="$WORK/mt10-sub-optimal.h5"
 jobs_ablation() {
   for seed in $SEEDS; do
     echo "$WORK/near/harmodt-r-s$seed $near harmodt-r $seed"
-    for form in paper reference normalized; do
+    for form in paper reference normalized rank; do
       extra="--set masks.score=$form"
-      [ "$form" = normalized ] && extra="$extra --set masks.lambda=1"
+      # The scale-free forms balance their two terms at lambda 1.
+      [ "$form" = normalized ] || [ "$form" = rank ] && extra="$extra --set masks.lambda=1"
       echo "$WORK/near/harmodt-f-$form-s$seed $near harmodt-f $seed $extra"
     done
     echo "$WORK/near/prompt-dt-s$seed $near prompt-dt $seed"  # the baseline of every CI
@@ -122,19 +125,38 @@ jobs_sub() {
 
 run_jobs() { xargs -P "$JOBS" -L 1 bash -c 'job "$@"' _; }
 
+# churn: the mask-movement ablation as a `harmodt sweep` (one folder per eta_max, the report's
+# ablation figure). Points finished in an earlier session (committed under $RES/runs/eta-sweep) and
+# stashed ones are put back first, so the sweep skips or resumes them.
+SWEEP="$WORK/eta-sweep"
+churn() {
+  local c
+  for c in "$RES"/runs/eta-sweep/*/*/s* "$RES"/inprogress/eta-sweep/*/*/s*; do
+    [ -f "$c/config.json" ] && [ ! -d "$SWEEP/${c#"$RES"/*/eta-sweep/}" ] || continue
+    mkdir -p "$SWEEP/${c#"$RES"/*/eta-sweep/}"
+    cp "$c"/* "$SWEEP/${c#"$RES"/*/eta-sweep/}/"
+    echo "restored $SWEEP/${c#"$RES"/*/eta-sweep/} from $c"
+  done
+  # shellcheck disable=SC2086
+  "$BIN" sweep --data "$near" --method harmodt-f --out "$SWEEP" --grid masks.eta_max=10000,500 \
+    --seeds "$(echo $SEEDS | tr ' ' ,)" --jobs "$JOBS" --eval-episodes 20 --set masks.score=paper \
+    $(echo "$COMMON" | sed 's/--set masks.eta_max=[0-9]*//')
+}
+
 report() {
   local dirs=()
-  for d in "$WORK"/near/* "$WORK"/sub/*; do
+  for d in "$WORK"/near/* "$WORK"/sub/* "$SWEEP"/*/*/s*; do
     [ -d "$d" ] && [ -f "$d/eval.json" ] || continue
     dirs+=("$d")
     local dst="$RES/runs/${d#"$WORK"/}"
     mkdir -p "$dst"
     cp "$d"/{config.json,metrics.jsonl,eval.json} "$dst/"
     [ -f "$d/eval_history.jsonl" ] && cp "$d/eval_history.jsonl" "$dst/"
-    [ -f "$d.log" ] && grep -h '^wall\|^suite' "$d.log" >"$dst/wall.txt" || true
+    [ -f "$d/sweep_point.json" ] && cp "$d/sweep_point.json" "$dst/"
+    [ -f "$d.log" ] && grep -h '^wall\|^suite\|^train: ' "$d.log" >"$dst/wall.txt" || true
   done
   # Runs finished in an earlier session (only their committed copy exists; no masks figures).
-  for c in "$RES"/runs/near/* "$RES"/runs/sub/*; do
+  for c in "$RES"/runs/near/* "$RES"/runs/sub/* "$RES"/runs/eta-sweep/*/*/s*; do
     [ -f "$c/eval.json" ] && [ ! -f "$WORK/${c#"$RES"/runs/}/eval.json" ] && dirs+=("$c")
   done
   [ ${#dirs[@]} -gt 0 ] || { echo "no finished runs yet"; return 0; }
@@ -146,11 +168,12 @@ report() {
 # from the stash. Runs that finished are removed from the stash.
 stash() {
   rm -rf "$RES/inprogress"
-  for d in "$WORK"/near/* "$WORK"/sub/*; do
+  for d in "$WORK"/near/* "$WORK"/sub/* "$SWEEP"/*/*/s*; do
     [ -d "$d" ] && [ -f "$d/checkpoint" ] && [ ! -f "$d/eval.json" ] || continue
     local dst="$RES/inprogress/${d#"$WORK"/}"
     mkdir -p "$dst"
     cp "$d"/{checkpoint,config.json,metrics.jsonl} "$dst/"
+    [ -f "$d/sweep_point.json" ] && cp "$d/sweep_point.json" "$dst/"
     [ -f "$d/eval_history.jsonl" ] && cp "$d/eval_history.jsonl" "$dst/"  # not checkpoint.best: the study reads the history
     echo "stashed $d at $(tail -1 "$d/metrics.jsonl" | grep -o '"step":[0-9]*')"
   done
@@ -163,7 +186,8 @@ case "$WHAT" in
   ablation) data; jobs_ablation | run_jobs ;;
   table) data; jobs_table | run_jobs ;;
   sub) data; jobs_sub | run_jobs ;;
+  churn) data; churn ;;
   report) report ;;
   stash) stash ;;
-  *) echo "unknown target '$WHAT' (all|data|ablation|table|sub|report)" >&2; exit 2 ;;
+  *) echo "unknown target '$WHAT' (all|data|ablation|table|sub|churn|report|stash)" >&2; exit 2 ;;
 esac

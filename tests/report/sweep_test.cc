@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "harmodt/report/runs.h"
@@ -126,7 +127,11 @@ TEST(SweepCli, TinySweepTrainsEvaluatesResumesAndStopsOnFailure) {
     const harmodt::report::RunInfo info = harmodt::report::LoadRunInfo(run);
     EXPECT_EQ(info.sweep_point.at("masks.sparsity"), s);
     EXPECT_EQ(info.name, "harmodt-f/masks.sparsity=" + s + "/s0");
-    EXPECT_TRUE(fs::exists(run + ".log"));
+    ASSERT_TRUE(fs::exists(run + ".log"));
+    std::stringstream log;
+    log << std::ifstream(run + ".log").rdbuf();
+    EXPECT_NE(log.str().find("\nwall: train "), std::string::npos) << log.str();  // after the eval
+    EXPECT_NE(log.str().find(" s (this invocation)\n"), std::string::npos) << log.str();
   }
   const auto sj = nlohmann::json::parse(std::ifstream(out + "/sweep.json"));
   EXPECT_EQ(sj["total"], 2);

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -394,10 +395,13 @@ void RunSweep(const SweepSpec& a) {
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
 
+  using Clock = std::chrono::steady_clock;
   struct Running {
     size_t point;
     int stage;  // 0 train, 1 eval
     pid_t pid;
+    Clock::time_point start;  // of this stage
+    double train_s = 0;       // wall seconds of the train stage, once it finished
   };
   std::vector<Running> running;
   size_t next = 0;
@@ -421,7 +425,7 @@ void RunSweep(const SweepSpec& a) {
       fs::create_directories(p.dir);
       WriteSweepPoint(a, grid, p);
       p.status = "running";
-      running.push_back({next, 0, Spawn(TrainArgv(a, exe, p), p.Log())});
+      running.push_back({next, 0, Spawn(TrainArgv(a, exe, p), p.Log()), Clock::now()});
       WriteSweepJson(a, grid, points);
       ++next;
     }
@@ -448,9 +452,15 @@ void RunSweep(const SweepSpec& a) {
       p.status = "interrupted";
     } else if (it->stage == 0) {
       it->stage = 1;
+      it->train_s = std::chrono::duration<double>(Clock::now() - it->start).count();
+      it->start = Clock::now();
       it->pid = Spawn(EvalArgv(a, exe, p), p.Log());
       continue;
     } else {
+      // The same line as the study scripts' runs: a resumed training counts this invocation only.
+      std::ofstream(p.Log(), std::ios::app)
+          << fmt::format("wall: train {:.0f} s, eval {:.0f} s (this invocation)\n", it->train_s,
+                         std::chrono::duration<double>(Clock::now() - it->start).count());
       p.status = "done";
       p.mean = ReadMean(p.dir, split);
       ++done;
