@@ -5,8 +5,9 @@
 #   ablation: the pruning-score forms (masks.score = paper | reference | normalized) for HarmoDT-F
 #             (and HarmoDT-M) against HarmoDT-R and Prompt-DT, near-optimal, 3 seeds each.
 #   table:    MTBC, MTDT, Prompt-DT, HarmoDT-R/M/F on near- and sub-optimal, 3 seeds each.
-#   churn:    how far the masks move: HarmoDT-F (paper form) at eta_max 10000 and 500 around the
-#             study's 2500, near-optimal, 3 seeds, as a `harmodt sweep` in $WORK/eta-sweep.
+#   churn:    how far the masks move: HarmoDT-F (paper form) at eta_max 500 and 100 below the
+#             study's 2500 (less churn, nearer the paper's <1% of entries), near-optimal, 3 seeds,
+#             as a `harmodt sweep` in $WORK/eta-sweep.
 # Every run: small preset, 30k iterations (3k per task), 30 mask updates (t_m = 1000, eta_max 2500),
 # 10 periodic evaluations (every 3000 steps, 3 episodes per task) and a final evaluation of 20
 # seeded episodes per task. Same data, model, budget and evaluation for every method.
@@ -138,7 +139,7 @@ churn() {
     echo "restored $SWEEP/${c#"$RES"/*/eta-sweep/} from $c"
   done
   # shellcheck disable=SC2086
-  "$BIN" sweep --data "$near" --method harmodt-f --out "$SWEEP" --grid masks.eta_max=10000,500 \
+  "$BIN" sweep --data "$near" --method harmodt-f --out "$SWEEP" --grid masks.eta_max=500,100 \
     --seeds "$(echo $SEEDS | tr ' ' ,)" --jobs "$JOBS" --eval-episodes 20 --set masks.score=paper \
     $(echo "$COMMON" | sed 's/--set masks.eta_max=[0-9]*//')
 }
