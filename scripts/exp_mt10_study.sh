@@ -141,7 +141,7 @@ churn() {
   # shellcheck disable=SC2086
   "$BIN" sweep --data "$near" --method harmodt-f --out "$SWEEP" --grid masks.eta_max=500,100 \
     --seeds "$(echo $SEEDS | tr ' ' ,)" --jobs "$JOBS" --eval-episodes 20 --set masks.score=paper \
-    $(echo "$COMMON" | sed 's/--set masks.eta_max=[0-9]*//')
+    $(echo "$COMMON" | sed -e 's/--set masks.eta_max=[0-9]*//' -e 's/--quiet//')  # the sweep quiets its runs
 }
 
 report() {
