@@ -280,6 +280,82 @@ void FakeRun(const std::string& dir, const std::string& method, int seed, double
         << nlohmann::json{{"sweep", "sw"}, {"point", point}, {"grid", grid}}.dump();
 }
 
+// A run folder with a full masks config (as `harmodt train` writes it) and a suite mean.
+void ConfigRun(const std::string& dir, const std::string& method, int seed, const nlohmann::json& masks,
+               double mean, const nlohmann::json& point = nullptr, const nlohmann::json& train_extra = {}) {
+  std::filesystem::create_directories(dir);
+  nlohmann::json train = {{"seed", seed}, {"steps", 2}};
+  for (auto it = train_extra.begin(); it != train_extra.end(); ++it) train[it.key()] = it.value();
+  std::ofstream(dir + "/config.json") << nlohmann::json{
+      {"method", method},
+      {"dataset", "runs/mt-test-near.h5"},
+      {"masks", masks},
+      {"train", train}}.dump();
+  std::ofstream(dir + "/metrics.jsonl") << R"({"step": 1, "train/loss": 1.0})"
+                                        << "\n";
+  std::ofstream(dir + "/eval.json") << nlohmann::json{
+      {"family", "mt-test"},
+      {"quality", "near-optimal"},
+      {"step", 2},
+      {"suite",
+       {{"train", {{"mean", mean}}}}}}.dump();
+  if (point.is_object())
+    std::ofstream(dir + "/sweep_point.json") << nlohmann::json{
+        {"sweep", "sw"},
+        {"point", point},
+        {"grid", {{"masks.eta_max", {500, 100}}}}}.dump();
+}
+
+TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string base = TmpDir("sweep_join");
+  auto masks = [](double eta, const std::string& score) {
+    return nlohmann::json{{"eta_max", eta}, {"score", score}, {"lambda", 10.0}, {"sparsity", 0.2}};
+  };
+  std::vector<std::string> dirs;
+  // The sweep: masks.eta_max = 500 (2 seeds) and 100 (1 seed).
+  for (int s : {0, 1}) {
+    dirs.push_back(base + "/sw/harmodt-f/masks.eta_max=500/s" + std::to_string(s));
+    ConfigRun(dirs.back(), "harmodt-f", s, masks(500, "paper"), s ? 0.8 : 0.6, {{"masks.eta_max", 500}});
+  }
+  dirs.push_back(base + "/sw/harmodt-f/masks.eta_max=100/s0");
+  ConfigRun(dirs.back(), "harmodt-f", 0, masks(100, "paper"), 0.5, {{"masks.eta_max", 100}});
+  // Study runs at eta_max 2500 (written as 2500.0): they join at "2500", also the one whose config has
+  // a key the sweep's configs lack (a later version's).
+  dirs.push_back(base + "/plain/harmodt-f-s0");
+  ConfigRun(dirs.back(), "harmodt-f", 0, masks(2500, "paper"), 0.3);
+  dirs.push_back(base + "/plain/harmodt-f-s1");
+  ConfigRun(dirs.back(), "harmodt-f", 1, masks(2500, "paper"), 0.5, nullptr, {{"tasks_per_iter", 1}});
+  // Runs that differ in something else stay out: another score form, another method, other steps.
+  dirs.push_back(base + "/plain/harmodt-f-reference-s0");
+  ConfigRun(dirs.back(), "harmodt-f", 0, masks(2500, "reference"), 0.9);
+  dirs.push_back(base + "/plain/harmodt-r-s0");
+  ConfigRun(dirs.back(), "harmodt-r", 0, masks(2500, "paper"), 0.9);
+  dirs.push_back(base + "/plain/harmodt-f-long-s0");
+  ConfigRun(dirs.back(), "harmodt-f", 0, masks(2500, "paper"), 0.9, nullptr, {{"steps", 4}});
+  std::vector<RunInfo> runs;
+  for (const auto& d : dirs) runs.push_back(LoadRunInfo(d));
+  EXPECT_EQ(runs[3].settings.at("masks.eta_max"), "2500");
+  EXPECT_EQ(runs[0].settings.at("masks.eta_max"), "500");
+  EXPECT_EQ(runs[0].settings.at("method"), "harmodt-f");
+
+  const std::string out = TmpDir("sweep_join_out");
+  ReportOptions o;
+  o.out_dir = out;
+  WriteReport(runs, o);
+  const std::string md = Slurp(out + "/report.md");
+  EXPECT_NE(md.find("| line | masks.eta_max=100 | masks.eta_max=500 | masks.eta_max=2500 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| harmodt-f | 0.500 (1 seed) | 0.700 ± 0.100 (2 seeds) | 0.400 ± 0.100 (2 seeds) |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find(": 5 runs."), std::string::npos) << md;
+  EXPECT_TRUE(Has(CheckImages(out), "ablation_masks_eta_max.png"));
+  // The tables keep the study runs in their own row: joining changes only the ablation figure.
+  EXPECT_NE(md.find("| harmodt-f | 0.400 ± 0.100 (2 seeds) |"), std::string::npos) << md;
+}
+
 TEST(Report, SweepRunsGetTheirOwnRowsAndAblationFigures) {
   ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
   const std::string base = TmpDir("sweep_runs");

@@ -79,36 +79,86 @@ struct KeyAxis {
   }
 };
 
-std::map<std::string, KeyAxis> SweepAxes(const std::vector<RunInfo>& runs) {
-  std::map<std::string, KeyAxis> axes;
-  std::map<std::string, std::vector<std::string>> grid;  // the first --grid order seen per key
-  for (const auto& r : runs) {
-    for (const auto& [k, v] : r.sweep_point) {
-      KeyAxis& a = axes[k];
-      if (std::find(a.values.begin(), a.values.end(), v) == a.values.end()) a.values.push_back(v);
-      double x = 0;
-      a.numeric = a.numeric && ParseNumber(v, &x);
-    }
+// Orders `a.values`: ascending when all are numeric, else as in `grid` (then as they came).
+void SortAxis(KeyAxis& a, const std::vector<std::string>& grid) {
+  if (a.numeric) {
+    std::sort(a.values.begin(), a.values.end(), [](const std::string& x, const std::string& y) {
+      double u = 0, w = 0;
+      ParseNumber(x, &u), ParseNumber(y, &w);
+      return u < w;
+    });
+    return;
+  }
+  auto pos = [&](const std::string& v) {
+    return static_cast<size_t>(std::find(grid.begin(), grid.end(), v) - grid.begin());
+  };
+  std::stable_sort(a.values.begin(), a.values.end(),
+                   [&](const std::string& x, const std::string& y) { return pos(x) < pos(y); });
+}
+
+void AddAxisValue(KeyAxis& a, const std::string& v) {
+  if (std::find(a.values.begin(), a.values.end(), v) != a.values.end()) return;
+  a.values.push_back(v);
+  double x = 0;
+  a.numeric = a.numeric && ParseNumber(v, &x);
+}
+
+// The first --grid order seen per key.
+std::map<std::string, std::vector<std::string>> SweepGrids(const std::vector<RunInfo>& runs) {
+  std::map<std::string, std::vector<std::string>> grid;
+  for (const auto& r : runs)
     for (const auto& [k, vs] : r.sweep_grid)
       if (!grid.count(k)) grid[k] = vs;
-  }
-  for (auto& [k, a] : axes) {
-    if (a.numeric) {
-      std::sort(a.values.begin(), a.values.end(), [](const std::string& x, const std::string& y) {
-        double u = 0, w = 0;
-        ParseNumber(x, &u), ParseNumber(y, &w);
-        return u < w;
-      });
-      continue;
-    }
-    const std::vector<std::string>& g = grid[k];
-    auto pos = [&](const std::string& v) {
-      return static_cast<size_t>(std::find(g.begin(), g.end(), v) - g.begin());
-    };
-    std::stable_sort(a.values.begin(), a.values.end(),
-                     [&](const std::string& x, const std::string& y) { return pos(x) < pos(y); });
-  }
+  return grid;
+}
+
+std::map<std::string, KeyAxis> SweepAxes(const std::vector<RunInfo>& runs) {
+  std::map<std::string, KeyAxis> axes;
+  for (const auto& r : runs)
+    for (const auto& [k, v] : r.sweep_point) AddAxisValue(axes[k], v);
+  const auto grid = SweepGrids(runs);
+  for (auto& [k, a] : axes) SortAxis(a, grid.count(k) ? grid.at(k) : std::vector<std::string>{});
   return axes;
+}
+
+// A run of a swept key's ablation and its point (swept key -> value text).
+struct AblationMember {
+  const RunInfo* run;
+  std::map<std::string, std::string> point;
+};
+
+// `plain` (a run outside any sweep) is at sweep run `s`'s point but for `key` when both configs have
+// every swept key of `s`, and agree on every key that both have except `key` and train.seed. (A key
+// that only one of them has, e.g. one added by a later version, is not compared.)
+bool SameButKey(const RunInfo& plain, const RunInfo& s, const std::string& key) {
+  for (const auto& [k, v] : s.sweep_point)
+    if (!plain.settings.count(k) || !s.settings.count(k)) return false;
+  for (const auto& [k, v] : plain.settings) {
+    if (k == key || k == "train.seed") continue;
+    const auto it = s.settings.find(k);
+    if (it != s.settings.end() && it->second != v) return false;
+  }
+  return true;
+}
+
+// The runs of `key`'s ablation: the sweep runs that swept it, and every run outside a sweep that
+// SameButKey matches to one of them, at its configured value of `key`.
+std::vector<AblationMember> AblationMembers(const std::vector<RunInfo>& runs, const std::string& key) {
+  std::vector<AblationMember> m;
+  std::vector<const RunInfo*> swept;
+  for (const auto& r : runs)
+    if (r.sweep_point.count(key)) m.push_back({&r, r.sweep_point}), swept.push_back(&r);
+  for (const auto& r : runs) {
+    if (!r.sweep_point.empty()) continue;
+    for (const RunInfo* s : swept)
+      if (SameButKey(r, *s, key)) {
+        AblationMember a{&r, s->sweep_point};
+        a.point[key] = r.settings.at(key);
+        m.push_back(std::move(a));
+        break;
+      }
+  }
+  return m;
 }
 
 // Row label of a run in the results tables: "method", or "method [variant, k=v, ...]".
@@ -591,45 +641,54 @@ class Writer {
     Para(
         "Runs of `harmodt sweep` (sweep_point.json): for each swept key, the suite mean (± std over training "
         "seeds) against the key's value, one line per method; other swept keys, and the suite, appear in the "
-        "line label when they vary.");
+        "line label when they vary. A run outside the sweep joins a key's figure at its configured value "
+        "when "
+        "its config.json agrees with a sweep run's in every other key but the seed.");
+    const auto grid = SweepGrids(runs_);
     bool any = false;
-    for (const auto& [key, axis] : axes) {
+    for (const auto& [key, sweep_axis] : axes) {
+      const std::vector<AblationMember> members = AblationMembers(runs_, key);
+      KeyAxis axis = sweep_axis;
+      for (const auto& m : members) AddAxisValue(axis, m.point.at(key));
+      SortAxis(axis, grid.count(key) ? grid.at(key) : std::vector<std::string>{});
       if (axis.values.size() < 2) continue;
       any = true;
-      for (const char* split : {"train", "test"}) AblationFigure(key, axis, split);
+      for (const char* split : {"train", "test"}) AblationFigure(key, axis, members, split);
     }
     if (!any) Para("No swept key takes two or more values among these runs.");
   }
 
-  void AblationFigure(const std::string& key, const KeyAxis& axis, const std::string& split) {
-    std::vector<const RunInfo*> rs;
-    for (const auto& r : runs_)
-      if (r.sweep_point.count(key) && std::isfinite(r.SuiteMean(split))) rs.push_back(&r);
+  void AblationFigure(const std::string& key, const KeyAxis& axis, const std::vector<AblationMember>& members,
+                      const std::string& split) {
+    std::vector<const AblationMember*> rs;
+    for (const auto& m : members)
+      if (std::isfinite(m.run->SuiteMean(split))) rs.push_back(&m);
     if (rs.empty()) return;
     // Which of the other swept keys (missing = "-") and suites vary among these runs.
     std::map<std::string, std::set<std::string>> others;
     std::set<std::string> suites;
-    for (const RunInfo* r : rs) {
-      suites.insert(r->suite + " / " + r->quality);
-      for (const auto& [k, v] : r->sweep_point)
+    for (const AblationMember* m : rs) {
+      suites.insert(m->run->suite + " / " + m->run->quality);
+      for (const auto& [k, v] : m->point)
         if (k != key) others[k];
     }
-    for (const RunInfo* r : rs)
-      for (auto& [k, vals] : others) vals.insert(r->sweep_point.count(k) ? r->sweep_point.at(k) : "-");
-    auto label = [&](const RunInfo& r) {
+    for (const AblationMember* m : rs)
+      for (auto& [k, vals] : others) vals.insert(m->point.count(k) ? m->point.at(k) : "-");
+    auto label = [&](const AblationMember& m) {
+      const RunInfo& r = *m.run;
       std::string l = r.method;
       if (suites.size() > 1) l += " " + r.suite + " / " + r.quality;
       std::string rest;
       for (const auto& [k, vals] : others)
         if (vals.size() > 1)
-          rest += (rest.empty() ? "" : ", ") + k + "=" + (r.sweep_point.count(k) ? r.sweep_point.at(k) : "-");
+          rest += (rest.empty() ? "" : ", ") + k + "=" + (m.point.count(k) ? m.point.at(k) : "-");
       return rest.empty() ? l : l + " [" + rest + "]";
     };
     std::map<std::string, std::map<int, std::vector<double>>> lines;  // label -> value rank -> per seed
     std::map<std::string, int> rank;                                  // label -> method rank
-    for (const RunInfo* r : rs) {
-      lines[label(*r)][axis.Rank(r->sweep_point.at(key))].push_back(r->SuiteMean(split));
-      rank[label(*r)] = MethodRank(r->method);
+    for (const AblationMember* m : rs) {
+      lines[label(*m)][axis.Rank(m->point.at(key))].push_back(m->run->SuiteMean(split));
+      rank[label(*m)] = MethodRank(m->run->method);
     }
     std::vector<std::string> order;
     for (const auto& [l, pts] : lines) order.push_back(l);

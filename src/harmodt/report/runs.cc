@@ -125,6 +125,27 @@ std::string SweepValueText(const nlohmann::json& v) {
   return v.is_string() ? v.get<std::string>() : v.dump();
 }
 
+std::string SettingText(const nlohmann::json& v) {
+  if (v.is_number_float()) {
+    const double x = v.get<double>();
+    if (std::isfinite(x) && x == std::floor(x) && std::abs(x) < 1e15)
+      return std::to_string(static_cast<int64_t>(x));
+  }
+  return SweepValueText(v);
+}
+
+namespace {
+void Flatten(const nlohmann::json& j, const std::string& prefix, std::map<std::string, std::string>* out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string k = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it.value().is_object())
+      Flatten(it.value(), k, out);
+    else
+      (*out)[k] = SettingText(it.value());
+  }
+}
+}  // namespace
+
 RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval_files) {
   RunInfo r;
   r.dir = dir;
@@ -134,6 +155,7 @@ RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval
   const nlohmann::json cfg = ReadJson(dir + "/config.json", true);
   HARMODT_REQUIRE(cfg.is_object(), "'{}/config.json' is not a JSON object", dir);
   r.method = cfg.value("method", "?");
+  Flatten(cfg, "", &r.settings);
   // The dataset path is "dataset" (the "data" group holds the sampler settings).
   std::string data;
   for (const char* k : {"dataset", "data"})

@@ -56,6 +56,8 @@ struct RunInfo {
   std::string sweep;
   std::map<std::string, std::string> sweep_point;
   std::map<std::string, std::vector<std::string>> sweep_grid;
+  // config.json flattened to "group.key" -> value text (SettingText), e.g. {"masks.eta_max": "2500"}.
+  std::map<std::string, std::string> settings;
   bool has_eval() const { return eval.is_object(); }
   // eval.json is of the final checkpoint but at an earlier step than train.steps: training stopped
   // before the end and the run was evaluated anyway. The report leaves such evaluations out.
@@ -89,6 +91,9 @@ RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval
 
 // A sweep_point.json value as text: strings as they are, numbers as JSON writes them.
 std::string SweepValueText(const nlohmann::json& v);
+// A config.json value as text, in the form a sweep point writes it: SweepValueText, except that a
+// floating-point number with an integral value loses its ".0" (2500.0 -> "2500", as `--grid` 2500).
+std::string SettingText(const nlohmann::json& v);
 
 // |a AND b| / |a OR b| and the Hamming distance between two packed rows of `entries` bits.
 double Jaccard(const std::vector<uint64_t>& a, const std::vector<uint64_t>& b);
