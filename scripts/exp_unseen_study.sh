@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Issue 11, section 4: unseen tasks on cheetah-vel and ant-dir with SAC replay data, as in the paper.
-#   data:  one SAC per task (`harmodt collect --collector sac`), TRANS transitions per task. The
+#   data:  one SAC per task (`harmodt collect --collector sac`), TRANS transitions per task (ant-dir:
+#          ANT_TRANS, with the paper's SAC width and batch, 256 and 256; see fam_collect). The
 #          training tasks' replay is the training data (near-optimal: the whole run); the test tasks
 #          get their own SAC runs only for their prompts (held-out episodes of the final policy).
 #          Resumable per task (`--resume`, OUT.parts/); each task's learning curve is in
@@ -16,7 +17,7 @@
 # results/unseen-study/inprogress for a later session (the data are collected again, bit-identical).
 #
 # Usage: scripts/exp_unseen_study.sh [BUILD] [all|data|runs|report|stash] [FAMILIES]
-#   env: TRANS (40000), STEPS_PER_TASK (1000), SEEDS ("0 1 2"), JOBS (1), FRACTIONS
+#   env: TRANS (40000), ANT_TRANS (100000), STEPS_PER_TASK (1000), SEEDS ("0 1 2"), JOBS (1), FRACTIONS
 #        ("0.25 0.5 0.75"), EPISODES (10 per task and seed), WORK (runs/unseen-study).
 set -euo pipefail
 BUILD=${1:-build}
@@ -24,6 +25,7 @@ WHAT=${2:-all}
 FAMILIES=${3:-"cheetah-vel ant-dir"}
 BIN="$BUILD/harmodt"
 TRANS=${TRANS:-40000}
+ANT_TRANS=${ANT_TRANS:-100000}
 STEPS_PER_TASK=${STEPS_PER_TASK:-1000}
 SEEDS=${SEEDS:-"0 1 2"}
 JOBS=${JOBS:-1}
@@ -44,6 +46,16 @@ name = lambda t: t if isinstance(t, str) else t["name"]
 print(",".join(name(f["tasks"][i]) for i in f[sys.argv[2] + "_tasks"]))' "$1" "$2"
 }
 
+# fam_collect FAMILY: the family's collection flags. ant-dir's SAC stood still at the default width
+# (128, batch 128) on 7 of 8 tasks at 40k transitions and on dir-00 at 200k; with the paper's 256 and
+# 256 it walked on dir-00 at 100k (README, "ant-dir"; results/unseen-study/ant-budget).
+fam_collect() {
+  case $1 in
+    ant-dir) echo "--transitions-per-task $ANT_TRANS --set sac.hidden=256 --set sac.batch_size=256" ;;
+    *) echo "--transitions-per-task $TRANS" ;;
+  esac
+}
+
 data() {
   local fam split
   for fam in $FAMILIES; do
@@ -52,7 +64,7 @@ data() {
       [ -f "$WORK/$fam-$split-near-optimal.h5" ] && continue
       # shellcheck disable=SC2046
       "$BIN" collect --env "$fam" --collector sac --tasks "$(tasks "$fam" "$split")" \
-        --quality near-optimal --transitions-per-task "$TRANS" --seed 0 --threads 1 --quiet --resume \
+        --quality near-optimal $(fam_collect "$fam") --seed 0 --threads 1 --quiet --resume \
         --out "$out" | tee "$WORK/$fam-$split-collect.txt"
     done
     for split in train test; do
