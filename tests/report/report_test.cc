@@ -254,17 +254,12 @@ TEST(Report, CommandWritesReport) {
   EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
 }
 
-// A hand-written run folder: config.json, metrics.jsonl, eval.json with suite mean `mean` and, when
-// `point` is an object, sweep_point.json with it and `grid`.
-void FakeRun(const std::string& dir, const std::string& method, int seed, double sparsity, double mean,
-             const nlohmann::json& point = nullptr, const nlohmann::json& grid = nullptr) {
+// A hand-written run folder: `config` as config.json, metrics.jsonl, eval.json with suite mean `mean`
+// and, when `point` is an object, sweep_point.json with it and `grid`.
+void WriteRun(const std::string& dir, const nlohmann::json& config, double mean, const nlohmann::json& point,
+              const nlohmann::json& grid) {
   std::filesystem::create_directories(dir);
-  std::ofstream(dir + "/config.json") << nlohmann::json{
-      {"method", method},
-      {"dataset", "runs/mt-test-near.h5"},
-      {"masks", {{"sparsity", sparsity}}},
-      {"train", {{"seed", seed}}},
-      {"model", {{"preset", "small"}}}}.dump();
+  std::ofstream(dir + "/config.json") << config.dump();
   std::ofstream(dir + "/metrics.jsonl") << R"({"step": 1, "train/loss": 1.0})"
                                         << "\n"
                                         << R"({"step": 2, "train/loss": 0.5})"
@@ -280,30 +275,24 @@ void FakeRun(const std::string& dir, const std::string& method, int seed, double
         << nlohmann::json{{"sweep", "sw"}, {"point", point}, {"grid", grid}}.dump();
 }
 
-// A run folder with a full masks config (as `harmodt train` writes it) and a suite mean.
+void FakeRun(const std::string& dir, const std::string& method, int seed, double sparsity, double mean,
+             const nlohmann::json& point = nullptr, const nlohmann::json& grid = nullptr) {
+  WriteRun(dir,
+           {{"method", method},
+            {"dataset", "runs/mt-test-near.h5"},
+            {"masks", {{"sparsity", sparsity}}},
+            {"train", {{"seed", seed}}},
+            {"model", {{"preset", "small"}}}},
+           mean, point, grid);
+}
+
+// A run with a full masks config (as `harmodt train` writes it), in an eta_max sweep when `point` is set.
 void ConfigRun(const std::string& dir, const std::string& method, int seed, const nlohmann::json& masks,
                double mean, const nlohmann::json& point = nullptr, const nlohmann::json& train_extra = {}) {
-  std::filesystem::create_directories(dir);
   nlohmann::json train = {{"seed", seed}, {"steps", 2}};
   for (auto it = train_extra.begin(); it != train_extra.end(); ++it) train[it.key()] = it.value();
-  std::ofstream(dir + "/config.json") << nlohmann::json{
-      {"method", method},
-      {"dataset", "runs/mt-test-near.h5"},
-      {"masks", masks},
-      {"train", train}}.dump();
-  std::ofstream(dir + "/metrics.jsonl") << R"({"step": 1, "train/loss": 1.0})"
-                                        << "\n";
-  std::ofstream(dir + "/eval.json") << nlohmann::json{
-      {"family", "mt-test"},
-      {"quality", "near-optimal"},
-      {"step", 2},
-      {"suite",
-       {{"train", {{"mean", mean}}}}}}.dump();
-  if (point.is_object())
-    std::ofstream(dir + "/sweep_point.json") << nlohmann::json{
-        {"sweep", "sw"},
-        {"point", point},
-        {"grid", {{"masks.eta_max", {500, 100}}}}}.dump();
+  WriteRun(dir, {{"method", method}, {"dataset", "runs/mt-test-near.h5"}, {"masks", masks}, {"train", train}},
+           mean, point, {{"masks.eta_max", {500, 100}}});
 }
 
 TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
