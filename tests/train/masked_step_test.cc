@@ -128,8 +128,15 @@ TEST(MaskedStep, DeviceUnpackOfUploadedWordsMatchesTheHostUnpack) {
 }
 
 TEST(MaskedStep, MomentsOutsideTheMaskAreUntouched) {
-  // Direct kernel check: AdamWKernel with a row leaves p, m, v bit-identical where bits are 0.
-  auto p = torch::randn({1000}), g = torch::randn({1000}), m = torch::randn({1000}), v = torch::rand({1000});
+  // Direct kernel check: AdamWKernel with a row leaves p, m, v bit-identical where bits are 0, and
+  // changes them where bits are 1. The values keep every active entry's change far above rounding:
+  // with |g| >= 1, v in [0, 0.5) and |m| <= 0.5, v moves by (1 - beta2)(g^2 - v) >= 5e-4 and m by
+  // (1 - beta1)(g - m), at least 0.05 in size. (With unseeded free draws, v = beta2 v + (1 - beta2) g^2
+  // rounds back to v where g^2 is within about 6e-5 of v, and a CI run failed so in session 13.)
+  torch::manual_seed(11);
+  auto p = torch::randn({1000}), g = torch::randn({1000}), m = (torch::randn({1000}) * 0.2).clamp(-0.5, 0.5),
+       v = torch::rand({1000}) * 0.5;
+  g = torch::where(g < 0, g - 1, g + 1);
   std::vector<uint64_t> row(16, 0);
   for (int j = 0; j < 1000; j += 3) row[(j + 5) >> 6] |= 1ull << ((j + 5) & 63);  // offset 5
   auto p0 = p.clone(), m0 = m.clone(), v0 = v.clone();
