@@ -154,7 +154,7 @@ report() {
     cp "$d"/{config.json,metrics.jsonl,eval.json} "$dst/"
     [ -f "$d/eval_history.jsonl" ] && cp "$d/eval_history.jsonl" "$dst/"
     [ -f "$d/sweep_point.json" ] && cp "$d/sweep_point.json" "$dst/"
-    [ -f "$d.log" ] && grep -h '^wall\|^suite\|^train: ' "$d.log" >"$dst/wall.txt" || true
+    [ -f "$d.log" ] && grep -h '^wall\|^suite' "$d.log" >"$dst/wall.txt" || true
   done
   # Runs finished in an earlier session (only their committed copy exists; no masks figures).
   for c in "$RES"/runs/near/* "$RES"/runs/sub/* "$RES"/runs/eta-sweep/*/*/s*; do
