@@ -646,9 +646,11 @@ class Writer {
         "its config.json agrees with a sweep run's in every other key but the seed.");
     const auto grid = SweepGrids(runs_);
     bool any = false;
-    for (const auto& [key, sweep_axis] : axes) {
+    for (const auto& entry : axes) {
+      const std::string& key = entry.first;
+      // The members hold every sweep run of the key, so their values are the sweep's and the joiners'.
       const std::vector<AblationMember> members = AblationMembers(runs_, key);
-      KeyAxis axis = sweep_axis;
+      KeyAxis axis;
       for (const auto& m : members) AddAxisValue(axis, m.point.at(key));
       SortAxis(axis, grid.count(key) ? grid.at(key) : std::vector<std::string>{});
       if (axis.values.size() < 2) continue;

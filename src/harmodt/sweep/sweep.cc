@@ -452,8 +452,9 @@ void RunSweep(const SweepSpec& a) {
       p.status = "interrupted";
     } else if (it->stage == 0) {
       it->stage = 1;
-      it->train_s = std::chrono::duration<double>(Clock::now() - it->start).count();
-      it->start = Clock::now();
+      const Clock::time_point now = Clock::now();
+      it->train_s = std::chrono::duration<double>(now - it->start).count();
+      it->start = now;
       it->pid = Spawn(EvalArgv(a, exe, p), p.Log());
       continue;
     } else {
