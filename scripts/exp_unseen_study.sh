@@ -7,6 +7,8 @@
 #          Resumable per task (`--resume`, OUT.parts/); each task's learning curve is in
 #          OUT.curve.jsonl, copied to results/ and drawn by `harmodt report --collection`
 #          (results/unseen-study/data/sac_*.md: the mean over tasks with its band, a per-task table).
+#          SHARDS > 1 collects a split in that many processes at once (collect_shards): the same data,
+#          since a task's data depend on (seed, task) only.
 #   train: HarmoDT-F, Prompt-DT and MTDT on the training tasks, SEEDS seeds, small preset.
 #   eval:  the final checkpoint on the training tasks (eval.json) and on the unseen test tasks:
 #          HarmoDT-F with the eq. 14 voted mask at vote thresholds of FRACTIONS of the training tasks
@@ -17,8 +19,8 @@
 # results/unseen-study/inprogress for a later session (the data are collected again, bit-identical).
 #
 # Usage: scripts/exp_unseen_study.sh [BUILD] [all|data|runs|report|stash] [FAMILIES]
-#   env: TRANS (40000), ANT_TRANS (100000), STEPS_PER_TASK (1000), SEEDS ("0 1 2"), JOBS (1), FRACTIONS
-#        ("0.25 0.5 0.75"), EPISODES (10 per task and seed), WORK (runs/unseen-study).
+#   env: TRANS (40000), ANT_TRANS (100000), STEPS_PER_TASK (1000), SEEDS ("0 1 2"), JOBS (1), SHARDS
+#        (1), FRACTIONS ("0.25 0.5 0.75"), EPISODES (10 per task and seed), WORK (runs/unseen-study).
 set -euo pipefail
 BUILD=${1:-build}
 WHAT=${2:-all}
@@ -29,6 +31,7 @@ ANT_TRANS=${ANT_TRANS:-100000}
 STEPS_PER_TASK=${STEPS_PER_TASK:-1000}
 SEEDS=${SEEDS:-"0 1 2"}
 JOBS=${JOBS:-1}
+SHARDS=${SHARDS:-1}
 FRACTIONS=${FRACTIONS:-"0.25 0.5 0.75"}
 EPISODES=${EPISODES:-10}
 WORK=${WORK:-runs/unseen-study}
@@ -56,14 +59,59 @@ fam_collect() {
   esac
 }
 
+# collect_shards FAMILY SPLIT NAMES: collects the split's tasks in SHARDS processes at once, task i in
+# shard i mod SHARDS. Every shard checkpoints into the split's own OUT.parts/ (its parts folder is a
+# link to it; collect removes the link, not the folder, when the shard is done) and logs its learning
+# curve apart. Then the split's curve is rebuilt in task order: a task's lines from the shard that
+# collected it, else from the split's own curve (tasks finished before). The split's own `collect
+# --resume` then finds every task checkpointed and writes the dataset and its report.
+collect_shards() {
+  local fam=$1 split=$2 names=$3 dir="$WORK/shards" base="$WORK/$fam-$split-near-optimal.h5" k sub
+  local -a pids=()
+  mkdir -p "$dir" "$base.parts"
+  for ((k = 0; k < SHARDS; k++)); do
+    sub=$(tr , '\n' <<<"$names" | awk -v s="$SHARDS" -v k="$k" '(NR - 1) % s == k' | paste -sd,)
+    [ -n "$sub" ] || continue
+    local out="$dir/$fam-$split-s$k-near-optimal.h5"
+    ln -sfn "$(realpath "$base.parts")" "$out.parts"
+    # shellcheck disable=SC2046
+    "$BIN" collect --env "$fam" --collector sac --tasks "$sub" --quality near-optimal $(fam_collect "$fam") \
+      --seed 0 --threads 1 --quiet --resume --log "$dir/$fam-$split-s$k.curve.jsonl" --out "$out" \
+      >"$dir/$fam-$split-s$k-collect.txt" &
+    pids+=($!)
+  done
+  for k in "${pids[@]}"; do wait "$k"; done
+  /usr/bin/env python3 - "$base.curve.jsonl" "$names" "$dir/$fam-$split-s"*.curve.jsonl <<'PY'
+import json, os, sys
+main, names, shards = sys.argv[1], sys.argv[2].split(","), sys.argv[3:]
+def by_task(path):
+    lines = {}
+    if os.path.exists(path):
+        for line in open(path):
+            if line.strip():
+                lines.setdefault(json.loads(line)["task"], []).append(line)
+    return lines
+own, got = by_task(main), {}
+for path in shards:
+    got.update(by_task(path))
+with open(main + ".tmp", "w") as out:
+    for t in names:
+        out.writelines(got.get(t) or own.get(t, []))
+os.replace(main + ".tmp", main)
+PY
+  rm -rf "$dir/$fam-$split-s"*  # the shards' copies, curves and tables; the split's dataset follows
+}
+
 data() {
   local fam split
   for fam in $FAMILIES; do
     for split in train test; do
-      local out="$WORK/$fam-$split-{quality}.h5"
+      local out="$WORK/$fam-$split-{quality}.h5" names
       [ -f "$WORK/$fam-$split-near-optimal.h5" ] && continue
+      names=$(tasks "$fam" "$split")
+      [ "$SHARDS" -gt 1 ] && collect_shards "$fam" "$split" "$names"
       # shellcheck disable=SC2046
-      "$BIN" collect --env "$fam" --collector sac --tasks "$(tasks "$fam" "$split")" \
+      "$BIN" collect --env "$fam" --collector sac --tasks "$names" \
         --quality near-optimal $(fam_collect "$fam") --seed 0 --threads 1 --quiet --resume \
         --out "$out" | tee "$WORK/$fam-$split-collect.txt"
     done
