@@ -63,6 +63,7 @@ TEST(Sac, SaveLoadGivesIdenticalActionsAndUpdates) {
   torch::serialize::InputArchive in;
   in.load_from(ss);
   b.Load(in);
+  torch::manual_seed(14);
   auto obs = torch::randn({4, 3});
   EXPECT_TRUE(torch::equal(a.Act(obs, true), b.Act(obs, true)));
   EXPECT_EQ(b.Updates(), 1);

@@ -51,6 +51,7 @@ TEST(RowKernels, DropScalesMatchTheDefinitionAtAnyOffset) {
 }
 
 TEST(RowKernels, DropoutGradientIsTheSamePattern) {
+  torch::manual_seed(4);
   HashDropout d(0.25);
   d.Begin(4);
   auto x = torch::randn({3, 50, 7}).requires_grad_(true);

@@ -255,9 +255,10 @@ TEST(Report, CommandWritesReport) {
 }
 
 // A hand-written run folder: `config` as config.json, metrics.jsonl, eval.json with suite mean `mean`
-// and, when `point` is an object, sweep_point.json with it and `grid`.
+// (and, when `spread` > 0, two training tasks at mean -/+ spread) and, when `point` is an object,
+// sweep_point.json with it and `grid`.
 void WriteRun(const std::string& dir, const nlohmann::json& config, double mean, const nlohmann::json& point,
-              const nlohmann::json& grid) {
+              const nlohmann::json& grid, double spread = 0) {
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/config.json") << config.dump();
   std::ofstream(dir + "/metrics.jsonl") << R"({"step": 1, "train/loss": 1.0})"
@@ -268,8 +269,12 @@ void WriteRun(const std::string& dir, const nlohmann::json& config, double mean,
       {"family", "mt-test"},
       {"quality", "near-optimal"},
       {"step", 2},
-      {"suite",
-       {{"train", {{"mean", mean}}}}}}.dump();
+      {"suite", {{"train", {{"mean", mean}}}}},
+      {"tasks",
+       spread > 0
+           ? nlohmann::json{{{"name", "t0"}, {"split", "train"}, {"metric", mean - spread}},
+                            {{"name", "t1"}, {"split", "train"}, {"metric", mean + spread}}}
+           : nlohmann::json::array()}}.dump();
   if (point.is_object())
     std::ofstream(dir + "/sweep_point.json")
         << nlohmann::json{{"sweep", "sw"}, {"point", point}, {"grid", grid}}.dump();
@@ -286,13 +291,14 @@ void FakeRun(const std::string& dir, const std::string& method, int seed, double
            mean, point, grid);
 }
 
-// A run with a full masks config (as `harmodt train` writes it), in an eta_max sweep when `point` is set.
+// A run with a full masks config (as `harmodt train` writes it), in an eta_max sweep when `point` is set,
+// with two training tasks at mean -/+ 0.1.
 void ConfigRun(const std::string& dir, const std::string& method, int seed, const nlohmann::json& masks,
                double mean, const nlohmann::json& point = nullptr, const nlohmann::json& train_extra = {}) {
   nlohmann::json train = {{"seed", seed}, {"steps", 2}};
   for (auto it = train_extra.begin(); it != train_extra.end(); ++it) train[it.key()] = it.value();
   WriteRun(dir, {{"method", method}, {"dataset", "runs/mt-test-near.h5"}, {"masks", masks}, {"train", train}},
-           mean, point, {{"masks.eta_max", {500, 100}}});
+           mean, point, {{"masks.eta_max", {500, 100}}}, 0.1);
 }
 
 TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
@@ -343,6 +349,24 @@ TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
   EXPECT_TRUE(Has(CheckImages(out), "ablation_masks_eta_max.png"));
   // The tables keep the study runs in their own row: joining changes only the ablation figure.
   EXPECT_NE(md.find("| harmodt-f | 0.400 ± 0.100 (2 seeds) |"), std::string::npos) << md;
+  // Along the line, each value against the joined runs' 2500 (not the axis's first value, 100), paired
+  // by seed and task: 500 - 2500 is 0.6 - 0.3 (seed 0) and 0.8 - 0.5 (seed 1) on both tasks; 100 - 2500
+  // is 0.5 - 0.3 on seed 0, the only seed both have.
+  EXPECT_NE(md.find("| harmodt-f | masks.eta_max=100 | masks.eta_max=2500 | 0.500 (1 seed) | +0.200 | "
+                    "[+0.200, +0.200] | yes, better | 1 seed x 2 tasks |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(
+      md.find("| harmodt-f | masks.eta_max=500 | masks.eta_max=2500 | 0.700 ± 0.100 (2 seeds) | +0.300 | "
+              "[+0.300, +0.300] | yes, better | 2 seeds x 2 tasks |"),
+      std::string::npos)
+      << md;
+  const nlohmann::json cmp = nlohmann::json::parse(Slurp(out + "/comparisons.json"));
+  bool found = false;
+  for (const auto& c : cmp)
+    if (c["method"] == "harmodt-f masks.eta_max=500" && c["baseline"] == "harmodt-f masks.eta_max=2500")
+      found = c["seeds"] == 2 && c["tasks"] == 2 && std::abs(c["difference"].get<double>() - 0.3) < 1e-12;
+  EXPECT_TRUE(found) << cmp.dump(2);
 }
 
 TEST(Report, SweepRunsGetTheirOwnRowsAndAblationFigures) {

@@ -153,6 +153,7 @@ TEST(MaskedStep, MomentsOutsideTheMaskAreUntouched) {
 }
 
 TEST(MaskedStep, CpuKernelsMatchTorchOps) {
+  torch::manual_seed(12);
   auto p = torch::randn({4097}), g = torch::randn({4097}), m = torch::randn({4097}) * 0.1,
        v = torch::rand({4097}) * 0.1;
   std::vector<uint64_t> row(70);
@@ -179,6 +180,7 @@ TEST(MaskedStep, CpuKernelsMatchTorchOps) {
 
 TEST(MaskedStep, TorchAdamWReferenceMatchesOurDenseStep) {
   // With no mask our AdamW equals torch::optim::AdamW on the same gradients.
+  torch::manual_seed(13);
   auto w = torch::randn({50}).set_requires_grad(true);
   auto w_ref = w.detach().clone().set_requires_grad(true);
   auto m = torch::zeros({50}), v = torch::zeros({50});

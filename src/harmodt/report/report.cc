@@ -211,6 +211,44 @@ std::vector<std::vector<std::string>> RunRows(const std::vector<RunInfo>& runs) 
   return rows;
 }
 
+using TaskValuesOf = std::function<std::map<std::string, double>(const RunInfo&)>;
+
+// Per (seed, task) differences of `runs` to `base` (training seed -> task -> value), paired by seed
+// and task: diff[s][t] for PairedBootstrap. A run whose seed has no baseline run, or whose paired task
+// count differs from the first pair's, is left out. *tasks: the paired task count (0: no pair).
+std::vector<std::vector<double>> PairedDifferences(
+    const std::vector<const RunInfo*>& runs, const std::map<int64_t, std::map<std::string, double>>& base,
+    const TaskValuesOf& values, size_t* tasks) {
+  std::vector<std::vector<double>> diff;
+  *tasks = 0;
+  for (const RunInfo* r : runs) {
+    const auto b = base.find(r->seed);
+    if (b == base.end()) continue;
+    std::vector<double> d;
+    for (const auto& [t, x] : values(*r))
+      if (b->second.count(t)) d.push_back(x - b->second.at(t));
+    if (d.empty() || (*tasks && d.size() != *tasks)) continue;
+    *tasks = d.size();
+    diff.push_back(std::move(d));
+  }
+  return diff;
+}
+
+std::map<int64_t, std::map<std::string, double>> BySeed(const std::vector<const RunInfo*>& runs,
+                                                        const TaskValuesOf& values) {
+  std::map<int64_t, std::map<std::string, double>> m;
+  for (const RunInfo* r : runs) m[r->seed] = values(*r);
+  return m;
+}
+
+std::string Verdict(const Interval& ci) {
+  return ci.Resolved() ? (ci.estimate > 0 ? "resolved, better" : "resolved, worse") : "not resolved";
+}
+
+std::string PairsText(size_t seeds, size_t tasks) {
+  return fmt::format("{} seed{} x {} tasks", seeds, seeds == 1 ? "" : "s", tasks);
+}
+
 class Writer {
  public:
   Writer(const std::vector<RunInfo>& runs, const std::vector<std::string>& left_out, const ReportOptions& opt)
@@ -489,6 +527,38 @@ class Writer {
         [](const std::string& l) { return l.rfind("harmodt-f", 0) == 0 || l.rfind("harmodt-m", 0) == 0; });
   }
 
+  // The suite mean of each run that has task values.
+  static std::vector<double> SuiteMeans(const std::vector<const RunInfo*>& runs, const TaskValuesOf& values) {
+    std::vector<double> means;
+    for (const RunInfo* r : runs) {
+      const auto v = values(*r);
+      if (v.empty()) continue;
+      double sum = 0;
+      for (const auto& [t, x] : v) sum += x;
+      means.push_back(sum / v.size());
+    }
+    return means;
+  }
+
+  // A comparison row's last four cells: difference, interval, resolved, pairs.
+  static void FillDifference(const Interval& ci, const std::string& pairs, std::vector<std::string>* row) {
+    const size_t n = row->size();
+    (*row)[n - 4] = fmt::format("{:+.3f}", ci.estimate);
+    (*row)[n - 3] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
+    (*row)[n - 2] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
+    (*row)[n - 1] = pairs;
+  }
+
+  static nlohmann::json ComparisonJson(const std::string& group, const std::string& split,
+                                       const std::string& which, const std::string& method,
+                                       const std::string& baseline, const std::vector<double>& means,
+                                       const Interval& ci, size_t seeds, size_t tasks) {
+    return {{"group", group},       {"split", split},      {"evaluation", which}, {"method", method},
+            {"baseline", baseline}, {"mean", Mean(means)}, {"std", Std(means)},   {"difference", ci.estimate},
+            {"ci_low", ci.lo},      {"ci_high", ci.hi},    {"level", ci.level},   {"resolved", ci.Resolved()},
+            {"seeds", seeds},       {"tasks", tasks}};
+  }
+
   void Compare(const std::string& baseline, const std::string& title,
                const std::function<bool(const std::string&)>& include) {
     bool heading = false;
@@ -496,62 +566,30 @@ class Writer {
       for (const char* split : {"train", "test"}) {
         for (Evaluation e : {Evaluation::kFinal, Evaluation::kBest, Evaluation::kLate}) {
           if (e != Evaluation::kFinal && std::string(split) == "test") continue;  // periodic: train split
-          auto values = [&](const RunInfo& r) { return r.TaskValues(e, split); };
+          const TaskValuesOf values = [&](const RunInfo& r) { return r.TaskValues(e, split); };
           auto base_it = by.find(baseline);
           if (base_it == by.end()) continue;
-          std::map<int64_t, std::map<std::string, double>> base;
-          for (const RunInfo* r : base_it->second) base[r->seed] = values(*r);
+          const auto base = BySeed(base_it->second, values);
           std::vector<std::vector<std::string>> rows = {{"method", "mean ± std over seeds",
                                                          "difference to " + baseline,
                                                          "95% CI (paired bootstrap)", "resolved", "pairs"}};
           for (const auto& label : Ordered(by)) {
             if (label != baseline && !include(label)) continue;
-            std::vector<double> means;
-            std::vector<std::vector<double>> diff;
-            size_t tasks = 0;
-            for (const RunInfo* r : by.at(label)) {
-              const auto v = values(*r);
-              if (v.empty()) continue;
-              double s = 0;
-              for (const auto& [t, x] : v) s += x;
-              means.push_back(s / v.size());
-              auto b = base.find(r->seed);
-              if (label == baseline || b == base.end()) continue;
-              std::vector<double> d;
-              for (const auto& [t, x] : v)
-                if (b->second.count(t)) d.push_back(x - b->second.at(t));
-              if (d.empty() || (tasks && d.size() != tasks)) continue;
-              tasks = d.size();
-              diff.push_back(d);
-            }
+            const std::vector<double> means = SuiteMeans(by.at(label), values);
             if (means.empty()) continue;
+            size_t tasks = 0;
+            const auto diff = label == baseline ? std::vector<std::vector<double>>{}
+                                                : PairedDifferences(by.at(label), base, values, &tasks);
             std::vector<std::string> row = {label, Cell(means), "-", "-", "-", "-"};
             if (!diff.empty()) {
               const Interval ci = PairedBootstrap(diff, 10000, 0);
-              row[2] = fmt::format("{:+.3f}", ci.estimate);
-              row[3] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
-              row[4] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
-              row[5] = fmt::format("{} seed{} x {} tasks", diff.size(), diff.size() == 1 ? "" : "s", tasks);
               const std::string which = EvaluationName(e);
+              FillDifference(ci, PairsText(diff.size(), tasks), &row);
               sum_.comparisons.push_back(
                   fmt::format("{}, {}, {}: {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", col, split,
-                              which, label, baseline, ci.estimate, ci.lo, ci.hi, row[5],
-                              ci.Resolved() ? (ci.estimate > 0 ? "resolved, better" : "resolved, worse")
-                                            : "not resolved"));
-              comparisons_.push_back({{"group", col},
-                                      {"split", split},
-                                      {"evaluation", which},
-                                      {"method", label},
-                                      {"baseline", baseline},
-                                      {"mean", Mean(means)},
-                                      {"std", Std(means)},
-                                      {"difference", ci.estimate},
-                                      {"ci_low", ci.lo},
-                                      {"ci_high", ci.hi},
-                                      {"level", ci.level},
-                                      {"resolved", ci.Resolved()},
-                                      {"seeds", diff.size()},
-                                      {"tasks", tasks}});
+                              which, label, baseline, ci.estimate, ci.lo, ci.hi, row[5], Verdict(ci)));
+              comparisons_.push_back(
+                  ComparisonJson(col, split, which, label, baseline, means, ci, diff.size(), tasks));
             }
             rows.push_back(row);
           }
@@ -687,10 +725,15 @@ class Writer {
       return rest.empty() ? l : l + " [" + rest + "]";
     };
     std::map<std::string, std::map<int, std::vector<double>>> lines;  // label -> value rank -> per seed
-    std::map<std::string, int> rank;                                  // label -> method rank
+    std::map<std::string, std::map<int, std::vector<const RunInfo*>>> runs_at;  // the same, the runs
+    std::map<std::string, int> rank;                                            // label -> method rank
+    std::map<std::string, int> joined;  // label -> value rank of the runs outside the sweep
     for (const AblationMember* m : rs) {
-      lines[label(*m)][axis.Rank(m->point.at(key))].push_back(m->run->SuiteMean(split));
+      const int v = axis.Rank(m->point.at(key));
+      lines[label(*m)][v].push_back(m->run->SuiteMean(split));
+      runs_at[label(*m)][v].push_back(m->run);
       rank[label(*m)] = MethodRank(m->run->method);
+      if (m->run->sweep_point.empty()) joined.emplace(label(*m), v);
     }
     std::vector<std::string> order;
     for (const auto& [l, pts] : lines) order.push_back(l);
@@ -731,6 +774,51 @@ class Writer {
           fmt::format("Suite mean{} (± std over training seeds) vs {}, one line per method.",
                       test ? " on unseen tasks" : "", key),
           err);
+    AblationDifferences(key, axis, order, runs_at, joined, split);
+  }
+
+  // Along each line of an ablation: every value against the line's reference value, paired by seed and
+  // task (final checkpoint). The reference is the value of the runs outside the sweep that joined the
+  // line (the setting they were run at, e.g. a study's), else the line's first value on the axis.
+  void AblationDifferences(const std::string& key, const KeyAxis& axis, const std::vector<std::string>& order,
+                           const std::map<std::string, std::map<int, std::vector<const RunInfo*>>>& runs_at,
+                           const std::map<std::string, int>& joined, const std::string& split) {
+    const TaskValuesOf values = [&](const RunInfo& r) { return r.TaskValues(Evaluation::kFinal, split); };
+    std::vector<std::vector<std::string>> rows = {{"line", "value", "reference", "mean ± std over seeds",
+                                                   "difference to the reference", "95% CI (paired bootstrap)",
+                                                   "resolved", "pairs"}};
+    for (const auto& l : order) {
+      const auto& at = runs_at.at(l);
+      if (at.size() < 2) continue;
+      const int ref = joined.count(l) ? joined.at(l) : at.begin()->first;
+      const auto base = BySeed(at.at(ref), values);
+      const std::string group = at.at(ref).front()->suite + " / " + at.at(ref).front()->quality;
+      for (const auto& [v, rs] : at) {
+        if (v == ref) continue;
+        size_t tasks = 0;
+        const auto diff = PairedDifferences(rs, base, values, &tasks);
+        if (diff.empty()) continue;
+        const Interval ci = PairedBootstrap(diff, 10000, 0);
+        const std::string value = key + "=" + axis.values[v], reference = key + "=" + axis.values[ref];
+        const std::vector<double> means = SuiteMeans(rs, values);
+        std::vector<std::string> row = {l, value, reference, Cell(means), "", "", "", ""};
+        FillDifference(ci, PairsText(diff.size(), tasks), &row);
+        rows.push_back(row);
+        sum_.comparisons.push_back(
+            fmt::format("{}, {}, final: {} {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", group,
+                        split, l, value, reference, ci.estimate, ci.lo, ci.hi, row.back(), Verdict(ci)));
+        comparisons_.push_back(ComparisonJson(group, split, "final", l + " " + value, l + " " + reference,
+                                              means, ci, diff.size(), tasks));
+      }
+    }
+    if (rows.size() < 2) return;
+    Para(fmt::format(
+        "**{}{}, differences along each line** (final checkpoint): each value minus the line's reference, "
+        "per (seed, task) pair on the same training seed and task, with the 95% paired-bootstrap interval "
+        "as in the comparisons above. The reference is the value of the runs outside the sweep that joined "
+        "the line, else the line's first value.",
+        KeyTitle(key), split == "test" ? " on unseen tasks" : ""));
+    blocks_.push_back({Block::kTable, "", rows});
   }
 
   void MaskFigures() {
