@@ -77,6 +77,38 @@ TEST(Collection, ReportWritesTheFigureAndTable) {
   EXPECT_NE(text.find("| vel-01 | 1 | 400 | -70.00 | -70.00 | -70.00 |"), std::string::npos) << text;
 }
 
+// One episode line with reward terms.
+std::string EpTerms(const char* task, double steps, double ret, const std::string& terms) {
+  return fmt::format("{{\"task\":\"{}\",\"env_steps\":{},\"charts/episode_return\":{},{}}}\n", task, steps,
+                     ret, terms);
+}
+
+TEST(Collection, RewardTermsOverTheLastTenthOfEachTask) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string dir = testing::FreshTempDir("c", testing::Create::kYes);
+  // dir-00: 20 episodes, forward_reward = episode index / 10, so the last 10% (episodes 18 and 19)
+  // average 1.85; ctrl_cost only on the last episode (0.4). dir-01: one episode, no ctrl_cost.
+  std::string text;
+  for (int e = 0; e < 20; ++e)
+    text += EpTerms(
+        "dir-00", 200.0 * (e + 1), e,
+        fmt::format("\"terms/forward_reward\":{}{}", e / 10.0, e == 19 ? ",\"terms/ctrl_cost\":0.4" : ""));
+  text += EpTerms("dir-01", 200, 5, "\"terms/forward_reward\":-0.25,\"terms/name\":\"not a number\"");
+  const CollectionCurves c = ReadCollectionCurves(Write(dir, text));
+  const std::vector<TaskSummary> t = SummarizeTasks(c);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_DOUBLE_EQ(t[0].last_terms.at("forward_reward"), (1.8 + 1.9) / 2);
+  EXPECT_DOUBLE_EQ(t[0].last_terms.at("ctrl_cost"), 0.4);  // the mean over the episodes that have it
+  EXPECT_EQ(t[1].last_terms.size(), 1u);
+  EXPECT_DOUBLE_EQ(t[1].last_terms.at("forward_reward"), -0.25);
+  const std::string md = WriteCollectionReport(c, dir + "/out", "sac_run");
+  std::ifstream in(md);
+  const std::string out((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(out.find("| task | ctrl_cost | forward_reward |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| dir-00 | 0.400 | 1.850 |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| dir-01 | - | -0.250 |"), std::string::npos) << out;
+}
+
 TEST(Collection, BadFilesNameTheFileAndLine) {
   const std::string dir = testing::FreshTempDir("c", testing::Create::kYes);
   try {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
@@ -31,6 +32,11 @@ CollectionCurves ReadCollectionCurves(const std::string& path) {
     const std::string task = j["task"];
     if (!c.returns.count(task)) c.tasks.push_back(task);
     c.returns[task].emplace_back(j["env_steps"].get<double>(), j["charts/episode_return"].get<double>());
+    std::map<std::string, double> terms;
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key().rfind("terms/", 0) == 0 && it.value().is_number())
+        terms[it.key().substr(6)] = it.value().get<double>();
+    c.terms[task].push_back(std::move(terms));
   }
   HARMODT_REQUIRE(!c.tasks.empty(), "'{}' holds no episode", path);
   return c;
@@ -74,10 +80,15 @@ std::vector<TaskSummary> SummarizeTasks(const CollectionCurves& c) {
     s.episodes = static_cast<int>(r.size());
     s.first = r.front().second;
     s.env_steps = r.back().first;
-    const size_t tail = std::max<size_t>(1, r.size() / 10);
+    const size_t tail = (r.size() + 9) / 10;  // the last 10%, rounded up
     for (size_t i = r.size() - tail; i < r.size(); ++i) s.last += r[i].second / tail;
     s.best = r.front().second;
     for (const auto& [x, y] : r) s.best = std::max(s.best, y);
+    std::map<std::string, int> count;
+    const auto& terms = c.terms.at(t);
+    for (size_t i = terms.size() - tail; i < terms.size(); ++i)
+      for (const auto& [k, v] : terms[i]) s.last_terms[k] += v, ++count[k];
+    for (auto& [k, v] : s.last_terms) v /= count[k];
     out.push_back(s);
   }
   return out;
@@ -96,9 +107,30 @@ std::string WriteCollectionReport(const CollectionCurves& c, const std::string& 
   md +=
       "Per task: the first episode's return, the mean of the last 10% of its episodes, the best episode.\n\n";
   md += "| task | episodes | env steps | first | last 10% | best |\n|---|---|---|---|---|---|\n";
-  for (const TaskSummary& s : SummarizeTasks(c))
+  const std::vector<TaskSummary> tasks = SummarizeTasks(c);
+  std::set<std::string> keys;
+  for (const TaskSummary& s : tasks) {
     md += fmt::format("| {} | {} | {:.0f} | {:.2f} | {:.2f} | {:.2f} |\n", s.task, s.episodes, s.env_steps,
                       s.first, s.last, s.best);
+    for (const auto& [k, v] : s.last_terms) keys.insert(k);
+  }
+  if (!keys.empty()) {
+    md +=
+        "\nPer task: each reward term (the curve's `terms/KEY`, a per-step mean over the episode), "
+        "averaged over the last 10% of its episodes.\n\n| task |";
+    for (const auto& k : keys) md += " " + k + " |";
+    md += "\n|---|";
+    for (size_t i = 0; i < keys.size(); ++i) md += "---|";
+    md += "\n";
+    for (const TaskSummary& s : tasks) {
+      md += "| " + s.task + " |";
+      for (const auto& k : keys) {
+        const auto it = s.last_terms.find(k);
+        md += it == s.last_terms.end() ? " - |" : fmt::format(" {:.3f} |", it->second);
+      }
+      md += "\n";
+    }
+  }
   const std::string path = out_dir + "/" + name + ".md";
   core::WriteFileAtomic(path, [&](std::ostream& o) { o << md; });
   return path;

@@ -4,7 +4,7 @@
 // `harmodt report --collection FILE.curve.jsonl --out DIR` draws, per file, the episode return
 // against the task's environment steps: the mean over tasks with a min-max band over tasks (one
 // curve, not one unlabelled line per task), and writes a per-task table of the run's start, end and
-// best (docs/report.md).
+// best, and one of the reward terms over the last 10% of each task's episodes (docs/report.md).
 #pragma once
 #include <map>
 #include <string>
@@ -19,6 +19,9 @@ struct CollectionCurves {
   std::string source;                    // the file
   std::vector<std::string> tasks;        // in order of first appearance
   std::map<std::string, Curve> returns;  // per task: (env_steps, episode return), in file order
+  // Per task and episode (file order): the episode's numeric "terms/KEY" values (per-step means of the
+  // reward's terms, e.g. the velocity along the goal), keyed by KEY.
+  std::map<std::string, std::vector<std::map<std::string, double>>> terms;
 };
 
 // Reads a curve file; UsageError naming the file (and the line) when it cannot be read, a line is not
@@ -33,8 +36,10 @@ Series MeanOverTasks(const CollectionCurves& c, int bins);
 struct TaskSummary {
   std::string task;
   int episodes = 0;
-  double first = 0, last = 0, best = 0;  // first episode; mean of the last 10% (at least 1); maximum
+  double first = 0, last = 0, best = 0;  // first episode; mean of the last 10% (rounded up); maximum
   double env_steps = 0;                  // the task's last episode's env_steps
+  // Each reward term's mean over the last 10% of the episodes that have it (CollectionCurves::terms).
+  std::map<std::string, double> last_terms;
 };
 std::vector<TaskSummary> SummarizeTasks(const CollectionCurves& c);
 
