@@ -126,6 +126,8 @@ data() {
   return 0
 }
 
+eval_failed() { echo "eval of $1 on the $2 split failed: see $1.log" | tee -a "$1.log"; }
+
 # job DIR FAMILY METHOD SEED: train (or resume), then evaluate on the training and the test tasks.
 job() {
   local dir=$1 fam=$2 method=$3 seed=$4
@@ -156,7 +158,8 @@ job() {
       return 1
     }
     local t1=$SECONDS
-    "$BIN" eval "$dir" --split train --episodes "$EPISODES" --seeds 0 --threads 1 --quiet >>"$dir.log" 2>&1
+    "$BIN" eval "$dir" --split train --episodes "$EPISODES" --seeds 0 --threads 1 --quiet >>"$dir.log" 2>&1 ||
+      { eval_failed "$dir" train; return 1; }
     echo "wall: train $((t1 - t0)) s, eval train $((SECONDS - t1)) s (this invocation)" >>"$dir.log"
   fi
   if [ "$method" = harmodt-f ]; then
@@ -164,15 +167,16 @@ job() {
     for f in $FRACTIONS; do
       [ -f "$dir/eval_test_f$f.json" ] && continue
       "$BIN" eval "$dir" --split test --prompt-data "$test" --unseen-fraction "$f" --episodes "$EPISODES" \
-        --seeds 0 --threads 1 --quiet --out "$dir/eval_test_f$f.json" >>"$dir.log" 2>&1
+        --seeds 0 --threads 1 --quiet --out "$dir/eval_test_f$f.json" >>"$dir.log" 2>&1 ||
+        { eval_failed "$dir" "test (vote fraction $f)"; return 1; }
     done
   elif [ ! -f "$dir/eval_test.json" ]; then
     "$BIN" eval "$dir" --split test --prompt-data "$test" --episodes "$EPISODES" --seeds 0 --threads 1 \
-      --quiet --out "$dir/eval_test.json" >>"$dir.log" 2>&1
+      --quiet --out "$dir/eval_test.json" >>"$dir.log" 2>&1 || { eval_failed "$dir" test; return 1; }
   fi
   echo "done $dir: $(grep -h '^suite' "$dir.log" | tr '\n' ' ')"
 }
-export -f job tasks
+export -f job tasks eval_failed
 export BIN WORK RES STEPS_PER_TASK FRACTIONS EPISODES
 
 jobs_all() {
