@@ -2,7 +2,11 @@
 // writer refusing datasets it could not read back.
 #include "harmodt/data/hdf5_io.h"
 
+#include <chrono>
 #include <cmath>
+#include <fstream>
+#include <iterator>
+#include <thread>
 
 #include "data_test_util.h"
 #include "harmodt/data/hdf5_checksum.h"
@@ -47,6 +51,24 @@ TEST(Hdf5Io, FileIsSealedAndOverwriteIsAtomic) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
   EXPECT_EQ(files, 1) << "a temporary file was left behind";
+}
+
+// The file holds no times: the same dataset written seconds apart gives the same bytes (so a collection
+// can be compared with its rerun by checksum). With HDF5's default object-time tracking, each group and
+// dataset header records the second it was written, and the files differ.
+TEST(Hdf5Io, SameDataGiveTheSameBytesWhenWritten) {
+  TempDir dir;
+  const Dataset ds = testing::MakeDataset(2);
+  WriteHdf5(dir.File("a.h5"), ds);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  WriteHdf5(dir.File("b.h5"), ds);
+  auto bytes = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string a = bytes(dir.File("a.h5")), b = bytes(dir.File("b.h5"));
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "the two files differ";
 }
 
 TEST(Hdf5Io, WriterRefusesInvalidDatasetsAndLeavesNoFile) {

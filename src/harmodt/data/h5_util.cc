@@ -121,8 +121,11 @@ void WriteDoubleAttr(hid_t obj, const char* name, double value, const Where& w) 
 Handle CreateDataset(hid_t group, const char* name, hid_t type, const std::vector<hsize_t>& dims,
                      const Where& w) {
   Handle space(CheckId(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), w, name));
+  // No creation and modification times in the object header: the same data give the same bytes.
+  Handle dcpl(CheckId(H5Pcreate(H5P_DATASET_CREATE), w, name));
+  Check(H5Pset_obj_track_times(dcpl.get(), false), w, name);
   return Handle(
-      CheckId(H5Dcreate2(group, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), w, name));
+      CheckId(H5Dcreate2(group, name, type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), w, name));
 }
 
 // Selects rows [row0, row0 + rows) in the dataset's file space and makes a matching memory space.

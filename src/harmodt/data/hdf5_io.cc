@@ -67,8 +67,11 @@ void WriteFileAttrs(hid_t file, const Dataset& ds, const Where& w) {
 }
 
 Handle CreateGroup(hid_t parent, const std::string& name, const Where& w) {
+  // No times in the object header, as for the datasets (h5::CreateDataset).
+  Handle gcpl(h5::CheckId(H5Pcreate(H5P_GROUP_CREATE), w, "property list"));
+  h5::Check(H5Pset_obj_track_times(gcpl.get(), false), w, "group");
   return Handle(
-      h5::CheckId(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), w, "group"));
+      h5::CheckId(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), w, "group"));
 }
 
 // Writes one episode set (training episodes or prompts) as group `name` of `parent`.
@@ -116,6 +119,8 @@ void WriteFile(const std::string& tmp, const std::string& shown, const Dataset& 
   const Where w{shown, "", "/"};
   Handle fcpl(h5::CheckId(H5Pcreate(H5P_FILE_CREATE), w, "property list"));
   Handle fapl(h5::CheckId(H5Pcreate(H5P_FILE_ACCESS), w, "property list"));
+  // The root group's header without times too (a file creation list is a group creation list).
+  h5::Check(H5Pset_obj_track_times(fcpl.get(), false), w, "property list");
   if (seal) {
     h5::Check(H5Pset_userblock(fcpl.get(), kUserBlockBytes), w, "user block");
     // Format of HDF5 1.8+: checksummed superblock and object headers (readable by h5py / HDF5 >= 1.10).
