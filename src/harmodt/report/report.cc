@@ -249,6 +249,38 @@ std::string PairsText(size_t seeds, size_t tasks) {
   return fmt::format("{} seed{} x {} tasks", seeds, seeds == 1 ? "" : "s", tasks);
 }
 
+// The suite mean of each run that has task values.
+std::vector<double> SuiteMeans(const std::vector<const RunInfo*>& runs, const TaskValuesOf& values) {
+  std::vector<double> means;
+  for (const RunInfo* r : runs) {
+    const auto v = values(*r);
+    if (v.empty()) continue;
+    double sum = 0;
+    for (const auto& [t, x] : v) sum += x;
+    means.push_back(sum / v.size());
+  }
+  return means;
+}
+
+// A comparison row's last four cells: difference, interval, resolved, pairs.
+void FillDifference(const Interval& ci, const std::string& pairs, std::vector<std::string>* row) {
+  const size_t n = row->size();
+  (*row)[n - 4] = fmt::format("{:+.3f}", ci.estimate);
+  (*row)[n - 3] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
+  (*row)[n - 2] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
+  (*row)[n - 1] = pairs;
+}
+
+nlohmann::json ComparisonJson(const std::string& group, const std::string& split, const std::string& which,
+                              const std::string& method, const std::string& baseline,
+                              const std::vector<double>& means, const Interval& ci, size_t seeds,
+                              size_t tasks) {
+  return {{"group", group},       {"split", split},      {"evaluation", which}, {"method", method},
+          {"baseline", baseline}, {"mean", Mean(means)}, {"std", Std(means)},   {"difference", ci.estimate},
+          {"ci_low", ci.lo},      {"ci_high", ci.hi},    {"level", ci.level},   {"resolved", ci.Resolved()},
+          {"seeds", seeds},       {"tasks", tasks}};
+}
+
 class Writer {
  public:
   Writer(const std::vector<RunInfo>& runs, const std::vector<std::string>& left_out, const ReportOptions& opt)
@@ -525,38 +557,6 @@ class Writer {
     Compare(
         "harmodt-r", "Learned masks against random ones (differences to HarmoDT-R)",
         [](const std::string& l) { return l.rfind("harmodt-f", 0) == 0 || l.rfind("harmodt-m", 0) == 0; });
-  }
-
-  // The suite mean of each run that has task values.
-  static std::vector<double> SuiteMeans(const std::vector<const RunInfo*>& runs, const TaskValuesOf& values) {
-    std::vector<double> means;
-    for (const RunInfo* r : runs) {
-      const auto v = values(*r);
-      if (v.empty()) continue;
-      double sum = 0;
-      for (const auto& [t, x] : v) sum += x;
-      means.push_back(sum / v.size());
-    }
-    return means;
-  }
-
-  // A comparison row's last four cells: difference, interval, resolved, pairs.
-  static void FillDifference(const Interval& ci, const std::string& pairs, std::vector<std::string>* row) {
-    const size_t n = row->size();
-    (*row)[n - 4] = fmt::format("{:+.3f}", ci.estimate);
-    (*row)[n - 3] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
-    (*row)[n - 2] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
-    (*row)[n - 1] = pairs;
-  }
-
-  static nlohmann::json ComparisonJson(const std::string& group, const std::string& split,
-                                       const std::string& which, const std::string& method,
-                                       const std::string& baseline, const std::vector<double>& means,
-                                       const Interval& ci, size_t seeds, size_t tasks) {
-    return {{"group", group},       {"split", split},      {"evaluation", which}, {"method", method},
-            {"baseline", baseline}, {"mean", Mean(means)}, {"std", Std(means)},   {"difference", ci.estimate},
-            {"ci_low", ci.lo},      {"ci_high", ci.hi},    {"level", ci.level},   {"resolved", ci.Resolved()},
-            {"seeds", seeds},       {"tasks", tasks}};
   }
 
   void Compare(const std::string& baseline, const std::string& title,
