@@ -559,6 +559,16 @@ class Writer {
         [](const std::string& l) { return l.rfind("harmodt-f", 0) == 0 || l.rfind("harmodt-m", 0) == 0; });
   }
 
+  // One comparison into the printed summary (with `shown_baseline`) and comparisons.json.
+  void Record(const std::string& group, const std::string& split, const std::string& which,
+              const std::string& method, const std::string& shown_baseline, const std::string& baseline,
+              const std::vector<double>& means, const Interval& ci, size_t seeds, size_t tasks) {
+    sum_.comparisons.push_back(
+        fmt::format("{}, {}, {}: {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", group, split, which,
+                    method, shown_baseline, ci.estimate, ci.lo, ci.hi, PairsText(seeds, tasks), Verdict(ci)));
+    comparisons_.push_back(ComparisonJson(group, split, which, method, baseline, means, ci, seeds, tasks));
+  }
+
   void Compare(const std::string& baseline, const std::string& title,
                const std::function<bool(const std::string&)>& include) {
     bool heading = false;
@@ -585,11 +595,7 @@ class Writer {
               const Interval ci = PairedBootstrap(diff, 10000, 0);
               const std::string which = EvaluationName(e);
               FillDifference(ci, PairsText(diff.size(), tasks), &row);
-              sum_.comparisons.push_back(
-                  fmt::format("{}, {}, {}: {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", col, split,
-                              which, label, baseline, ci.estimate, ci.lo, ci.hi, row[5], Verdict(ci)));
-              comparisons_.push_back(
-                  ComparisonJson(col, split, which, label, baseline, means, ci, diff.size(), tasks));
+              Record(col, split, which, label, baseline, baseline, means, ci, diff.size(), tasks);
             }
             rows.push_back(row);
           }
@@ -724,19 +730,17 @@ class Writer {
           rest += (rest.empty() ? "" : ", ") + k + "=" + (m.point.count(k) ? m.point.at(k) : "-");
       return rest.empty() ? l : l + " [" + rest + "]";
     };
-    std::map<std::string, std::map<int, std::vector<double>>> lines;  // label -> value rank -> per seed
-    std::map<std::string, std::map<int, std::vector<const RunInfo*>>> runs_at;  // the same, the runs
+    std::map<std::string, std::map<int, std::vector<const RunInfo*>>> runs_at;  // label -> value rank -> runs
     std::map<std::string, int> rank;                                            // label -> method rank
     std::map<std::string, int> joined;  // label -> value rank of the runs outside the sweep
     for (const AblationMember* m : rs) {
       const int v = axis.Rank(m->point.at(key));
-      lines[label(*m)][v].push_back(m->run->SuiteMean(split));
       runs_at[label(*m)][v].push_back(m->run);
       rank[label(*m)] = MethodRank(m->run->method);
       if (m->run->sweep_point.empty()) joined.emplace(label(*m), v);
     }
     std::vector<std::string> order;
-    for (const auto& [l, pts] : lines) order.push_back(l);
+    for (const auto& [l, at] : runs_at) order.push_back(l);
     std::stable_sort(order.begin(), order.end(),
                      [&](const std::string& a, const std::string& b) { return rank[a] < rank[b]; });
     const bool test = split == "test";
@@ -756,11 +760,16 @@ class Writer {
       Series se{l};
       std::vector<std::string> row = {l};
       for (size_t i = 0; i < axis.values.size(); ++i) {
-        auto it = lines[l].find(static_cast<int>(i));
-        row.push_back(it == lines[l].end() ? "-" : Cell(it->second));
-        if (it == lines[l].end()) continue;
-        se.points.push_back({xs[i], Mean(it->second)});
-        se.err.push_back(Std(it->second));
+        auto it = runs_at.at(l).find(static_cast<int>(i));
+        if (it == runs_at.at(l).end()) {
+          row.push_back("-");
+          continue;
+        }
+        std::vector<double> means;  // per seed
+        for (const RunInfo* r : it->second) means.push_back(r->SuiteMean(split));
+        row.push_back(Cell(means));
+        se.points.push_back({xs[i], Mean(means)});
+        se.err.push_back(Std(means));
       }
       p.series.push_back(se);
       table.push_back(row);
@@ -804,11 +813,8 @@ class Writer {
         std::vector<std::string> row = {l, value, reference, Cell(means), "", "", "", ""};
         FillDifference(ci, PairsText(diff.size(), tasks), &row);
         rows.push_back(row);
-        sum_.comparisons.push_back(
-            fmt::format("{}, {}, final: {} {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", group,
-                        split, l, value, reference, ci.estimate, ci.lo, ci.hi, row.back(), Verdict(ci)));
-        comparisons_.push_back(ComparisonJson(group, split, "final", l + " " + value, l + " " + reference,
-                                              means, ci, diff.size(), tasks));
+        Record(group, split, "final", l + " " + value, reference, l + " " + reference, means, ci, diff.size(),
+               tasks);
       }
     }
     if (rows.size() < 2) return;
