@@ -1,0 +1,92 @@
+#!/usr/bin/python3
+"""Per-task table of a SAC collection in progress, read from its parts folder.
+
+Usage: scripts/collection_progress.py PARTS_DIR [--expected N] [--walk 0.5] [--check OLD_TABLE.md]
+
+Each finished task leaves PARTS_DIR/<task>.json (collect's per-task checkpoint: report and
+fingerprint). The table gives, per finished task, the final policy's mean return and its mean
+forward_reward term (for ant-dir: the velocity along the goal, m/s), and the task's wall time.
+With --check, each task also present in an earlier table (this script's output) is compared with
+it: the return and velocity must agree to the printed digits, else the script says which differ
+and exits 1 (a collection is deterministic in (seed, task), so a rerun must reproduce them).
+"""
+import argparse
+import glob
+import json
+import os
+import re
+import sys
+
+
+def load_parts(parts_dir):
+    rows = []
+    for path in sorted(glob.glob(os.path.join(parts_dir, "*.json"))):
+        with open(path) as f:
+            part = json.load(f)
+        rep = part.get("report", part)
+        fin = rep.get("final_policy", {})
+        terms = rep.get("final_terms", {})
+        rows.append({
+            "task": rep.get("task", os.path.basename(path)[:-5]),
+            "return": fin.get("mean_return"),
+            "forward": terms.get("forward_reward"),
+            "seconds": rep.get("seconds"),
+        })
+    return rows
+
+
+def fmt_row(r):
+    fwd = "" if r["forward"] is None else f"{r['forward']:.3f}"
+    return f"| {r['task']} | {r['return']:.1f} | {fwd} | {r['seconds']:.0f} |"
+
+
+def read_table(path):
+    old = {}
+    for line in open(path):
+        m = re.match(r"\|\s*(\S+)\s*\|\s*(-?[\d.]+)\s*\|\s*(-?[\d.]*)\s*\|", line)
+        if m:
+            old[m.group(1)] = (m.group(2), m.group(3))
+    return old
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("parts_dir")
+    ap.add_argument("--expected", type=int, default=0, help="tasks in the split (for the heading)")
+    ap.add_argument("--walk", type=float, default=0.5, help="velocity counted as walking, m/s")
+    ap.add_argument("--check", help="an earlier table to compare the common tasks with")
+    a = ap.parse_args()
+    if not os.path.isdir(a.parts_dir):
+        print(f"collection_progress: {a.parts_dir}: no such folder", file=sys.stderr)
+        sys.exit(2)
+    rows = load_parts(a.parts_dir)
+    n = len(rows)
+    of = f" of {a.expected}" if a.expected else ""
+    walking = sum(1 for r in rows if r["forward"] is not None and r["forward"] >= a.walk)
+    print(f"# Tasks collected so far: {n}{of}\n")
+    print(f"Final policy: 5 deterministic episodes after each task's run (the part's report). "
+          f"Final policies at >= {a.walk} m/s along the goal: {walking} of {n}.\n")
+    print("| task | final policy return | final policy velocity along goal, m/s | collection wall, s |")
+    print("|---|---|---|---|")
+    for r in rows:
+        print(fmt_row(r))
+    if a.check:
+        old = read_table(a.check)
+        bad, same = [], 0
+        for r in rows:
+            if r["task"] not in old:
+                continue
+            ret, fwd = old[r["task"]]
+            now = (f"{r['return']:.1f}", "" if r["forward"] is None else f"{r['forward']:.3f}")
+            if now == (ret, fwd):
+                same += 1
+            else:
+                bad.append(f"{r['task']}: {now} now, {(ret, fwd)} in {a.check}")
+        print(f"\ncollection_progress: {same} tasks agree with {a.check}, {len(bad)} differ", file=sys.stderr)
+        for b in bad:
+            print("  " + b, file=sys.stderr)
+        sys.exit(1 if bad else 0)
+
+
+if __name__ == "__main__":
+    main()
