@@ -21,6 +21,11 @@ std::string Write(const std::string& dir, const std::string& text) {
   return p;
 }
 
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 std::string Ep(const char* task, double steps, double ret) {
   return fmt::format("{{\"task\":\"{}\",\"env_steps\":{},\"charts/episode_return\":{},\"episode\":0}}\n",
                      task, steps, ret);
@@ -107,6 +112,53 @@ TEST(Collection, RewardTermsOverTheLastTenthOfEachTask) {
   EXPECT_NE(out.find("| task | ctrl_cost | forward_reward |"), std::string::npos) << out;
   EXPECT_NE(out.find("| dir-00 | 0.400 | 1.850 |"), std::string::npos) << out;
   EXPECT_NE(out.find("| dir-01 | - | -0.250 |"), std::string::npos) << out;
+}
+
+TEST(Collection, FinalPoliciesComeFromTheCollectionsReport) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string dir = testing::FreshTempDir("c", testing::Create::kYes);
+  const std::string curve = Write(dir, Ep("dir-00", 200, 10) + Ep("dir-01", 200, 20) + Ep("dir-02", 200, 30));
+  // Without the report there is no final-policy table.
+  CollectionCurves c = ReadCollectionCurves(curve);
+  EXPECT_TRUE(c.final_policy.empty());
+  EXPECT_EQ(ReadFile(WriteCollectionReport(c, dir + "/a", "sac_run")).find("final policy"),
+            std::string::npos);
+  // The report as `collect` writes it: dir-00 walks, dir-01 has no terms, dir-02 is not in it, and a
+  // task the curve lacks is ignored.
+  std::ofstream(dir + "/run.h5.report.json") << R"({"collector": "sac", "tasks": {
+      "dir-00": {"final_policy": {"episodes": 5, "mean_return": 235.71863},
+                 "final_terms": {"forward_reward": 0.5581, "ctrl_cost": 0.25, "goal": "x"}},
+      "dir-01": {"final_policy": {"episodes": 5, "mean_return": -3.5}},
+      "dir-99": {"final_policy": {"episodes": 1, "mean_return": 1}}}})";
+  c = ReadCollectionCurves(curve);
+  EXPECT_EQ(c.report, dir + "/run.h5.report.json");
+  ASSERT_EQ(c.final_policy.size(), 2u);
+  EXPECT_EQ(c.final_policy.at("dir-00").episodes, 5);
+  EXPECT_DOUBLE_EQ(c.final_policy.at("dir-00").mean_return, 235.71863);
+  EXPECT_EQ(c.final_policy.at("dir-00").terms.size(), 2u);  // the non-numeric "goal" is left out
+  EXPECT_DOUBLE_EQ(c.final_policy.at("dir-00").terms.at("forward_reward"), 0.5581);
+  const std::string md = ReadFile(WriteCollectionReport(c, dir + "/b", "sac_run"));
+  EXPECT_NE(
+      md.find("| task | episodes | mean return | ctrl_cost | forward_reward |\n|---|---|---|---|---|\n"),
+      std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| dir-00 | 5 | 235.72 | 0.250 | 0.558 |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| dir-01 | 5 | -3.50 | - | - |\n"), std::string::npos) << md;
+  const size_t final_table = md.find("the final policy");
+  ASSERT_NE(final_table, std::string::npos) << md;
+  EXPECT_EQ(md.find("| dir-02 |", final_table), std::string::npos) << md;  // not in the report
+  EXPECT_EQ(md.find("dir-99"), std::string::npos) << md;
+
+  // A report that is not a collection report, or a task without its final policy, names the file.
+  for (const char* bad : {"[1, 2]", "{\"tasks\": {\"dir-00\": {\"final_terms\": {}}}}", "{\"tasks\": 3"}) {
+    std::ofstream(dir + "/run.h5.report.json") << bad;
+    try {
+      ReadCollectionCurves(curve);
+      FAIL() << "no error for " << bad;
+    } catch (const core::UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("run.h5.report.json"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Collection, BadFilesNameTheFileAndLine) {

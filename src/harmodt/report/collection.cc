@@ -15,6 +15,69 @@
 
 namespace harmodt::report {
 
+namespace {
+
+// The final policies of the curve's tasks from the collection's report beside it, if there is one.
+void ReadFinalPolicies(const std::string& curve_path, CollectionCurves* c) {
+  const std::string suffix = ".curve.jsonl";
+  if (curve_path.size() <= suffix.size() ||
+      curve_path.compare(curve_path.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return;
+  const std::string path = curve_path.substr(0, curve_path.size() - suffix.size()) + ".report.json";
+  if (!std::filesystem::exists(path)) return;
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  HARMODT_REQUIRE(j.is_object() && j.contains("tasks") && j["tasks"].is_object(),
+                  "'{}': expected a collection report (a JSON object with \"tasks\"), the report of '{}'",
+                  path, curve_path);
+  c->report = path;
+  for (const std::string& t : c->tasks) {
+    if (!j["tasks"].contains(t)) continue;
+    const nlohmann::json& r = j["tasks"][t];
+    HARMODT_REQUIRE(r.is_object() && r.contains("final_policy") && r["final_policy"].is_object() &&
+                        r["final_policy"].contains("mean_return") &&
+                        r["final_policy"]["mean_return"].is_number(),
+                    "'{}': task {} has no final_policy.mean_return", path, t);
+    const nlohmann::json& fin = r["final_policy"];
+    FinalPolicy f;
+    if (fin.contains("episodes") && fin["episodes"].is_number()) f.episodes = fin["episodes"].get<int>();
+    f.mean_return = fin["mean_return"].get<double>();
+    if (r.contains("final_terms") && r["final_terms"].is_object())
+      for (const auto& [k, v] : r["final_terms"].items())
+        if (v.is_number()) f.terms[k] = v.get<double>();
+    c->final_policy[t] = std::move(f);
+  }
+}
+
+// A markdown table: one row per task of `values`, in `tasks` order; first the `lead` columns
+// (headers, and each task's cells), then one column per key of `values` ("-" where a task lacks it).
+using Lead = std::pair<std::vector<std::string>, std::map<std::string, std::vector<std::string>>>;
+std::string TermTable(const std::vector<std::string>& tasks,
+                      const std::map<std::string, std::map<std::string, double>>& values, const Lead& lead) {
+  std::set<std::string> keys;
+  for (const auto& [t, m] : values)
+    for (const auto& [k, v] : m) keys.insert(k);
+  std::string md = "| task |", rule = "|---|";
+  for (const auto& h : lead.first) md += " " + h + " |", rule += "---|";
+  for (const auto& k : keys) md += " " + k + " |", rule += "---|";
+  md += "\n" + rule + "\n";
+  for (const std::string& t : tasks) {
+    const auto row = values.find(t);
+    if (row == values.end()) continue;
+    md += "| " + t + " |";
+    if (!lead.first.empty())
+      for (const auto& cell : lead.second.at(t)) md += " " + cell + " |";
+    for (const auto& k : keys) {
+      const auto it = row->second.find(k);
+      md += it == row->second.end() ? " - |" : fmt::format(" {:.3f} |", it->second);
+    }
+    md += "\n";
+  }
+  return md;
+}
+
+}  // namespace
+
 CollectionCurves ReadCollectionCurves(const std::string& path) {
   std::ifstream in(path);
   HARMODT_REQUIRE(in.good(), "cannot open '{}' (a SAC collection's FILE.h5.curve.jsonl)", path);
@@ -39,6 +102,7 @@ CollectionCurves ReadCollectionCurves(const std::string& path) {
     c.terms[task].push_back(std::move(terms));
   }
   HARMODT_REQUIRE(!c.tasks.empty(), "'{}' holds no episode", path);
+  ReadFinalPolicies(path, &c);
   return c;
 }
 
@@ -108,28 +172,32 @@ std::string WriteCollectionReport(const CollectionCurves& c, const std::string& 
       "Per task: the first episode's return, the mean of the last 10% of its episodes, the best episode.\n\n";
   md += "| task | episodes | env steps | first | last 10% | best |\n|---|---|---|---|---|---|\n";
   const std::vector<TaskSummary> tasks = SummarizeTasks(c);
-  std::set<std::string> keys;
+  std::map<std::string, std::map<std::string, double>> last_terms;
+  bool any_terms = false;
   for (const TaskSummary& s : tasks) {
     md += fmt::format("| {} | {} | {:.0f} | {:.2f} | {:.2f} | {:.2f} |\n", s.task, s.episodes, s.env_steps,
                       s.first, s.last, s.best);
-    for (const auto& [k, v] : s.last_terms) keys.insert(k);
+    last_terms[s.task] = s.last_terms;
+    any_terms = any_terms || !s.last_terms.empty();
   }
-  if (!keys.empty()) {
+  if (any_terms) {
     md +=
         "\nPer task: each reward term (the curve's `terms/KEY`, a per-step mean over the episode), "
-        "averaged over the last 10% of its episodes.\n\n| task |";
-    for (const auto& k : keys) md += " " + k + " |";
-    md += "\n|---|";
-    for (size_t i = 0; i < keys.size(); ++i) md += "---|";
-    md += "\n";
-    for (const TaskSummary& s : tasks) {
-      md += "| " + s.task + " |";
-      for (const auto& k : keys) {
-        const auto it = s.last_terms.find(k);
-        md += it == s.last_terms.end() ? " - |" : fmt::format(" {:.3f} |", it->second);
-      }
-      md += "\n";
+        "averaged over the last 10% of its episodes.\n\n";
+    md += TermTable(c.tasks, last_terms, {});
+  }
+  if (!c.final_policy.empty()) {
+    std::map<std::string, std::map<std::string, double>> final_terms;
+    Lead lead{{"episodes", "mean return"}, {}};
+    for (const auto& [t, f] : c.final_policy) {
+      final_terms[t] = f.terms;
+      lead.second[t] = {std::to_string(f.episodes), fmt::format("{:.2f}", f.mean_return)};
     }
+    md += fmt::format(
+        "\nPer task: the final policy (its deterministic episodes after the run, from `{}`): the mean "
+        "return, and each reward term's per-step mean over their steps.\n\n",
+        c.report);
+    md += TermTable(c.tasks, final_terms, lead);
   }
   const std::string path = out_dir + "/" + name + ".md";
   core::WriteFileAtomic(path, [&](std::ostream& o) { o << md; });

@@ -5,6 +5,8 @@
 // against the task's environment steps: the mean over tasks with a min-max band over tasks (one
 // curve, not one unlabelled line per task), and writes a per-task table of the run's start, end and
 // best, and one of the reward terms over the last 10% of each task's episodes (docs/report.md).
+// When the collection's report (FILE.h5.report.json, beside the curve) is there, a third table gives
+// each task's final policy: its deterministic episodes after the run, with their reward terms.
 #pragma once
 #include <map>
 #include <string>
@@ -15,6 +17,13 @@
 
 namespace harmodt::report {
 
+// A task's final policy as the collection's report gives it (its "final_policy" and "final_terms").
+struct FinalPolicy {
+  int episodes = 0;                     // deterministic episodes after the run
+  double mean_return = 0;               // their mean return
+  std::map<std::string, double> terms;  // each reward term's per-step mean over their steps
+};
+
 struct CollectionCurves {
   std::string source;                    // the file
   std::vector<std::string> tasks;        // in order of first appearance
@@ -22,10 +31,14 @@ struct CollectionCurves {
   // Per task and episode (file order): the episode's numeric "terms/KEY" values (per-step means of the
   // reward's terms, e.g. the velocity along the goal), keyed by KEY.
   std::map<std::string, std::vector<std::map<std::string, double>>> terms;
+  std::string report;                               // the collection's report read, or empty
+  std::map<std::string, FinalPolicy> final_policy;  // per task of the curve that the report holds
 };
 
-// Reads a curve file; UsageError naming the file (and the line) when it cannot be read, a line is not
-// a JSON object with the three keys, or it holds no episode.
+// Reads a curve file and, when the path ends in ".curve.jsonl" and the collection's report
+// (".report.json" in its place) exists, the final policies from it. UsageError naming the file (and
+// the line) when it cannot be read, a line is not a JSON object with the three keys, it holds no
+// episode, or the report is not a collection report (a "tasks" object).
 CollectionCurves ReadCollectionCurves(const std::string& path);
 
 // The mean over tasks on `bins` equal bins of environment steps, from 0 to the largest step: in each
