@@ -5,14 +5,12 @@
 // Threads: HARMODT_BENCH_THREADS (default 1, as the collections run).
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <random>
 #include <vector>
 
+#include "bench_main.h"
 #include "harmodt/collect/replay_buffer.h"
 #include "harmodt/collect/sac.h"
-#include "harmodt/core/threads.h"
-#include "harmodt/core/torch_setup.h"
 
 namespace {
 
@@ -21,11 +19,6 @@ using harmodt::collect::Sac;
 using harmodt::collect::SacConfig;
 
 constexpr int kObs = 27, kAct = 8;  // ant-dir
-
-int Threads() {
-  const char* t = std::getenv("HARMODT_BENCH_THREADS");
-  return t ? std::atoi(t) : 1;
-}
 
 // A buffer of 20,000 random transitions (speed does not depend on their values).
 ReplayBuffer& Buffer() {
@@ -116,10 +109,5 @@ BENCHMARK(BM_SacAct)->Args({256, 256})->Unit(benchmark::kMicrosecond)->UseRealTi
 }  // namespace
 
 int main(int argc, char** argv) {
-  harmodt::core::ConfigureMalloc();
-  harmodt::core::ConfigureTorch(Threads());
-  benchmark::AddCustomContext("blas_kernels", harmodt::core::BlasCore());
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  return 0;
+  return harmodt::bench::RunBenchmarks(argc, argv, harmodt::bench::BenchThreads(1));
 }

@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "bench_main.h"
 #include "harmodt/core/threads.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/synthetic.h"
@@ -18,10 +19,7 @@ namespace {
 using harmodt::run::RunConfig;
 using harmodt::train::Trainer;
 
-int Threads() {
-  const char* t = std::getenv("HARMODT_BENCH_THREADS");
-  return t ? std::atoi(t) : 2;
-}
+int Threads() { return harmodt::bench::BenchThreads(2); }
 
 harmodt::data::Dataset& Data(int tasks) {
   static std::map<int, harmodt::data::Dataset> cache;
@@ -144,11 +142,4 @@ BENCHMARK(BM_MaskSelectionPaper)->Arg(5)->Arg(50)->Unit(benchmark::kMillisecond)
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  harmodt::core::ConfigureMalloc();
-  harmodt::core::ConfigureTorch(Threads());
-  benchmark::AddCustomContext("blas_kernels", harmodt::core::BlasCore());
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  return 0;
-}
+int main(int argc, char** argv) { return harmodt::bench::RunBenchmarks(argc, argv, Threads()); }
