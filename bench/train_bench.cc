@@ -8,7 +8,6 @@
 #include <random>
 
 #include "bench_main.h"
-#include "harmodt/core/threads.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/synthetic.h"
 #include "harmodt/masks/mask_updater.h"

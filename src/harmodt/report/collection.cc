@@ -10,6 +10,7 @@
 #include <set>
 
 #include "harmodt/core/atomic_file.h"
+#include "harmodt/core/config.h"
 #include "harmodt/core/error.h"
 #include "harmodt/report/plot.h"
 
@@ -25,8 +26,7 @@ void ReadFinalPolicies(const std::string& curve_path, CollectionCurves* c) {
     return;
   const std::string path = curve_path.substr(0, curve_path.size() - suffix.size()) + ".report.json";
   if (!std::filesystem::exists(path)) return;
-  std::ifstream in(path);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  const nlohmann::json j = core::ReadJsonFile(path, "--collection's report");
   HARMODT_REQUIRE(j.is_object() && j.contains("tasks") && j["tasks"].is_object(),
                   "'{}': expected a collection report (a JSON object with \"tasks\"), the report of '{}'",
                   path, curve_path);
