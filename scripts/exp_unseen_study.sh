@@ -14,6 +14,9 @@
 #          HarmoDT-F with the eq. 14 voted mask at vote thresholds of FRACTIONS of the training tasks
 #          (eval_test_f<F>.json; evaluation only, the paper's 25 of 50 is 0.5), Prompt-DT and MTDT
 #          once (eval_test.json; MTDT takes the nearest training task's id).
+# Order (all, runs): the training split, the training runs with their training-split evaluations,
+# then the test split and the test evaluations. A run checkpoints every 1000 iterations, a SAC task
+# only when it ends, so the runs go first: a stop then loses seconds, not a task.
 # Same data, model, budget and evaluation for every method. Rerun the script and finished steps are
 # skipped; unfinished runs resume from their checkpoints. `stash` keeps unfinished runs in
 # results/unseen-study/inprogress for a later session (the data are collected again, bit-identical).
@@ -66,7 +69,8 @@ fam_collect() {
 # collected it, else from the split's own curve (tasks finished before). The split's own `collect
 # --resume` then finds every task checkpointed and writes the dataset and its report.
 collect_shards() {
-  local fam=$1 split=$2 names=$3 dir="$WORK/shards" base="$WORK/$fam-$split-near-optimal.h5" k sub
+  local fam=$1 split=$2 names=$3 dir="$WORK/shards" k sub
+  local base="$WORK/$fam-$split-near-optimal.h5"
   local -a pids=()
   mkdir -p "$dir" "$base.parts"
   for ((k = 0; k < SHARDS; k++)); do
@@ -102,21 +106,20 @@ PY
   rm -rf "$dir/$fam-$split-s"*  # the shards' copies, curves and tables; the split's dataset follows
 }
 
+# data [SPLITS]: collects each family's splits (default: train, then test) and copies their reports.
 data() {
   local fam split
   for fam in $FAMILIES; do
-    for split in train test; do
-      local out="$WORK/$fam-$split-{quality}.h5" names
-      [ -f "$WORK/$fam-$split-near-optimal.h5" ] && continue
-      names=$(tasks "$fam" "$split")
-      [ "$SHARDS" -gt 1 ] && collect_shards "$fam" "$split" "$names"
-      # shellcheck disable=SC2046
-      "$BIN" collect --env "$fam" --collector sac --tasks "$names" \
-        --quality near-optimal $(fam_collect "$fam") --seed 0 --threads 1 --quiet --resume \
-        --out "$out" | tee "$WORK/$fam-$split-collect.txt"
-    done
-    for split in train test; do
-      local base="$WORK/$fam-$split-near-optimal.h5"
+    for split in ${1:-train test}; do
+      local base="$WORK/$fam-$split-near-optimal.h5" names
+      if [ ! -f "$base" ]; then
+        names=$(tasks "$fam" "$split")
+        [ "$SHARDS" -gt 1 ] && collect_shards "$fam" "$split" "$names"
+        # shellcheck disable=SC2046
+        "$BIN" collect --env "$fam" --collector sac --tasks "$names" \
+          --quality near-optimal $(fam_collect "$fam") --seed 0 --threads 1 --quiet --resume \
+          --out "$WORK/$fam-$split-{quality}.h5" | tee "$WORK/$fam-$split-collect.txt"
+      fi
       cp "$base.report.json" "$RES/$fam-$split-data.report.json"
       cp "$base.curve.jsonl" "$RES/$fam-$split-sac-curve.jsonl"
       [ -f "$WORK/$fam-$split-collect.txt" ] && cp "$WORK/$fam-$split-collect.txt" "$RES/$fam-$split-data.txt"
@@ -161,6 +164,10 @@ job() {
     "$BIN" eval "$dir" --split train --episodes "$EPISODES" --seeds 0 --threads 1 --quiet >>"$dir.log" 2>&1 ||
       { eval_failed "$dir" train; return 1; }
     echo "wall: train $((t1 - t0)) s, eval train $((SECONDS - t1)) s (this invocation)" >>"$dir.log"
+  fi
+  if [ ! -f "$test" ]; then
+    echo "trained $dir; the test split is not collected yet, so its test evaluations come later"
+    return 0
   fi
   if [ "$method" = harmodt-f ]; then
     local f
@@ -228,6 +235,8 @@ for f in sorted(glob.glob(os.path.join(res, "runs", "*", "*", "eval_test*.json")
     fam, run = f.split(os.sep)[-3:-1]
     j = json.load(open(f))
     tag = os.path.basename(f)[len("eval_test"):-len(".json")].lstrip("_")
+    if "test" not in j["suite"]:  # a family whose test tasks are training tasks (cheetah-dir)
+        continue
     key = (fam, j["method"] + (f" [vote {tag[1:]}]" if tag else ""))
     rows.setdefault(key, []).append(j["suite"]["test"]["mean"])
 with open(os.path.join(res, "unseen.md"), "w") as out:
@@ -266,9 +275,9 @@ stash() {
 }
 
 case "$WHAT" in
-  all) data; jobs_all | run_jobs; report ;;
+  all) data train; jobs_all | run_jobs; data test; jobs_all | run_jobs; report ;;
   data) data ;;
-  runs) data; jobs_all | run_jobs ;;
+  runs) data train; jobs_all | run_jobs; data test; jobs_all | run_jobs ;;
   report) report ;;
   stash) stash ;;
   *) echo "unknown target '$WHAT' (all|data|runs|report|stash)" >&2; exit 2 ;;
