@@ -6,8 +6,9 @@ Usage: scripts/collection_progress.py PARTS_DIR|REPORT.json [--expected N] [--wa
 
 Each finished task leaves PARTS_DIR/<task>.json (collect's per-task checkpoint: report and
 fingerprint). Once the dataset is written the parts are gone; its report (FILE.h5.report.json)
-then holds the same per-task reports under "tasks". The table gives, per finished task, the final policy's mean return and its mean
-forward_reward term (for ant-dir: the velocity along the goal, m/s), and the task's wall time.
+then holds the same per-task reports under "tasks". The table gives, per finished task, the final
+policy's mean return and its mean forward_reward term (for ant-dir: the velocity along the goal,
+m/s), and the task's wall time.
 With --check, each task also present in an earlier table (this script's output) is compared with
 it: the return and velocity must agree to the printed digits, else the script says which differ
 and exits 1 (a collection is deterministic in (seed, task), so a rerun must reproduce them).
