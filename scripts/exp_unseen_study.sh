@@ -274,10 +274,14 @@ stash() {
   return 0
 }
 
+# runs: the training split, its runs (trained, evaluated on it), then the test split and the runs'
+# test evaluations.
+runs() { data train; jobs_all | run_jobs; data test; jobs_all | run_jobs; }
+
 case "$WHAT" in
-  all) data train; jobs_all | run_jobs; data test; jobs_all | run_jobs; report ;;
+  all) runs; report ;;
   data) data ;;
-  runs) data train; jobs_all | run_jobs; data test; jobs_all | run_jobs ;;
+  runs) runs ;;
   report) report ;;
   stash) stash ;;
   *) echo "unknown target '$WHAT' (all|data|runs|report|stash)" >&2; exit 2 ;;
