@@ -215,16 +215,15 @@ report() {
   "$BIN" report "${dirs[@]}" --out "$RES/report" --title "harmodt: unseen tasks with SAC data (issue 11)"
   # The unseen test tasks, one report per vote fraction: HarmoDT-F's voted-mask evaluation at that
   # fraction against Prompt-DT's and MTDT's test evaluation, with the paired bootstrap over
-  # (seed, task) pairs. The committed copies hold every evaluation file.
-  local f fam
+  # (seed, task) pairs. The committed copies hold every evaluation file. Each report covers every
+  # family in $RES (one column each), not only this call's FAMILIES, so that a later family's
+  # report keeps the earlier families' tables and intervals.
+  local f
   : >"$RES/unseen-ci.txt"
   for f in $FRACTIONS; do
-    for fam in $FAMILIES; do
-      [ -d "$RES/runs/$fam" ] || continue
-      "$BIN" report "$RES"/runs/"$fam"/* --eval-file "eval_test_f$f.json,eval_test.json" --no-masks \
-        --out "$RES/test-vote-$f" --title "harmodt: unseen test tasks, HarmoDT-F's voted mask at vote fraction $f" |
-        grep ', test, final:' | sed "s/^/vote $f: /" >>"$RES/unseen-ci.txt" || true
-    done
+    "$BIN" report "$RES"/runs/*/* --eval-file "eval_test_f$f.json,eval_test.json" --no-masks \
+      --out "$RES/test-vote-$f" --title "harmodt: unseen test tasks, HarmoDT-F's voted mask at vote fraction $f" |
+      grep ', test, final:' | sed "s/^/vote $f: /" >>"$RES/unseen-ci.txt" || true
   done
   # The unseen-task table: test-split suite means per method (and vote fraction), over seeds.
   /usr/bin/env python3 - "$RES" <<'EOF'
