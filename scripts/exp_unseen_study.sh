@@ -212,7 +212,15 @@ report() {
     [ -f "$d/eval.json" ] && [ ! -f "$WORK/runs/${d#"$RES"/runs/}/eval.json" ] && dirs+=("$d")
   done
   [ ${#dirs[@]} -gt 0 ] || { echo "no finished runs yet"; return 0; }
-  "$BIN" report "${dirs[@]}" --out "$RES/report" --title "harmodt: unseen tasks with SAC data (issue 11)"
+  # One full report per family of this call, in report-FAMILY/. Its mask figures need the runs'
+  # checkpoints, which stay in $WORK (not committed), so an earlier family's report is left as it is.
+  local fam fd
+  for fam in $FAMILIES; do
+    local famdirs=()
+    for fd in "${dirs[@]}"; do [ "$(basename "$(dirname "$fd")")" = "$fam" ] && famdirs+=("$fd"); done
+    [ ${#famdirs[@]} -gt 0 ] || continue
+    "$BIN" report "${famdirs[@]}" --out "$RES/report-$fam" --title "harmodt: unseen tasks with SAC data, $fam (issue 11)"
+  done
   # The unseen test tasks, one report per vote fraction: HarmoDT-F's voted-mask evaluation at that
   # fraction against Prompt-DT's and MTDT's test evaluation, with the paired bootstrap over
   # (seed, task) pairs. The committed copies hold every evaluation file. Each report covers every
@@ -249,7 +257,10 @@ with open(os.path.join(res, "unseen.md"), "w") as out:
                   "pairs; HarmoDT-F with its voted mask at each vote fraction; `harmodt report --eval-file`, "
                   "reports in test-vote-F/):\n\n")
         seen = set()
-        for line in ci:  # the baselines' lines are the same at every vote fraction: once
+        # Grouped by family (the text before " / "), the baselines before the vote fractions; the
+        # baselines' lines are the same at every vote fraction, so they are written once.
+        ci.sort(key=lambda line: (line.split(": ", 1)[1].split(" / ")[0], "harmodt-f -" in line, line))
+        for line in ci:
             rest = line.split(": ", 1)[1]
             if rest in seen:
                 continue
