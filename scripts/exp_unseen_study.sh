@@ -14,6 +14,9 @@
 #          HarmoDT-F with the eq. 14 voted mask at vote thresholds of FRACTIONS of the training tasks
 #          (eval_test_f<F>.json; evaluation only, the paper's 25 of 50 is 0.5), Prompt-DT and MTDT
 #          once (eval_test.json; MTDT takes the nearest training task's id).
+#   report: results/unseen-study/report-FAMILY/ (each family of this call: every figure, the mask
+#          figures from the runs' checkpoints in WORK), test-vote-F/ (the test tasks at each vote
+#          fraction, every family in results/) and unseen.md (the test-task table and intervals).
 # Order (all, runs): the training split, the training runs with their training-split evaluations,
 # then the test split and the test evaluations. A run checkpoints every 1000 iterations, a SAC task
 # only when it ends, so the runs go first: a stop then loses seconds, not a task.
