@@ -220,7 +220,7 @@ report() {
   local fam fd
   for fam in $FAMILIES; do
     local famdirs=()
-    for fd in "${dirs[@]}"; do [ "$(basename "$(dirname "$fd")")" = "$fam" ] && famdirs+=("$fd"); done
+    for fd in "${dirs[@]}"; do [[ ${fd%/*} == */"$fam" ]] && famdirs+=("$fd"); done  # FAMILY/RUN
     [ ${#famdirs[@]} -gt 0 ] || continue
     "$BIN" report "${famdirs[@]}" --out "$RES/report-$fam" --title "harmodt: unseen tasks with SAC data, $fam (issue 11)"
   done
