@@ -4,13 +4,13 @@
 #      curriculum, 20 episodes of 500 steps per task),
 #   2. train HarmoDT-F and Prompt-DT with the same model and budget, 3 training seeds each,
 #   3. evaluate every run online (10 seeded episodes per task),
-#   4. write the report and print the difference HarmoDT-F - Prompt-DT with its 95% paired-bootstrap
-#      interval over (seed, task) pairs, and whether it is resolved at this scale,
+#   4. write the report and print the difference HarmoDT-F - Prompt-DT with its 95% two-way bootstrap
+#      interval over seeds and tasks, and whether it is resolved at this scale,
 #   5. print, from the committed MT10 study report, each method's difference to Prompt-DT at 10x the
 #      budget: the scale at which the comparison is resolved (or not).
 # Everything lands in $DEMO_OUT (default runs/demo). Budget: at most 15 minutes on 2 cores (two runs
 # at a time, one thread each). The setting (data, 3000 iterations, small preset) is the MT10 setting
-# of the studies in README "Results"; the demo does not choose it by its own outcome.
+# of the studies in results/mt10-study/README.md; the demo does not choose it by its own outcome.
 set -euo pipefail
 BUILD=${1:-build}
 BIN="$BUILD/harmodt"
@@ -66,5 +66,5 @@ if [ -f "$study" ]; then
        on && /^\| (harmodt|mtdt|mtbc)/ {split($0, c, " [|] "); sub(/ [|]$/, "", c[6]); printf "   %-30s %s %s (%s; resolved: %s)\n", substr(c[1], 3), c[3], c[4], c[6], c[5]}' \
     "$study"
 fi
-echo "The study's full table and what it shows are in README \"Results\"."
+echo "The study's full table and what it shows are in results/mt10-study/README.md."
 echo "report: $OUT/report/report.md (and report.html); $((SECONDS - t0)) s"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Corrupted-input corpus (reliability issue 15): generates some 1250 broken inputs with
+# Corrupted-input corpus: generates some 1250 broken inputs with
 # scripts/fuzz_corpus.py (truncations, byte flips, zeroed blocks and overwritten header bytes of a
 # sealed harmodt file and of h5py-written files; files h5py writes with wrong dims, dtypes, links
 # and values; npz episodes with lying npy headers, lying zip fields and zip bombs), then

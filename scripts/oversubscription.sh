@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 15 item 11: what happens to training speed when two runs share this machine's cores.
+# What happens to training speed when two runs share the machine's cores (docs/performance.md).
 # For each setting, one run alone and then two runs at once (the same command twice), each
 # training STEPS steps on the synthetic tasks; prints the wall seconds of each run.
 #   threads=1            --threads 1

@@ -1,5 +1,5 @@
 <!-- Ant (3-D quadruped): free-joint torso sphere, four legs of hip link + upper + lower capsules,
-     8 motors with gear 150 (environment-facts.md). qpos: 7 (free) + 8 hinges = 15; nv = 14; nu = 8.
+     8 motors with gear 150, ctrl +-1 (the gym/rllab Ant model). qpos: 7 (free) + 8 hinges = 15; nv = 14; nu = 8.
      Integrator RK4 as in the common Ant model (keeps the contact-rich 0.01 s step stable). -->
 <mujoco model="ant">
   <compiler angle="degree" inertiafromgeom="true"/>

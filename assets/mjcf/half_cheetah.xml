@@ -1,4 +1,4 @@
-<!-- HalfCheetah (planar): root slide x, slide z, hinge y; six actuated hinges (environment-facts.md).
+<!-- HalfCheetah (planar): root slide x, slide z, hinge y; six actuated hinges, gears 120/90/60/120/60/30 (the gym HalfCheetah model).
      qpos = [rootx, rootz, rooty, bthigh, bshin, bfoot, fthigh, fshin, ffoot] (9), nv = 9, nu = 6. -->
 <mujoco model="half_cheetah">
   <compiler angle="radian" inertiafromgeom="true" settotalmass="14"/>

@@ -152,7 +152,7 @@ double SuccessRate(const std::string& name, int episodes, bool use_expert, int* 
 }
 
 // The datasets rest on the scripted experts: each reaches success in at least 95% of 50 seeded
-// episodes (issue 15; hand-insert reached 0.92 before it lifted the block before carrying it).
+// episodes (hand-insert reached 0.92 before its expert lifted the block before carrying it).
 TEST(ManipTasks, ExpertsSucceed) {
   for (const auto& [name, make] : Catalog()) {
     int abnormal = 0;

@@ -49,7 +49,8 @@ TEST(PromptDT, PaperPresetParameterCount) {
   const int64_t prompt = (D * 39 + D) + (D * 4 + D) + (D + D) + 1000 * D;
   const int64_t head = 4 * D + 4;
   EXPECT_EQ(m->NumParams(), L * block + 2 * D + emb + prompt + head);
-  // About 5.29 M, as in the reference model (method-facts).
+  // About 5.29 M, as in the authors' reference code at d = 256, 6 layers, obs 39, act 4 (the
+  // paper's tables print 1.47 M).
   EXPECT_NEAR(m->NumParams() / 1e6, 5.29, 0.02);
 }
 

@@ -147,7 +147,7 @@ TEST(TrainCli, ShortRunWritesAllOutputsAndMasksCommandReadsThem) {
 
 namespace {
 
-// Issue 15: a diverging run exits 1 naming the step; a run's config.json replays with --config
+// A diverging run exits 1 naming the step; a run's config.json replays with --config
 // (method and dataset included); a resume with other settings exits 2 listing them.
 TEST(TrainCli, DivergenceExitsOneReplayAndChangedResume) {
   const std::string nan = Tmp("cli_nan");

@@ -1,4 +1,4 @@
-// The mask-interval records of issue 11 in metrics.jsonl: every method logs the averaged harmony
+// The mask-interval records in metrics.jsonl: every method logs the averaged harmony
 // score on the same schedule; HarmoDT-F logs the parts of H, the agreement share and mask
 // movement; HarmoDT-R's masks do not move; MTBC ignores the return-to-go.
 #include <gtest/gtest.h>

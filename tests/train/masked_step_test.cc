@@ -132,7 +132,8 @@ TEST(MaskedStep, MomentsOutsideTheMaskAreUntouched) {
   // changes them where bits are 1. The values keep every active entry's change far above rounding:
   // with |g| >= 1, v in [0, 0.5) and |m| <= 0.5, v moves by (1 - beta2)(g^2 - v) >= 5e-4 and m by
   // (1 - beta1)(g - m), at least 0.05 in size. (With unseeded free draws, v = beta2 v + (1 - beta2) g^2
-  // rounds back to v where g^2 is within about 6e-5 of v, and a CI run failed so in session 13.)
+  // rounds back to v where g^2 is within about 6e-5 of v, so an unchanged entry could not be told
+  // from a masked one.)
   torch::manual_seed(11);
   auto p = torch::randn({1000}), g = torch::randn({1000}), m = (torch::randn({1000}) * 0.2).clamp(-0.5, 0.5),
        v = torch::rand({1000}) * 0.5;

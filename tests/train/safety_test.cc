@@ -1,4 +1,4 @@
-// Run-folder safety (issue 15): a diverging run stops at the first non-finite loss or gradient
+// Run-folder safety: a diverging run stops at the first non-finite loss or gradient
 // norm and keeps its last good checkpoint; checkpoints with non-finite values are refused; one
 // trainer per folder; interrupted writes' temporaries are removed; a resume with other settings is
 // refused unless the keys are named.

@@ -1,4 +1,4 @@
-// Offline dataset collectors (issue 5). Locomotion: one Soft Actor-Critic per task, whose replay
+// Offline dataset collectors. Locomotion: one Soft Actor-Critic per task, whose replay
 // (random -> converged) is the near-optimal data, its first half the sub-optimal data and the
 // final policy's rollouts the expert data. Manipulation: the scripted experts with a noise
 // curriculum annealed to zero across a task's episodes. Prompts (TaskData::prompts) are always
@@ -37,7 +37,7 @@ std::string CollectorName(CollectorKind k);  // "sac" / "scripted-expert" (Datas
 //     probability c: the expert with Gaussian noise of std competent_noise * (1 - c); otherwise it
 //     explores at noise scale s ~ U(1 - c, 1): random actions with probability random_prob * s,
 //     else expert + N(0, (action_noise * s)^2). Returns span random to expert in both halves.
-//   anneal (the curriculum before issue 11): s = max(0, 1 - e / (anneal_end * (E - 1))) for every
+//   anneal (the earlier default, kept for comparison): s = max(0, 1 - e / (anneal_end * (E - 1))) for every
 //     episode, so the first half is mostly noise and the last 20% clean expert.
 // Every step takes a uniform random action with probability p_random, else the expert's action
 // plus N(0, sigma^2) (in units of the box half-width), clipped to the box.

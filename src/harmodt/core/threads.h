@@ -13,13 +13,13 @@ int HardwareThreads();
 // by harmodt::core::ConfigureTorch (which calls this).
 int SetOmpThreads(int n);
 
-// OpenMP's wait policy (README "Threads"): libgomp's default spins at every barrier, and when
+// OpenMP's wait policy (docs/training.md, "Threads"): libgomp's default spins at every barrier, and when
 // another busy process shares the cores each spinning thread takes time from the other process's
 // work; two 2-thread runs on this 2-core machine then took 5-8x as long as one. With the policy
-// PASSIVE idle threads sleep, and two runs take about 1.5x as long (measured, issue 15). libgomp
-// reads OMP_WAIT_POLICY once, when it loads (before main), so when the variable is unset this
-// sets it to PASSIVE and executes the program again (about 0.9 s of start-up); a variable the user
-// set is kept. Returns only when no exec happened.
+// PASSIVE idle threads sleep, and two runs take about 1.5x as long (measured with
+// scripts/oversubscription.sh, docs/performance.md). libgomp reads OMP_WAIT_POLICY once, when it loads
+// (before main), so when the variable is unset this sets it to PASSIVE and executes the program again (about
+// 0.9 s of start-up); a variable the user set is kept. Returns only when no exec happened.
 void UsePassiveOpenMpWait(char** argv);
 // The wait policy libgomp runs with: OMP_WAIT_POLICY's value, or "spin (libgomp's default)".
 std::string OpenMpWaitPolicy();

@@ -79,7 +79,7 @@ struct ScoreMoments {
   double sum_i = 0, sum_i2 = 0;
 };
 
-// Diagnostics of one task's update (issue 11, section 1).
+// Diagnostics of one task's update: the parts of H, the agreement share and the selection sizes.
 struct TaskUpdateDiagnostics {
   double a_part = 0;  // mean |a * A| over the active entries before the update
   double i_part = 0;  // mean b * I_raw over the same entries

@@ -1,4 +1,4 @@
-// How far the task masks have moved (issue 11, section 1): per task, the entries that differ from
+// How far the task masks have moved: per task, the entries that differ from
 // the task's own ERK initialisation and the Jaccard overlap with it; across tasks, the mean pairwise
 // overlap next to what two independent random ERK masks with the same per-layer counts would give.
 #pragma once

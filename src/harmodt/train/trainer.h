@@ -66,7 +66,7 @@ class Trainer {
   // Averaged harmony score of the current parameters (masked gradients for masked methods).
   masks::HarmonyResult Harmony();
   // Every t_m iterations, for every method on the same schedule and sampler draws: the mask update
-  // (HarmoDT-F/M) or the harmony score alone (the others), plus the diagnostics of issue 11
+  // (HarmoDT-F/M) or the harmony score alone (the others), plus the mask-update diagnostics
   // (parts of H, agreement share, mask movement, overlaps). Returns the metrics.jsonl record.
   nlohmann::json MaskInterval(int64_t t);
 
