@@ -1,4 +1,5 @@
-// The report's statistics: mean, population std, the paired bootstrap interval and the Mantel test.
+// The report's statistics: mean, population std, the two-way and pair bootstrap intervals, their
+// p-values and round-off tolerance, the Holm adjustment and the Mantel test.
 #include "harmodt/report/stats.h"
 
 #include <gtest/gtest.h>
@@ -18,7 +19,7 @@ TEST(Stats, MeanAndPopulationStd) {
 }
 
 TEST(Bootstrap, ConstantDifferenceHasAPointInterval) {
-  const Interval ci = PairedBootstrap({{0.2, 0.2, 0.2}, {0.2, 0.2, 0.2}}, 500, 3);
+  const Interval ci = TwoWayBootstrap({{0.2, 0.2, 0.2}, {0.2, 0.2, 0.2}}, 500, 3);
   EXPECT_DOUBLE_EQ(ci.estimate, 0.2);
   EXPECT_NEAR(ci.lo, 0.2, 1e-12);
   EXPECT_NEAR(ci.hi, 0.2, 1e-12);
@@ -28,13 +29,13 @@ TEST(Bootstrap, ConstantDifferenceHasAPointInterval) {
 TEST(Bootstrap, TwoTasksGiveTheEnumeratedPercentiles) {
   // One seed, tasks {0, 1}: a resample's mean is 0, 0.5 or 1 with probability 1/4, 1/2, 1/4, so the
   // 2.5% and 97.5% percentiles are 0 and 1, and about half of the resamples are 0.5.
-  const Interval ci = PairedBootstrap({{0.0, 1.0}}, 20000, 11);
+  const Interval ci = TwoWayBootstrap({{0.0, 1.0}}, 20000, 11);
   EXPECT_DOUBLE_EQ(ci.estimate, 0.5);
   EXPECT_DOUBLE_EQ(ci.lo, 0.0);
   EXPECT_DOUBLE_EQ(ci.hi, 1.0);
   EXPECT_FALSE(ci.Resolved());
   // 40% interval: the 30% and 70% percentiles are 0.5 (P(mean <= 0) = 0.25, P(mean <= 0.5) = 0.75).
-  const Interval narrow = PairedBootstrap({{0.0, 1.0}}, 20000, 11, 0.4);
+  const Interval narrow = TwoWayBootstrap({{0.0, 1.0}}, 20000, 11, 0.4);
   EXPECT_DOUBLE_EQ(narrow.lo, 0.5);
   EXPECT_DOUBLE_EQ(narrow.hi, 0.5);
 }
@@ -48,21 +49,82 @@ TEST(Bootstrap, ResolvesAClearEffectAndNotNoise) {
       clear[s][t] = 0.3 + e;
       noise[s][t] = (t % 2 ? 1 : -1) * 0.4 + e;
     }
-  const Interval a = PairedBootstrap(clear), b = PairedBootstrap(noise);
+  const Interval a = TwoWayBootstrap(clear), b = TwoWayBootstrap(noise);
   EXPECT_TRUE(a.Resolved());
   EXPECT_GT(a.lo, 0.2);
   EXPECT_FALSE(b.Resolved());
   EXPECT_LT(b.lo, 0.0);
   EXPECT_GT(b.hi, 0.0);
   // Deterministic in the seed.
-  const Interval a2 = PairedBootstrap(clear);
+  const Interval a2 = TwoWayBootstrap(clear);
   EXPECT_EQ(a.lo, a2.lo);
   EXPECT_EQ(a.hi, a2.hi);
 }
 
 TEST(Bootstrap, RefusesEmptyAndRaggedGrids) {
-  EXPECT_THROW(PairedBootstrap({}), core::UsageError);
-  EXPECT_THROW(PairedBootstrap({{1, 2}, {1}}), core::UsageError);
+  EXPECT_THROW(TwoWayBootstrap({}), core::UsageError);
+  EXPECT_THROW(TwoWayBootstrap({{1, 2}, {1}}), core::UsageError);
+  EXPECT_THROW(PairBootstrap({}), core::UsageError);
+  EXPECT_THROW(PairBootstrap({{1, 2}, {1}}), core::UsageError);
+}
+
+TEST(Bootstrap, TwoWayAndPairBootstrapsDifferWhereSeedsDiffer) {
+  // Two seeds, each the same on both tasks: +1 and -1. The two-way bootstrap draws seeds, so a
+  // resample's mean is +1, 0 or -1 with probability 1/4, 1/2, 1/4: its 80% interval is [-1, +1]. The
+  // pair bootstrap draws 4 of the 4 cells, so the mean is (k - (4 - k)) / 4 with k ~ Binomial(4, 1/2):
+  // -1, -0.5, 0, 0.5, 1 with probability 1, 4, 6, 4, 1 sixteenths, and its 80% interval is [-0.5, 0.5].
+  const std::vector<std::vector<double>> diff = {{1.0, 1.0}, {-1.0, -1.0}};
+  const Interval two = TwoWayBootstrap(diff, 20000, 5, 0.8), pair = PairBootstrap(diff, 20000, 5, 0.8);
+  EXPECT_DOUBLE_EQ(two.estimate, 0.0);
+  EXPECT_DOUBLE_EQ(pair.estimate, 0.0);
+  EXPECT_DOUBLE_EQ(two.lo, -1.0);
+  EXPECT_DOUBLE_EQ(two.hi, 1.0);
+  EXPECT_DOUBLE_EQ(pair.lo, -0.5);
+  EXPECT_DOUBLE_EQ(pair.hi, 0.5);
+  // p: 2 min(P(mean <= 0), P(mean >= 0)) = 2 x 3/4, capped at 1; for the pair bootstrap 2 x 11/16.
+  EXPECT_DOUBLE_EQ(two.p, 1.0);
+  EXPECT_DOUBLE_EQ(pair.p, 1.0);
+}
+
+TEST(Bootstrap, PValueOfTwoTasksIsTheEnumeratedShare) {
+  // One seed, tasks {0, 1}: P(mean <= 0) = 1/4 (both draws 0) and P(mean >= 0) = 1, so p = 2 x 1/4.
+  const Interval ci = TwoWayBootstrap({{0.0, 1.0}}, 40000, 2);
+  EXPECT_NEAR(ci.p, 0.5, 0.02);
+  // A shift of +1 on both tasks: no resample reaches 0, p = 0.
+  EXPECT_DOUBLE_EQ(TwoWayBootstrap({{1.0, 2.0}}, 1000, 2).p, 0.0);
+}
+
+TEST(Bootstrap, RoundOffIsNotResolved) {
+  // Every difference is round-off: the interval excludes 0 only by 1e-18-sized amounts.
+  const std::vector<std::vector<double>> tiny = {{1e-18, 3e-18}, {2e-18, 5e-18}};
+  const Interval ci = TwoWayBootstrap(tiny, 2000, 1);
+  EXPECT_GT(ci.lo, 0.0);  // the raw interval does exclude 0 ...
+  EXPECT_DOUBLE_EQ(ci.tolerance, kRoundOff);
+  EXPECT_FALSE(ci.Resolved());  // ... but not by more than round-off
+  EXPECT_DOUBLE_EQ(ci.p, 1.0);  // every resample is 0 within the tolerance
+  // The tolerance scales with the data: returns in the thousands.
+  const Interval big = TwoWayBootstrap({{2000.0, -4000.0}}, 100, 1);
+  EXPECT_DOUBLE_EQ(big.tolerance, 4000.0 * kRoundOff);
+  // A real difference of 1e-6 on success rates is resolved.
+  EXPECT_TRUE(TwoWayBootstrap({{1e-6, 1e-6}}, 100, 1).Resolved());
+}
+
+TEST(Holm, HandComputedAdjustment) {
+  // m = 4, sorted 0.005, 0.01, 0.03, 0.04 -> 4 x 0.005 = 0.02; max(0.02, 3 x 0.01) = 0.03;
+  // max(0.03, 2 x 0.03) = 0.06; max(0.06, 1 x 0.04) = 0.06. Back in the input order:
+  const std::vector<double> adj = HolmAdjust({0.01, 0.04, 0.03, 0.005});
+  ASSERT_EQ(adj.size(), 4u);
+  EXPECT_DOUBLE_EQ(adj[0], 0.03);
+  EXPECT_DOUBLE_EQ(adj[1], 0.06);
+  EXPECT_DOUBLE_EQ(adj[2], 0.06);
+  EXPECT_DOUBLE_EQ(adj[3], 0.02);
+  // Capped at 1, and monotone: 2 x 0.5 = 1, then max(1, 0.9) = 1.
+  const std::vector<double> capped = HolmAdjust({0.9, 0.5});
+  EXPECT_DOUBLE_EQ(capped[0], 1.0);
+  EXPECT_DOUBLE_EQ(capped[1], 1.0);
+  // One comparison: unchanged.
+  EXPECT_DOUBLE_EQ(HolmAdjust({0.04})[0], 0.04);
+  EXPECT_TRUE(HolmAdjust({}).empty());
 }
 
 // Symmetric [n, n] matrix with m[a][b] = f(a, b) for a < b.

@@ -18,6 +18,7 @@
 #include <stdexcept>
 
 #include "harmodt/core/error.h"
+#include "harmodt/core/process.h"
 
 namespace harmodt::core {
 namespace {
@@ -88,12 +89,6 @@ bool Complete(const std::string& record) {
   return record.size() >= kHead && record.size() - kHead == BodyLength(record);
 }
 
-std::string StatusText(int status) {
-  if (WIFSIGNALED(status))
-    return "signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
-  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
-  return "status " + std::to_string(status);
-}
 
 }  // namespace
 
@@ -170,7 +165,7 @@ IsolatedOutcome RunIsolated(const std::function<std::string()>& fn, double timeo
     return out;
   }
   out.kind = IsolatedOutcome::Kind::kCrashed;
-  out.message = w == pid ? StatusText(status) : "an unknown status (the child could not be reaped)";
+  out.message = w == pid ? DescribeStatus(status) : "an unknown status (the child could not be reaped)";
   return out;
 }
 

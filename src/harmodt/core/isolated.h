@@ -21,7 +21,7 @@ struct IsolatedOutcome {
     kTimedOut,    // no result within the limit; the child was killed
   };
   Kind kind = Kind::kOk;
-  std::string message;  // for kCrashed: "signal 11 (Segmentation fault)" or "exit code 3"
+  std::string message;  // for kCrashed: core::DescribeStatus, e.g. "killed by signal 11 (Segmentation fault)"
   std::string payload;  // kOk: fn's result (bytes, sent back through the pipe)
   double seconds = 0;   // wall time until the outcome was known
 };

@@ -14,34 +14,12 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "harmodt/core/error.h"
+#include "harmodt/core/process.h"
 
 namespace harmodt::dist {
-namespace {
-
-// The ranks' pids, for the signal handler that passes Ctrl-C and SIGTERM on to them.
-constexpr int kMaxRanks = 1024;
-volatile sig_atomic_t g_count = 0;
-pid_t g_pids[kMaxRanks];
-
-void Forward(int sig) {
-  for (int r = 0; r < g_count; ++r)
-    if (g_pids[r] > 0) kill(g_pids[r], sig);
-}
-
-std::string Describe(int status) {
-  if (WIFSIGNALED(status))
-    return "was killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) +
-           ")";
-  return "exited with code " + std::to_string(WEXITSTATUS(status));
-}
-
-int ExitCode(int status) { return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : WEXITSTATUS(status); }
-
-bool Failed(int status) { return WIFSIGNALED(status) || WEXITSTATUS(status) != 0; }
-
-}  // namespace
 
 int FreePort() {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
@@ -60,92 +38,79 @@ int FreePort() {
 }
 
 int LaunchLocal(int nproc, const std::vector<std::string>& args) {
+  constexpr int kMaxRanks = 1024;
   HARMODT_REQUIRE(nproc >= 1 && nproc <= kMaxRanks, "--nproc {}: expected 1 to {}", nproc, kMaxRanks);
   const char* port_env = std::getenv("MASTER_PORT");
   const std::string port = port_env && *port_env ? port_env : std::to_string(FreePort());
-  std::vector<char*> argv;
-  static const char kSelf[] = "/proc/self/exe";
-  argv.push_back(const_cast<char*>(kSelf));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-
-  std::fflush(nullptr);
-  std::string pids;
+  core::Command c;
+  c.argv = {core::SelfExe()};
+  c.argv.insert(c.argv.end(), args.begin(), args.end());
+  c.parent_death_signal = SIGTERM;  // a killed launcher does not leave ranks waiting in a collective
+  core::InterruptScope interrupt;   // Ctrl-C and SIGTERM are passed on to every rank
+  std::vector<pid_t> pids;
+  auto signal_all = [&](int sig, const std::vector<bool>* done) {
+    for (size_t r = 0; r < pids.size(); ++r)
+      if (!done || !(*done)[r]) ::kill(pids[r], sig);
+  };
+  std::string pid_list;
   for (int r = 0; r < nproc; ++r) {
-    const pid_t pid = fork();
-    if (pid < 0) {
-      Forward(SIGTERM);
-      throw core::CommandFailed(std::string("--nproc: fork failed: ") + std::strerror(errno));
+    c.setenv = {"RANK=" + std::to_string(r),        "LOCAL_RANK=" + std::to_string(r),
+                "WORLD_SIZE=" + std::to_string(nproc), "LOCAL_WORLD_SIZE=" + std::to_string(nproc),
+                "MASTER_ADDR=127.0.0.1",               "MASTER_PORT=" + port};
+    try {
+      pids.push_back(core::Spawn(c));
+    } catch (const core::CommandFailed&) {
+      signal_all(SIGTERM, nullptr);
+      throw;
     }
-    if (pid == 0) {
-      signal(SIGINT, SIG_DFL);
-      signal(SIGTERM, SIG_DFL);
-      setenv("RANK", std::to_string(r).c_str(), 1);
-      setenv("LOCAL_RANK", std::to_string(r).c_str(), 1);
-      setenv("WORLD_SIZE", std::to_string(nproc).c_str(), 1);
-      setenv("LOCAL_WORLD_SIZE", std::to_string(nproc).c_str(), 1);
-      setenv("MASTER_ADDR", "127.0.0.1", 1);
-      setenv("MASTER_PORT", port.c_str(), 1);
-      execv(kSelf, argv.data());
-      std::fprintf(stderr, "harmodt: rank %d: exec failed: %s\n", r, std::strerror(errno));
-      _exit(127);
-    }
-    g_pids[r] = pid;
-    g_count = r + 1;
-    pids += (r ? " " : "") + std::to_string(pid);
+    pid_list += (r ? " " : "") + std::to_string(pids.back());
   }
   std::fprintf(stderr, "harmodt: started %d ranks on 127.0.0.1:%s (pids %s)\n", nproc, port.c_str(),
-               pids.c_str());
-  struct sigaction sa {};
-  sa.sa_handler = Forward;
-  sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {
-  }, old_term{};
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
+               pid_list.c_str());
 
   std::vector<int> status(nproc, 0);
   std::vector<bool> done(nproc, false);
-  int left = nproc;
+  int left = nproc, forwarded = 0;
   bool failing = false;
   auto deadline = std::chrono::steady_clock::time_point::max();
   while (left > 0) {
+    if (const int sig = core::InterruptScope::Received(); sig && sig != forwarded) {
+      signal_all(sig, &done);
+      forwarded = sig;
+    }
     int st = 0;
     const pid_t pid = waitpid(-1, &st, failing ? WNOHANG : 0);
     if (pid < 0 && errno == EINTR) continue;
     if (pid < 0) break;  // no children left
     if (pid == 0) {      // failing: the others get a grace period, then SIGKILL
       if (std::chrono::steady_clock::now() > deadline) {
-        for (int r = 0; r < nproc; ++r)
-          if (!done[r]) kill(g_pids[r], SIGKILL);
+        signal_all(SIGKILL, &done);
         deadline = std::chrono::steady_clock::time_point::max();
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       continue;
     }
     for (int r = 0; r < nproc; ++r) {
-      if (g_pids[r] != pid) continue;
+      if (pids[r] != pid) continue;
       done[r] = true, status[r] = st, --left;
-      if (Failed(st) && !failing) {  // stop the others: they would wait in a collective
+      if (core::StatusFailed(st) && !failing) {  // stop the others: they would wait in a collective
         failing = true;
-        std::fprintf(stderr, "harmodt: rank %d (pid %d) %s; stopping the other ranks\n", r,
-                     static_cast<int>(pid), Describe(st).c_str());
-        for (int q = 0; q < nproc; ++q)
-          if (!done[q]) kill(g_pids[q], SIGTERM);
+        std::fprintf(stderr, "harmodt: rank %d (pid %d) %s %s; stopping the other ranks\n", r,
+                     static_cast<int>(pid), WIFSIGNALED(st) ? "was" : "ended with",
+                     core::DescribeStatus(st).c_str());
+        signal_all(SIGTERM, &done);
         deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
       }
     }
   }
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
-  g_count = 0;
   // The job's code: the first rank that failed on its own (a signal first: a killed rank is the
   // cause, the others' errors are its consequence).
   int code = 0;
   for (int pass = 0; pass < 2 && code == 0; ++pass)
     for (int r = 0; r < nproc && code == 0; ++r)
-      if (Failed(status[r]) && (pass == 1 || (WIFSIGNALED(status[r]) && WTERMSIG(status[r]) != SIGTERM)))
-        code = ExitCode(status[r]);
+      if (core::StatusFailed(status[r]) &&
+          (pass == 1 || (WIFSIGNALED(status[r]) && WTERMSIG(status[r]) != SIGTERM)))
+        code = core::ExitCodeOf(status[r]);
   return code;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "harmodt/core/error.h"
 
@@ -18,21 +19,48 @@ uint64_t SplitMix(uint64_t& state) {
 size_t Draw(uint64_t& state, size_t n) { return static_cast<size_t>(SplitMix(state) % n); }
 }  // namespace
 
-Interval PairedBootstrap(const std::vector<std::vector<double>>& diff, int resamples, uint64_t seed,
-                         double level) {
-  HARMODT_REQUIRE(!diff.empty() && !diff[0].empty(), "paired bootstrap: no (seed, task) pairs");
-  HARMODT_REQUIRE(resamples >= 1, "paired bootstrap: resamples must be >= 1 (got {})", resamples);
-  HARMODT_REQUIRE(level > 0 && level < 1, "paired bootstrap: level must be in (0, 1) (got {})", level);
-  const size_t S = diff.size(), T = diff[0].size();
+namespace {
+
+// Checks the grid; returns (S, T).
+std::pair<size_t, size_t> GridShape(const std::vector<std::vector<double>>& diff, int resamples, double level) {
+  HARMODT_REQUIRE(!diff.empty() && !diff[0].empty(), "bootstrap: no (seed, task) pairs");
+  HARMODT_REQUIRE(resamples >= 1, "bootstrap: resamples must be >= 1 (got {})", resamples);
+  HARMODT_REQUIRE(level > 0 && level < 1, "bootstrap: level must be in (0, 1) (got {})", level);
+  const size_t T = diff[0].size();
   for (const auto& row : diff)
-    HARMODT_REQUIRE(row.size() == T, "paired bootstrap: every seed needs the same {} tasks (got {})", T,
-                    row.size());
+    HARMODT_REQUIRE(row.size() == T, "bootstrap: every seed needs the same {} tasks (got {})", T, row.size());
+  return {diff.size(), T};
+}
+
+// The estimate, percentile interval and p-value from the resampled means.
+Interval Summarise(const std::vector<std::vector<double>>& diff, std::vector<double> means, double level) {
   Interval out;
-  out.level = level, out.resamples = resamples;
-  double total = 0;
+  out.level = level, out.resamples = static_cast<int>(means.size());
+  double total = 0, largest = 0;
+  size_t n = 0;
   for (const auto& row : diff)
-    for (double v : row) total += v;
-  out.estimate = total / static_cast<double>(S * T);
+    for (double v : row) total += v, largest = std::max(largest, std::fabs(v)), ++n;
+  out.estimate = total / static_cast<double>(n);
+  out.tolerance = kRoundOff * std::max(1.0, largest);
+  std::sort(means.begin(), means.end());
+  auto pct = [&](double q) {  // linear interpolation between order statistics
+    const double pos = q * (static_cast<double>(means.size()) - 1);
+    const size_t i = static_cast<size_t>(std::floor(pos));
+    const size_t j = std::min(i + 1, means.size() - 1);
+    return means[i] + (pos - static_cast<double>(i)) * (means[j] - means[i]);
+  };
+  out.lo = pct((1 - level) / 2), out.hi = pct((1 + level) / 2);
+  size_t below = 0, above = 0;
+  for (double m : means) below += m <= out.tolerance, above += m >= -out.tolerance;
+  out.p = std::min(1.0, 2.0 * static_cast<double>(std::min(below, above)) / static_cast<double>(means.size()));
+  return out;
+}
+
+}  // namespace
+
+Interval TwoWayBootstrap(const std::vector<std::vector<double>>& diff, int resamples, uint64_t seed,
+                         double level) {
+  const auto [S, T] = GridShape(diff, resamples, level);
   std::vector<double> means(resamples);
   std::vector<size_t> seeds(S), tasks(T);
   uint64_t state = seed;
@@ -44,15 +72,37 @@ Interval PairedBootstrap(const std::vector<std::vector<double>>& diff, int resam
       for (size_t t : tasks) sum += diff[s][t];
     means[b] = sum / static_cast<double>(S * T);
   }
-  std::sort(means.begin(), means.end());
-  auto pct = [&](double q) {  // linear interpolation between order statistics
-    const double pos = q * (resamples - 1);
-    const size_t i = static_cast<size_t>(std::floor(pos));
-    const size_t j = std::min(i + 1, means.size() - 1);
-    return means[i] + (pos - static_cast<double>(i)) * (means[j] - means[i]);
-  };
-  out.lo = pct((1 - level) / 2), out.hi = pct((1 + level) / 2);
-  return out;
+  return Summarise(diff, std::move(means), level);
+}
+
+Interval PairBootstrap(const std::vector<std::vector<double>>& diff, int resamples, uint64_t seed, double level) {
+  const auto [S, T] = GridShape(diff, resamples, level);
+  const size_t n = S * T;
+  std::vector<double> means(resamples);
+  uint64_t state = seed;
+  for (int b = 0; b < resamples; ++b) {
+    double sum = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t cell = Draw(state, n);
+      sum += diff[cell / T][cell % T];
+    }
+    means[b] = sum / static_cast<double>(n);
+  }
+  return Summarise(diff, std::move(means), level);
+}
+
+std::vector<double> HolmAdjust(const std::vector<double>& p) {
+  const size_t m = p.size();
+  std::vector<size_t> order(m);
+  for (size_t i = 0; i < m; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return p[a] < p[b]; });
+  std::vector<double> adj(m);
+  double running = 0;
+  for (size_t k = 0; k < m; ++k) {
+    running = std::max(running, std::min(1.0, static_cast<double>(m - k) * p[order[k]]));
+    adj[order[k]] = running;
+  }
+  return adj;
 }
 
 namespace {

@@ -5,14 +5,10 @@
 // sweep_point.json, which the report reads for its ablation figures.
 #include "harmodt/sweep/sweep.h"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -25,6 +21,7 @@
 
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/process.h"
 #include "harmodt/core/progress.h"
 #include "harmodt/core/text.h"
 #include "harmodt/run/config.h"
@@ -93,30 +90,6 @@ std::vector<GridKey> ParseGrid(const std::vector<std::string>& flags) {
     grid.push_back(std::move(g));
   }
   return grid;
-}
-
-// `s` quoted for a POSIX shell when it holds characters outside a safe set.
-std::string ShellQuote(const std::string& s) {
-  bool safe = !s.empty();
-  for (char c : s)
-    safe = safe && (std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_./=,:+@%-", c));
-  if (safe) return s;
-  std::string o = "'";
-  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return o + "'";
-}
-
-std::string CommandLine(const std::vector<std::string>& argv) {
-  std::string s;
-  for (const auto& a : argv) s += (s.empty() ? "" : " ") + ShellQuote(a);
-  return s;
-}
-
-// The path of this binary (the children run it).
-std::string SelfExe() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("/proc/self/exe") : p.string();
 }
 
 std::vector<std::string> TrainArgv(const SweepSpec& a, const std::string& exe, const Point& p) {
@@ -303,36 +276,6 @@ void WriteSweepPoint(const SweepSpec& a, const std::vector<GridKey>& grid, const
   core::WriteFileAtomic(p.dir + "/sweep_point.json", [&](std::ostream& o) { o << j.dump(2) << "\n"; });
 }
 
-volatile sig_atomic_t g_interrupted = 0;
-
-// Starts `argv` with stdout and stderr appended to `log` (after a line with the command).
-pid_t Spawn(const std::vector<std::string>& argv, const std::string& log) {
-  std::ofstream(log, std::ios::app) << "$ " << CommandLine(argv) << "\n";
-  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  HARMODT_REQUIRE(fd >= 0, "cannot open the log '{}' ({})", log, std::strerror(errno));
-  std::vector<char*> cargv;
-  for (const auto& s : argv) cargv.push_back(const_cast<char*>(s.c_str()));
-  cargv.push_back(nullptr);
-  std::fflush(stdout), std::fflush(stderr);
-  const pid_t pid = ::fork();
-  if (pid == 0) {  // child: only async-signal-safe calls until exec
-    ::dup2(fd, 1), ::dup2(fd, 2);
-    ::execv(cargv[0], cargv.data());
-    const char msg[] = "harmodt sweep: exec failed\n";
-    (void)!::write(2, msg, sizeof(msg) - 1);
-    ::_exit(127);
-  }
-  ::close(fd);
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-  return pid;
-}
-
-std::string ExitText(int status) {
-  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return "killed by signal " + std::to_string(WTERMSIG(status));
-  return "status " + std::to_string(status);
-}
-
 void PrintDryRun(const SweepSpec& a, const std::string& exe, const std::vector<Point>& points, size_t combos,
                  size_t methods, size_t seeds) {
   size_t done = 0;
@@ -344,8 +287,8 @@ void PrintDryRun(const SweepSpec& a, const std::string& exe, const std::vector<P
     std::printf("[%zu/%zu] %s%s\n", i + 1, points.size(), p.dir.c_str(),
                 p.status == "done" ? " (done: eval.json exists, skipped)" : "");
     if (p.status == "done") continue;
-    std::printf("  %s >> %s 2>&1\n", CommandLine(TrainArgv(a, exe, p)).c_str(), ShellQuote(p.Log()).c_str());
-    std::printf("  %s >> %s 2>&1\n", CommandLine(EvalArgv(a, exe, p)).c_str(), ShellQuote(p.Log()).c_str());
+    std::printf("  %s >> %s 2>&1\n", core::CommandLine(TrainArgv(a, exe, p)).c_str(), core::ShellQuote(p.Log()).c_str());
+    std::printf("  %s >> %s 2>&1\n", core::CommandLine(EvalArgv(a, exe, p)).c_str(), core::ShellQuote(p.Log()).c_str());
   }
 }
 
@@ -372,7 +315,7 @@ void RunSweep(const SweepSpec& a) {
           std::fprintf(stderr,
                        "note: %s has no masks, so its runs at different %s values train the same model\n",
                        m.c_str(), g.key.c_str());
-  const std::string exe = a.exe.empty() ? SelfExe() : a.exe;
+  const std::string exe = a.exe.empty() ? core::SelfExe() : a.exe;
   if (a.dry_run) {
     PrintDryRun(a, exe, points, combos.size(), methods.size(), seeds.size());
     return;
@@ -386,97 +329,65 @@ void RunSweep(const SweepSpec& a) {
     if (p.status == "done") p.mean = ReadMean(p.dir, split), ++done;
   WriteSweepJson(a, grid, points);
 
-  // Ctrl-C / SIGTERM: stop starting points, let running trainings checkpoint, then exit.
-  struct sigaction sa, old_int, old_term;
-  std::memset(&sa, 0, sizeof(sa));
-  sa.sa_handler = [](int) { g_interrupted = 1; };
-  sigemptyset(&sa.sa_mask);  // no SA_RESTART: waitpid returns EINTR
-  g_interrupted = 0;
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-
-  using Clock = std::chrono::steady_clock;
-  struct Running {
-    size_t point;
-    int stage;  // 0 train, 1 eval
-    pid_t pid;
-    Clock::time_point start;  // of this stage
-    double train_s = 0;       // wall seconds of the train stage, once it finished
-  };
-  std::vector<Running> running;
-  size_t next = 0;
-  bool forwarded = false;
-  std::string failure;
+  std::vector<double> train_s(points.size(), 0);
   core::Progress bar("sweep", static_cast<int64_t>(points.size()), 0.0);
   bar.Update(done, fmt::format("{} to run, {} at once", points.size() - done, a.jobs));
-  auto stop_others = [&]() {
-    if (forwarded) return;
-    forwarded = true;
-    for (const auto& r : running) ::kill(r.pid, SIGINT);  // train checkpoints and exits
+  std::vector<bool> skip(points.size());
+  for (size_t i = 0; i < points.size(); ++i) skip[i] = points[i].status == "done";
+  core::JobPool pool;
+  auto child = [](std::vector<std::string> argv, const std::string& log) {
+    core::Command c;
+    c.argv = std::move(argv);
+    c.log = log;
+    c.parent_death_signal = SIGINT;  // a killed sweep's trainings checkpoint and stop
+    return c;
   };
-  for (;;) {
-    while (!g_interrupted && failure.empty() && running.size() < static_cast<size_t>(a.jobs) &&
-           next < points.size()) {
-      Point& p = points[next];
-      if (p.status == "done") {
-        ++next;
-        continue;
-      }
+  pool.next = [&](size_t i, int stage) -> std::optional<core::Command> {
+    Point& p = points[i];
+    if (stage == 0) {
       fs::create_directories(p.dir);
       WriteSweepPoint(a, grid, p);
-      p.status = "running";
-      running.push_back({next, 0, Spawn(TrainArgv(a, exe, p), p.Log()), Clock::now()});
-      WriteSweepJson(a, grid, points);
-      ++next;
+      return child(TrainArgv(a, exe, p), p.Log());
     }
-    if (running.empty()) break;
-    int st = 0;
-    const pid_t pid = ::waitpid(-1, &st, 0);
-    if (pid < 0) {
-      if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
-      if (g_interrupted) stop_others();
-      continue;
+    if (stage == 1) return child(EvalArgv(a, exe, p), p.Log());
+    return std::nullopt;
+  };
+  pool.stage_done = [&](size_t i, int stage, double seconds) -> std::string {
+    Point& p = points[i];
+    if (stage == 0) {
+      train_s[i] = seconds;
+      return "";
     }
-    auto it = std::find_if(running.begin(), running.end(), [&](const Running& r) { return r.pid == pid; });
-    if (it == running.end()) continue;
-    Point& p = points[it->point];
-    const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
-    const bool stopping = g_interrupted || !failure.empty();
-    if (!ok && !stopping) {
-      p.status = "failed";
-      failure =
-          fmt::format("sweep stopped: `harmodt {}` failed ({}) for run {}; see its log {}; last lines:{}",
-                      it->stage == 0 ? "train" : "eval", ExitText(st), p.dir, p.Log(), Tail(p.Log(), 8));
-      stop_others();
-    } else if (!ok || (stopping && it->stage == 0)) {
-      p.status = "interrupted";
-    } else if (it->stage == 0) {
-      it->stage = 1;
-      const Clock::time_point now = Clock::now();
-      it->train_s = std::chrono::duration<double>(now - it->start).count();
-      it->start = now;
-      it->pid = Spawn(EvalArgv(a, exe, p), p.Log());
-      continue;
-    } else {
-      // The same line as the study scripts' runs: a resumed training counts this invocation only.
-      std::ofstream(p.Log(), std::ios::app)
-          << fmt::format("wall: train {:.0f} s, eval {:.0f} s (this invocation)\n", it->train_s,
-                         std::chrono::duration<double>(Clock::now() - it->start).count());
-      p.status = "done";
-      p.mean = ReadMean(p.dir, split);
-      ++done;
-      bar.Update(done, fmt::format("latest {} [{}] s{}: suite mean {:.4f}", p.method,
-                                   ComboLabel(p.values, ", "), p.seed, p.mean));
-    }
-    running.erase(it);
+    // The same line as the study runner's runs: a resumed training counts this invocation only.
+    std::ofstream(p.Log(), std::ios::app)
+        << fmt::format("wall: train {:.0f} s, eval {:.0f} s (this invocation)\n", train_s[i], seconds);
+    p.status = "done";
+    p.mean = ReadMean(p.dir, split);
+    ++done;
+    bar.Update(done, fmt::format("latest {} [{}] s{}: suite mean {:.4f}", p.method, ComboLabel(p.values, ", "),
+                                 p.seed, p.mean));
+    return "";
+  };
+  auto sync = [&](const std::vector<core::JobState>& states) {
+    for (size_t i = 0; i < points.size(); ++i)
+      if (points[i].status != "done") points[i].status = core::JobStateName(states[i]);
+  };
+  pool.changed = [&](const std::vector<core::JobState>& states) {
+    sync(states);
     WriteSweepJson(a, grid, points);
-  }
+  };
+  const core::PoolOutcome outcome = core::RunJobPool(points.size(), a.jobs, skip, pool);
+  sync(outcome.states);
   bar.Finish();
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
   WriteSweepJson(a, grid, points);
-  if (!failure.empty()) throw core::CommandFailed(failure);
-  if (g_interrupted)
+  if (!outcome.failure.empty()) {
+    const Point& p = points[outcome.failed_job];
+    throw core::CommandFailed(fmt::format("sweep stopped: `harmodt {}` failed for run {}: {}; see its log {}; "
+                                          "last lines:{}",
+                                          outcome.failed_stage == 0 ? "train" : "eval", p.dir, outcome.failure,
+                                          p.Log(), Tail(p.Log(), 8)));
+  }
+  if (outcome.interrupted)
     throw core::CommandFailed(
         fmt::format("sweep interrupted ({}/{} points done); rerun the same command to resume", done,
                     points.size()),
