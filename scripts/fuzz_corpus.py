@@ -1,12 +1,14 @@
 """Generates the corrupted-input corpus of scripts/fuzz_corpus.sh (run with Debian's /usr/bin/python3,
 which has h5py and numpy).
 
-Usage: fuzz_corpus.py WORK SEALED.h5 NPZ_DIR
+Usage: fuzz_corpus.py WORK SEALED.h5 NPZ_DIR [SEED]
   WORK       output folder: WORK/cases/*.h5, WORK/npz/<case>/t/0.npz and WORK/manifest.tsv
   SEALED.h5  a harmodt-written (sealed) dataset to corrupt
   NPZ_DIR    a valid DIR/<task>/<i>.npz layout; its first file is corrupted for the npz cases
+  SEED       seed of the random mutations (default 15); the hand-made cases are the same for any seed
 
-manifest.tsv, one case a line: id, command (stats | import), input, expect (refuse | read | any).
+manifest.tsv, one case a line: id, command (stats | import), input, expect (refuse | read | any), and
+optionally a text the refusal's message must contain.
 """
 import io
 import os
@@ -19,33 +21,38 @@ import h5py
 import numpy as np
 
 WORK, SEALED, NPZ_DIR = sys.argv[1], sys.argv[2], sys.argv[3]
-rng = random.Random(15)
+SEED = int(sys.argv[4]) if len(sys.argv) > 4 else 15
+rng = random.Random(SEED)
 os.makedirs(f"{WORK}/cases", exist_ok=True)
 os.makedirs(f"{WORK}/npz", exist_ok=True)
 manifest = open(f"{WORK}/manifest.tsv", "w")
 count = 0
 
 
-def add_h5(kind, data, expect="any"):
+def add_h5(kind, data, expect="any", contains=""):
     global count
     path = f"{WORK}/cases/{count:05d}-{kind}.h5"
     with open(path, "wb") as f:
         f.write(data)
-    manifest.write(f"{count:05d}\tstats\t{path}\t{expect}\n")
+    manifest.write(f"{count:05d}\tstats\t{path}\t{expect}\t{contains}\n")
     count += 1
 
 
-def add_npz(kind, members_or_bytes, expect="refuse"):
-    """A case folder DIR/t/0.npz (+ 1.npz, valid) for `harmodt data import-npz DIR`."""
+def add_npz(kind, members_or_bytes, expect="refuse", contains="", make=None):
+    """A case folder DIR/t/0.npz (+ 1.npz, valid) for `harmodt data import-npz DIR`; `make(path)`
+    creates 0.npz itself (a FIFO, a symlink) instead of the bytes."""
     global count
     d = f"{WORK}/npz/{count:05d}-{kind}"
     os.makedirs(f"{d}/t", exist_ok=True)
-    data = members_or_bytes if isinstance(members_or_bytes, bytes) else make_zip(members_or_bytes)
-    with open(f"{d}/t/0.npz", "wb") as f:
-        f.write(data)
+    if make:
+        make(f"{d}/t/0.npz")
+    else:
+        data = members_or_bytes if isinstance(members_or_bytes, bytes) else make_zip(members_or_bytes)
+        with open(f"{d}/t/0.npz", "wb") as f:
+            f.write(data)
     with open(f"{d}/t/1.npz", "wb") as f:
         f.write(GOOD_NPZ)
-    manifest.write(f"{count:05d}\timport\t{d}/t/0.npz\t{expect}\n")
+    manifest.write(f"{count:05d}\timport\t{d}/t/0.npz\t{expect}\t{contains}\n")
     count += 1
 
 
@@ -91,12 +98,12 @@ def mutate(kind, good, cuts, flips, zeros, heads, cut_expect="refuse", changed_e
 # ---------------------------------------------------------------- h5py-written files
 
 
-def write_h5py(path, libver="earliest", edit=None, S=5, A=2):
+def write_h5py(path, libver="earliest", edit=None, S=5, A=2, horizon=20):
     """A valid dataset as h5py writes it (no user block), then `edit(f)` to break it."""
     r = np.random.default_rng(3)
     with h5py.File(path, "w", libver=libver) as f:
         f.attrs.update(format="harmodt-dataset", format_version=1, family="fuzz", obs_dim=S, act_dim=A,
-                       collector="h5py", quality="expert", seed=1, horizon=20, return_scale=100.0,
+                       collector="h5py", quality="expert", seed=1, horizon=horizon, return_scale=100.0,
                        target_return=50.0, num_tasks=3)
         for idx, name in enumerate(["a", "b", "c"]):
             g = f.create_group("tasks/" + name)
@@ -278,11 +285,17 @@ def make_zip(members, method=8, lie=None):
     return out.getvalue()
 
 
+def npy_head(descr, shape):
+    """The header of an .npy blob of `descr` and `shape`, without data (no array is made)."""
+    return npy(header="{'descr': '%s', 'fortran_order': False, 'shape': %s, }" % (descr, repr(shape)), body=b"")
+
+
 def bomb_zip(name, header_arr, total, claim=None):
-    """A deflate member of `total` bytes: a small npy header (claiming `header_arr`'s shape) + zeros;
-    the zip headers say it unpacks to `claim` bytes (default: the truth)."""
+    """A deflate member of `total` bytes: a small npy header (claiming `header_arr`'s shape, or
+    `header_arr` itself when it is bytes) + zeros; the zip headers say it unpacks to `claim` bytes
+    (default: the truth)."""
     claim = total if claim is None else claim
-    head = npy(header_arr, body=b"")
+    head = header_arr if isinstance(header_arr, bytes) else npy(header_arr, body=b"")
     co = zlib.compressobj(9, zlib.DEFLATED, -15)
     crc, comp, chunk = zlib.crc32(head), [co.compress(head)], bytes(1 << 20)
     left = total - len(head)
@@ -389,6 +402,114 @@ def npz_cases():
         add_npz("npz-flip", flip(good), "any")
 
 
+# ---------------------------------------------------------------- hand-made reliability cases
+
+
+def metadata_cases():
+    """h5py files whose metadata contradict the data or are not text; a damaged `format`."""
+    def long_episode(f):  # one 2000-step episode under a horizon of 500
+        e = f["tasks/a/episodes"]
+        n = 2000
+        for k in ("observations", "actions"):
+            replace(e, k, np.ones((n, e[k].shape[1]), dtype=np.float32))
+        for k in ("rewards",):
+            replace(e, k, np.ones(n, dtype=np.float32))
+        for k in ("terminals", "truncations", "success"):
+            replace(e, k, np.zeros(n, dtype=np.uint8))
+        replace(e, "episode_offsets", np.array([0, n]))
+    cases = {
+        "horizon-2": (dict(horizon=2), None, "more than the dataset's horizon 2"),
+        "episode-2000-horizon-500": (dict(horizon=500), long_episode, "more than the dataset's horizon 500"),
+        "param-nan": ({}, lambda f: f["tasks/b"].attrs.__setitem__("goal", np.nan), "not a finite number"),
+        "param-inf": ({}, lambda f: f["tasks/b"].attrs.__setitem__("goal", -np.inf), "not a finite number"),
+        "quality-garbage": ({}, lambda f: f.attrs.__setitem__("quality", np.bytes_(bytes(range(1, 40)))),
+                            "quality"),
+        "quality-huge": ({}, lambda f: f.attrs.__setitem__("quality", "x" * 100000), "more than 256"),
+        "collector-latin1": ({}, lambda f: f.attrs.__setitem__("collector", np.bytes_("caf\xe9".encode("latin1"))),
+                             "not valid UTF-8"),
+        "family-control": ({}, lambda f: f.attrs.__setitem__("family", "fuzz\x1b[2J"), "control byte"),
+        "format-deleted": ({}, lambda f: f.attrs.__delitem__("format"), "the file is damaged"),
+    }
+    for name, (kw, edit, text) in cases.items():
+        add_h5("meta-" + name, h5py_bytes(edit=edit, **kw), "refuse", text)
+    add_h5("meta-no-schema", h5py_bytes(edit=lambda f: [f.attrs.__delitem__(k) for k in list(f.attrs)] +
+                                        [f.__delitem__("tasks")]), "refuse", "not a harmodt dataset")
+
+
+def chunk_index_cases(n_cases):
+    """A gzip-chunked foreign file (observations in chunks of 250 rows) with one byte of its chunk
+    index (a v1 B-tree node, which libhdf5 1.10 does not checksum) flipped: the flips that h5py
+    reads back as changed data without an error must be refused."""
+    path = f"{WORK}/tmp.h5"
+    r = np.random.default_rng(7)
+    n, S = 1000, 5
+    obs = r.standard_normal((n, S)).astype(np.float32)
+    with h5py.File(path, "w") as f:
+        f.attrs.update(format="harmodt-dataset", format_version=1, family="fuzz", obs_dim=S, act_dim=1,
+                       collector="h5py", quality="", seed=1, horizon=500, return_scale=1.0, target_return=1.0,
+                       num_tasks=1)
+        g = f.create_group("tasks/a")
+        g.attrs.update(name="a", index=0)
+        e = g.create_group("episodes")
+        e.create_dataset("observations", data=obs, chunks=(250, S), compression="gzip")
+        e["actions"] = np.zeros((n, 1), np.float32)
+        e["rewards"] = np.zeros(n, np.float32)
+        for k in ("terminals", "truncations", "success"):
+            e[k] = np.zeros(n, np.uint8)
+        e["episode_offsets"] = np.array([0, 500, 1000])
+    good = open(path, "rb").read()
+    os.remove(path)
+    add_h5("chunked-valid", good, "read")
+    trees = [i for i in range(len(good) - 5) if good[i:i + 4] == b"TREE" and good[i + 4] == 1]
+    # The node: signature, type, level, entries used, two sibling addresses, then keys (chunk size,
+    # filter mask, offsets) and child addresses, 216 bytes for the 4 chunks.
+    flips = [(t + off, x) for t in trees for off in range(6, 216) for x in (0x01, 0x04, 0x10, 0x80)]
+    rng.shuffle(flips)
+    added = 0
+    for at, x in flips:
+        b = bytearray(good)
+        b[at] ^= x
+        try:
+            with h5py.File(io.BytesIO(bytes(b)), "r") as f:
+                got = f["tasks/a/episodes/observations"][:]
+        except Exception:
+            continue  # libhdf5 notices: not the silent case
+        if np.array_equal(got, obs):
+            continue
+        # Silently changed: whole chunks of zeros must be refused; other changes (a chunk read at
+        # another address) may pass as plausible data.
+        zero_chunk = any(not got[k:k + 250].any() for k in range(0, n, 250))
+        add_h5("chunk-index-flip", bytes(b), "refuse" if zero_chunk else "any")
+        added += 1
+        if added == n_cases:
+            break
+
+
+def npz_reliability_cases():
+    """npz episodes that are not files, bombs that would exhaust memory, bytes that break messages."""
+    add_npz("fifo", None, "refuse", "a FIFO", make=os.mkfifo)
+    add_npz("dev-zero", None, "refuse", "a character device", make=lambda p: os.symlink("/dev/zero", p))
+    add_npz("symlink-loop", None, "refuse", "cannot read", make=lambda p: os.symlink(os.path.basename(p), p))
+    add_npz("dangling-symlink", None, "refuse", "cannot read", make=lambda p: os.symlink(p + ".nowhere", p))
+    add_npz("directory", None, "refuse", "a directory", make=os.mkdir)
+    # A 2 MB member inflating to 2 GB whose header claims that much (float32 [13421772, 40]), and a
+    # real member of float32 [25000000, 39] zeros (3.9 GB unpacked): over the 1 GiB memory cap.
+    head = npy_head("<f4", (13421772, 40))
+    add_npz("bomb-2gb-claimed", bomb_zip("observations.npy", head, 1 << 31), "refuse", "memory cap")
+    head = npy_head("<f4", (25000000, 39))
+    add_npz("bomb-3.9gb-real", bomb_zip("observations.npy", head, len(head) + 25000000 * 39 * 4), "refuse",
+            "memory cap")
+    # Headers ending in a newline inside the echoed text, and control bytes in a member name.
+    T = 12
+    obs = np.zeros((T, 5), np.float32)
+    for name, header in (("npy-header-newline", "{'descr': '<f4', 'fortran_order': Maybe,\n"),
+                         ("npy-header-unclosed-newline", "{'descr': '<f4'\n")):
+        add_npz(name, [("observations.npy", npy(header=header, body=obs.tobytes()))], "refuse", "bad .npy header")
+    members = [("observations.npy", npy(obs)), ("actions.npy", npy(np.zeros((T, 2), np.float32))),
+               ("rewards.npy", npy(np.zeros(T, np.float32))), ("terminals.npy", npy(np.zeros(T, bool)))]
+    add_npz("member-name-control", members + [("\x1b[2J\x07bell.npy", b"garbage")], "refuse", "\\x1b[2J")
+
+
 first_npz = None
 for root, _, files in sorted(os.walk(NPZ_DIR)):
     for name in sorted(files):
@@ -415,5 +536,8 @@ for i in range(78):  # every byte of the checksum header's text, and a padding b
     add_h5("sealed-header", bytes(b), "refuse")
 structural_cases()
 npz_cases()
+metadata_cases()
+chunk_index_cases(40)
+npz_reliability_cases()
 manifest.close()
-print(f"{count} cases in {WORK}/manifest.tsv")
+print(f"{count} cases in {WORK}/manifest.tsv (seed {SEED})")

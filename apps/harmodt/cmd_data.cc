@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/text.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/data/npz_import.h"
 #include "harmodt/data/sampler.h"
@@ -69,6 +70,12 @@ void WarnActionsOutsideSpace(const std::string& file, const data::Dataset& ds) {
 
 namespace {
 
+void AddAllowZeroChunks(CLI::App* cmd, data::ReadHdf5Options* opt) {
+  cmd->add_flag("--allow-zero-chunks", opt->allow_zero_chunks,
+                "a file without a verified checksum: accept chunks of observations that are all zeros among "
+                "non-zero rows (refused by default as a damaged chunk index)");
+}
+
 void AddStats(CLI::App* data) {
   auto* cmd =
       data->add_subcommand("stats", "per task: episodes, transitions, mean/max return, success share");
@@ -79,6 +86,7 @@ void AddStats(CLI::App* data) {
   cmd->add_flag("--json", *json, "print one JSON object keyed by task name");
   cmd->add_flag("--allow-extreme-values", opt->allow_extreme_values,
                 "read rewards and actions above 1e6 in magnitude (refused by default as corruption)");
+  AddAllowZeroChunks(cmd, opt.get());
   cmd->callback([file, json, opt] {
     const data::Dataset ds = data::ReadHdf5(*file, *opt);
     WarnActionsOutsideSpace(*file, ds);
@@ -148,7 +156,15 @@ void AddImportNpz(CLI::App* data) {
       ->capture_default_str();
   cmd->add_option("--horizon", opt->horizon, "max episode length; 0 = the longest episode")
       ->capture_default_str();
-  cmd->callback([dir, out, opt] {
+  auto cap_mb = std::make_shared<int64_t>(static_cast<int64_t>(opt->memory_cap >> 20));
+  cmd->add_option(
+         "--max-episode-mb", *cap_mb,
+         "memory cap for the arrays of one episode file while it is read (8 bytes a value); a larger "
+         "file is refused before anything is allocated")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 30));
+  cmd->callback([dir, out, opt, cap_mb] {
+    opt->memory_cap = static_cast<uint64_t>(*cap_mb) << 20;
     data::Dataset ds = data::ImportNpzDir(*dir, *opt);
     ds.family = ResolveImportFamily(*dir, opt->family, ds);
     data::WriteHdf5(*out, ds);
@@ -162,6 +178,21 @@ void AddImportNpz(CLI::App* data) {
   });
 }
 
+// What `reseal` checked of a file it cannot verify byte for byte, and what it could not check.
+std::string ResealNote(const data::ReadHdf5Report& r) {
+  std::string zeros;
+  if (r.zero_chunks_allowed > 0)
+    zeros = fmt::format(" {} all-zero chunks of observations were kept (--allow-zero-chunks).",
+                        r.zero_chunks_allowed);
+  return fmt::format(
+      "checked: the schema, shapes and types, finite values, 0/1 flags, episode offsets, value bounds, "
+      "metadata text, {} of {} chunked datasets stored, and no chunk of observations all zeros among "
+      "non-zero rows.{} Not verifiable without the old checksum: a value changed within those bounds (a "
+      "flipped mantissa bit), and a damaged chunk index that points at another valid chunk; the new "
+      "checksum seals the data as read.",
+      core::Count(r.chunks_checked, "chunk"), r.chunked_datasets, zeros);
+}
+
 void AddReseal(CLI::App* data) {
   auto* cmd = data->add_subcommand(
       "reseal", "validate a dataset edited by another tool (e.g. h5py) and rewrite it with a fresh checksum");
@@ -171,11 +202,14 @@ void AddReseal(CLI::App* data) {
   cmd->add_option("file", *file, "dataset file (.h5), rewritten atomically in place")->required();
   cmd->add_flag("--allow-extreme-values", opt->allow_extreme_values,
                 "keep rewards and actions above 1e6 in magnitude (refused by default as corruption)");
+  AddAllowZeroChunks(cmd, opt.get());
   cmd->callback([file, opt] {
-    const data::Dataset ds = data::ReadHdf5(*file, *opt);
+    data::ReadHdf5Report report;
+    const data::Dataset ds = data::ReadHdf5(*file, *opt, &report);
     data::WriteHdf5(*file, ds);
     std::printf("resealed %s (%zu tasks, %lld transitions)\n", file->c_str(), ds.tasks.size(),
                 static_cast<long long>(ds.Transitions()));
+    std::printf("%s\n", ResealNote(report).c_str());
   });
 }
 

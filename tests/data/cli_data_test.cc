@@ -2,6 +2,7 @@
 // (HARMODT_BIN): exit code 0 with correct output, exit code 2 and a named file on bad input.
 #include <fmt/format.h>
 #include <hdf5.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -216,6 +217,94 @@ TEST_F(CliData, ImportNpzInfersOrChecksTheFamily) {
       0);
   EXPECT_EQ(ReadHdf5(dir_.File("d.h5")).family, "other-suite");
   EXPECT_NE(err.find("'other-suite' is not one of harmodt's environment families"), std::string::npos) << err;
+}
+
+// One task folder whose 0.npz `python` writes (argv[1]: the file), for the import tests below.
+std::string NpzFolder(const TempDir& dir, const std::string& name, const std::string& python) {
+  std::filesystem::create_directories(dir.path() / name / "t");
+  EXPECT_EQ(testing::RunPython(dir, "import sys, zipfile, struct, numpy as np\n" + python,
+                               (dir.path() / name / "t" / "0.npz").string()),
+            0);
+  return dir.File(name);
+}
+
+// The FIFO (an open would block), a header claiming 7.8 GB under `ulimit -v` (an allocation would
+// fail: exit 1 before), and the memory cap flag: each exit code 2 naming the file, quickly.
+TEST_F(CliData, ImportNpzRefusesFifosAndBombsWithCodeTwo) {
+  std::filesystem::create_directories(dir_.path() / "fifo" / "t");
+  ASSERT_EQ(mkfifo(dir_.File("fifo/t/0.npz").c_str(), 0600), 0);
+  std::string err;
+  EXPECT_EQ(
+      Harmodt(dir_, "data import-npz " + dir_.File("fifo") + " --out " + dir_.File("f.h5"), nullptr, &err),
+      2);
+  EXPECT_NE(err.find(dir_.File("fifo/t/0.npz") + "': task 't': the episode file is a FIFO"),
+            std::string::npos)
+      << err;
+  const std::string huge =
+      NpzFolder(dir_, "huge",
+                "h = b\"{'descr': '<f4', 'fortran_order': False, 'shape': (25000000, 39), }\\n\"\n"
+                "z = zipfile.ZipFile(sys.argv[1], 'w', zipfile.ZIP_DEFLATED)\n"
+                "z.writestr('observations.npy', b'\\x93NUMPY\\x01\\x00' + struct.pack('<H', "
+                "len(h)) + h + bytes(4096))\n");
+  const std::string cmd = "data import-npz " + huge + " --out " + dir_.File("h.h5");
+  EXPECT_EQ(testing::Run("bash -c 'ulimit -v 6291456; " + Bin() + " " + cmd + "' 2>" + dir_.File("err.txt")),
+            2);
+  err = testing::ReadFile(dir_.File("err.txt"));
+  EXPECT_NE(err.find(huge + "/t/0.npz': key 'observations': its array of 975000000 values"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  const std::string big = NpzFolder(dir_, "big",
+                                    "T = 100000\nnp.savez(sys.argv[1], observations=np.ones((T, 2)), "
+                                    "actions=np.zeros((T, 1)), rewards=np.ones(T), terminals=np.zeros(T))\n");
+  EXPECT_EQ(Harmodt(dir_, "data import-npz " + big + " --max-episode-mb 1 --out " + dir_.File("b.h5"),
+                    nullptr, &err),
+            2);
+  EXPECT_NE(err.find("over what is left of the memory cap (1.0 MiB)"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("b.h5")));
+  EXPECT_EQ(Harmodt(dir_, "data import-npz " + big + " --max-episode-mb 8 --out " + dir_.File("b.h5")), 0);
+  EXPECT_EQ(ReadHdf5(dir_.File("b.h5")).Transitions(), 100000);
+  EXPECT_EQ(Harmodt(dir_, "data import-npz " + big + " --max-episode-mb 0 --out " + dir_.File("c.h5"),
+                    nullptr, &err),
+            2);
+  EXPECT_NE(err.find("--max-episode-mb"), std::string::npos) << err;
+}
+
+// reseal says what it checked and what it could not verify; a zeroed chunk is refused by stats
+// and reseal unless --allow-zero-chunks.
+TEST_F(CliData, ResealReportsWhatItCouldNotVerifyAndRefusesZeroChunks) {
+  const std::string path = dir_.File("h5py.h5");
+  ASSERT_EQ(testing::RunPython(dir_, testing::kH5pyWriteScript, path), 0);
+  std::string out, err;
+  ASSERT_EQ(Harmodt(dir_, "data reseal " + path, &out, &err), 0) << err;
+  EXPECT_NE(out.find("checked: the schema"), std::string::npos) << out;
+  EXPECT_NE(out.find("2 chunks of 2 chunked datasets stored"), std::string::npos) << out;
+  EXPECT_NE(out.find("Not verifiable without the old checksum: a value changed within those bounds"),
+            std::string::npos)
+      << out;
+  const std::string zeros = dir_.File("zeros.h5");
+  ASSERT_EQ(
+      testing::RunPython(dir_,
+                         "import sys, h5py, numpy as np\n"
+                         "f = h5py.File(sys.argv[1], 'w')\n"
+                         "f.attrs.update(format='harmodt-dataset', format_version=1, family='x', obs_dim=3, "
+                         "act_dim=1, collector='h5py', quality='', seed=0, horizon=100, return_scale=1.0, "
+                         "target_return=0.0, num_tasks=1)\n"
+                         "g = f.create_group('tasks/a'); g.attrs['name'] = 'a'; g.attrs['index'] = 0\n"
+                         "e = g.create_group('episodes')\n"
+                         "o = np.arange(300.0).reshape(100, 3) + 1; o[40:60] = 0\n"
+                         "e.create_dataset('observations', data=o, chunks=(20, 3), compression='gzip')\n"
+                         "e['actions'] = np.zeros((100, 1)); e['rewards'] = np.zeros(100)\n"
+                         "for k in ('terminals', 'truncations', 'success'): e[k] = np.zeros(100, np.uint8)\n"
+                         "e['episode_offsets'] = np.array([0, 100])\n",
+                         zeros),
+      0);
+  EXPECT_EQ(Harmodt(dir_, "data stats " + zeros, nullptr, &err), 2);
+  EXPECT_NE(err.find("rows 40..59 (one chunk) are all exactly 0"), std::string::npos) << err;
+  EXPECT_EQ(Harmodt(dir_, "data reseal " + zeros, nullptr, &err), 2);
+  EXPECT_EQ(Harmodt(dir_, "data reseal --allow-zero-chunks " + zeros, &out, &err), 0) << err;
+  EXPECT_NE(out.find("1 all-zero chunks of observations were kept"), std::string::npos) << out;
+  EXPECT_EQ(Harmodt(dir_, "data stats " + zeros), 0);  // sealed now: its checksum verifies it
 }
 
 }  // namespace

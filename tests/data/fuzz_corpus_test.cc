@@ -2,7 +2,8 @@
 // stats: ReadHdf5; import: ImportNpzDir + WriteHdf5, as the CLI does) in a child process of its own,
 // so a crash or hang of the reader is counted instead of ending the run. Skipped unless
 // HARMODT_FUZZ_MANIFEST names the corpus manifest (the script sets it); HARMODT_FUZZ_RESULTS, if
-// set, receives one line per case.
+// set, receives one line per case. A refusal counts as correct only when its message names the
+// file, is one printable line and holds the case's expected text.
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
@@ -20,7 +21,7 @@ namespace {
 using Kind = core::IsolatedOutcome::Kind;
 
 struct Case {
-  std::string id, cmd, input, expect;
+  std::string id, cmd, input, expect, contains;  // `contains`: text the refusal must hold ("" any)
 };
 
 std::vector<Case> ReadManifest(const std::string& path) {
@@ -34,9 +35,24 @@ std::vector<Case> ReadManifest(const std::string& path) {
     std::getline(s, c.cmd, '\t');
     std::getline(s, c.input, '\t');
     std::getline(s, c.expect, '\t');
+    std::getline(s, c.contains, '\t');
     if (!c.input.empty()) cases.push_back(c);
   }
   return cases;
+}
+
+// The class of a refusal: its message must name the file, be one line of printable bytes (member
+// names and headers echoed escaped), hold the expected text, and be expected at all.
+std::string RefusalClass(const Case& c, const std::string& named, const std::string& msg) {
+  if (msg.find(named) == std::string::npos) return "refused-unnamed";
+  if (msg.find('\n') != std::string::npos) return "refused-multiline";
+  const bool raw = std::any_of(msg.begin(), msg.end(), [](char ch) { return ch >= 0 && ch < 0x20; });
+  if (raw) return "refused-raw-bytes";
+  if (!c.contains.empty() && msg.find(c.contains) == std::string::npos) return "refused-wrong-message";
+  if (c.expect == "read") return "unexpected-refusal";
+  if (msg.find("the HDF5 library failed reading its metadata") != std::string::npos)
+    return "refused-isolated";
+  return "refused";
 }
 
 // The case folder DIR of an import case (its input is DIR/t/0.npz).
@@ -73,14 +89,7 @@ TEST(FuzzCorpus, EveryCaseReadsOrIsRefusedNamingTheFile) {
         cls = c.expect == "refuse" ? "unexpected-read" : "read";
         break;
       case Kind::kUsageError:
-        if (out.message.find(c.cmd == "stats" ? c.input : ImportDir(c)) == std::string::npos)
-          cls = "refused-unnamed";
-        else if (c.expect == "read")
-          cls = "unexpected-refusal";
-        else if (out.message.find("the HDF5 library failed reading its metadata") != std::string::npos)
-          cls = "refused-isolated";
-        else
-          cls = "refused";
+        cls = RefusalClass(c, c.cmd == "stats" ? c.input : ImportDir(c), out.message);
         break;
       case Kind::kOtherError:
         cls = "other-exception";

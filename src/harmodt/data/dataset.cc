@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "harmodt/core/error.h"
+#include "harmodt/data/text_check.h"
 
 namespace harmodt::data {
 
@@ -37,11 +38,16 @@ int Dataset::TaskIndex(const std::string& name) const {
 }
 
 static void ValidateEpisode(const std::string& origin, const std::string& task, const char* set, size_t idx,
-                            const Episode& e, int S, int A) {
+                            const Episode& e, int S, int A, int horizon) {
   const auto where = [&](const char* key) {
     return fmt::format("'{}': task '{}', {}[{}], key '{}'", origin, task, set, idx, key);
   };
   HARMODT_REQUIRE(e.length > 0, "{}: empty episode", where("length"));
+  HARMODT_REQUIRE(horizon == 0 || e.length <= horizon,
+                  "{}: the episode has {} steps, more than the dataset's horizon {} (hint: the horizon "
+                  "attribute is wrong, or episodes were joined; a horizon must be at least the longest "
+                  "episode)",
+                  where("length"), e.length, horizon);
   const size_t T = static_cast<size_t>(e.length);
   HARMODT_REQUIRE(e.obs.size() == T * S, "{}: has {} values, expected {} x {}", where("observations"),
                   e.obs.size(), T, S);
@@ -105,20 +111,67 @@ std::string ExtremeValue::Describe() const {
       std::string(key) == "actions" ? fmt::format(", column {}", column) : "", kMaxValueMagnitude);
 }
 
+// Refuses a label or name that is not short UTF-8 text (corrupted metadata, or another encoding).
+static void ValidateText(const std::string& origin, const std::string& what, const std::string& text) {
+  const std::string problem = TextProblem(text, kMaxNameBytes);
+  HARMODT_REQUIRE(problem.empty(),
+                  "'{}': {} '{}' is not valid text: {} (hint: the file's metadata is damaged, or its writer "
+                  "used another encoding; names and labels are UTF-8 without control characters)",
+                  origin, what, Printable(text.substr(0, 64)), problem);
+}
+
+static void ValidateMetadata(const std::string& origin, const Dataset& ds) {
+  ValidateText(origin, "family", ds.family);
+  ValidateText(origin, "collector", ds.collector);
+  ValidateText(origin, "quality", ds.quality);
+  HARMODT_REQUIRE(ds.horizon >= 0, "'{}': horizon must not be negative (got {})", origin, ds.horizon);
+  HARMODT_REQUIRE(std::isfinite(ds.return_scale) && ds.return_scale > 0,
+                  "'{}': return_scale must be positive and finite (got {})", origin, ds.return_scale);
+  HARMODT_REQUIRE(std::isfinite(ds.target_return), "'{}': target_return must be finite (got {})", origin,
+                  ds.target_return);
+  for (const auto& t : ds.tasks) {
+    ValidateText(origin, "task name", t.name);
+    for (const auto& [k, v] : t.params) {
+      ValidateText(origin, fmt::format("task '{}': parameter name", Printable(t.name)), k);
+      HARMODT_REQUIRE(std::isfinite(v),
+                      "'{}': task '{}': parameter '{}' is {}, not a finite number (hint: the file's metadata "
+                      "is damaged; a task parameter such as a goal velocity is a finite number)",
+                      origin, t.name, k, v);
+    }
+  }
+}
+
 void Dataset::Validate(const std::string& origin) const {
   HARMODT_REQUIRE(format_version == kFormatVersion, "'{}': unknown format version {} (this build reads {})",
                   origin, format_version, kFormatVersion);
   HARMODT_REQUIRE(obs_dim > 0 && act_dim > 0, "'{}': obs_dim and act_dim must be positive (got {}, {})",
                   origin, obs_dim, act_dim);
   HARMODT_REQUIRE(!tasks.empty(), "'{}': the dataset has no tasks", origin);
-  HARMODT_REQUIRE(return_scale > 0, "'{}': return_scale must be positive", origin);
+  ValidateMetadata(origin, *this);
   for (const auto& t : tasks) {
     HARMODT_REQUIRE(!t.episodes.empty(), "'{}': task '{}' has no episodes", origin, t.name);
     for (size_t i = 0; i < t.episodes.size(); ++i)
-      ValidateEpisode(origin, t.name, "episodes", i, t.episodes[i], obs_dim, act_dim);
+      ValidateEpisode(origin, t.name, "episodes", i, t.episodes[i], obs_dim, act_dim, horizon);
     for (size_t i = 0; i < t.prompts.size(); ++i)
-      ValidateEpisode(origin, t.name, "prompts", i, t.prompts[i], obs_dim, act_dim);
+      ValidateEpisode(origin, t.name, "prompts", i, t.prompts[i], obs_dim, act_dim, horizon);
   }
+}
+
+std::string LongEpisodeWarning(const std::string& origin, const Dataset& ds, int max_ep_len) {
+  int64_t longer = 0, episodes = 0;
+  int longest = 0;
+  for (const auto& t : ds.tasks)
+    for (const auto* set : {&t.episodes, &t.prompts})
+      for (const Episode& e : *set) {
+        longer += e.length > max_ep_len;
+        ++episodes;
+        longest = std::max(longest, e.length);
+      }
+  if (longer == 0) return "";
+  return fmt::format(
+      "{}: {} of {} episodes are longer than model.max_ep_len {} (the longest has {} steps): their timesteps "
+      "from {} on share one embedding row (set model.max_ep_len={} to give each its own)",
+      origin, longer, episodes, max_ep_len, longest, max_ep_len - 1, longest);
 }
 
 static StateStats StatsOver(const Dataset& ds, int first, int last) {

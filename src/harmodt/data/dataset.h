@@ -85,6 +85,10 @@ struct ActionsOutside {
 ActionsOutside CountActionsOutside(const Dataset& ds, const std::vector<float>& low,
                                    const std::vector<float>& high);
 
+// A warning (empty when none) for episodes of `ds` longer than a model's timestep table
+// (`max_ep_len` rows): legitimate data, but their later timesteps share the last embedding row.
+std::string LongEpisodeWarning(const std::string& origin, const Dataset& ds, int max_ep_len);
+
 // Per-dimension state statistics (std already includes +1e-6, method-facts "Data conventions").
 struct StateStats {
   std::vector<float> mean, std;  // [S]

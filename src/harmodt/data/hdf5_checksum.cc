@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "harmodt/core/error.h"
+#include "harmodt/data/text_check.h"
 
 namespace harmodt::data {
 namespace {
@@ -64,14 +65,6 @@ struct Header {
   std::string payload_text;
   uint32_t crc = 0;
 };
-
-// `s` with bytes outside printable ASCII shown as \xNN.
-std::string Printable(const std::string& s) {
-  std::string out;
-  for (unsigned char c : s)
-    out += c >= 0x20 && c < 0x7f ? std::string(1, static_cast<char>(c)) : fmt::format("\\x{:02x}", c);
-  return out;
-}
 
 // Parses the exact layout SealHdf5Checksum writes: magic, "payload_bytes " and 20 decimal digits,
 // "crc32 " and 8 hex digits, each line ending in '\n', then zeros to the end of the user block.

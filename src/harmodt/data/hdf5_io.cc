@@ -42,12 +42,10 @@ void CheckWritable(const std::string& path, const Dataset& ds) {
                     "'{}': task name '{}' cannot be an HDF5 group name (empty, '.' or contains '/')", path,
                     t.name);
     HARMODT_REQUIRE(names.insert(t.name).second, "'{}': task '{}' appears twice", path, t.name);
-    for (const auto& [k, v] : t.params) {
+    for (const auto& [k, v] : t.params)  // (finite values: ds.Validate)
       HARMODT_REQUIRE(!k.empty() && !kReservedTaskAttrs.count(k),
                       "'{}': task '{}': parameter name '{}' is empty or reserved (name, index)", path, t.name,
                       k);
-      HARMODT_REQUIRE(std::isfinite(v), "'{}': task '{}': parameter '{}' is not finite", path, t.name, k);
-    }
   }
 }
 
@@ -143,6 +141,9 @@ struct FileReader {
   hid_t file = H5I_INVALID_HID;
   uint64_t file_bytes = 0;
   bool allow_extreme_values = false;
+  bool foreign = false;  // no verified checksum: the plausibility checks run
+  bool allow_zero_chunks = false;
+  ReadHdf5Report* report = nullptr;
   Where At(const std::string& task, const std::string& key) const { return {path, task, key}; }
 };
 
@@ -153,11 +154,34 @@ int ReadDim(hid_t file, const char* name, const Where& w) {
   return static_cast<int>(v);
 }
 
+// A file without a readable `format` attribute is damaged when libhdf5 cannot tell, or when it has
+// any other part of the schema; only a file with none of them is "not a harmodt dataset".
+void RequireFormatAttr(const FileReader& r) {
+  const htri_t has = H5Aexists(r.file, "format");
+  if (has > 0) return;
+  const Where w = r.At("", "/@format");
+  if (has < 0)
+    h5::Fail(
+        w, "the file is damaged: libhdf5 cannot read the root group's attributes: " + h5::TakeErrorMessage(),
+        "re-create or re-download it");
+  std::vector<std::string> found;
+  for (const char* a : {"format_version", "family", "obs_dim", "act_dim", "num_tasks", "horizon"})
+    if (H5Aexists(r.file, a) != 0) found.push_back(std::string("@") + a);
+  if (H5Lexists(r.file, "tasks", H5P_DEFAULT) != 0) found.push_back("/tasks");
+  h5::TakeErrorMessage();
+  if (!found.empty())
+    h5::Fail(w,
+             fmt::format("the file is damaged: its 'format' attribute is missing or unreadable, but it has "
+                         "harmodt's {}",
+                         fmt::join(found, ", ")),
+             "re-create or re-download it; a harmodt file with a checksum is checked before it is parsed");
+  h5::Fail(w, "not a harmodt dataset (no 'format' attribute and none of the schema's attributes or groups)",
+           "write it with `harmodt collect` or `harmodt data import-npz`");
+}
+
 void ReadFileAttrs(const FileReader& r, Dataset* ds) {
   const hid_t f = r.file;
-  if (!h5::HasAttr(f, "format"))
-    h5::Fail(r.At("", "/@format"), "not a harmodt dataset (no 'format' attribute)",
-             "write it with `harmodt collect` or `harmodt data import-npz`");
+  RequireFormatAttr(r);
   const std::string format = h5::ReadStringAttr(f, "format", r.At("", "/@format"));
   if (format != kFormat)
     h5::Fail(r.At("", "/@format"), fmt::format("format is '{}', expected '{}'", format, kFormat),
@@ -273,6 +297,101 @@ std::vector<int64_t> ReadOffsets(const FileReader& r, hid_t g, const Where& set_
   return o;
 }
 
+// ---------------------------------------------------------------- plausibility of foreign files
+
+// Rows and columns per chunk of a chunked dataset ({0, 0} for any other layout).
+std::pair<hsize_t, hsize_t> ChunkShape(const Column& c) {
+  Handle dcpl(H5Dget_create_plist(c.ds.get()));
+  if (!dcpl.valid()) h5::Fail(c.w, "cannot read the dataset's layout: libhdf5: " + h5::TakeErrorMessage());
+  if (H5Pget_layout(dcpl.get()) != H5D_CHUNKED) return {0, 0};
+  hsize_t dims[2] = {0, 0};
+  const int rank = H5Pget_chunk(dcpl.get(), 2, dims);
+  if (rank != (c.cols ? 2 : 1) || dims[0] == 0 || (c.cols && dims[1] == 0))
+    h5::Fail(c.w, "the dataset's chunk shape is unreadable or does not fit it", "the file is damaged");
+  return {dims[0], c.cols ? dims[1] : 1};
+}
+
+// Every chunk of rows [0, N) of a chunked dataset must be stored: libhdf5 1.10 keeps no checksum on
+// the chunk index, and a chunk that a damaged index no longer finds reads as the fill value (zeros).
+void CheckChunksStored(const FileReader& r, const Column& c, hsize_t N) {
+  const auto [rows, cols] = ChunkShape(c);
+  if (rows == 0) return;
+  ++r.report->chunked_datasets;
+  const hsize_t width = c.cols ? c.cols : 1;
+  for (hsize_t r0 = 0; r0 < N; r0 += rows)
+    for (hsize_t c0 = 0; c0 < width; c0 += cols) {
+      const hsize_t at[2] = {r0, c0};
+      unsigned mask = 0;
+      haddr_t addr = HADDR_UNDEF;
+      hsize_t size = 0;
+      if (H5Dget_chunk_info_by_coord(c.ds.get(), at, &mask, &addr, &size) < 0 || addr == HADDR_UNDEF)
+        h5::Fail(c.w,
+                 fmt::format("the chunk of rows {}..{}{} is not stored, so it would read as zeros (the chunk "
+                             "index is damaged, or the writer stopped early)",
+                             r0, std::min(N, r0 + rows) - 1,
+                             cols < width ? fmt::format(", columns from {}", c0) : ""),
+                 "re-create or re-download the file; HDF5 1.10 keeps no checksum on chunk indexes");
+      ++r.report->chunks_checked;
+    }
+  h5::TakeErrorMessage();
+}
+
+// The observations of an episode set, addressed by row of the concatenated dataset.
+struct SetRows {
+  const std::vector<int64_t>& offsets;
+  const std::vector<Episode>& eps;
+  int S;
+  size_t EpisodeOf(hsize_t row) const {
+    return static_cast<size_t>(std::upper_bound(offsets.begin(), offsets.end(), static_cast<int64_t>(row)) -
+                               offsets.begin() - 1);
+  }
+  // True when columns [c0, c1) of `row` are all exactly zero.
+  bool Zero(hsize_t row, hsize_t c0, hsize_t c1) const {
+    const size_t e = EpisodeOf(row);
+    const float* p = eps[e].obs.data() + (row - static_cast<hsize_t>(offsets[e])) * static_cast<hsize_t>(S);
+    return std::all_of(p + c0, p + c1, [](float x) { return x == 0.0f; });
+  }
+};
+
+// A chunk of observations that is all exact zeros while the rows beside it in the same episode
+// are not, in a dataset whose other rows are almost never zero (at most 1%), is what a damaged
+// chunk index gives; real observations do not vanish in chunk-aligned blocks.
+void CheckZeroChunks(const FileReader& r, const Column& obs, const SetRows& rows, hsize_t N) {
+  const auto [chunk, cols] = ChunkShape(obs);
+  if (chunk == 0 || chunk >= N) return;
+  for (hsize_t c0 = 0; c0 < obs.cols; c0 += cols) {
+    const hsize_t c1 = std::min<hsize_t>(obs.cols, c0 + cols);
+    hsize_t zero_rows = 0;
+    for (hsize_t i = 0; i < N; ++i) zero_rows += rows.Zero(i, c0, c1);
+    for (hsize_t r0 = 0; r0 < N; r0 += chunk) {
+      const hsize_t r1 = std::min(N, r0 + chunk);  // rows [r0, r1)
+      bool all_zero = true;
+      for (hsize_t i = r0; i < r1 && all_zero; ++i) all_zero = rows.Zero(i, c0, c1);
+      if (!all_zero) continue;
+      const bool before = r0 > 0 && rows.EpisodeOf(r0 - 1) == rows.EpisodeOf(r0),
+                 after = r1 < N && rows.EpisodeOf(r1) == rows.EpisodeOf(r1 - 1);
+      const bool lone =
+          (before || after) && (!before || !rows.Zero(r0 - 1, c0, c1)) && (!after || !rows.Zero(r1, c0, c1));
+      const double elsewhere =
+          static_cast<double>(zero_rows - (r1 - r0)) / static_cast<double>(N - (r1 - r0));
+      if (!lone || elsewhere > 0.01) continue;
+      if (r.allow_zero_chunks) {
+        ++r.report->zero_chunks_allowed;
+        continue;
+      }
+      h5::Fail(
+          obs.w,
+          fmt::format("rows {}..{}{} (one chunk) are all exactly 0 while the rows beside them in episode {} "
+                      "are not, and {:.1f}% of the other rows are zero: a damaged chunk index reads as "
+                      "zeros",
+                      r0, r1 - 1, obs.cols > cols ? fmt::format(", columns {}..{}", c0, c1 - 1) : "",
+                      rows.EpisodeOf(r0), 100 * elsewhere),
+          "re-create or re-download the file; if the zeros are real, `harmodt data reseal "
+          "--allow-zero-chunks FILE` accepts them");
+    }
+  }
+}
+
 // Refuses shapes that cannot fit the file even at deflate's best ratio (corrupted metadata).
 void CheckPlausible(const FileReader& r, hsize_t N, int values_per_row, const Where& w) {
   const double bytes = static_cast<double>(N) * (values_per_row + 1) * 4.0;
@@ -298,6 +417,8 @@ std::vector<Episode> ReadEpisodeSet(const FileReader& r, hid_t parent, const cha
   const Column term = OpenColumn(r, g.get(), "terminals", N, 0, w);
   const Column trunc = OpenColumn(r, g.get(), "truncations", N, 0, w);
   const Column succ = OpenColumn(r, g.get(), "success", N, 0, w);
+  if (r.foreign)
+    for (const Column* c : {&obs, &act, &rew, &term, &trunc, &succ}) CheckChunksStored(r, *c, N);
   std::vector<Episode> eps(o.size() - 1);
   for (size_t i = 0; i < eps.size(); ++i) {
     const hsize_t r0 = static_cast<hsize_t>(o[i]), T = static_cast<hsize_t>(o[i + 1] - o[i]);
@@ -310,6 +431,7 @@ std::vector<Episode> ReadEpisodeSet(const FileReader& r, hid_t parent, const cha
     e.truncations = ReadFlags(trunc, r0, T);
     e.success = ReadFlags(succ, r0, T);
   }
+  if (r.foreign) CheckZeroChunks(r, obs, SetRows{o, eps, S}, N);
   return eps;
 }
 
@@ -381,8 +503,10 @@ Dataset ReadOpenFile(const FileReader& r) {
   return ds;
 }
 
-// Opens `path` with libhdf5 and reads and validates all of it.
-Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
+// Opens `path` with libhdf5 and reads and validates all of it; `foreign`: its checksum was not
+// verified, so the plausibility checks run (their counts go to `report`).
+Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Options& options, bool foreign,
+                    ReadHdf5Report* report) {
   const Where w{path, "", ""};
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   H5Pset_file_locking(fapl.get(), false, true);
@@ -390,7 +514,8 @@ Dataset OpenAndRead(const std::string& path, uint64_t bytes, const ReadHdf5Optio
   if (!file.valid())
     h5::Fail(w, "cannot open as HDF5: libhdf5: " + h5::TakeErrorMessage(),
              "the file may be truncated or corrupted");
-  const FileReader r{path, file.get(), bytes, options.allow_extreme_values};
+  const FileReader r{
+      path, file.get(), bytes, options.allow_extreme_values, foreign, options.allow_zero_chunks, report};
   try {
     return ReadOpenFile(r);
   } catch (const std::bad_alloc&) {
@@ -474,7 +599,7 @@ void PutEpisodes(Bytes* b, const std::vector<Episode>& eps) {
   }
 }
 
-std::string Serialize(const Dataset& ds) {
+std::string Serialize(const Dataset& ds, const ReadHdf5Report& report) {
   Bytes b;
   size_t n = 4096;
   for (const TaskData& t : ds.tasks)
@@ -494,10 +619,12 @@ std::string Serialize(const Dataset& ds) {
     PutEpisodes(&b, t.episodes);
     PutEpisodes(&b, t.prompts);
   }
+  for (int64_t v : {report.chunked_datasets, report.chunks_checked, report.zero_chunks_allowed})
+    b.U64(static_cast<uint64_t>(v));
   return b.Take();
 }
 
-Dataset Deserialize(const std::string& bytes) {
+Dataset Deserialize(const std::string& bytes, ReadHdf5Report* report) {
   Unbytes b(bytes);
   Dataset ds;
   for (std::string* s : {&ds.family, &ds.collector, &ds.quality}) *s = b.Str();
@@ -526,6 +653,8 @@ Dataset Deserialize(const std::string& bytes) {
     t.prompts = episodes();
     ds.tasks.push_back(std::move(t));
   }
+  for (int64_t* v : {&report->chunked_datasets, &report->chunks_checked, &report->zero_chunks_allowed})
+    *v = static_cast<int64_t>(b.U64());
   if (!b.Done()) throw std::length_error("inconsistent result");
   return ds;
 }
@@ -534,14 +663,15 @@ Dataset Deserialize(const std::string& bytes) {
 // on some corrupted metadata (libhdf5 1.10). So it is read in a child process only, which sends
 // the dataset back: a crash or a hang there is reported as a corrupt file, a UsageError there is
 // the reader's own verdict, and the parent never parses the file itself.
-Dataset ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options& options) {
+Dataset ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Options& options,
+                     ReadHdf5Report* report) {
   double limit_s = options.unsealed_time_limit_s;
   if (limit_s <= 0) limit_s = kUnsealedBaseSeconds + static_cast<double>(bytes) / kUnsealedBytesPerSecond;
   const core::IsolatedOutcome out =
       core::RunIsolated(std::function<std::string()>([&] {
-                          Dataset ds = OpenAndRead(path, bytes, options);
+                          Dataset ds = OpenAndRead(path, bytes, options, true, report);
                           try {
-                            return Serialize(ds);
+                            return Serialize(ds, *report);
                           } catch (const std::bad_alloc&) {
                             h5::Fail({path, "", ""}, "out of memory while reading",
                                      "the file may be too large for this machine");
@@ -556,7 +686,7 @@ Dataset ReadIsolated(const std::string& path, uint64_t bytes, const ReadHdf5Opti
   switch (out.kind) {
     case Kind::kOk:
       try {
-        Dataset ds = Deserialize(out.payload);
+        Dataset ds = Deserialize(out.payload, report);
         ds.Validate(path);
         return ds;
       } catch (const std::bad_alloc&) {
@@ -602,7 +732,10 @@ void WriteHdf5(const std::string& path, const Dataset& ds, const WriteHdf5Option
 
 Dataset ReadHdf5(const std::string& path) { return ReadHdf5(path, ReadHdf5Options{}); }
 
-Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options) {
+Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options, ReadHdf5Report* report) {
+  ReadHdf5Report unused;
+  if (report == nullptr) report = &unused;
+  *report = ReadHdf5Report{};
   h5::SilenceErrors();
   const Where w{path, "", ""};
   std::error_code ec;
@@ -612,14 +745,15 @@ Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options) {
   if (!std::filesystem::is_regular_file(path, ec))
     h5::Fail(w, "not a regular file", "pass an .h5 dataset file");
   const bool verified = options.verify_checksum && VerifyHdf5Checksum(path);
+  report->checksum_verified = verified;
   // H5Fis_hdf5 only looks for the superblock signature; it parses no metadata.
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     h5::TakeErrorMessage();
     h5::Fail(w, "not an HDF5 file", "pass a file written by `harmodt collect` or `harmodt data import-npz`");
   }
   const uint64_t bytes = static_cast<uint64_t>(std::filesystem::file_size(path, ec));
-  if (!verified) return ReadIsolated(path, bytes, options);
-  return OpenAndRead(path, bytes, options);
+  if (!verified) return ReadIsolated(path, bytes, options, report);
+  return OpenAndRead(path, bytes, options, false, report);
 }
 
 }  // namespace harmodt::data

@@ -31,7 +31,20 @@ struct ReadHdf5Options {
   double unsealed_time_limit_s = 0;
   // Read rewards and actions above kMaxValueMagnitude (dataset.h) instead of refusing them.
   bool allow_extreme_values = false;
+  // A file without a verified checksum gets a plausibility check (docs/data-format.md, "Files
+  // without a checksum"): every chunk of a chunked dataset must be stored, and a chunk of
+  // observations that is all exact zeros among non-zero rows is refused as a damaged chunk index,
+  // unless this is set (the zeros are real).
+  bool allow_zero_chunks = false;
 };
-Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options);
+
+// What a read could check of a file's bytes.
+struct ReadHdf5Report {
+  bool checksum_verified = false;  // the harmodt CRC-32 matched, so the bytes are as harmodt wrote them
+  // Without a verified checksum: chunked datasets and chunks checked to be stored, and observation
+  // chunks checked not to be spurious zeros.
+  int64_t chunked_datasets = 0, chunks_checked = 0, zero_chunks_allowed = 0;
+};
+Dataset ReadHdf5(const std::string& path, const ReadHdf5Options& options, ReadHdf5Report* report = nullptr);
 
 }  // namespace harmodt::data

@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <new>
 
 #include "harmodt/core/error.h"
 #include "harmodt/data/npz_reader.h"
+#include "harmodt/data/text_check.h"
 
 namespace harmodt::data {
 namespace {
@@ -82,6 +84,23 @@ std::vector<uint8_t> OptionalFlags(const Ctx& c, const Arrays& a, std::initializ
   return ToFlags(c, key, *x);
 }
 
+// Refuses an episode path that is not a regular file (after symlinks), from stat, without opening
+// it: the open of a FIFO waits for a writer and a device such as /dev/zero never ends.
+void RequireRegularFile(const fs::path& p, const std::string& task) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(p, ec);
+  HARMODT_REQUIRE(!ec, "'{}': task '{}': cannot read the episode file: {}", p.string(), task, ec.message());
+  if (fs::is_regular_file(st)) return;
+  const char* kind = fs::is_fifo(st)             ? "a FIFO"
+                     : fs::is_character_file(st) ? "a character device"
+                     : fs::is_block_file(st)     ? "a block device"
+                     : fs::is_socket(st)         ? "a socket"
+                     : fs::is_directory(st)      ? "a directory"
+                                                 : "not a regular file";
+  core::FailUsage("'{}': task '{}': the episode file is {}, so it is not read (hint: {})", p.string(), task,
+                  kind, kLayoutHint);
+}
+
 struct EpisodeFile {
   uint64_t number;
   std::string path;
@@ -93,6 +112,7 @@ std::vector<EpisodeFile> ListEpisodes(const fs::path& dir, const std::string& ta
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     if (entry.path().extension() != ".npz") continue;
+    RequireRegularFile(entry.path(), task);
     const std::string stem = entry.path().stem().string();
     const bool numeric =
         !stem.empty() && stem.size() <= 18 &&
@@ -132,8 +152,8 @@ std::vector<fs::path> ListTasks(const std::string& dir) {
 
 }  // namespace
 
-Episode ReadNpzEpisode(const std::string& path, const std::string& task) {
-  const Arrays a = ReadNpz(path);
+Episode ReadNpzEpisode(const std::string& path, const std::string& task, uint64_t memory_cap) {
+  const Arrays a = ReadNpz(path, memory_cap);
   const Ctx c{path, task};
   std::string key;
   const NpyArray* obs = Find(a, {"observations"}, &key);
@@ -167,9 +187,23 @@ Episode ReadNpzEpisode(const std::string& path, const std::string& task) {
   return e;
 }
 
+// ReadNpzEpisode, with memory running out (the dataset so far plus this file) named as such.
+static Episode ReadEpisodeOrFail(const std::string& path, const std::string& task, uint64_t cap,
+                                 const Dataset& so_far) {
+  try {
+    return ReadNpzEpisode(path, task, cap);
+  } catch (const std::bad_alloc&) {
+    core::FailUsage(
+        "'{}': task '{}': out of memory reading this episode, with {} transitions imported before "
+        "it (hint: free memory, or import fewer tasks into one file)",
+        path, task, so_far.Transitions());
+  }
+}
+
 static Dataset ImportDir(const std::string& dir, const NpzImportOptions& opt) {
   HARMODT_REQUIRE(opt.return_scale > 0, "--return-scale must be positive (got {})", opt.return_scale);
   HARMODT_REQUIRE(opt.horizon >= 0, "--horizon must not be negative (got {})", opt.horizon);
+  HARMODT_REQUIRE(opt.memory_cap > 0, "--max-episode-mb must be positive");
   Dataset ds;
   ds.family = opt.family;
   ds.collector = "npz-import";
@@ -181,7 +215,7 @@ static Dataset ImportDir(const std::string& dir, const NpzImportOptions& opt) {
     TaskData t;
     t.name = tdir.filename().string();
     for (const EpisodeFile& f : ListEpisodes(tdir, t.name)) {
-      Episode e = ReadNpzEpisode(f.path, t.name);
+      Episode e = ReadEpisodeOrFail(f.path, t.name, opt.memory_cap, ds);
       const int S = static_cast<int>(e.obs.size() / e.length),
                 A = static_cast<int>(e.actions.size() / e.length);
       if (ds.obs_dim == 0) ds.obs_dim = S, ds.act_dim = A;
@@ -207,7 +241,12 @@ Dataset ImportNpzDir(const std::string& dir, const NpzImportOptions& opt) {
   try {
     return ImportDir(dir, opt);
   } catch (const fs::filesystem_error& e) {
-    core::FailUsage("'{}': cannot read: {} (hint: {})", dir, e.what(), kLayoutHint);
+    core::FailUsage("'{}': cannot read: {} (hint: {})", dir, Printable(e.what()), kLayoutHint);
+  } catch (const std::bad_alloc&) {
+    core::FailUsage(
+        "'{}': out of memory while importing (hint: free memory, or import fewer tasks into one "
+        "file)",
+        dir);
   }
 }
 

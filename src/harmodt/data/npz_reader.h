@@ -18,11 +18,22 @@ struct NpyArray {
   int64_t Size() const { return static_cast<int64_t>(values.size()); }
 };
 
-// Parses one .npy blob; `what` names it in errors (UsageError with a hint on any bad header).
-NpyArray ParseNpy(const std::string& bytes, const std::string& what);
+// Bytes one value of an NpyArray takes in memory (a double), whatever its dtype in the file.
+inline constexpr uint64_t kNpyValueBytes = sizeof(double);
+// Default memory cap of ReadNpz: the arrays of one .npz file may take at most this much memory.
+inline constexpr uint64_t kDefaultNpzMemoryCap = uint64_t{1} << 30;
 
-// Reads every member of an .npz file, keyed by member name without ".npy". UsageError naming the
-// file and member on a missing file, bad zip structure, CRC mismatch or bad .npy content.
-std::map<std::string, NpyArray> ReadNpz(const std::string& path);
+// Parses one .npy blob; `what` names it in errors (UsageError with a hint on any bad header).
+// The array may take at most `memory_cap` bytes in memory.
+NpyArray ParseNpy(const std::string& bytes, const std::string& what,
+                  uint64_t memory_cap = kDefaultNpzMemoryCap);
+
+// Reads every member of an .npz file, keyed by member name without ".npy". Only a regular file
+// is opened (a FIFO, device or socket is refused before any read, so no read blocks). Members are
+// inflated in pieces straight into their arrays; their arrays together may take at most
+// `memory_cap` bytes, which is checked from each .npy header before anything is allocated.
+// UsageError naming the file and member on a missing or non-regular file, bad zip structure, CRC
+// mismatch, bad .npy content, an array over the cap, or memory running out.
+std::map<std::string, NpyArray> ReadNpz(const std::string& path, uint64_t memory_cap = kDefaultNpzMemoryCap);
 
 }  // namespace harmodt::data
