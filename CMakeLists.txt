@@ -130,7 +130,11 @@ if(HARMODT_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   set_target_properties(harmodt_base PROPERTIES POSITION_INDEPENDENT_CODE ON)
   set(py_pkg ${CMAKE_BINARY_DIR}/python/harmodt)
-  configure_file(${PROJECT_SOURCE_DIR}/python/harmodt/__init__.py ${py_pkg}/__init__.py COPYONLY)
+  file(GLOB py_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/harmodt/*.py)
+  foreach(py_file ${py_sources})  # copied again at build time whenever one changes
+    get_filename_component(py_name ${py_file} NAME)
+    configure_file(${py_file} ${py_pkg}/${py_name} COPYONLY)
+  endforeach()
   pybind11_add_module(harmodt_python MODULE NO_EXTRAS ${PROJECT_SOURCE_DIR}/python/module.cc)  # no LTO
   set_target_properties(harmodt_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${py_pkg})
   target_compile_options(harmodt_python PRIVATE ${HARMODT_WARNINGS})
@@ -150,6 +154,12 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set_target_properties(harmodt_base PROPERTIES EXPORT_NAME base)
 set_target_properties(harmodt_infer PROPERTIES EXPORT_NAME infer)
+  # Installed into the interpreter's site directory under the prefix (Debian's dist-packages), so
+  # that PYTHONPATH never points into a build tree: PREFIX/lib/python3/dist-packages/harmodt.
+  set(HARMODT_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+      "where `cmake --install` puts the Python package, relative to the prefix")
+  install(FILES ${py_sources} DESTINATION ${HARMODT_PYTHON_INSTALL_DIR}/harmodt)
+  install(TARGETS harmodt_python harmodt_python_nn LIBRARY DESTINATION ${HARMODT_PYTHON_INSTALL_DIR}/harmodt)
 set_target_properties(harmodt_nn PROPERTIES EXPORT_NAME nn)
 install(TARGETS harmodt_base harmodt_infer harmodt_nn EXPORT harmodtTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

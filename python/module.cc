@@ -1,7 +1,8 @@
 // harmodt._core, the LibTorch-free part of the Python package `harmodt` (pybind11; the package is
-// python/harmodt/__init__.py): environments with the Gymnasium API (Env, VectorEnv, make), the
-// family registry, datasets to and from numpy, and exported policies (harmodt_infer). It links
-// harmodt_base and harmodt_infer only; harmodt._nn holds the LibTorch part. Docs: docs/python.md.
+// python/harmodt/__init__.py): environment instances (RawEnv, RawVectorEnv, which python/harmodt/envs.py
+// gives the Gymnasium API), the family registry, datasets to and from numpy, and exported policies
+// (harmodt_infer). It links harmodt_base and harmodt_infer only; harmodt._nn holds the LibTorch part. Docs:
+// docs/python.md.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -49,10 +50,19 @@ FloatArray Copy(const float* p, std::vector<py::ssize_t> shape) {
   return a;
 }
 
-// "mt50/drawer-open", or a family and a task given apart: the family and the task index.
+// "mt50/drawer-open", "cheetah-vel/vel-03", or a family and a task given apart: the family and the
+// task index. UsageError naming the argument.
 std::pair<const envs::Family*, int> Resolve(const std::string& id, const std::optional<std::string>& task) {
-  const envs::Family* f = &envs::FindFamily(id);  // UsageError listing the families
-  if (task) return {f, f->TaskIndex(*task)};
+  const envs::Family* f = envs::TryFindFamily(id);
+  std::optional<std::string> t = task;
+  if (f == nullptr && id.find('/') != std::string::npos) {  // family/task
+    f = &envs::FindFamily(id.substr(0, id.find('/')));
+    const std::string named = id.substr(id.find('/') + 1);
+    HARMODT_REQUIRE(!task || *task == named, "env='{}' names task '{}', but task='{}'", id, named, *task);
+    t = named;
+  }
+  if (f == nullptr) f = &envs::FindFamily(id);  // UsageError listing the families
+  if (t) return {f, f->TaskIndex(*t)};
   HARMODT_REQUIRE(f->tasks.size() == 1, "environment '{}' has {} tasks: pass task=NAME (e.g. task='{}')", id,
                   f->tasks.size(), f->tasks.front().name);
   return {f, 0};
@@ -66,13 +76,18 @@ py::dict InfoOf(const envs::StepInfo& info) {
   return d;
 }
 
-// One environment, Gymnasium style. reset(seed) starts an episode from that seed; reset() with no
-// seed takes the next seed of the stream started by make(seed=...), so a seeded make gives the same
-// episodes every time.
-class PyEnv {
+std::string ShapeText(const FloatArray& a) {
+  std::string s;
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
+  return "(" + s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// One environment instance, seeded per episode by the caller: harmodt.Env (python/harmodt/envs.py)
+// adds the Gymnasium API (spaces, np_random, seeding, render_mode) on top.
+class RawEnv {
  public:
-  PyEnv(const std::string& id, std::optional<std::string> task, uint64_t seed, int width, int height)
-      : seed_(seed), width_(width), height_(height) {
+  RawEnv(const std::string& id, std::optional<std::string> task, int width, int height)
+      : width_(width), height_(height) {
     auto [f, t] = Resolve(id, task);
     family_ = f, task_ = t;
     env_ = f->make(t);
@@ -80,24 +95,20 @@ class PyEnv {
     act_space_ = SpaceOf(env_->ActionSpace());
   }
 
-  py::tuple Reset(std::optional<uint64_t> seed) {
-    const uint64_t s = seed ? *seed : core::DeriveSeed(seed_, core::kTagEnv, episode_);
-    ++episode_;
+  FloatArray Reset(uint64_t seed) {
     std::vector<float> o;
     {
       py::gil_scoped_release nogil;
-      o = env_->Reset(s);
+      o = env_->Reset(seed);
     }
     started_ = true;
-    py::dict info;
-    info["seed"] = s;
-    return py::make_tuple(Copy(o.data(), {static_cast<py::ssize_t>(o.size())}), info);
+    return Copy(o.data(), {static_cast<py::ssize_t>(o.size())});
   }
 
   py::tuple Step(const FloatArray& action) {
     HARMODT_REQUIRE(started_, "step() before reset()");
     HARMODT_REQUIRE(action.ndim() == 1 && action.shape(0) == act_space_.shape[0],
-                    "action: expected shape ({},), got {} dims", act_space_.shape[0], action.ndim());
+                    "action: expected shape ({},), got shape {}", act_space_.shape[0], ShapeText(action));
     std::vector<float> a(action.data(), action.data() + action.size());
     envs::StepResult r;
     {
@@ -110,8 +121,7 @@ class PyEnv {
 
   // The current state as an RGB image [height, width, 3] (MuJoCo environments).
   py::array_t<uint8_t> Render() {
-    auto* mj = dynamic_cast<envs::mujoco::MjEnv*>(env_.get());
-    HARMODT_REQUIRE(mj != nullptr, "'{}' is not a MuJoCo environment and cannot be rendered", family_->name);
+    auto* mj = MuJoCo();
     if (!renderer_) {
       envs::render::RenderConfig rc;
       rc.width = width_, rc.height = height_;
@@ -127,6 +137,8 @@ class PyEnv {
     return img;
   }
 
+  void Close() { renderer_.reset(); }  // frees the GL context; the environment stays usable
+  double control_dt() { return MuJoCo()->control_dt(); }
   const Space& observation_space() const { return obs_space_; }
   const Space& action_space() const { return act_space_; }
   std::string task() const { return family_->tasks[task_].name; }
@@ -134,89 +146,83 @@ class PyEnv {
   int max_episode_steps() const { return env_->MaxEpisodeSteps(); }
 
  private:
+  envs::mujoco::MjEnv* MuJoCo() {
+    auto* mj = dynamic_cast<envs::mujoco::MjEnv*>(env_.get());
+    HARMODT_REQUIRE(mj != nullptr, "'{}' is not a MuJoCo environment and cannot be rendered", family_->name);
+    return mj;
+  }
+
   const envs::Family* family_ = nullptr;
   int task_ = 0;
   std::unique_ptr<envs::Env> env_;
   std::unique_ptr<envs::render::Renderer> renderer_;
   Space obs_space_, act_space_;
-  uint64_t seed_ = 0, episode_ = 0;
   int width_, height_;
   bool started_ = false;
 };
 
-// N instances stepped together on a thread pool (envs::VectorEnv), with numpy batches: step()
-// copies the actions in and the observations out once. Finished instances reset themselves
-// (auto reset); the observation returned for them is the new episode's first one, and
-// infos["final_observation"] holds the last one, as in Gymnasium's vector API.
-class PyVectorEnv {
+// N instances stepped together on a thread pool (envs::VectorEnv, no auto reset), with numpy
+// batches: step() copies the actions in and the observations out once. harmodt.VectorEnv
+// (python/harmodt/envs.py) adds the seeding and Gymnasium's autoreset modes on top.
+class RawVectorEnv {
  public:
-  PyVectorEnv(const std::string& id, std::vector<std::string> tasks, int num_envs, uint64_t seed, int threads)
-      : seed_(seed) {
+  RawVectorEnv(const std::string& id, std::vector<std::string> tasks, int threads) {
+    HARMODT_REQUIRE(!tasks.empty(), "VectorEnv: no tasks");
     const envs::Family* f = &envs::FindFamily(id);
     std::vector<int> ids;
-    if (tasks.empty())
-      ids.assign(num_envs > 0 ? num_envs : 1, 0);
-    else
-      for (const auto& t : tasks) ids.push_back(f->TaskIndex(t));
-    HARMODT_REQUIRE(!tasks.empty() || f->tasks.size() == 1,
-                    "environment '{}' has {} tasks: pass tasks=[...] (one entry per instance)", id,
-                    f->tasks.size());
+    for (const auto& t : tasks) ids.push_back(f->TaskIndex(t));
     envs::VectorEnvConfig vc;
     vc.num_threads = std::max(1, threads);
-    vc.auto_reset = true;
+    vc.auto_reset = false;
     venv_ = envs::VectorEnv::Make(*f, ids, vc);
     N_ = venv_->size(), S_ = venv_->obs_dim(), A_ = venv_->act_dim();
-    obs_space_ = SpaceOf(venv_->env(0).ObservationSpace());
-    act_space_ = SpaceOf(venv_->env(0).ActionSpace());
   }
 
-  py::tuple Reset(std::optional<uint64_t> seed) {
-    const uint64_t base = seed ? *seed : core::DeriveSeed(seed_, core::kTagEnv, resets_);
-    ++resets_;
-    std::vector<uint64_t> seeds(N_);
-    for (int i = 0; i < N_; ++i) seeds[i] = core::DeriveSeed(base, core::kTagEnv, 1000000 + i);
+  FloatArray ResetAll(const std::vector<uint64_t>& seeds) {
+    HARMODT_REQUIRE(static_cast<int>(seeds.size()) == N_, "VectorEnv: {} seeds for {} instances",
+                    seeds.size(), N_);
     {
       py::gil_scoped_release nogil;
       venv_->Reset(seeds);
     }
     started_ = true;
-    py::dict info;
-    info["seeds"] = seeds;
-    return py::make_tuple(Copy(venv_->observations(), {N_, S_}), info);
+    return Copy(venv_->observations(), {N_, S_});
   }
 
+  FloatArray ResetOne(int i, uint64_t seed) {
+    HARMODT_REQUIRE(i >= 0 && i < N_, "VectorEnv: no instance {}", i);
+    venv_->ResetOne(i, seed);
+    return Copy(venv_->observations() + size_t(i) * S_, {S_});
+  }
+
+  // Steps the instances inside an episode (finished ones get reward 0, no flags and info None).
   py::tuple Step(const FloatArray& actions) {
     HARMODT_REQUIRE(started_, "step() before reset()");
     HARMODT_REQUIRE(actions.ndim() == 2 && actions.shape(0) == N_ && actions.shape(1) == A_,
-                    "actions: expected shape ({}, {})", N_, A_);
+                    "actions: expected shape ({}, {}), got shape {}", N_, A_, ShapeText(actions));
     std::copy_n(actions.data(), size_t(N_) * A_, venv_->actions());
+    const std::vector<uint8_t> was_active = venv_->active();
     {
       py::gil_scoped_release nogil;
       venv_->Step();
     }
     py::array_t<double> rew(N_);
-    py::array_t<bool> term(N_), trunc(N_), succ(N_);
+    py::array_t<bool> term(N_), trunc(N_);
+    py::list infos;
     for (int i = 0; i < N_; ++i) {
       rew.mutable_at(i) = venv_->rewards()[i];
       term.mutable_at(i) = venv_->terminated()[i] != 0;
       trunc.mutable_at(i) = venv_->truncated()[i] != 0;
-      succ.mutable_at(i) = venv_->info(i).success;
+      infos.append(was_active[i] ? py::object(InfoOf(venv_->info(i))) : py::object(py::none()));
     }
-    py::dict infos;
-    infos["success"] = succ;
-    infos["final_observation"] = Copy(venv_->final_observations(), {N_, S_});
     return py::make_tuple(Copy(venv_->observations(), {N_, S_}), rew, term, trunc, infos);
   }
 
   int num_envs() const { return N_; }
-  const Space& observation_space() const { return obs_space_; }
-  const Space& action_space() const { return act_space_; }
 
  private:
   std::unique_ptr<envs::VectorEnv> venv_;
-  Space obs_space_, act_space_;
   int N_ = 0, S_ = 0, A_ = 0;
-  uint64_t seed_ = 0, resets_ = 0;
   bool started_ = false;
 };
 
@@ -421,45 +427,33 @@ PYBIND11_MODULE(_core, m) {
         py::arg("episode"),
         "the env seed the evaluator gives episode `episode` of family task `task_index` under seed `seed`");
 
-  py::class_<Space>(m, "Box", "a flat box of float32 values, as gymnasium.spaces.Box")
+  py::class_<Space>(m, "RawBox", "a flat box of float32 values: shape, low, high")
       .def_property_readonly("shape", [](const Space& s) { return py::tuple(py::cast(s.shape)); })
       .def_readonly("low", &Space::low)
-      .def_readonly("high", &Space::high)
-      .def_property_readonly("dtype", [](const Space&) { return py::dtype::of<float>(); })
-      .def("__repr__", [](const Space& s) { return fmt::format("Box(shape=({},), float32)", s.shape[0]); });
+      .def_readonly("high", &Space::high);
 
-  py::class_<PyEnv>(m, "Env", "one environment with the Gymnasium API")
-      .def("reset", &PyEnv::Reset, py::arg("seed") = py::none(),
-           "start an episode; returns (obs, info). Without a seed, the next seed of make()'s stream")
-      .def("step", &PyEnv::Step, py::arg("action"),
-           "returns (obs, reward, terminated, truncated, info); info['success'] is the task's success")
-      .def("render", &PyEnv::Render, "the current state as an RGB array [height, width, 3]")
-      .def_property_readonly("observation_space", &PyEnv::observation_space)
-      .def_property_readonly("action_space", &PyEnv::action_space)
-      .def_property_readonly("task", &PyEnv::task)
-      .def_property_readonly("family", &PyEnv::family)
-      .def_property_readonly("max_episode_steps", &PyEnv::max_episode_steps);
+  py::class_<RawEnv>(m, "RawEnv", "one environment instance; harmodt.Env adds the Gymnasium API")
+      .def(py::init<const std::string&, std::optional<std::string>, int, int>(), py::arg("env"),
+           py::arg("task") = py::none(), py::arg("width") = 480, py::arg("height") = 320)
+      .def("reset", &RawEnv::Reset, py::arg("seed"), "start an episode from `seed`; returns obs")
+      .def("step", &RawEnv::Step, py::arg("action"), "returns (obs, reward, terminated, truncated, info)")
+      .def("render", &RawEnv::Render, "the current state as an RGB array [height, width, 3]")
+      .def("close", &RawEnv::Close)
+      .def_property_readonly("control_dt", &RawEnv::control_dt)
+      .def_property_readonly("observation_space", &RawEnv::observation_space)
+      .def_property_readonly("action_space", &RawEnv::action_space)
+      .def_property_readonly("task", &RawEnv::task)
+      .def_property_readonly("family", &RawEnv::family)
+      .def_property_readonly("max_episode_steps", &RawEnv::max_episode_steps);
 
-  py::class_<PyVectorEnv>(m, "VectorEnv", "N environments stepped together with numpy batches")
-      .def(py::init<const std::string&, std::vector<std::string>, int, uint64_t, int>(), py::arg("env"),
-           py::arg("tasks") = std::vector<std::string>{}, py::arg("num_envs") = 1, py::arg("seed") = 0,
-           py::arg("threads") = 1,
-           "tasks: one task name per instance (or num_envs instances of a one-task environment)")
-      .def("reset", &PyVectorEnv::Reset, py::arg("seed") = py::none(), "returns (obs [N, S], info)")
-      .def("step", &PyVectorEnv::Step, py::arg("actions"),
-           "actions [N, A]; returns (obs, rewards, terminated, truncated, infos) with arrays of N")
-      .def_property_readonly("num_envs", &PyVectorEnv::num_envs)
-      .def_property_readonly("observation_space", &PyVectorEnv::observation_space)
-      .def_property_readonly("action_space", &PyVectorEnv::action_space);
+  py::class_<RawVectorEnv>(m, "RawVectorEnv", "N instances stepped together; harmodt.VectorEnv wraps it")
+      .def(py::init<const std::string&, std::vector<std::string>, int>(), py::arg("env"), py::arg("tasks"),
+           py::arg("threads") = 1)
+      .def("reset_all", &RawVectorEnv::ResetAll, py::arg("seeds"))
+      .def("reset_one", &RawVectorEnv::ResetOne, py::arg("index"), py::arg("seed"))
+      .def("step", &RawVectorEnv::Step, py::arg("actions"))
+      .def_property_readonly("num_envs", &RawVectorEnv::num_envs);
 
-  m.def(
-      "make",
-      [](const std::string& id, std::optional<std::string> task, uint64_t seed, int width, int height) {
-        return std::make_unique<PyEnv>(id, std::move(task), seed, width, height);
-      },
-      py::arg("env"), py::arg("task") = py::none(), py::arg("seed") = 0, py::arg("width") = 480,
-      py::arg("height") = 320,
-      "make('mt50/drawer-open', seed=0) or make('cheetah-vel', task='vel-03'); width/height: render()");
   m.def(
       "families",
       [] {

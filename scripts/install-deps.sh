@@ -11,6 +11,7 @@ PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libpng-dev gnuplot-nox ffmpeg
   python3-h5py python3-numpy python3-dev pybind11-dev python3-pybind11 python3-pytest
+  python3-cloudpickle python3-typing-extensions
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -1,13 +1,20 @@
 """harmodt from Python: HarmoDT environments, datasets, policies, training and evaluation.
 
-The LibTorch-free part (environments, datasets, exported policies) is harmodt._core; the part that
+Environments follow the Gymnasium 1.x API (harmodt.envs; `import harmodt.gym` registers them with
+Gymnasium). The LibTorch-free part (environments, datasets, exported policies) is harmodt._core; the part that
 needs LibTorch (run policies, train, evaluate) is harmodt._nn, imported on first use so that
 `import harmodt` stays light. docs/python.md has the whole API.
 """
 import os as _os
 
-from ._core import (Box, Env, ExportedPolicy, UsageError, VectorEnv, eval_episode_seed, families, family,
-                    make, read_dataset, write_dataset)
+# OpenMP's passive wait, as the CLI runs with (core/threads.h): libgomp reads it once, when it loads
+# (with these modules), and its default spinning threads made a run beside a busy process ~10x
+# slower. A policy set before the import is kept.
+_os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+from ._core import ExportedPolicy, UsageError, eval_episode_seed, families, family, read_dataset, write_dataset
+from .envs import Env, VectorEnv, make
+from .spaces import Box
 
 __all__ = ["Box", "Env", "ExportedPolicy", "Policy", "UsageError", "VectorEnv", "eval_episode_seed",
            "evaluate", "export", "families", "family", "make", "read_dataset", "train", "write_dataset"]
@@ -75,8 +82,9 @@ def export(run_dir, task, out, prompt_data=None, unseen_fraction=None, checkpoin
 
 
 def evaluate(run_dir, episodes=10, seeds=(0,), split="train", max_steps=0, threads=1, prompt_data=None,
-             unseen_fraction=None, checkpoint="final", write=False):
+             unseen_fraction=None, checkpoint="final", write=False, engine="auto"):
     """Evaluates a run online as `harmodt eval` does; returns the eval.json object as a dict (and
-    writes it to run_dir/eval.json when write=True)."""
+    writes it to run_dir/eval.json when write=True). engine= packed, libtorch or auto (packed where
+    the CPU has AVX-512), as `harmodt eval --engine`."""
     return _lib().evaluate(run_dir, episodes, list(seeds), split, max_steps, threads, prompt_data,
-                          unseen_fraction, checkpoint, write)
+                          unseen_fraction, checkpoint, write, engine)

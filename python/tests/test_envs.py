@@ -32,7 +32,7 @@ def test_reset_and_step_types_and_shapes():
     assert obs.shape == (39,) and isinstance(reward, float)
     assert isinstance(terminated, bool) and isinstance(truncated, bool)
     assert isinstance(info["success"], bool)
-    with pytest.raises(ValueError, match="action: expected shape"):
+    with pytest.raises(ValueError, match=r"action: expected shape \(4,\), got shape \(3,\)"):
         env.step(np.zeros(3, np.float32))
 
 
@@ -77,22 +77,72 @@ def test_nan_action_terminates_with_a_warning():
 
 
 def test_render_returns_rgb():
-    env = harmodt.make("mt50/reach", seed=0, width=64, height=48)
+    env = harmodt.make("mt50/reach", seed=0, width=64, height=48, render_mode="rgb_array")
+    assert env.metadata["render_modes"] == ["rgb_array"] and env.metadata["render_fps"] > 0
     env.reset()
     img = env.render()
     assert img.dtype == np.uint8 and img.shape == (48, 64, 3)
     assert img.std() > 0, "not a blank frame"
+    env.close()
+    env.close()  # closing twice is allowed
+    with pytest.raises(ValueError, match="closed"):
+        env.reset()
+    with pytest.raises(ValueError, match="render_mode='rgb_array'"):
+        harmodt.make("mt50/reach").render()
+
+
+def test_gymnasium_seeding_semantics():
+    env = harmodt.make("cheetah-vel", task="vel-03")
+    assert env.spec is None and env.unwrapped is env
+    a1, info = env.reset(seed=123)
+    assert info["seed"] == 123 and env.np_random_seed == 123
+    b1, _ = env.reset()
+    a2, _ = env.reset(seed=123)
+    b2, _ = env.reset()
+    np.testing.assert_array_equal(a1, a2)
+    np.testing.assert_array_equal(b1, b2)  # a plain reset() continues the generator reset(seed=) seeded
+    assert not np.array_equal(a1, b1)
+    env.reset(options={})
+    with pytest.raises(ValueError, match="options"):
+        env.reset(options={"task": "vel-04"})
+    with pytest.raises(ValueError, match="seed=-1"):
+        env.reset(seed=-1)
+
+
+def test_spaces_sample_contains_seed():
+    box = harmodt.make("mt10", task="reach").action_space
+    assert box.seed(5) == [5]
+    x = box.sample()
+    assert x.dtype == np.float32 and x.shape == (4,) and x in box and box.contains(x)
+    box.seed(5)
+    np.testing.assert_array_equal(box.sample(), x)
+    assert np.full(4, 2, np.float32) not in box and np.zeros(3, np.float32) not in box
+    obs_space = harmodt.make("cheetah-vel/vel-03").observation_space  # unbounded: normal samples
+    assert obs_space.sample() in obs_space and not obs_space.is_bounded()
+
+
+def test_family_task_forms_and_names():
+    np.testing.assert_array_equal(harmodt.make("cheetah-vel/vel-03").reset(seed=1)[0],
+                                  harmodt.make("cheetah-vel", task="vel-03").reset(seed=1)[0])
+    with pytest.raises(ValueError, match="no task 'vel-99'.*vel-03"):
+        harmodt.make("cheetah-vel/vel-99")
+    with pytest.raises(ValueError) as e:
+        harmodt.make("nope")
+    assert "mt10" in str(e.value) and "mt50/reach" not in str(e.value)
 
 
 def test_vector_env_rows_equal_single_envs():
     tasks = ["reach", "push", "reach"]
-    venv = harmodt.VectorEnv("mt10", tasks=tasks, seed=0, threads=2)
-    assert venv.num_envs == 3
+    venv = harmodt.VectorEnv("mt10", tasks=tasks, threads=2)
+    assert venv.num_envs == 3 and venv.single_observation_space.shape == (39,)
+    assert venv.observation_space.shape == (3, 39) and venv.action_space.shape == (3, 4)
+    assert venv.metadata["autoreset_mode"] == "next_step"
     obs, info = venv.reset(seed=11)
     assert obs.shape == (3, 39) and obs.dtype == np.float32
+    np.testing.assert_array_equal(info["seed"], [11, 12, 13])  # Gymnasium's seed + i
     singles = [harmodt.make("mt10", task=t) for t in tasks]
     for i, env in enumerate(singles):
-        np.testing.assert_array_equal(env.reset(seed=info["seeds"][i])[0], obs[i])
+        np.testing.assert_array_equal(env.reset(seed=11 + i)[0], obs[i])
     rng = np.random.default_rng(0)
     for _ in range(10):
         acts = rng.uniform(-1, 1, (3, 4)).astype(np.float32)
@@ -104,3 +154,18 @@ def test_vector_env_rows_equal_single_envs():
             assert r == rew[i]
     with pytest.raises(ValueError, match=r"actions: expected shape \(3, 4\)"):
         venv.step(np.zeros((2, 4), np.float32))
+
+
+def test_vector_env_next_step_autoreset():
+    venv = harmodt.VectorEnv("cheetah-vel/vel-03", num_envs=2)
+    single = harmodt.make("cheetah-vel/vel-03")
+    venv.reset(seed=4)
+    single.reset(seed=4)
+    for t in range(200):
+        obs, rew, term, trunc, _ = venv.step(np.zeros((2, 6), np.float32))
+        o, r, *_ = single.step(np.zeros(6, np.float32))
+    assert trunc.all() and not term.any()
+    np.testing.assert_array_equal(obs[0], o)  # the last observation of the episode, not a reset one
+    obs, rew, term, trunc, info = venv.step(np.full((2, 6), np.nan, np.float32))  # ignored: this step resets
+    assert (rew == 0).all() and not (term | trunc).any() and info["_seed"].all()
+    np.testing.assert_array_equal(obs[0], single.reset()[0])  # the generator reset(seed=4) seeded
