@@ -1,6 +1,7 @@
 // The set-up and main() shared by the Google Benchmark programs that train or update networks:
-// malloc and LibTorch configured as the CLI does (apps/harmodt/main.cc), and the OpenBLAS kernel set
-// in the printed context, so that a figure says which kernels it ran with.
+// OpenMP's passive wait, malloc and LibTorch configured as the CLI does (apps/harmodt/main.cc), and
+// the OpenBLAS kernel set and wait policy in the printed context, so that a figure says what it ran
+// with.
 #pragma once
 #include <benchmark/benchmark.h>
 
@@ -17,10 +18,17 @@ inline int BenchThreads(int fallback) {
   return t ? std::atoi(t) : fallback;
 }
 
+// Beside a busy process, libgomp's default (spinning) wait made a 2-thread masked training step
+// about 10x slower; the passive wait (core/threads.h) re-executes the program once, keeping a
+// policy the user set.
+inline void UsePassiveWait(char** argv) { core::UsePassiveOpenMpWait(argv); }
+
 inline int RunBenchmarks(int argc, char** argv, int threads) {
+  UsePassiveWait(argv);
   core::ConfigureMalloc();
   core::ConfigureTorch(threads);
   benchmark::AddCustomContext("blas_kernels", core::BlasCore());
+  benchmark::AddCustomContext("omp_wait_policy", core::OpenMpWaitPolicy());
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   return 0;

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <thread>
 
+#include "harmodt/core/threads.h"
 #include "harmodt/dist/group.h"
 #include "harmodt/dist/launch.h"
 
@@ -55,4 +56,9 @@ BENCHMARK(BM_AllReduceTwoRanks)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  harmodt::core::UsePassiveOpenMpWait(argv);  // core/threads.h: robust beside a busy process
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

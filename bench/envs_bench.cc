@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "harmodt/core/threads.h"
 #include "harmodt/envs/env.h"
 #include "harmodt/envs/mujoco/mj_env.h"
 #include "harmodt/envs/vector_env.h"
@@ -90,6 +91,7 @@ void BM_VectorEnv(benchmark::State& state, const Family* f) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  harmodt::core::UsePassiveOpenMpWait(argv);  // core/threads.h: robust beside a busy process
   for (const Family& f : harmodt::envs::Families()) {
     if (f.name.find('/') != std::string::npos) continue;  // single-task aliases (mt50/reach)
     auto probe = f.make(0);

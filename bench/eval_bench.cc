@@ -103,7 +103,8 @@ void Mt50Table(int steps, int threads) {
 
 }  // namespace
 
-int main() {
+int main(int, char** argv) {
+  core::UsePassiveOpenMpWait(argv);  // core/threads.h: robust beside a busy process
   const int threads = EnvInt("HARMODT_BENCH_THREADS", 2), steps = EnvInt("HARMODT_BENCH_STEPS", 60);
   core::ConfigureMalloc();  // as the CLI does (apps/harmodt/main.cc)
   core::ConfigureTorch(threads);

@@ -97,6 +97,7 @@ BENCHMARK_CAPTURE(BM_Act, infer_paper, "infer", "paper")->Arg(1)->Arg(32)->Unit(
 }  // namespace
 
 int main(int argc, char** argv) {
+  core::UsePassiveOpenMpWait(argv);  // core/threads.h: robust beside a busy process
   core::ConfigureMalloc();
   const char* t = std::getenv("OMP_NUM_THREADS");
   core::ConfigureTorch(t ? std::atoi(t) : 1);

@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "harmodt/core/threads.h"
 #include "harmodt/envs/env.h"
 #include "harmodt/envs/vector_env.h"
 
@@ -56,4 +57,9 @@ BENCHMARK(BM_SingleTaskStepInto);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  harmodt::core::UsePassiveOpenMpWait(argv);  // core/threads.h: robust beside a busy process
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "harmodt/core/threads.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/train/trainer.h"
 #include "train_setup.h"
@@ -52,6 +53,7 @@ double Seconds(const std::chrono::steady_clock::time_point& t0) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  harmodt::core::UsePassiveOpenMpWait(argv);  // core/threads.h: robust beside a busy process
   std::string device = "cpu", preset = "paper";
   int iters = 20, tasks = 50, updates = 2;
   for (int i = 1; i + 1 < argc; i += 2) {

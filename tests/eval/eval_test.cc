@@ -9,14 +9,17 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 
+#include "harmodt/core/stats.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/envs/env.h"
 #include "harmodt/eval/conditioning.h"
 #include "harmodt/eval/evaluator.h"
 #include "harmodt/eval/periodic.h"
 #include "harmodt/eval/results.h"
+#include "harmodt/infer/gemm.h"
 #include "harmodt/run/loader.h"
 #include "harmodt/train/trainer.h"
 #include "support/cli.h"
@@ -119,6 +122,25 @@ TEST(Eval, JsonSchemaAndHistory) {
   EXPECT_GT(j["timing"]["policy_steps"].get<int64_t>(), 0);
   // 3 tasks x 2 seeds x 2 episodes x 10 steps (random cheetah episodes never terminate early).
   EXPECT_EQ(r.policy_steps, 3 * 2 * 2 * 10);
+  EXPECT_EQ(j["timing"]["engine"], r.engine);
+  // Every episode's record, in evaluation order: task-major, then seed, then episode; each task's
+  // return_mean is the mean of its records' returns.
+  ASSERT_EQ(j["episodes"].size(), 12u);
+  std::map<std::string, std::vector<double>> rets;
+  for (size_t i = 0; i < 12; ++i) {
+    const nlohmann::json& e = j["episodes"][i];
+    EXPECT_EQ(e["task"], j["tasks"][i / 4]["name"]) << i;
+    EXPECT_EQ(e["seed"], (i / 2) % 2) << i;
+    EXPECT_EQ(e["episode"], i % 2) << i;
+    EXPECT_EQ(e["env_seed"], r.episodes[i].env_seed) << i;
+    EXPECT_EQ(e["length"], 10) << i;
+    EXPECT_EQ(e["success"], false) << i;  // cheetah-vel has no success
+    EXPECT_EQ(e["return"].get<double>(), r.episodes[i].ret) << i;
+    rets[e["task"]].push_back(e["return"].get<double>());
+  }
+  for (const auto& t : j["tasks"])
+    EXPECT_NEAR(t["return_mean"].get<double>(), core::Mean(rets[t["name"]]), 1e-9) << t["name"];
+  EXPECT_NE(j["episodes"][0]["return"], j["episodes"][1]["return"]);
 
   EvalResult lo = r, hi = r;
   lo.step = 4;
@@ -164,8 +186,17 @@ TEST(Eval, CommandWritesEvalJson) {
   EXPECT_EQ(j["seeds"], nlohmann::json({3, 4}));
   EXPECT_EQ(j["tasks"].size(), 3u);
   EXPECT_EQ(j["quality"], "random");
+  EXPECT_EQ(j["episodes"].size(), 6u);  // 3 tasks x 2 seeds x 1 episode
   const std::string bad = std::string(bin) + " eval " + dir + " --split nope > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
+  auto r =
+      harmodt::testing::RunCli("eval " + dir + " --episodes 1 --max-steps 3 --engine libtorch --threads 1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("libtorch engine"), std::string::npos) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir + "/eval.json"))["timing"]["engine"], "libtorch");
+  r = harmodt::testing::RunCli("eval " + dir + " --engine fast");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("(eval.engine) 'fast'"), std::string::npos) << r.out;
 }
 
 // --config and --set set the eval group and masks.unseen_threshold; a flag given on the command
@@ -241,6 +272,67 @@ TEST(Eval, EpisodesShardedOverTwoRanksEqualOneProcess) {
       EXPECT_EQ(r.policy_steps, one.policy_steps) << m;
       EXPECT_GT(r.forwards, one.forwards) << m;  // the shares ran apart: each rank its own waves
     }
+  }
+}
+
+// The packed engine (harmodt_infer's forward on the packed weights of each mask group) against the
+// LibTorch reference: the actions within 1e-5 over 20-step episodes of every task (trained and
+// unseen: own, voted and no mask, MTDT ids), the returns to the same rounding as two batchings
+// (EpisodesShardedOverTwoRanksEqualOneProcess), and the same forwards (the same segments).
+TEST(Eval, PackedEngineMatchesLibTorch) {
+  for (const char* m : {"harmodt-f", "prompt-dt", "mtdt"}) {
+    run::Snapshot v = F().runs[m]->Snapshot();
+    EvalOptions o = Quick(3);
+    o.max_steps = 20;
+    o.split = "all";
+    o.seeds = {0, 1};
+    o.engine = "libtorch";
+    const EvalResult ref = Evaluate(v, F().prompt_data, o);
+    o.engine = "packed";
+    const EvalResult packed = Evaluate(v, F().prompt_data, o);
+    EXPECT_EQ(ref.engine, "libtorch");
+    EXPECT_EQ(packed.engine, "packed");
+    ASSERT_EQ(packed.episodes.size(), size_t(8 * 3 * 2)) << m;  // 3 trained + 5 unseen tasks
+    const double d = MaxActionDiff(ref, packed);
+    EXPECT_LE(d, 1e-5) << m;
+    EXPECT_GT(d, 0.0) << m << ": two engines that round alike would not test the packed one";
+    for (size_t i = 0; i < ref.episodes.size(); ++i) {
+      EXPECT_NEAR(packed.episodes[i].ret, ref.episodes[i].ret, 1e-4 * (1 + std::fabs(ref.episodes[i].ret)))
+          << m << " episode " << i;
+      EXPECT_EQ(packed.episodes[i].length, ref.episodes[i].length) << m;
+    }
+    EXPECT_EQ(packed.forwards, ref.forwards) << m;
+    std::printf("%s: max |a_packed - a_libtorch| = %.3g over %zu episodes of 20 steps\n", m, d,
+                ref.episodes.size());
+  }
+}
+
+// eval.engine: auto means packed exactly where harmodt_infer's AVX-512 kernel runs and the prompt is
+// cached; packed without the prompt cache and unknown names are refused, naming the key.
+TEST(Eval, EngineSetting) {
+  EvalOptions o;
+  masks::MaskConfig mc;
+  const std::string fast = infer::AutoGemmKernel() == infer::GemmKernel::kAvx512 ? "packed" : "libtorch";
+  EXPECT_EQ(o.ResolvedEngine(), fast);
+  o.prompt_cache = false;
+  EXPECT_EQ(o.ResolvedEngine(), "libtorch");
+  ApplyEvalOverrides({"eval.engine=packed"}, o, mc);
+  EXPECT_EQ(o.engine, "packed");
+  try {
+    o.Validate();
+    ADD_FAILURE() << "packed without the prompt cache was accepted";
+  } catch (const core::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("eval.prompt_cache"), std::string::npos) << e.what();
+  }
+  o.prompt_cache = true;
+  o.Validate();
+  EXPECT_EQ(o.ResolvedEngine(), "packed");
+  o.engine = "fast";
+  try {
+    o.Validate();
+    ADD_FAILURE() << "engine 'fast' was accepted";
+  } catch (const core::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("(eval.engine) 'fast'"), std::string::npos) << e.what();
   }
 }
 

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "harmodt/core/rng.h"
 #include "harmodt/data/hdf5_io.h"
@@ -206,6 +207,7 @@ TEST(Policy, EqualsTheEvaluator) {
     run::LoadedRun& run = *F().runs[m];
     eval::EvalOptions o;
     o.episodes = 2, o.max_steps = 30, o.threads = 1, o.record_actions = true, o.wave_tasks = 1;
+    o.engine = "libtorch";  // eval::Policy's own forward
     const eval::EvalResult r = eval::Evaluate(run.Snapshot(), F().prompt_data, o);
     run::Snapshot v = run.Snapshot();
     eval::Policy p(v, F().prompt_data, run.task_names()[1], 2);
@@ -249,6 +251,56 @@ TEST(Infer, MatchesTheLibTorchPolicy) {
     std::printf("%s %s: max |a_infer - a_torch| = %.3g over %d steps\n", c.method.c_str(), c.task.c_str(), d,
                 rec.rows * rec.steps);
   }
+}
+
+// One Model with rows of several tasks (the evaluator's packed engine) acts as each task's own
+// policy file: row i of the shared policy gives the actions of task i's Policy, over 14 steps of
+// random observations and rewards (the K = 5 window slides). Dense runs, whose tasks share the
+// body: Prompt-DT (per-task prompts) and MTDT (per-task embedding rows). Each row's products run
+// in a fixed order whatever the batch with the avx512 kernel, so there the actions are identical.
+TEST(Infer, RowsOfSeveralTasksActAsTheirOwnPolicies) {
+  const double tol = AutoGemmKernel() == GemmKernel::kAvx512 ? 0.0 : 1e-5;
+  for (const char* m : {"prompt-dt", "mtdt"}) {
+    run::Snapshot v = F().runs[m]->Snapshot();
+    const std::vector<std::string> tasks = {"vel-03", "vel-00", "vel-02" /* unseen */, "vel-03"};
+    auto model = std::make_shared<const Model>(eval::ExportModel(v, {}));
+    std::vector<std::shared_ptr<const Conditioning>> rows;
+    std::vector<Policy> own;
+    for (const std::string& t : tasks) {
+      PolicyFile file = eval::ExportPolicy(v, F().prompt_data, t, "test");
+      rows.push_back(std::make_shared<const Conditioning>(file, *model));
+      own.emplace_back(std::move(file), 1);
+    }
+    Policy mixed(model, rows);
+    ASSERT_EQ(mixed.batch(), 4);
+    EXPECT_THROW(mixed.Reset(2), Error);  // rows of several tasks keep their count
+    const int S = mixed.obs_dim(), A = mixed.act_dim(), B = mixed.batch();
+    std::mt19937 rng(7);
+    std::normal_distribution<float> n(0, 1);
+    std::vector<float> obs(size_t(B) * S), act(size_t(B) * A), one(A);
+    std::vector<double> rew(B);
+    double d = 0, spread = 0;
+    for (int t = 0; t < 14; ++t) {
+      for (float& x : obs) x = n(rng);
+      for (double& r : rew) r = n(rng);
+      mixed.Act(obs.data(), t ? rew.data() : nullptr, act.data());
+      for (int b = 0; b < B; ++b) {
+        own[b].Act(&obs[size_t(b) * S], t ? &rew[b] : nullptr, one.data());
+        for (int k = 0; k < A; ++k) d = std::max(d, double(std::fabs(one[k] - act[size_t(b) * A + k])));
+      }
+      for (int k = 0; k < A; ++k) spread = std::max(spread, double(std::fabs(act[k] - act[A + k])));
+    }
+    EXPECT_LE(d, tol) << m;
+    EXPECT_GT(spread, 1e-4) << m << ": the tasks' conditionings must differ for the check to mean something";
+  }
+}
+
+// A conditioning must fit its model: another run's task (a prompt of another shape) is an Error.
+TEST(Infer, ConditioningOfAnotherModelShapeIsAnError) {
+  run::Snapshot pd = F().runs["prompt-dt"]->Snapshot(), mt = F().runs["mtdt"]->Snapshot();
+  const Model model(eval::ExportModel(pd, {}));
+  const PolicyFile other = eval::ExportPolicy(mt, F().prompt_data, "vel-00", "test");
+  EXPECT_THROW(Conditioning(other, model), Error);
 }
 
 // Whole zero rows and columns of the block matrices are dropped from the file, and the actions stay

@@ -23,6 +23,8 @@
 #include "harmodt/dist/group.h"
 #include "harmodt/envs/vector_env.h"
 #include "harmodt/eval/conditioning.h"
+#include "harmodt/eval/export.h"
+#include "harmodt/infer/policy.h"
 
 namespace harmodt::eval {
 namespace {
@@ -42,12 +44,19 @@ torch::Tensor FromVec(std::vector<int64_t>& x, std::vector<int64_t> shape) {
   return torch::from_blob(x.data(), shape, torch::kLong);
 }
 
+// A mask group's weights: theta * M_g for LibTorch (empty: theta) and, for the packed engine, the
+// same body packed (ExportModel, infer::Model).
+struct GroupBody {
+  std::vector<torch::Tensor> body;
+  std::shared_ptr<const infer::Model> packed;
+};
+
 // Runs a set of rows to the end of their episodes together.
 class Wave {
  public:
   Wave(const run::Snapshot& v, const envs::Family& f, const std::vector<Job>& jobs,
        const std::vector<Row>& rows, const EvalOptions& opt, double target,
-       std::map<int, std::vector<torch::Tensor>>& bodies)
+       const std::map<int, GroupBody>& bodies)
       : v_(v),
         jobs_(jobs),
         rows_(rows),
@@ -56,7 +65,8 @@ class Wave {
         S_(f.obs_dim),
         A_(f.act_dim),
         K_(v.cfg.model.context),
-        P_(v.cfg.model.prompt_length) {
+        P_(v.cfg.model.prompt_length),
+        target_(target) {
     H_ = opt.max_steps > 0 ? opt.max_steps : f.eval.horizon;
     std::vector<int> tasks;
     std::vector<uint64_t> seeds;
@@ -98,6 +108,7 @@ class Wave {
     const std::vector<torch::Tensor>* body = nullptr;  // theta * M_g, or null for theta
     model::TensorBatch prompt;                         // [count, P, .]
     model::KVCache cache;
+    std::unique_ptr<infer::Policy> packed;  // the packed engine's rows (then prompt and cache are unused)
   };
 
   void Normalise(int i, int t) {
@@ -112,18 +123,43 @@ class Wave {
   // on the thread count, so neither do the results.
   static constexpr int kSegmentRows = 50;
 
-  void MakeSegments(std::map<int, std::vector<torch::Tensor>>& bodies) {
+  void MakeSegments(const std::map<int, GroupBody>& bodies) {
     for (int i = 0; i < R_;) {
       const int g = jobs_[rows_[i].job].group;
       int e = i;
       while (e < R_ && e - i < kSegmentRows && jobs_[rows_[e].job].group == g) ++e;
+      const GroupBody& gb = bodies.at(g);
       Segment s;
-      s.start = i, s.count = e - i, s.body = bodies.at(g).empty() ? nullptr : &bodies.at(g);  // null: theta
-      if (P_ > 0) s.prompt = PromptTensors(i, e);
-      if (opt_.prompt_cache && P_ > 0) s.cache = v_.model->EncodePrompt(s.prompt, s.body);
+      s.start = i, s.count = e - i, s.body = gb.body.empty() ? nullptr : &gb.body;  // null: theta
+      if (gb.packed) {
+        s.packed = PackedRows(gb, i, e);
+      } else {
+        if (P_ > 0) s.prompt = PromptTensors(i, e);
+        if (opt_.prompt_cache && P_ > 0) s.cache = v_.model->EncodePrompt(s.prompt, s.body);
+      }
       segs_.push_back(std::move(s));
       i = e;
     }
+  }
+
+  // The packed engine's policy for rows [b, e) of one mask group: the group's packed model, and
+  // each row's task conditioning (prompt keys and values, statistics, MTDT row) made once per task.
+  std::unique_ptr<infer::Policy> PackedRows(const GroupBody& gb, int b, int e) {
+    std::vector<std::shared_ptr<const infer::Conditioning>> rows;
+    for (int i = b; i < e; ++i) {
+      std::shared_ptr<const infer::Conditioning>& c = conditioning_[rows_[i].job];
+      if (!c) {
+        Job job = jobs_[rows_[i].job];  // a copy: the exporter wraps its prompt vectors
+        infer::PolicyFile task = ExportHeader(v_);
+        ExportTask(v_, job, gb.body, &task);
+        c = std::make_shared<const infer::Conditioning>(task, *gb.packed);
+      }
+      rows.push_back(c);
+    }
+    auto p = std::make_unique<infer::Policy>(gb.packed, std::move(rows));
+    p->set_target_return(target_);
+    p->Reset();
+    return p;
   }
 
   model::TensorBatch PromptTensors(int b, int e) {
@@ -182,6 +218,7 @@ class Wave {
   // small op across threads (measured in docs/eval.md, "Speed"), and a segment's result does not
   // depend on the thread count. A single segment uses the intra-op threads instead.
   int Decide(int t) {
+    if (segs_.front().packed) return DecidePacked(t);
     const int L = BuildContext(t);
     auto st = FromVec(states_, {R_, L, S_}), ac = FromVec(actions_, {R_, L, A_});
     auto rt = FromVec(rtg_, {R_, L, 1}), mk = FromVec(mask_, {R_, L});
@@ -217,6 +254,30 @@ class Wave {
     return n;
   }
 
+  // Decide on the packed engine: each segment's policy keeps its own window of the rows' raw
+  // observations and rewards (the previous step's; none before the first).
+  int DecidePacked(int t) {
+    const auto act = [&](Segment& s) {
+      const double* rew = t == 0 ? nullptr : env_->rewards().data() + s.start;
+      s.packed->Act(env_->observations() + size_t(s.start) * S_, rew, env_->actions() + size_t(s.start) * A_);
+    };
+    const int n = static_cast<int>(segs_.size()), workers = std::min(opt_.threads, n);
+    std::exception_ptr error;
+#pragma omp parallel for num_threads(std::max(workers, 1)) schedule(dynamic, 1) if (workers > 1)
+    for (int k = 0; k < n; ++k) {
+      try {
+        act(segs_[k]);
+      } catch (...) {
+#pragma omp critical(harmodt_eval_error)
+        if (!error) error = std::current_exception();
+      }
+    }
+    if (error) std::rethrow_exception(error);
+    for (int i = 0; i < R_; ++i)
+      std::copy_n(env_->actions() + size_t(i) * A_, A_, &a_hist_[(size_t(i) * (H_ + 1) + t) * A_]);
+    return n;
+  }
+
   void Record(int t, std::vector<uint8_t>& live) {
     for (int i = 0; i < R_; ++i) {
       if (!live[i]) continue;
@@ -241,9 +302,11 @@ class Wave {
   const std::vector<Row>& rows_;
   const EvalOptions& opt_;
   int R_, S_, A_, K_, P_, H_ = 0;
+  double target_;
   std::unique_ptr<envs::VectorEnv> env_;
   std::vector<Segment> segs_;
-  const model::KVCache no_prompt_{};  // MTDT: no prompt tokens
+  std::map<int, std::shared_ptr<const infer::Conditioning>> conditioning_;  // per job (packed engine)
+  const model::KVCache no_prompt_{};                                        // MTDT: no prompt tokens
   std::vector<EpisodeResult> res_;
   std::vector<float> s_hist_, a_hist_, rtg_hist_;     // [R, H+1, S] [R, H+1, A] [R, H+1]
   std::vector<float> states_, actions_, rtg_, mask_;  // [R, L, S] [R, L, A] [R, L] [R, L]
@@ -301,6 +364,17 @@ void EvalOptions::Validate() const {
   HARMODT_REQUIRE(!seeds.empty(), "--seeds: give at least one seed");
   HARMODT_REQUIRE(max_steps >= 0, "--max-steps must be >= 0");
   HARMODT_REQUIRE(wave_tasks >= 1, "--wave-tasks must be >= 1");
+  HARMODT_REQUIRE(engine == "auto" || engine == "packed" || engine == "libtorch",
+                  "--engine (eval.engine) '{}': expected packed, libtorch or auto", engine);
+  HARMODT_REQUIRE(engine != "packed" || (prompt_cache && !pad_context),
+                  "--engine (eval.engine) packed caches the prompt: it needs eval.prompt_cache=true "
+                  "and eval.pad_context=false (or the libtorch engine)");
+}
+
+std::string EvalOptions::ResolvedEngine() const {
+  if (engine != "auto") return engine;
+  const bool fast = infer::AutoGemmKernel() == infer::GemmKernel::kAvx512;
+  return fast && prompt_cache && !pad_context ? "packed" : "libtorch";
 }
 
 void ApplyEvalFile(const std::string& path, const std::string& flag, EvalOptions& opt,
@@ -374,6 +448,8 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   r.quality = prompt_data.quality;
   r.metric = f.eval.has_success ? "success" : "return";
   r.episodes_per_seed = opt.episodes, r.seeds = opt.seeds;
+  r.engine = opt.ResolvedEngine();
+  const bool packed = r.engine == "packed";
   for (const Job& j : jobs) {
     TaskResult t;
     t.name = j.name, t.family_index = j.family_index, t.split = j.split, t.conditioning = j.conditioning;
@@ -388,7 +464,10 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   // The body of mask group g: theta * M_g (trained task g), theta * M_vote (g = -1) or theta.
   auto body_of = [&](int g) {
     const uint64_t* row = !v.method.masked ? nullptr : g >= 0 ? v.masks->row(g) : voted.data();
-    return v.set ? v.set->Masked(row) : std::vector<torch::Tensor>{};
+    GroupBody b;
+    if (v.set) b.body = v.set->Masked(row);
+    if (packed) b.packed = std::make_shared<const infer::Model>(ExportModel(v, b.body));
+    return b;
   };
 
   std::vector<Row> all_rows;
@@ -407,17 +486,24 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   std::optional<core::Progress> bar;  // in env-step budget (rows x horizon), so the ETA holds
   if (opt.progress && (!sharded || opt.group->root()))
     bar.emplace("eval " + v.method.name, static_cast<int64_t>(last - first) * horizon);
-  std::map<int, std::vector<torch::Tensor>> bodies;  // per mask group of the current wave
+  std::map<int, GroupBody> bodies;  // per mask group of the current wave
   // Waves: `wave_tasks` tasks at a time (batched) or a single episode (one at a time).
   for (size_t b = first; b < last;) {
     size_t e = b + 1;
     if (opt.batched)
       while (e < last && all_rows[e].job < all_rows[b].job + opt.wave_tasks) ++e;
     std::vector<Row> rows(all_rows.begin() + b, all_rows.begin() + e);
-    // Bodies of this wave's groups only (theta * M_i is made once per wave, never per step).
-    for (auto it = bodies.begin(); it != bodies.end();) it = it->first < 0 ? std::next(it) : bodies.erase(it);
-    for (const Row& row : rows)
-      if (!bodies.count(jobs[row.job].group)) bodies[jobs[row.job].group] = body_of(jobs[row.job].group);
+    // Bodies of this wave's groups only, each made (and packed) once per evaluation: a trained
+    // task's group leaves for good when a wave lacks it; the voted mask (-1) stays.
+    std::map<int, GroupBody> kept;
+    if (bodies.count(-1)) kept[-1] = std::move(bodies[-1]);
+    for (const Row& row : rows) {
+      const int g = jobs[row.job].group;
+      if (kept.count(g)) continue;
+      auto it = bodies.find(g);
+      kept[g] = it != bodies.end() ? std::move(it->second) : body_of(g);
+    }
+    bodies = std::move(kept);
     const int64_t before = static_cast<int64_t>(b - first) * horizon, n = static_cast<int64_t>(rows.size());
     const auto on_step = [&](int t) {
       bar->Update(before + n * (t + 1),

@@ -7,6 +7,12 @@
 // is one batched forward per mask group (one group per task for masked methods, one shared group
 // for all voted-mask tasks, a single group for unmasked methods), each reusing the prompt K/V
 // computed once per episode (PromptDTImpl::EncodePrompt, model/prompt_dt.h).
+//
+// Two engines run that forward: `libtorch` (PromptDTImpl::ActLast, the reference) and `packed`
+// (infer::Policy, infer/policy.h: the weights of each mask group packed once per evaluation through
+// the exporter's ExportModel, each task's prompt keys and values through its ExportTask). `auto`
+// picks packed where harmodt_infer's AVX-512 kernel runs (infer::AutoGemmKernel) and the prompt is
+// cached; the two agree within 1e-5 in the actions.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -29,6 +35,7 @@ struct EvalOptions {
   bool prompt_cache = true;
   bool batched = true;
   bool pad_context = false;
+  std::string engine = "auto";
   // The `eval` config group (--config FILE, --set eval.KEY=VALUE); the fields below are not in it.
   template <class V>
   void Visit(V& v) {
@@ -39,6 +46,9 @@ struct EvalOptions {
     v("prompt_cache", prompt_cache, "prompt K/V once per episode (false: full forward every step)");
     v("batched", batched, "false: one episode at a time (the reference's way)");
     v("pad_context", pad_context, "plain path only: always K steps, left-padded (reference style)");
+    v("engine", engine,
+      "the forward: packed (harmodt_infer's kernels), libtorch (the reference) or auto (packed where the "
+      "CPU has AVX-512)");
   }
 
   std::vector<uint64_t> seeds = {0};  // evaluation seeds (goals and initial states derive from them)
@@ -51,6 +61,8 @@ struct EvalOptions {
   // results are gathered on every rank (record_actions is not gathered). Null: this process alone.
   dist::Group* group = nullptr;
   void Validate() const;
+  // "packed" or "libtorch": what `engine` means with these options on this CPU.
+  std::string ResolvedEngine() const;
 };
 
 // Evaluation settings from a JSON file (`--config`: {"eval": {...}, "masks": {"unseen_threshold": x}})
@@ -97,6 +109,7 @@ struct EvalResult {
   double wall_s = 0;
   int64_t policy_steps = 0;  // actions computed for live episodes
   int64_t forwards = 0;      // batched forward calls
+  std::string engine;        // the forward's engine: "packed" or "libtorch"
   // Mean over tasks of `split` ("train", "test" or "all") and its std over seeds; NaN if none.
   double SuiteMean(const std::string& split) const;
   double SuiteStd(const std::string& split) const;

@@ -27,61 +27,76 @@ torch::Tensor Blob(std::vector<float>& x, std::vector<int64_t> shape) {
 
 }  // namespace
 
-infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prompt_data,
-                               const std::string& task, const std::string& source) {
-  torch::NoGradGuard ng;
-  TaskConditioning c = ConditionTask(v, prompt_data, task);  // not const: the prompt is wrapped below
+infer::PolicyFile ExportHeader(const run::Snapshot& v) {
   const model::ModelConfig& m = v.cfg.model;
-  model::PromptDTImpl& net = *v.model;
-
+  const model::PromptDTImpl& net = *v.model;
   infer::PolicyFile p;
   p.layers = m.layers, p.heads = m.heads, p.embed = m.embed, p.context = m.context;
   p.prompt_length = m.prompt_length, p.max_ep_len = m.max_ep_len;
   p.obs_dim = net.obs_dim(), p.act_dim = net.act_dim(), p.task_embed_dim = m.task_embed_dim;
   p.activation = m.activation, p.return_conditioning = m.return_conditioning;
-  p.family = v.family, p.task = c.name, p.method = v.method.name, p.conditioning = c.conditioning;
-  p.source = source, p.step = v.step, p.task_id = v.method.task_id ? c.task_id : -1;
+  p.family = v.family, p.method = v.method.name, p.step = v.step;
   p.return_scale = v.return_scale, p.target_return = v.target_return;
-  p.state_mean = c.stats.mean, p.state_std = c.stats.std;
+  p.prompt_tokens = 3 * m.prompt_length;
+  return p;
+}
 
-  // The body: theta * M (own or voted mask), or theta for unmasked methods.
-  const std::vector<uint64_t> mask = TaskMask(v, c);
-  if (!mask.empty())
-    p.density = static_cast<double>(masks::CountBits(mask.data(), 0, v.masks->size())) / v.masks->size();
-  const std::vector<torch::Tensor> body =
-      v.set ? v.set->Masked(mask.empty() ? nullptr : mask.data()) : std::vector<torch::Tensor>{};
+infer::PolicyFile ExportModel(const run::Snapshot& v, const std::vector<torch::Tensor>& body) {
+  torch::NoGradGuard ng;
+  model::PromptDTImpl& net = *v.model;
+  infer::PolicyFile p = ExportHeader(v);
   const std::vector<model::NamedParam>& bp = net.BodyParams();
   for (size_t i = 0; i < bp.size(); ++i) {
-    const torch::Tensor t = body.empty() ? bp[i].tensor : body[i];
-    infer::Array a = Dense(t);
+    infer::Array a = Dense(body.empty() ? bp[i].tensor : body[i]);
     if (bp[i].is_block_weight) a = infer::CompactMatrix(std::move(a.data), a.shape[0], a.shape[1]);
     p.arrays[bp[i].name] = std::move(a);
   }
-  // The dense parameters inference reads (the prompt's own embeddings live on in the cache below).
+  // The dense parameters inference reads (the prompt's own embeddings live on in the task's cache,
+  // the task embedding in its row: ExportTask).
   for (const model::NamedParam& np : net.AllParams()) {
-    if (p.arrays.count(np.name) || np.name.rfind("prompt_embed", 0) == 0) continue;
-    if (np.name == "task_embed.weight")
-      p.arrays["task_embed"] = Dense(np.tensor[c.task_id]);
-    else
-      p.arrays[np.name] = Dense(np.tensor);
+    if (p.arrays.count(np.name) || np.name.rfind("prompt_embed", 0) == 0 || np.name == "task_embed.weight")
+      continue;
+    p.arrays[np.name] = Dense(np.tensor);
   }
-  // The prompt's keys and values, computed once with the task's body (PromptDTImpl::EncodePrompt).
-  if (m.prompt_length > 0) {
-    const int P = m.prompt_length, S = p.obs_dim, A = p.act_dim;
-    model::TensorBatch tb;
-    tb.prompt_states = Blob(c.p_states, {1, P, S});
-    tb.prompt_actions = Blob(c.p_actions, {1, P, A});
-    tb.prompt_rtg = Blob(c.p_rtg, {1, P, 1});
-    tb.prompt_mask = Blob(c.p_mask, {1, P});
-    tb.prompt_timesteps = torch::from_blob(c.p_time.data(), {1, P}, torch::kLong);
-    const model::KVCache cache = net.EncodePrompt(tb, body.empty() ? nullptr : &body);
-    for (size_t l = 0; l < cache.k.size(); ++l) {
-      p.arrays["prompt.k." + std::to_string(l)] = Dense(cache.k[l][0]);
-      p.arrays["prompt.v." + std::to_string(l)] = Dense(cache.v[l][0]);
-    }
-    p.arrays["prompt.key_valid"] = Dense((cache.key_bias.view({-1}) == 0).to(torch::kFloat));
-    p.prompt_tokens = 3 * P;
+  return p;
+}
+
+void ExportTask(const run::Snapshot& v, TaskConditioning& c, const std::vector<torch::Tensor>& body,
+                infer::PolicyFile* p) {
+  torch::NoGradGuard ng;
+  model::PromptDTImpl& net = *v.model;
+  p->task = c.name, p->conditioning = c.conditioning, p->task_id = v.method.task_id ? c.task_id : -1;
+  p->state_mean = c.stats.mean, p->state_std = c.stats.std;
+  for (const model::NamedParam& np : net.AllParams())
+    if (np.name == "task_embed.weight") p->arrays["task_embed"] = Dense(np.tensor[c.task_id]);
+  const int P = v.cfg.model.prompt_length, S = p->obs_dim, A = p->act_dim;
+  if (P == 0) return;
+  model::TensorBatch tb;  // the prompt wraps c's vectors
+  tb.prompt_states = Blob(c.p_states, {1, P, S});
+  tb.prompt_actions = Blob(c.p_actions, {1, P, A});
+  tb.prompt_rtg = Blob(c.p_rtg, {1, P, 1});
+  tb.prompt_mask = Blob(c.p_mask, {1, P});
+  tb.prompt_timesteps = torch::from_blob(c.p_time.data(), {1, P}, torch::kLong);
+  const model::KVCache cache = net.EncodePrompt(tb, body.empty() ? nullptr : &body);
+  for (size_t l = 0; l < cache.k.size(); ++l) {
+    p->arrays["prompt.k." + std::to_string(l)] = Dense(cache.k[l][0]);
+    p->arrays["prompt.v." + std::to_string(l)] = Dense(cache.v[l][0]);
   }
+  p->arrays["prompt.key_valid"] = Dense((cache.key_bias.view({-1}) == 0).to(torch::kFloat));
+}
+
+infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prompt_data,
+                               const std::string& task, const std::string& source) {
+  TaskConditioning c = ConditionTask(v, prompt_data, task);  // not const: the prompt is wrapped
+  // The body: theta * M (own or voted mask), or theta for unmasked methods.
+  const std::vector<uint64_t> mask = TaskMask(v, c);
+  const std::vector<torch::Tensor> body =
+      v.set ? v.set->Masked(mask.empty() ? nullptr : mask.data()) : std::vector<torch::Tensor>{};
+  infer::PolicyFile p = ExportModel(v, body);
+  p.source = source;
+  if (!mask.empty())
+    p.density = static_cast<double>(masks::CountBits(mask.data(), 0, v.masks->size())) / v.masks->size();
+  ExportTask(v, c, body, &p);
   return p;
 }
 

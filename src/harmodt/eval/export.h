@@ -6,6 +6,7 @@
 #include <string>
 
 #include "harmodt/data/dataset.h"
+#include "harmodt/eval/conditioning.h"
 #include "harmodt/infer/policy_file.h"
 #include "harmodt/run/snapshot.h"
 
@@ -15,6 +16,17 @@ namespace harmodt::eval {
 // prompt from `prompt_data`. `source` names the checkpoint in the file. UsageError for an unknown task.
 infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prompt_data,
                                const std::string& task, const std::string& source);
+
+// The two halves of ExportPolicy, which the evaluator's packed engine (evaluator.h) also builds
+// its infer::Model and infer::Conditioning from:
+// - the header (model shape, return scale and target) and the arrays of `body` (theta * M_g, or
+//   theta when empty; whole masked rows and columns dropped), the dense embeddings and the head;
+// - the task's arrays into `p`: its state statistics, its MTDT task row and the prompt's keys and
+//   values, computed once with `body` (PromptDTImpl::EncodePrompt).
+infer::PolicyFile ExportModel(const run::Snapshot& v, const std::vector<torch::Tensor>& body);
+infer::PolicyFile ExportHeader(const run::Snapshot& v);  // ExportModel's header alone
+void ExportTask(const run::Snapshot& v, TaskConditioning& c, const std::vector<torch::Tensor>& body,
+                infer::PolicyFile* p);
 
 // The largest |a_infer - a_torch| over `steps` steps of `batch` episodes of `file`'s task: the run's
 // LibTorch policy (eval::Policy) acts in the environment from the evaluator's episode seeds, and

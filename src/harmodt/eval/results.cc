@@ -27,6 +27,21 @@ nlohmann::json TaskJson(const TaskResult& t) {
   return j;
 }
 
+// One record per episode, in evaluation order: which task, evaluation seed and episode, the seed
+// given to the environment, and what the episode got.
+nlohmann::json EpisodesJson(const EvalResult& r) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const EpisodeResult& e : r.episodes)
+    out.push_back({{"task", r.tasks.at(e.task).name},
+                   {"seed", e.seed},
+                   {"episode", e.episode},
+                   {"env_seed", e.env_seed},
+                   {"return", Num(e.ret)},
+                   {"length", e.length},
+                   {"success", e.success}});
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json EvalJson(const EvalResult& r, const EvalOptions& opt, const std::string& run_dir,
@@ -53,12 +68,14 @@ nlohmann::json EvalJson(const EvalResult& r, const EvalOptions& opt, const std::
     if (std::isfinite(m)) suite[s] = {{"mean", m}, {"std_over_seeds", Num(r.SuiteStd(s))}};
   }
   j["suite"] = suite;
+  j["episodes"] = EpisodesJson(r);
   j["voted_density"] = r.voted_density >= 0 ? nlohmann::json(r.voted_density) : nlohmann::json(nullptr);
   j["best_over_training"] = BestOverTraining(run_dir, r.split == "test" ? "test" : "train");
   j["timing"] = {{"wall_s", r.wall_s},
                  {"policy_steps", r.policy_steps},
                  {"policy_steps_per_s", r.wall_s > 0 ? r.policy_steps / r.wall_s : 0.0},
                  {"forwards", r.forwards},
+                 {"engine", r.engine},
                  {"batched", opt.batched},
                  {"prompt_cache", opt.prompt_cache},
                  {"max_steps", opt.max_steps}};

@@ -10,7 +10,9 @@ namespace harmodt::eval {
 
 constexpr int kEvalJsonVersion = 1;
 
-// The eval.json object; `checkpoint` says which weights were evaluated ("final").
+// The eval.json object; `checkpoint` says which weights were evaluated ("final"). Besides the
+// per-task and suite figures it lists every episode: {task, seed, episode, env_seed, return, length,
+// success}, in evaluation order.
 nlohmann::json EvalJson(const EvalResult& r, const EvalOptions& opt, const std::string& run_dir,
                         const std::string& checkpoint = "final");
 // Appends one line {step, split, metric, mean, std, tasks{name: metric}} to DIR/eval_history.jsonl.

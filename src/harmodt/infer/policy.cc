@@ -1,3 +1,5 @@
+// harmodt_infer's forward without LibTorch: the packed Model, a task's Conditioning and the Policy
+// (policy.h).
 #include "harmodt/infer/policy.h"
 
 #include <algorithm>
@@ -61,7 +63,7 @@ HARMODT_CLONES void LayerNorm(const float* x, int n, int D, const float* w, cons
 
 }  // namespace
 
-Policy::Policy(PolicyFile file, int batch) : f_(std::move(file)) {
+Model::Model(PolicyFile file) : f_(std::move(file)) {
   const PolicyFile& f = f_;
   if (f.layers < 1 || f.heads < 1 || f.embed < 1 || f.embed % f.heads != 0 || f.context < 1 ||
       f.max_ep_len < 1 || f.obs_dim < 1 || f.act_dim < 1 || f.task_embed_dim < 0 || f.prompt_tokens < 0 ||
@@ -83,8 +85,6 @@ Policy::Policy(PolicyFile file, int batch) : f_(std::move(file)) {
   time_ = Need(f, "embed_timestep.weight", {f.max_ep_len, D}).data.data();
   eln_w_ = vec("embed_ln.weight", D), eln_b_ = vec("embed_ln.bias", D);
   lnf_w_ = vec("ln_f.weight", D), lnf_b_ = vec("ln_f.bias", D);
-  if (f.task_embed_dim > 0) task_row_ = vec("task_embed", f.task_embed_dim);
-  if (Tp_ > 0) key_valid_ = Need(f, "prompt.key_valid", {Tp_}).data;
   for (int l = 0; l < f.layers; ++l) {
     const std::string p = "h" + std::to_string(l) + ".";
     Layer y{};
@@ -92,37 +92,78 @@ Policy::Policy(PolicyFile file, int batch) : f_(std::move(file)) {
     y.ln2_w = vec(p + "ln2.weight", D), y.ln2_b = vec(p + "ln2.bias", D);
     y.attn = lin(p + "attn.c_attn", 3 * D, D), y.proj = lin(p + "attn.c_proj", D, D);
     y.fc = lin(p + "mlp.c_fc", 4 * D, D), y.fc2 = lin(p + "mlp.c_proj", D, 4 * D);
-    if (Tp_ > 0) {  // packed per head; the file's copies are dropped
-      const std::string kn = "prompt.k." + std::to_string(l), vn = "prompt.v." + std::to_string(l);
-      Need(f, kn, {H_, Tp_, hd_}), Need(f, vn, {H_, Tp_, hd_});
-      Array &pk = f_.arrays.at(kn), &pv = f_.arrays.at(vn);
-      for (int h = 0; h < H_; ++h) {
-        const size_t off = size_t(h) * Tp_ * hd_;
-        y.pk.emplace_back(pk.data.data() + off, Tp_, hd_);
-        y.pv.emplace_back().Pack(pv.data.data() + off, hd_, hd_, Tp_, Source::kInByOut);
-      }
-      std::vector<float>().swap(pk.data), std::vector<float>().swap(pv.data);
-    }
     layers_.push_back(std::move(y));
   }
+}
+
+Model::Linear Model::MakeLinear(Array& w, const float* b) {
+  Linear l;
+  l.rows = w.rows, l.cols = w.cols, l.b = b;
+  l.kr = static_cast<int>(w.KeptRows()), l.kc = static_cast<int>(w.KeptCols());
+  l.w = PackedWeight(w.data.data(), l.kr, l.kc);
+  std::vector<float>().swap(w.data);
+  return l;
+}
+
+Conditioning::Conditioning(const PolicyFile& f, const Model& m) {
+  const PolicyFile& mf = m.file();
+  if (f.layers != mf.layers || f.heads != mf.heads || f.embed != mf.embed ||
+      f.prompt_tokens != mf.prompt_tokens || f.task_embed_dim != mf.task_embed_dim || f.obs_dim != mf.obs_dim)
+    throw Error("policy file '" + f.source + "': the task's model shape differs from the policy's");
+  if (!f.state_mean.empty() &&
+      (f.state_mean.size() != size_t(f.obs_dim) || f.state_std.size() != f.state_mean.size()))
+    throw Error("policy file '" + f.source + "': state_mean and state_std need obs_dim values");
+  state_mean = f.state_mean, state_std = f.state_std;
+  if (f.task_embed_dim > 0) task_row = Need(f, "task_embed", {f.task_embed_dim}).data;
+  const int H = m.H_, Tp = m.Tp_, hd = m.hd_;
+  if (Tp == 0) return;
+  key_valid = Need(f, "prompt.key_valid", {Tp}).data;
+  pk.resize(f.layers), pv.resize(f.layers);
+  for (int l = 0; l < f.layers; ++l) {  // packed per head
+    const Array& k = Need(f, "prompt.k." + std::to_string(l), {H, Tp, hd});
+    const Array& v = Need(f, "prompt.v." + std::to_string(l), {H, Tp, hd});
+    for (int h = 0; h < H; ++h) {
+      const size_t off = size_t(h) * Tp * hd;
+      pk[l].emplace_back(k.data.data() + off, Tp, hd);
+      pv[l].emplace_back().Pack(v.data.data() + off, hd, hd, Tp, Source::kInByOut);
+    }
+  }
+}
+
+Policy::Policy(PolicyFile file, int batch) : m_(std::make_shared<const Model>(std::move(file))) {
+  conds_.push_back(std::make_shared<const Conditioning>(m_->file(), *m_));
+  target_ = f().target_return;
   Reset(batch);
+}
+
+Policy::Policy(std::shared_ptr<const Model> model, std::vector<std::shared_ptr<const Conditioning>> rows)
+    : m_(std::move(model)), conds_(std::move(rows)) {
+  if (!m_ || conds_.empty()) throw Error("Policy: needs a model and at least one row");
+  for (const auto& c : conds_)
+    if (!c) throw Error("Policy: a row without a conditioning");
+  target_ = f().target_return;
+  Reset(static_cast<int>(conds_.size()));
 }
 
 void Policy::Reset(int batch) {
   if (batch < 0) throw Error("Policy::Reset: batch must be >= 0 (got " + std::to_string(batch) + ")");
+  if (batch > 0 && conds_.size() > 1 && batch != static_cast<int>(conds_.size()))
+    throw Error("Policy::Reset: rows of several tasks keep their count (" + std::to_string(conds_.size()) +
+                ")");
   if (batch > 0) B_ = batch;
   if (B_ < 1) throw Error("Policy: batch must be >= 1");
-  const int K = f_.context;
-  s_.assign(size_t(B_) * K * f_.obs_dim, 0.0f);
-  a_.assign(size_t(B_) * K * f_.act_dim, 0.0f);
+  const int K = f().context;
+  s_.assign(size_t(B_) * K * f().obs_dim, 0.0f);
+  a_.assign(size_t(B_) * K * f().act_dim, 0.0f);
   r_.assign(size_t(B_) * K, 0.0f);
   tau_.assign(K, 0);
   t_ = 0, L_ = 0, cached_ = 0;
-  kv0_.assign(size_t(B_) * (3 * K - 1) * 3 * D_, 0.0f);
+  kv0_.assign(size_t(B_) * (3 * K - 1) * 3 * m_->D_, 0.0f);
 }
 
 void Policy::Act(const float* obs, const double* reward, float* action) {
-  const int K = f_.context, S = f_.obs_dim, A = f_.act_dim;
+  const PolicyFile& f = this->f();
+  const int K = f.context, S = f.obs_dim, A = f.act_dim;
   if (L_ == K) {  // slide the window by one step
     for (int b = 0; b < B_; ++b) {
       std::memmove(&s_[size_t(b) * K * S], &s_[(size_t(b) * K + 1) * S], sizeof(float) * (K - 1) * S);
@@ -130,38 +171,30 @@ void Policy::Act(const float* obs, const double* reward, float* action) {
       std::memmove(&r_[size_t(b) * K], &r_[size_t(b) * K + 1], sizeof(float) * (K - 1));
     }
     std::memmove(tau_.data(), tau_.data() + 1, sizeof(int) * (K - 1));
-    const size_t rows = 3 * K - 1, ld = 3 * size_t(D_);  // the first block's cached tokens shift too
+    const size_t rows = 3 * K - 1, ld = 3 * size_t(m_->D_);  // the first block's cached tokens shift too
     for (int b = 0; b < B_; ++b)
       std::memmove(&kv0_[b * rows * ld], &kv0_[(b * rows + 3) * ld], sizeof(float) * (rows - 3) * ld);
     cached_ = std::max(cached_ - 1, 0);
     --L_;
   }
   const int k = L_++;
-  tau_[k] = std::min(t_, f_.max_ep_len - 1);
+  tau_[k] = std::min(t_, f.max_ep_len - 1);
   for (int b = 0; b < B_; ++b) {
     float* s = &s_[(size_t(b) * K + k) * S];
     const float* o = obs + size_t(b) * S;
+    const Conditioning& c = row(b);
     for (int d = 0; d < S; ++d)
-      s[d] = f_.state_mean.empty() ? o[d] : (o[d] - f_.state_mean[d]) / f_.state_std[d];
+      s[d] = c.state_mean.empty() ? o[d] : (o[d] - c.state_mean[d]) / c.state_std[d];
     float& r = r_[size_t(b) * K + k];
     if (t_ == 0)
-      r = static_cast<float>(f_.target_return / f_.return_scale);
+      r = static_cast<float>(target_ / f.return_scale);
     else  // the RTG falls by the previous step's reward / scale
-      r = static_cast<float>(r_[size_t(b) * K + k - 1] - (reward ? reward[b] : 0.0) / f_.return_scale);
+      r = static_cast<float>(r_[size_t(b) * K + k - 1] - (reward ? reward[b] : 0.0) / f.return_scale);
     std::fill_n(&a_[(size_t(b) * K + k) * A], A, 0.0f);  // a_t is not known yet (never attended to)
   }
   Forward(L_, action);
   for (int b = 0; b < B_; ++b) std::copy_n(action + size_t(b) * A, A, &a_[(size_t(b) * K + k) * A]);
   ++t_;
-}
-
-Policy::Linear Policy::MakeLinear(Array& w, const float* b) {
-  Linear l;
-  l.rows = w.rows, l.cols = w.cols, l.b = b;
-  l.kr = static_cast<int>(w.KeptRows()), l.kc = static_cast<int>(w.KeptCols());
-  l.w = PackedWeight(w.data.data(), l.kr, l.kc);
-  std::vector<float>().swap(w.data);
-  return l;
 }
 
 void Policy::Apply(const Linear& l, const float* x, int n, int in, int out, float* y) {
@@ -185,19 +218,19 @@ void Policy::Apply(const Linear& l, const float* x, int n, int in, int out, floa
 // softmax(q k^T / sqrt(hd)) v for one row's queries (all Tm, or only the last), over the valid prompt
 // keys and the causal main keys, per head: scores and outputs by the packed kernel (gemm.h), the
 // softmax in a loop; y [Tq, D].
-void Policy::Attend(const Layer& ly, const float* base, int Tm, bool last, float* y) {
-  const int D = D_, hd = hd_, ld = 3 * D, Tp = Tp_;
+void Policy::Attend(size_t l, const Conditioning& c, const float* base, int Tm, bool last, float* y) {
+  const int D = m_->D_, hd = m_->hd_, ld = 3 * D, Tp = m_->Tp_;
   const int first = last ? Tm - 1 : 0, Tq = Tm - first;
   const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(hd)));
-  std::vector<float>& sp = m_;   // [Tq, Tp] prompt scores, then probabilities
-  std::vector<float>& sm = sm_;  // [Tq, Tm] main scores, then probabilities (0 above the diagonal)
+  std::vector<float>& sp = m_buf_;  // [Tq, Tp] prompt scores, then probabilities
+  std::vector<float>& sm = sm_;     // [Tq, Tm] main scores, then probabilities (0 above the diagonal)
   sp.resize(size_t(Tq) * std::max(Tp, 1));
   sm.resize(size_t(Tq) * Tm);
-  for (int h = 0; h < H_; ++h) {
+  for (int h = 0; h < m_->H_; ++h) {
     const float* q = base + size_t(first) * ld + h * hd;               // [Tq, hd], row stride 3D
     kpack_.Pack(base + D + h * hd, ld, Tm, hd, Source::kOutByIn);      // keys [Tm, hd]
     vpack_.Pack(base + 2 * D + h * hd, ld, hd, Tm, Source::kInByOut);  // values [Tm, hd] = (V^T)^T
-    if (Tp > 0) ly.pk[h].Multiply(Tq, q, ld, false, sp.data(), Tp);
+    if (Tp > 0) c.pk[l][h].Multiply(Tq, q, ld, false, sp.data(), Tp);
     kpack_.Multiply(Tq, q, ld, false, sm.data(), Tm);
     for (int r = 0; r < Tq; ++r) {
       const int i = first + r;  // the query's position: keys 0..i of the main sequence
@@ -205,10 +238,10 @@ void Policy::Attend(const Layer& ly, const float* base, int Tm, bool last, float
       float* pm = sm.data() + size_t(r) * Tm;
       float mx = -INFINITY;
       for (int j = 0; j < Tp; ++j)
-        if (key_valid_[j] != 0) mx = std::max(mx, pp[j] *= scale);
+        if (c.key_valid[j] != 0) mx = std::max(mx, pp[j] *= scale);
       for (int j = 0; j <= i; ++j) mx = std::max(mx, pm[j] *= scale);
       double sum = 0;
-      for (int j = 0; j < Tp; ++j) sum += (pp[j] = key_valid_[j] != 0 ? std::exp(pp[j] - mx) : 0.0f);
+      for (int j = 0; j < Tp; ++j) sum += (pp[j] = c.key_valid[j] != 0 ? std::exp(pp[j] - mx) : 0.0f);
       for (int j = 0; j <= i; ++j) sum += (pm[j] = std::exp(pm[j] - mx));
       const float inv = static_cast<float>(1.0 / sum);
       for (int j = 0; j < Tp; ++j) pp[j] *= inv;
@@ -217,14 +250,14 @@ void Policy::Attend(const Layer& ly, const float* base, int Tm, bool last, float
     }
     float* out = y + h * hd;  // [Tq, hd], row stride D
     vpack_.Multiply(Tq, sm.data(), Tm, false, out, D);
-    if (Tp > 0) ly.pv[h].Multiply(Tq, sp.data(), Tp, true, out, D);
+    if (Tp > 0) c.pv[l][h].Multiply(Tq, sp.data(), Tp, true, out, D);
   }
 }
 
 // qkv_ [rows, 3D] = the block's query, key and value projection of h_. In the last block only each
 // row's last query is used, so only those are computed.
 void Policy::QKV(const Layer& ly, int rows, int Tm, bool last) {
-  const int D = D_;
+  const int D = m_->D_;
   qkv_.resize(size_t(rows) * 3 * D);
   if (last && ly.attn.rows.empty() && ly.attn.cols.empty() && D % 32 == 0) {
     for (int i = 0; i < rows; ++i) std::copy_n(ly.attn.b, 3 * D, &qkv_[size_t(i) * 3 * D]);
@@ -237,7 +270,9 @@ void Policy::QKV(const Layer& ly, int rows, int Tm, bool last) {
 }
 
 void Policy::Forward(int L, float* action) {
-  const int K = f_.context, S = f_.obs_dim, A = f_.act_dim, D = D_, dz = f_.task_embed_dim;
+  const Model& m = *m_;
+  const PolicyFile& f = m.f_;
+  const int K = f.context, S = f.obs_dim, A = f.act_dim, D = m.D_, dz = f.task_embed_dim;
   const int Tm = 3 * L - 1, N = B_ * L;
   ln_.resize(D);
   // Embeddings of the window's steps: r, s, a tokens each plus the timestep's row, then LayerNorm.
@@ -248,32 +283,32 @@ void Policy::Forward(int L, float* action) {
     for (int k = 0; k < L; ++k) {
       float* si = &sin_[(size_t(b) * L + k) * (S + dz)];
       std::copy_n(&s_[(size_t(b) * K + k) * S], S, si);
-      if (dz > 0) std::copy_n(task_row_, dz, si + S);
+      if (dz > 0) std::copy_n(row(b).task_row.data(), dz, si + S);
       std::copy_n(&a_[(size_t(b) * K + k) * A], A, &as[(size_t(b) * L + k) * A]);
     }
   std::vector<float>&se = se_, &ae = ae_;  // [N, D] state and action embeddings
   se.resize(size_t(N) * D), ae.resize(size_t(N) * D);
-  Apply(state_, sin_.data(), N, S + dz, D, se.data());
-  Apply(action_, as.data(), N, A, D, ae.data());
+  Apply(m.state_, sin_.data(), N, S + dz, D, se.data());
+  Apply(m.action_, as.data(), N, A, D, ae.data());
   x_.resize(size_t(B_) * Tm * D);
   for (int b = 0; b < B_; ++b)
     for (int k = 0; k < L; ++k) {
-      const float* time = time_ + size_t(tau_[k]) * D;
-      const float rtg = f_.return_conditioning ? r_[size_t(b) * K + k] : 0.0f;
+      const float* time = m.time_ + size_t(tau_[k]) * D;
+      const float rtg = f.return_conditioning ? r_[size_t(b) * K + k] : 0.0f;
       float* xr = &x_[(size_t(b) * Tm + 3 * k) * D];
       const size_t e = (size_t(b) * L + k) * D;
       for (int d = 0; d < D; ++d) {
-        xr[d] = rtg * w_return_[d] + b_return_[d] + time[d];
+        xr[d] = rtg * m.w_return_[d] + m.b_return_[d] + time[d];
         xr[D + d] = se[e + d] + time[d];
         if (k + 1 < L) xr[2 * D + d] = ae[e + d] + time[d];  // the last action token is dropped
       }
     }
-  LayerNorm(x_.data(), B_ * Tm, D, eln_w_, eln_b_, x_.data(), ln_.data());
+  LayerNorm(x_.data(), B_ * Tm, D, m.eln_w_, m.eln_b_, x_.data(), ln_.data());
 
   int rows = B_ * Tm;  // rows of x_: every token, then only each row's last state token
-  for (size_t l = 0; l < layers_.size(); ++l) {
-    const Layer& ly = layers_[l];
-    const bool last = l + 1 == layers_.size();
+  for (size_t l = 0; l < m.layers_.size(); ++l) {
+    const Layer& ly = m.layers_[l];
+    const bool last = l + 1 == m.layers_.size();
     h_.resize(size_t(rows) * D);
     const int Tq = last ? 1 : Tm;
     y_.resize(size_t(B_) * Tq * D);
@@ -286,14 +321,14 @@ void Policy::Forward(int L, float* action) {
         float* kv = &kv0_[(size_t(b) * Kt + from) * 3 * D];
         LayerNorm(&x_[(size_t(b) * Tm + from) * D], fresh, D, ly.ln1_w, ly.ln1_b, h_.data(), ln_.data());
         Apply(ly.attn, h_.data(), fresh, D, 3 * D, kv);
-        Attend(ly, &kv0_[size_t(b) * Kt * 3 * D], Tm, false, &y_[size_t(b) * Tm * D]);
+        Attend(l, row(b), &kv0_[size_t(b) * Kt * 3 * D], Tm, false, &y_[size_t(b) * Tm * D]);
       }
       cached_ = L - 1;  // the last step's action token is not part of this call
     } else {
       LayerNorm(x_.data(), rows, D, ly.ln1_w, ly.ln1_b, h_.data(), ln_.data());
       QKV(ly, rows, Tm, last);
       for (int b = 0; b < B_; ++b)
-        Attend(ly, &qkv_[size_t(b) * Tm * 3 * D], Tm, last, &y_[size_t(b) * Tq * D]);
+        Attend(l, row(b), &qkv_[size_t(b) * Tm * 3 * D], Tm, last, &y_[size_t(b) * Tq * D]);
     }
     if (last) {  // keep each row's last token
       for (int b = 0; b < B_; ++b)
@@ -307,7 +342,7 @@ void Policy::Forward(int L, float* action) {
     std::vector<float>& u = qkv_;  // [rows, 4D], reusing the qkv buffer
     u.resize(size_t(rows) * 4 * D);
     Apply(ly.fc, h_.data(), rows, D, 4 * D, u.data());
-    if (f_.activation == "gelu")
+    if (f.activation == "gelu")
       for (float& v : u) v = 0.5f * v * (1.0f + std::erf(v * static_cast<float>(M_SQRT1_2)));
     else
       for (float& v : u) v = v > 0 ? v : 0.0f;
@@ -315,8 +350,8 @@ void Policy::Forward(int L, float* action) {
     for (size_t i = 0; i < size_t(rows) * D; ++i) x_[i] += h_[i];
   }
   h_.resize(size_t(B_) * D);
-  LayerNorm(x_.data(), B_, D, lnf_w_, lnf_b_, h_.data(), ln_.data());
-  Apply(head_, h_.data(), B_, D, A, action);
+  LayerNorm(x_.data(), B_, D, m.lnf_w_, m.lnf_b_, h_.data(), ln_.data());
+  Apply(m.head_, h_.data(), B_, D, A, action);
   for (int i = 0; i < B_ * A; ++i) action[i] = std::tanh(action[i]);
 }
 

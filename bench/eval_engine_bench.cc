@@ -1,0 +1,77 @@
+// The evaluator's two engines in one run (eval/evaluator.h, eval.engine): policy-steps/s of
+// eval::Evaluate with the packed engine (harmodt_infer's kernels) and with LibTorch, on MT10 (10
+// tasks in one wave) at the small preset for 1, 3, 10 and 25 episodes per task (10 to 250 rows per
+// step), and at the paper preset for 10; HarmoDT-F (one mask group per task) and Prompt-DT (one
+// group). Untrained weights and random-action prompts (speed does not depend on them).
+// One iteration is one whole evaluation; its time is the evaluator's wall time (environments, the
+// packing of the weights and the prompts' keys and values included), and the counter
+// policy_steps_per_s its rate. HARMODT_BENCH_STEPS (default 150) steps per episode,
+// HARMODT_BENCH_THREADS (default 2) threads. On a shared machine run with
+// --benchmark_repetitions=N --benchmark_enable_random_interleaving=true and read the medians.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "bench_main.h"
+#include "harmodt/envs/env.h"
+#include "harmodt/eval/evaluator.h"
+#include "harmodt/infer/gemm.h"
+#include "support.h"
+
+namespace {
+using namespace harmodt;
+
+int Steps() {
+  const char* s = std::getenv("HARMODT_BENCH_STEPS");
+  return s ? std::atoi(s) : 150;
+}
+
+// One untrained run per (preset, method), made on first use and kept for the process.
+const bench::Setup& SetupOf(const std::string& preset, const std::string& method, const data::Dataset& ds) {
+  static std::map<std::pair<std::string, std::string>, std::unique_ptr<bench::Setup>> setups;
+  auto& s = setups[{preset, method}];
+  if (!s) s = bench::MakeSetup(envs::FindFamily("mt10"), ds, preset, method);
+  return *s;
+}
+
+void BM_Eval(benchmark::State& state, const std::string& engine, const std::string& preset,
+             const std::string& method) {
+  static const data::Dataset ds = bench::PromptData(envs::FindFamily("mt10"), 10);
+  const bench::Setup& s = SetupOf(preset, method, ds);
+  eval::EvalOptions o;
+  o.episodes = static_cast<int>(state.range(0));
+  o.max_steps = Steps();
+  o.threads = bench::BenchThreads(2);
+  o.engine = engine;
+  int64_t steps = 0;
+  double wall = 0;
+  for (auto _ : state) {
+    const eval::EvalResult r = eval::Evaluate(s.view, ds, o);
+    state.SetIterationTime(r.wall_s);
+    steps += r.policy_steps, wall += r.wall_s;
+  }
+  state.counters["policy_steps_per_s"] = steps / wall;
+  state.counters["rows"] = 10.0 * o.episodes;
+}
+
+#define ENGINES(name, preset, method, ...)                                    \
+  BENCHMARK_CAPTURE(BM_Eval, packed_##name, "packed", preset, method)         \
+  __VA_ARGS__->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond); \
+  BENCHMARK_CAPTURE(BM_Eval, libtorch_##name, "libtorch", preset, method)     \
+  __VA_ARGS__->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond)
+
+ENGINES(small_harmodt_f, "small", "harmodt-f", ->Arg(1)->Arg(3)->Arg(10)->Arg(25));
+ENGINES(small_prompt_dt, "small", "prompt-dt", ->Arg(1)->Arg(3)->Arg(10)->Arg(25));
+ENGINES(paper_harmodt_f, "paper", "harmodt-f", ->Arg(10));
+ENGINES(paper_prompt_dt, "paper", "prompt-dt", ->Arg(10));
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::AddCustomContext("infer_kernel", infer::GemmKernelName(infer::AutoGemmKernel()));
+  return harmodt::bench::RunBenchmarks(argc, argv, harmodt::bench::BenchThreads(2));
+}
