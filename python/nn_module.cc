@@ -112,7 +112,7 @@ std::string Train(const py::dict& config, const std::string& data, const std::st
 py::object Evaluate(const std::string& dir, int episodes, std::vector<uint64_t> seeds,
                     const std::string& split, int max_steps, int threads,
                     std::optional<std::string> prompt_data, std::optional<double> unseen_fraction,
-                    const std::string& checkpoint, bool write) {
+                    const std::string& checkpoint, bool write, const std::string& engine) {
   nlohmann::json j;
   {
     py::gil_scoped_release nogil;
@@ -123,6 +123,7 @@ py::object Evaluate(const std::string& dir, int episodes, std::vector<uint64_t> 
     eval::EvalOptions opt;
     opt.episodes = episodes, opt.seeds = seeds, opt.split = split, opt.max_steps = max_steps;
     opt.threads = core::ConfigureTorch(threads);
+    opt.engine = engine;  // eval.engine: packed, libtorch or auto
     const data::Dataset ds = data::ReadHdf5(prompt_data ? *prompt_data : run.cfg().data);
     const eval::EvalResult r = eval::Evaluate(view, ds, opt);
     j = eval::EvalJson(r, opt, dir, checkpoint);
@@ -186,5 +187,5 @@ PYBIND11_MODULE(_nn, m) {
   m.def("evaluate", &Evaluate, py::arg("run_dir"), py::arg("episodes") = 10,
         py::arg("seeds") = std::vector<uint64_t>{0}, py::arg("split") = "train", py::arg("max_steps") = 0,
         py::arg("threads") = 1, py::arg("prompt_data") = py::none(), py::arg("unseen_fraction") = py::none(),
-        py::arg("checkpoint") = "final", py::arg("write") = false);
+        py::arg("checkpoint") = "final", py::arg("write") = false, py::arg("engine") = "auto");
 }

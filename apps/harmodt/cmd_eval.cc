@@ -42,6 +42,7 @@ eval::EvalOptions Settings(const EvalArgs& a, const CLI::App& c, masks::MaskConf
   if (c.count("--split")) opt.split = a.flags.split;
   if (c.count("--max-steps")) opt.max_steps = a.flags.max_steps;
   if (c.count("--wave-tasks")) opt.wave_tasks = a.flags.wave_tasks;
+  if (c.count("--engine")) opt.engine = a.flags.engine;
   if (a.no_batch) opt.batched = false;
   if (a.no_cache) opt.prompt_cache = false;
   if (a.unseen_threshold >= 0) masks.unseen_threshold = a.unseen_threshold;
@@ -121,9 +122,9 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
       std::printf("suite %-5s mean %.4f +- %.4f (std over %zu seeds)\n", s, mean,
                   j["suite"][s]["std_over_seeds"].get<double>(), r.seeds.size());
   }
-  std::printf("%lld policy steps in %.1f s (%.0f steps/s); wrote %s\n",
+  std::printf("%lld policy steps in %.1f s (%.0f steps/s, %s engine); wrote %s\n",
               static_cast<long long>(r.policy_steps), r.wall_s,
-              r.wall_s > 0 ? r.policy_steps / r.wall_s : 0.0, out.c_str());
+              r.wall_s > 0 ? r.policy_steps / r.wall_s : 0.0, r.engine.c_str(), out.c_str());
 }
 
 }  // namespace
@@ -165,6 +166,10 @@ void AddEvalCommand(CLI::App& app) {
   c->add_option("--unseen-fraction", a->unseen_fraction,
                 "eq. 14 vote threshold as a share of the training tasks (0.5 = the paper's 25 of 50)");
   c->add_option("--wave-tasks", a->flags.wave_tasks, "tasks whose episodes step together")
+      ->capture_default_str();
+  c->add_option("--engine", a->flags.engine,
+                "the forward: packed (harmodt_infer's kernels), libtorch (the reference) or auto (packed "
+                "where the CPU has AVX-512)")
       ->capture_default_str();
   c->add_option(
        "--checkpoint", a->checkpoint,
