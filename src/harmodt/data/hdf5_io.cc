@@ -279,16 +279,22 @@ std::vector<uint8_t> ReadFlags(const Column& c, hsize_t r0, hsize_t T) {
 }
 
 // Reads and checks episode_offsets: [E+1], 0 = o[0] < o[1] < ... < o[E].
+void CheckChunksStored(const FileReader& r, const Column& c, hsize_t N);
+
 std::vector<int64_t> ReadOffsets(const FileReader& r, hid_t g, const Where& set_w) {
-  const Where w = set_w.Key(set_w.key + "/episode_offsets");
-  Handle ds = h5::OpenDataset(g, "episode_offsets", w);
-  const auto dims = h5::Dims(ds.get(), w);
+  Column c;
+  c.w = set_w.Key(set_w.key + "/episode_offsets");
+  const Where& w = c.w;
+  c.ds = h5::OpenDataset(g, "episode_offsets", w);
+  const hid_t ds = c.ds.get();
+  const auto dims = h5::Dims(ds, w);
   if (dims.size() != 1 || dims[0] < 1) h5::Fail(w, "must be a 1-d array [episodes + 1]", kSchemaHint);
-  if (h5::TypeClass(ds.get(), w) != H5T_INTEGER) h5::Fail(w, "must hold integers", kSchemaHint);
+  if (h5::TypeClass(ds, w) != H5T_INTEGER) h5::Fail(w, "must hold integers", kSchemaHint);
   if (dims[0] > r.file_bytes)
     h5::Fail(w, fmt::format("implausible length {}", dims[0]), "the file may be corrupted");
+  if (r.foreign) CheckChunksStored(r, c, dims[0]);
   std::vector<int64_t> o(static_cast<size_t>(dims[0]));
-  h5::ReadRows(ds.get(), H5T_NATIVE_INT64, 0, dims[0], 0, o.data(), w);
+  h5::ReadRows(ds, H5T_NATIVE_INT64, 0, dims[0], 0, o.data(), w);
   if (o[0] != 0) h5::Fail(w, fmt::format("must start at 0 (got {})", o[0]), kSchemaHint);
   for (size_t i = 1; i < o.size(); ++i)
     if (o[i] <= o[i - 1] || o[i] - o[i - 1] > INT32_MAX)
