@@ -1,10 +1,11 @@
 // The evaluator's two engines in one run (eval/evaluator.h, eval.engine): policy-steps/s of
 // eval::Evaluate with the packed engine (harmodt_infer's kernels) and with LibTorch, on MT10 (10
 // tasks in one wave) at the small preset for 1, 3, 10 and 25 episodes per task (10 to 250 rows per
-// step), and at the paper preset for 10; HarmoDT-F (one mask group per task) and Prompt-DT (one
+// step), and at the paper preset for 3; HarmoDT-F (one mask group per task) and Prompt-DT (one
 // group). Untrained weights and random-action prompts (speed does not depend on them).
 // One iteration is one whole evaluation; its time is the evaluator's wall time (environments, the
-// packing of the weights and the prompts' keys and values included), and the counter
+// packing of the weights and the prompts' keys and values included; an untimed 2-step evaluation
+// first, so neither engine pays for the process's fresh heap pages), and the counter
 // policy_steps_per_s its rate. HARMODT_BENCH_STEPS (default 150) steps per episode,
 // HARMODT_BENCH_THREADS (default 2) threads. On a shared machine run with
 // --benchmark_repetitions=N --benchmark_enable_random_interleaving=true and read the medians.
@@ -47,6 +48,11 @@ void BM_Eval(benchmark::State& state, const std::string& engine, const std::stri
   o.max_steps = Steps();
   o.threads = bench::BenchThreads(2);
   o.engine = engine;
+  {  // untimed: the process's first evaluation of a shape pays for fresh heap pages (environments)
+    eval::EvalOptions warm = o;
+    warm.max_steps = 2;
+    eval::Evaluate(s.view, ds, warm);
+  }
   int64_t steps = 0;
   double wall = 0;
   for (auto _ : state) {
@@ -66,8 +72,8 @@ void BM_Eval(benchmark::State& state, const std::string& engine, const std::stri
 
 ENGINES(small_harmodt_f, "small", "harmodt-f", ->Arg(1)->Arg(3)->Arg(10)->Arg(25));
 ENGINES(small_prompt_dt, "small", "prompt-dt", ->Arg(1)->Arg(3)->Arg(10)->Arg(25));
-ENGINES(paper_harmodt_f, "paper", "harmodt-f", ->Arg(10));
-ENGINES(paper_prompt_dt, "paper", "prompt-dt", ->Arg(10));
+ENGINES(paper_harmodt_f, "paper", "harmodt-f", ->Arg(3));
+ENGINES(paper_prompt_dt, "paper", "prompt-dt", ->Arg(3));
 
 }  // namespace
 
