@@ -17,6 +17,7 @@
 #include "harmodt/collect/collector.h"
 #include "harmodt/core/atomic_file.h"
 #include "harmodt/core/error.h"
+#include "harmodt/core/progress.h"
 #include "harmodt/core/text.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/envs/env.h"
@@ -60,12 +61,25 @@ void PrintReportRow(const collect::TaskReport& r) {
   const auto range = [](const collect::SliceStats& s) {
     return fmt::format("{:.0f}..{:.0f}", s.min_return, s.max_return);
   };
-  std::printf("%-26s %7lld %10.2f %13s %6.3f %10.2f %13s %6.3f %10.2f %6.3f %9lld %8.1f\n", r.task.c_str(),
-              static_cast<long long>(r.first_half.episodes + r.second_half.episodes),
-              r.first_half.mean_return, range(r.first_half).c_str(), r.first_half.success_rate,
-              r.second_half.mean_return, range(r.second_half).c_str(), r.second_half.success_rate,
-              r.final_policy.mean_return, r.final_policy.success_rate, static_cast<long long>(r.env_steps),
-              r.seconds);
+  core::PrintAboveProgress(  // the progress bar's line is cleared first
+      stdout,
+      fmt::format("{:<26} {:>7} {:>10.2f} {:>13} {:>6.3f} {:>10.2f} {:>13} {:>6.3f} {:>10.2f} {:>6.3f} "
+                  "{:>9} {:>8.1f}",
+                  r.task, r.first_half.episodes + r.second_half.episodes, r.first_half.mean_return,
+                  range(r.first_half), r.first_half.success_rate, r.second_half.mean_return,
+                  range(r.second_half), r.second_half.success_rate, r.final_policy.mean_return,
+                  r.final_policy.success_rate, r.env_steps, r.seconds));
+}
+
+// The table's legend and header.
+void PrintReportHeader() {
+  std::printf(
+      "1st_* / 2nd_*: the first / second half of the task's collected episodes: mean return, return "
+      "range (min..max), success rate (sr);\nfinal_ret / fin_sr: the final policy's episodes (quality "
+      "expert); env_steps and seconds: the task's whole collection\n");
+  std::printf("%-26s %7s %10s %13s %6s %10s %13s %6s %10s %6s %9s %8s\n", "task", "episodes", "1st_return",
+              "1st_range", "1st_sr", "2nd_return", "2nd_range", "2nd_sr", "final_ret", "fin_sr", "env_steps",
+              "seconds");
   std::fflush(stdout);
 }
 
@@ -86,11 +100,13 @@ void RunCollect(const CollectFlags& f) {
     std::ofstream truncate(cfg.log_path, f.resume ? std::ios::app : std::ios::trunc);
     HARMODT_REQUIRE(truncate.good(), "--log {}: cannot open for writing", cfg.log_path);
   }
-  if (!f.json) {
-    std::printf("%-26s %7s %10s %13s %6s %10s %13s %6s %10s %6s %9s %8s\n", "task", "episodes", "1st_return",
-                "1st_range", "1st_sr", "2nd_return", "2nd_range", "2nd_sr", "final_ret", "fin_sr",
-                "env_steps", "seconds");
-  }
+  if (!f.json && f.episodes == 0 && f.transitions == 0)  // the default run length is long: say it
+    std::fprintf(stderr,
+                 "collect: %lld env steps per task (the default for %s; --episodes-per-task or "
+                 "--transitions-per-task sets it)\n",
+                 static_cast<long long>(collect::CollectConfig::DefaultTransitions(fam, kind)),
+                 fam.name.c_str());
+  if (!f.json) PrintReportHeader();
   auto tasks = collect::CollectFamily(fam, kind, cfg, [&](const collect::TaskCollection& c) {
     if (!f.json) PrintReportRow(c.report);
   });
@@ -116,8 +132,12 @@ void AddCollectCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--out", f->out, "output .h5 file; may contain {quality}")->required();
   cmd->add_option("--tasks", f->tasks, "comma-separated task names (default: all tasks of the family)");
-  cmd->add_option("--episodes-per-task", f->episodes, "run length in episodes per task")->check(kCount);
-  cmd->add_option("--transitions-per-task", f->transitions, "run length in env steps per task")
+  cmd->add_option("--episodes-per-task", f->episodes,
+                  "run length in episodes per task (default: 100 episodes' worth of env steps per task for "
+                  "the scripted collector, 200 for SAC)")
+      ->check(kCount);
+  cmd->add_option("--transitions-per-task", f->transitions,
+                  "run length in env steps per task (default: see --episodes-per-task)")
       ->check(kCount);
   cmd->add_option("--seed", f->seed, "run seed")->capture_default_str();
   cmd->add_option(

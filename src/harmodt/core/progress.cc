@@ -1,18 +1,43 @@
+// The progress bar: state under a mutex, drawn by Update, by a ticker thread on a terminal and by
+// PrintAboveProgress after other output.
 #include "harmodt/core/progress.h"
 
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <cstdio>
-
 namespace harmodt::core {
+namespace {
 
-Progress::Progress(std::string label, int64_t total, double log_every_s)
-    : label_(std::move(label)), total_(total), log_every_s_(log_every_s), tty_(::isatty(2) != 0) {
+constexpr double kMinRedrawS = 0.1;              // at most 10 draws a second
+constexpr std::chrono::milliseconds kTick{500};  // at least 2 draws a second on a terminal
+std::mutex g_active_mu;                          // guards g_active
+Progress* g_active = nullptr;                    // the bar on the terminal now
+
+}  // namespace
+
+Progress::Progress(std::string label, int64_t total, double log_every_s, int tty)
+    : label_(std::move(label)),
+      total_(total),
+      log_every_s_(log_every_s),
+      tty_(tty < 0 ? ::isatty(2) != 0 : tty != 0) {
   start_ = last_draw_ = std::chrono::steady_clock::now();
+  if (!tty_) return;
+  {
+    std::lock_guard<std::mutex> g(g_active_mu);
+    g_active = this;
+  }
+  ticker_ = std::thread([this] { Tick(); });
 }
 
 Progress::~Progress() { Finish(); }
+
+void Progress::Tick() {
+  std::unique_lock<std::mutex> l(mu_);
+  while (!stop_) {
+    if (wake_.wait_for(l, kTick, [this] { return stop_; })) break;
+    Draw(false);
+  }
+}
 
 std::string Progress::FormatDuration(double s) {
   if (s < 0 || s != s) return "?";
@@ -23,20 +48,28 @@ std::string Progress::FormatDuration(double s) {
 }
 
 void Progress::Update(int64_t done, const std::string& metrics) {
+  std::lock_guard<std::mutex> l(mu_);
+  if (finished_) return;
   if (start_done_ < 0) start_done_ = done;
   done_ = done;
   if (!metrics.empty()) metrics_ = metrics;
-  auto now = std::chrono::steady_clock::now();
-  double since = std::chrono::duration<double>(now - last_draw_).count();
-  if ((tty_ && since >= 0.1) || (!tty_ && since >= log_every_s_)) {
-    last_draw_ = now;
-    Draw(false);
-  }
+  const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_draw_).count();
+  if (since >= (tty_ ? kMinRedrawS : log_every_s_)) Draw(false);
 }
 
 void Progress::Finish() {
-  if (finished_) return;
-  finished_ = true;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (finished_) return;
+    finished_ = stop_ = true;
+  }
+  wake_.notify_all();
+  if (ticker_.joinable()) ticker_.join();
+  {
+    std::lock_guard<std::mutex> g(g_active_mu);
+    if (g_active == this) g_active = nullptr;
+  }
+  std::lock_guard<std::mutex> l(mu_);
   Draw(true);
 }
 
@@ -55,13 +88,27 @@ std::string Progress::Line(bool final) const {
 }
 
 void Progress::Draw(bool final) {
+  last_draw_ = std::chrono::steady_clock::now();
   const std::string line = Line(final);
-  if (tty_) {
+  if (tty_)
     std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), final ? "\n" : "");
-  } else {
+  else
     std::fprintf(stderr, "%s\n", line.c_str());
-  }
   std::fflush(stderr);
+}
+
+void PrintAboveProgress(std::FILE* out, const std::string& text) {
+  std::lock_guard<std::mutex> g(g_active_mu);
+  Progress* bar = g_active;
+  std::unique_lock<std::mutex> l;
+  if (bar) {
+    l = std::unique_lock<std::mutex>(bar->mu_);
+    std::fputs("\r\033[K", stderr);  // the bar's line, emptied for the text
+    std::fflush(stderr);
+  }
+  std::fprintf(out, "%s\n", text.c_str());
+  std::fflush(out);
+  if (bar && !bar->finished_) bar->Draw(false);
 }
 
 }  // namespace harmodt::core

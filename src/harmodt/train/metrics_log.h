@@ -38,6 +38,10 @@ class MetricsLog {
   // The train record at step t: mean loss since the last one, learning rate and iterations per
   // second; redraws the bar and flushes.
   void Train(int64_t t, int task, double lr);
+  // The bar's count after every iteration, so it moves on time between records.
+  void Step(int64_t t) {
+    if (bar_) bar_->Update(t);
+  }
   void Flush() { out_.flush(); }
   void Finish();
 

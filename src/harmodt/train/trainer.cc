@@ -511,6 +511,7 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
     const std::vector<int> tasks = NextTasks(B);  // the task(s) of this iteration
     log.AddLoss(TrainIteration(tasks));  // theta <- AdamW on grad L_i(theta * M_i), inside M_i (eq. 9)
     const int64_t t = step_;
+    log.Step(t);
     if (due(t, cfg_.masks.interval))  // Algorithm 2 (HarmoDT-F/M), harmony and diagnostics (all)
       log.Write(MaskInterval(t));
     else if (due(t, cfg_.masks.harmony_every))
