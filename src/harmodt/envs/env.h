@@ -108,11 +108,12 @@ struct Family {
 void RegisterFamily(Family family);
 // All registered families, in registration order.
 const std::vector<Family>& Families();
-// The family named `name`; UsageError listing the known names when absent.
+// The family named `name`; UsageError listing the families when absent (and the tasks of the family
+// when `name` is "family/task" with an unknown task).
 const Family& FindFamily(const std::string& name);
 // The family called `name`, or null.
 const Family* TryFindFamily(const std::string& name);
-// "cheetah-dir, cheetah-vel, ..." (for messages).
+// "cheetah-dir, cheetah-vel, ..., mt50; one task alone: mt50/TASK" (for messages).
 std::string FamilyNames();
 // The family a dataset's tasks belong to: among the families with these obs and action dims that
 // have a task of every name, the one with the fewest tasks (registration order breaks ties), so

@@ -44,8 +44,9 @@ int Family::TaskIndex(const std::string& task_name) const {
   for (size_t i = 0; i < tasks.size(); ++i) {
     if (tasks[i].name == task_name) return static_cast<int>(i);
   }
-  core::FailUsage("family '{}' has no task '{}' (it has {} tasks, e.g. '{}')", name, task_name, tasks.size(),
-                  tasks.empty() ? std::string() : tasks.front().name);
+  std::string names;
+  for (const auto& t : tasks) names += (names.empty() ? "" : ", ") + t.name;
+  core::FailUsage("family '{}' has no task '{}' (its {} tasks: {})", name, task_name, tasks.size(), names);
 }
 
 void RegisterFamily(Family family) {
@@ -69,9 +70,15 @@ const Family* TryFindFamily(const std::string& name) {
 }
 
 std::string FamilyNames() {
-  std::string known;
-  for (const Family& f : Families()) known += (known.empty() ? "" : ", ") + f.name;
-  return known;
+  std::string known, one_task;  // one-task families ("mt50/reach") are named once, by their form
+  for (const Family& f : Families()) {
+    const size_t slash = f.name.find('/');
+    if (slash == std::string::npos)
+      known += (known.empty() ? "" : ", ") + f.name;
+    else if (one_task.empty())
+      one_task = f.name.substr(0, slash) + "/TASK";
+  }
+  return one_task.empty() ? known : known + "; one task alone: " + one_task;
 }
 
 const Family* InferFamily(const std::vector<std::string>& task_names, int obs_dim, int act_dim) {
@@ -88,8 +95,11 @@ const Family* InferFamily(const std::vector<std::string>& task_names, int obs_di
 
 const Family& FindFamily(const std::string& name) {
   const Family* f = TryFindFamily(name);
-  if (f == nullptr) core::FailUsage("unknown environment family '{}' (known: {})", name, FamilyNames());
-  return *f;
+  if (f != nullptr) return *f;
+  const size_t slash = name.find('/');
+  if (const Family* base = slash == std::string::npos ? nullptr : TryFindFamily(name.substr(0, slash)))
+    base->TaskIndex(name.substr(slash + 1));  // UsageError listing that family's tasks
+  core::FailUsage("unknown environment family '{}' (known: {})", name, FamilyNames());
 }
 
 }  // namespace harmodt::envs
