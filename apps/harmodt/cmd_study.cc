@@ -14,7 +14,8 @@ namespace harmodt::cli {
 void AddStudyCommand(CLI::App& app) {
   auto file = std::make_shared<std::string>();
   auto o = std::make_shared<study::StudyOptions>();
-  auto* c = app.add_subcommand("study", "run a study declared in one file: data, methods x seeds, evaluations");
+  auto* c =
+      app.add_subcommand("study", "run a study declared in one file: data, methods x seeds, evaluations");
   c->add_option("FILE", *file, "the study file (results/<study>/study.json)")->required();
   c->add_flag("--plan", o->plan, "list every run with its state (done, partial, todo); run nothing");
   c->add_flag("--allow-mixed-numerics", o->allow_mixed_numerics,
@@ -31,7 +32,8 @@ void AddProvenanceCommand(CLI::App& app) {
   auto skip = std::make_shared<bool>(false);
   auto out = std::make_shared<std::string>();
   auto* c = app.add_subcommand(
-      "provenance", "print this build's commit, the machine, the BLAS kernel set and the numerics fingerprint");
+      "provenance",
+      "print this build's commit, the machine, the BLAS kernel set and the numerics fingerprint");
   c->add_option("--threads", *threads, "intra-op threads of the fingerprint's training")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
@@ -41,19 +43,21 @@ void AddProvenanceCommand(CLI::App& app) {
   c->callback([threads, json, skip, out]() {
     core::ConfigureTorch(*threads);
     const nlohmann::ordered_json p = study::Provenance(*threads, !*skip);
-    if (!out->empty())
-      core::WriteFileAtomic(*out, [&](std::ostream& os) { os << p.dump(2) << "\n"; });
+    if (!out->empty()) core::WriteFileAtomic(*out, [&](std::ostream& os) { os << p.dump(2) << "\n"; });
     if (*json) {
       std::printf("%s\n", p.dump(2).c_str());
       return;
     }
-    std::printf("commit       %s%s\nbuild        %s, %s\nhost         %s\ncpu          %s\nblas         %s\n"
-                "threads      %d (OpenMP wait %s)\n",
-                p["build"]["commit"].get<std::string>().c_str(), p["build"]["dirty"].get<bool>() ? " (dirty)" : "",
-                p["build"]["build_type"].get<std::string>().c_str(), p["build"]["compiler"].get<std::string>().c_str(),
-                p["machine"]["host"].get<std::string>().c_str(), p["machine"]["cpu_model"].get<std::string>().c_str(),
-                p["blas"].get<std::string>().c_str(), *threads, p["omp_wait_policy"].get<std::string>().c_str());
-    if (p.contains("fingerprint")) std::printf("fingerprint  %s\n", p["fingerprint"].get<std::string>().c_str());
+    std::printf(
+        "commit       %s%s\nbuild        %s, %s\nhost         %s\ncpu          %s\nblas         %s\n"
+        "threads      %d (OpenMP wait %s)\n",
+        p["build"]["commit"].get<std::string>().c_str(), p["build"]["dirty"].get<bool>() ? " (dirty)" : "",
+        p["build"]["build_type"].get<std::string>().c_str(),
+        p["build"]["compiler"].get<std::string>().c_str(), p["machine"]["host"].get<std::string>().c_str(),
+        p["machine"]["cpu_model"].get<std::string>().c_str(), p["blas"].get<std::string>().c_str(), *threads,
+        p["omp_wait_policy"].get<std::string>().c_str());
+    if (p.contains("fingerprint"))
+      std::printf("fingerprint  %s\n", p["fingerprint"].get<std::string>().c_str());
   });
 }
 

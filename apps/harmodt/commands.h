@@ -31,6 +31,8 @@ void AddEvalCommand(CLI::App& app);     // cmd_eval.cc
 void AddReportCommand(CLI::App& app);   // cmd_report.cc
 void AddSweepCommand(CLI::App& app);    // cmd_sweep.cc
 void AddExportCommand(CLI::App& app);   // cmd_export.cc
+void AddStudyCommand(CLI::App& app);    // cmd_study.cc
+void AddProvenanceCommand(CLI::App& app);  // cmd_study.cc
 
 // The checkpoint `which` ("final": DIR/checkpoint, "best": DIR/checkpoint.best) of run folder
 // `dir`, for --checkpoint; UsageError when it is neither or the best one was never written.
@@ -38,7 +40,8 @@ std::string CheckpointPath(const std::string& dir, const std::string& which);
 
 // A learned policy for rendering: an exported .hdtp file (its task must be `task` when given), or
 // the policy of `task` of a run folder exported in memory (cmd_export.cc).
-infer::PolicyFile LearnedPolicyFile(const std::string& policy, const std::string& task);
+infer::PolicyFile LearnedPolicyFile(const std::string& policy, const std::string& task,
+                                    const std::string& prompt_data = "");
 
 // Renders one episode to o.out (.gif, .mp4 or .png) and prints its steps, return and success
 // (cmd_envs.cc): with `learned` when set, else the learning-free `policy` (random, zero, expert).

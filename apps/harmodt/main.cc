@@ -68,6 +68,8 @@ int main(int argc, char** argv) {
   harmodt::cli::AddReportCommand(app);
   harmodt::cli::AddSweepCommand(app);
   harmodt::cli::AddExportCommand(app);
+  harmodt::cli::AddStudyCommand(app);
+  harmodt::cli::AddProvenanceCommand(app);
   if (RejectUnknownCommand(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);

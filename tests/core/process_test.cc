@@ -56,7 +56,8 @@ TEST(Process, SpawnSetsLogFolderAndEnvironment) {
   const std::string dir = testing::FreshTempDir("process_spawn");
   fs::create_directories(dir);
   ::setenv("HARMODT_PROCESS_TEST_DROP", "1", 1);
-  Command c = Sh("pwd; echo \"v=$HARMODT_PROCESS_TEST_V drop=${HARMODT_PROCESS_TEST_DROP:-none}\"", dir + "/log");
+  Command c =
+      Sh("pwd; echo \"v=$HARMODT_PROCESS_TEST_V drop=${HARMODT_PROCESS_TEST_DROP:-none}\"", dir + "/log");
   c.cwd = dir;
   c.setenv = {"HARMODT_PROCESS_TEST_V=42"};
   c.unsetenv = {"HARMODT_PROCESS_TEST_DROP"};
@@ -96,7 +97,8 @@ TEST(Process, AFailedCommandStopsThePoolAndInterruptsTheOthers) {
   // Job 0 runs until it gets SIGINT (then writes a mark); job 1 fails at once; job 2 never starts.
   pool.next = [&](size_t j, int stage) -> std::optional<Command> {
     if (stage > 0) return std::nullopt;
-    if (j == 0) return Sh("trap 'echo stopped > " + dir + "/mark; exit 0' INT; while true; do sleep 0.05; done");
+    if (j == 0)
+      return Sh("trap 'echo stopped > " + dir + "/mark; exit 0' INT; while true; do sleep 0.05; done");
     if (j == 1) return Sh("sleep 0.3; exit 4");
     return Sh("touch " + dir + "/started2");
   };
@@ -129,7 +131,8 @@ TEST(Process, CtrlCStopsThePoolAndItsChildren) {
   JobPool pool;
   pool.next = [&](size_t j, int stage) -> std::optional<Command> {
     if (stage > 0) return std::nullopt;
-    return Sh("trap 'echo " + std::to_string(j) + " >> " + dir + "/marks; exit 0' INT; while true; do sleep 0.05; done");
+    return Sh("trap 'echo " + std::to_string(j) + " >> " + dir +
+              "/marks; exit 0' INT; while true; do sleep 0.05; done");
   };
   const pthread_t waiter = ::pthread_self();  // the signal must interrupt the pool's waitpid
   std::thread ctrl_c([waiter] {
@@ -139,7 +142,8 @@ TEST(Process, CtrlCStopsThePoolAndItsChildren) {
   const PoolOutcome o = RunJobPool(3, 2, {}, pool);
   ctrl_c.join();
   EXPECT_TRUE(o.interrupted);
-  EXPECT_EQ(o.states, (std::vector<JobState>{JobState::kInterrupted, JobState::kInterrupted, JobState::kPending}));
+  EXPECT_EQ(o.states,
+            (std::vector<JobState>{JobState::kInterrupted, JobState::kInterrupted, JobState::kPending}));
   const std::string marks = Slurp(dir + "/marks");
   EXPECT_NE(marks.find("0\n"), std::string::npos) << marks;
   EXPECT_NE(marks.find("1\n"), std::string::npos) << marks;

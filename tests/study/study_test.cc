@@ -16,8 +16,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -52,7 +52,8 @@ size_t Count(const std::string& s, const std::string& what) {
 // A study on `data` (the cheetah-dir file, collected by the first data entry's command), tiny model.
 json TinyStudy(const std::string& work) {
   return json::parse(R"({
-    "study": "tiny", "work": ")" + work + R"(", "publish": "published", "jobs": 2, "threads": 1,
+    "study": "tiny", "work": ")" +
+                     work + R"(", "publish": "published", "jobs": 2, "threads": 1,
     "data": {"cd": {"file": "cd-near-optimal.h5",
                     "collect": ["--env", "cheetah-dir", "--collector", "scripted", "--quality", "near-optimal",
                                 "--episodes-per-task", "2", "--seed", "0", "--threads", "1", "--quiet",

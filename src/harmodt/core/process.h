@@ -29,9 +29,9 @@ std::string SelfExe();
 // One program to start. argv[0] is a path (no PATH search).
 struct Command {
   std::vector<std::string> argv;
-  std::string log;                  // stdout and stderr appended here after a "$ command" line; empty: inherited
-  std::string cwd;                  // working folder of the child; empty: the caller's
-  std::vector<std::string> setenv;  // "NAME=VALUE" set in the child
+  std::string log;  // stdout and stderr appended here after a "$ command" line; empty: inherited
+  std::string cwd;  // working folder of the child; empty: the caller's
+  std::vector<std::string> setenv;    // "NAME=VALUE" set in the child
   std::vector<std::string> unsetenv;  // NAME removed from the child's environment
   int nice = 0;                       // added to the child's niceness (0: none)
   // Signal sent to the child when this process dies (prctl PR_SET_PDEATHSIG); 0: none. The runners

@@ -54,9 +54,12 @@ int LaunchLocal(int nproc, const std::vector<std::string>& args) {
   };
   std::string pid_list;
   for (int r = 0; r < nproc; ++r) {
-    c.setenv = {"RANK=" + std::to_string(r),        "LOCAL_RANK=" + std::to_string(r),
-                "WORLD_SIZE=" + std::to_string(nproc), "LOCAL_WORLD_SIZE=" + std::to_string(nproc),
-                "MASTER_ADDR=127.0.0.1",               "MASTER_PORT=" + port};
+    c.setenv = {"RANK=" + std::to_string(r),
+                "LOCAL_RANK=" + std::to_string(r),
+                "WORLD_SIZE=" + std::to_string(nproc),
+                "LOCAL_WORLD_SIZE=" + std::to_string(nproc),
+                "MASTER_ADDR=127.0.0.1",
+                "MASTER_PORT=" + port};
     try {
       pids.push_back(core::Spawn(c));
     } catch (const core::CommandFailed&) {

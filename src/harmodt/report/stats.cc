@@ -22,7 +22,8 @@ size_t Draw(uint64_t& state, size_t n) { return static_cast<size_t>(SplitMix(sta
 namespace {
 
 // Checks the grid; returns (S, T).
-std::pair<size_t, size_t> GridShape(const std::vector<std::vector<double>>& diff, int resamples, double level) {
+std::pair<size_t, size_t> GridShape(const std::vector<std::vector<double>>& diff, int resamples,
+                                    double level) {
   HARMODT_REQUIRE(!diff.empty() && !diff[0].empty(), "bootstrap: no (seed, task) pairs");
   HARMODT_REQUIRE(resamples >= 1, "bootstrap: resamples must be >= 1 (got {})", resamples);
   HARMODT_REQUIRE(level > 0 && level < 1, "bootstrap: level must be in (0, 1) (got {})", level);
@@ -52,7 +53,8 @@ Interval Summarise(const std::vector<std::vector<double>>& diff, std::vector<dou
   out.lo = pct((1 - level) / 2), out.hi = pct((1 + level) / 2);
   size_t below = 0, above = 0;
   for (double m : means) below += m <= out.tolerance, above += m >= -out.tolerance;
-  out.p = std::min(1.0, 2.0 * static_cast<double>(std::min(below, above)) / static_cast<double>(means.size()));
+  out.p =
+      std::min(1.0, 2.0 * static_cast<double>(std::min(below, above)) / static_cast<double>(means.size()));
   return out;
 }
 
@@ -75,7 +77,8 @@ Interval TwoWayBootstrap(const std::vector<std::vector<double>>& diff, int resam
   return Summarise(diff, std::move(means), level);
 }
 
-Interval PairBootstrap(const std::vector<std::vector<double>>& diff, int resamples, uint64_t seed, double level) {
+Interval PairBootstrap(const std::vector<std::vector<double>>& diff, int resamples, uint64_t seed,
+                       double level) {
   const auto [S, T] = GridShape(diff, resamples, level);
   const size_t n = S * T;
   std::vector<double> means(resamples);

@@ -35,8 +35,8 @@ inline constexpr double kRoundOff = 1e-9;
 // training seeds and the variation between tasks widen the interval. The interval is the
 // (1 - level) / 2 and (1 + level) / 2 percentiles of the resampled means. Deterministic in `seed`
 // (splitmix64 draws, the same on every platform). UsageError for an empty or ragged grid.
-Interval TwoWayBootstrap(const std::vector<std::vector<double>>& diff, int resamples = 10000, uint64_t seed = 0,
-                         double level = 0.95);
+Interval TwoWayBootstrap(const std::vector<std::vector<double>>& diff, int resamples = 10000,
+                         uint64_t seed = 0, double level = 0.95);
 
 // The (seed, task)-pair bootstrap: each resample draws S x T cells of diff with replacement, as if
 // the pairs were independent. It ignores that the pairs of one seed share a training run, so its

@@ -166,8 +166,8 @@ StudySpec LoadStudy(const std::string& path) {
   StudySpec s;
   s.file = path;
   KnownKeys(path, "the study", j,
-            {"study", "about", "work", "publish", "blas", "jobs", "threads", "nice", "data", "methods", "train",
-             "evals", "groups", "report"});
+            {"study", "about", "work", "publish", "blas", "jobs", "threads", "nice", "data", "methods",
+             "train", "evals", "groups", "report"});
   const fs::path base = fs::absolute(path).parent_path();
   s.name = Get<std::string>(path, "the study", j, "study", "");
   HARMODT_REQUIRE(!s.name.empty(), "{}: 'study' (its name) is required", path);
@@ -181,7 +181,8 @@ StudySpec LoadStudy(const std::string& path) {
   s.threads = Get<int>(path, "the study", j, "threads", 1);
   s.nice = Get<int>(path, "the study", j, "nice", 0);
   HARMODT_REQUIRE(s.jobs >= 1 && s.jobs <= 64, "{}: jobs must be 1 to 64 (got {})", path, s.jobs);
-  HARMODT_REQUIRE(s.threads >= 1 && s.threads <= 256, "{}: threads must be 1 to 256 (got {})", path, s.threads);
+  HARMODT_REQUIRE(s.threads >= 1 && s.threads <= 256, "{}: threads must be 1 to 256 (got {})", path,
+                  s.threads);
   HARMODT_REQUIRE(s.nice >= 0 && s.nice <= 19, "{}: nice must be 0 to 19 (got {})", path, s.nice);
 
   HARMODT_REQUIRE(j.contains("data") && j["data"].is_object() && !j["data"].empty(),
@@ -267,8 +268,8 @@ StudySpec LoadStudy(const std::string& path) {
     gs.steps = Get<int64_t>(path, where, g, "steps", -1);
     if (g.contains("set")) gs.sets = Strings(path, where + ".set", g["set"]);
     gs.run_dir = Get<std::string>(path, where, g, "run_dir", gs.run_dir);
-    HARMODT_REQUIRE(gs.run_dir.find("{seed}") != std::string::npos && gs.run_dir.find("..") == std::string::npos &&
-                        gs.run_dir[0] != '/',
+    HARMODT_REQUIRE(gs.run_dir.find("{seed}") != std::string::npos &&
+                        gs.run_dir.find("..") == std::string::npos && gs.run_dir[0] != '/',
                     "{}: {}.run_dir '{}': expected a relative folder pattern with {{seed}}", path, where,
                     gs.run_dir);
     s.groups.push_back(gs);
@@ -277,7 +278,8 @@ StudySpec LoadStudy(const std::string& path) {
     KnownKeys(path, "report", j["report"], {"out", "args"});
     s.report_out = Get<std::string>(path, "report", j["report"], "out", "report");
     HARMODT_REQUIRE(!s.report_out.empty() && s.report_out.find("..") == std::string::npos,
-                    "{}: report.out '{}': expected a folder name inside the publish folder", path, s.report_out);
+                    "{}: report.out '{}': expected a folder name inside the publish folder", path,
+                    s.report_out);
     if (j["report"].contains("args")) s.report_args = Strings(path, "report.args", j["report"]["args"]);
   }
   std::set<std::string> ids;
@@ -301,9 +303,8 @@ std::vector<RunSpec> ExpandRuns(const StudySpec& s) {
         RunSpec r;
         r.group = g.name, r.data = g.data, r.entry = m, r.seed = seed;
         r.id = g.run_dir;
-        for (const auto& [key, value] :
-             std::vector<std::pair<std::string, std::string>>{{"{data}", g.data}, {"{method}", m},
-                                                              {"{seed}", std::to_string(seed)}})
+        for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
+                 {"{data}", g.data}, {"{method}", m}, {"{seed}", std::to_string(seed)}})
           for (size_t at; (at = r.id.find(key)) != std::string::npos;) r.id.replace(at, key.size(), value);
         r.steps = g.steps >= 0 ? g.steps : s.steps;
         r.method = s.methods.at(m);
@@ -367,15 +368,15 @@ struct Runner {
   ojson Probe() const {
     const std::string out = s.work + "/.provenance.json";
     fs::remove(out);
-    core::Command c =
-        Child({"provenance", "--json", "--threads", std::to_string(s.threads), "--out", out}, "");
+    core::Command c = Child({"provenance", "--threads", std::to_string(s.threads), "--out", out},
+                            s.work + "/provenance.log");
     c.nice = 0;
     const pid_t pid = core::Spawn(c);
     int st = 0;
     while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
     }
-    HARMODT_REQUIRE(!core::StatusFailed(st), "`harmodt provenance` failed ({}); run it by hand to see why",
-                    core::DescribeStatus(st));
+    HARMODT_REQUIRE(!core::StatusFailed(st), "`harmodt provenance` failed ({}); see {}",
+                    core::DescribeStatus(st), s.work + "/provenance.log");
     ojson j = ReadJsonOr(out, ojson());
     fs::remove(out);
     HARMODT_REQUIRE(j.is_object(), "`harmodt provenance` wrote no JSON to {}", out);
@@ -394,7 +395,8 @@ struct Runner {
     }
     if (other.empty()) return;
     if (opt.allow_mixed_numerics) {
-      std::fprintf(stderr, "warning: %zu runs were trained by builds with another numerics fingerprint than this "
+      std::fprintf(stderr,
+                   "warning: %zu runs were trained by builds with another numerics fingerprint than this "
                    "one (%s); --allow-mixed-numerics adds to them, and the report names the mix\n",
                    other.size(), mine.c_str());
       return;
@@ -414,8 +416,8 @@ struct Runner {
     std::vector<std::string> names;
     for (const auto& [name, d] : s.data) {
       if (d.synthetic() || fs::exists(d.file)) continue;
-      HARMODT_REQUIRE(!d.collect.empty(), "{}: data.{}: '{}' does not exist and has no collect command", s.file,
-                      name, d.file);
+      HARMODT_REQUIRE(!d.collect.empty(), "{}: data.{}: '{}' does not exist and has no collect command",
+                      s.file, name, d.file);
       if (std::find(commands.begin(), commands.end(), d.collect) == commands.end()) {
         commands.push_back(d.collect);
         names.push_back(name);
@@ -440,8 +442,8 @@ struct Runner {
                                             names[o.failed_job], o.failure,
                                             s.work + "/collect-" + names[o.failed_job] + ".log"));
     for (const auto& [name, d] : s.data)
-      HARMODT_REQUIRE(d.synthetic() || fs::exists(d.file), "{}: data.{}: the collect command did not write '{}'",
-                      s.file, name, d.file);
+      HARMODT_REQUIRE(d.synthetic() || fs::exists(d.file),
+                      "{}: data.{}: the collect command did not write '{}'", s.file, name, d.file);
   }
 
   std::string Log(const RunSpec& r) const { return r.Dir(s) + ".log"; }
@@ -450,11 +452,20 @@ struct Runner {
   std::vector<std::pair<std::string, std::vector<std::string>>> Stages(const RunSpec& r) const {
     std::vector<std::pair<std::string, std::vector<std::string>>> st;
     if (CheckpointStep(r.Dir(s)) < r.steps) {
-      std::vector<std::string> a = {"train",  "--data",  s.data.at(r.data).file,
-                                    "--method", r.method.method, "--seed",
-                                    std::to_string(r.seed), "--out", r.Dir(s),
-                                    "--steps", std::to_string(r.steps), "--threads",
-                                    std::to_string(s.threads), "--quiet"};
+      std::vector<std::string> a = {"train",
+                                    "--data",
+                                    s.data.at(r.data).file,
+                                    "--method",
+                                    r.method.method,
+                                    "--seed",
+                                    std::to_string(r.seed),
+                                    "--out",
+                                    r.Dir(s),
+                                    "--steps",
+                                    std::to_string(r.steps),
+                                    "--threads",
+                                    std::to_string(s.threads),
+                                    "--quiet"};
       if (s.data.at(r.data).synthetic())
         a.insert(a.end(), {"--synthetic-tasks", std::to_string(s.data.at(r.data).synthetic_tasks)});
       for (const auto& x : r.sets) a.insert(a.end(), {"--set", x});
@@ -532,9 +543,10 @@ struct Runner {
       seg["to_step"] = CheckpointStep(r.Dir(s));
       WriteProvenance(r, p);
       if (stages[j][k].first == "train" && CheckpointStep(r.Dir(s)) < r.steps)
-        return fmt::format("run {}: training stopped at step {} of {} (exit code 0); not evaluated, rerun to "
-                           "resume; see {}",
-                           r.id, CheckpointStep(r.Dir(s)), r.steps, Log(r));
+        return fmt::format(
+            "run {}: training stopped at step {} of {} (exit code 0); not evaluated, rerun to "
+            "resume; see {}",
+            r.id, CheckpointStep(r.Dir(s)), r.steps, Log(r));
       if (k + 1 == static_cast<int>(stages[j].size())) {
         Publish(s, r);
         ++done;
@@ -550,14 +562,16 @@ struct Runner {
       if (!p["segments"].empty() && !p["segments"].back().contains("end")) {
         p["segments"].back()["end"] = UtcNow();
         p["segments"].back()["to_step"] = CheckpointStep(runs[j].Dir(s));
-        p["segments"].back()["stopped"] = o.states[j] == core::JobState::kInterrupted ? "interrupted" : "failed";
+        p["segments"].back()["stopped"] =
+            o.states[j] == core::JobState::kInterrupted ? "interrupted" : "failed";
         WriteProvenance(runs[j], p);
       }
     }
     bar.Finish();
     if (!o.failure.empty()) {
       const RunSpec& r = runs[o.failed_job];
-      throw core::CommandFailed(fmt::format("study stopped: run {}: {}; see its log {}", r.id, o.failure, Log(r)));
+      throw core::CommandFailed(
+          fmt::format("study stopped: run {}: {}; see its log {}", r.id, o.failure, Log(r)));
     }
     if (o.interrupted)
       throw core::CommandFailed(fmt::format("study interrupted ({}/{} runs done); rerun the same command to "
@@ -593,9 +607,12 @@ void PrintPlan(const StudySpec& s, const std::vector<RunSpec>& runs) {
               s.name.c_str(), s.file.c_str(), s.work.c_str(), s.publish.c_str(), s.blas.c_str(), s.jobs,
               s.threads, s.nice);
   for (const auto& [name, d] : s.data)
-    std::printf("data %-10s %s %s\n", name.c_str(),
-                d.synthetic() ? "built in" : fs::exists(d.file) ? "present" : "to collect",
-                d.synthetic() ? fmt::format("({} synthetic tasks)", d.synthetic_tasks).c_str() : d.file.c_str());
+    std::printf(
+        "data %-10s %s %s\n", name.c_str(),
+        d.synthetic()        ? "built in"
+        : fs::exists(d.file) ? "present"
+                             : "to collect",
+        d.synthetic() ? fmt::format("({} synthetic tasks)", d.synthetic_tasks).c_str() : d.file.c_str());
   std::map<std::string, int> counts;
   std::set<std::string> prints;
   for (const RunSpec& r : runs) {
@@ -630,17 +647,19 @@ void RunStudy(const std::string& file, const StudyOptions& opt) {
   Runner runner{s, opt, opt.exe.empty() ? core::SelfExe() : opt.exe, runs, ojson(), {}};
   runner.here = runner.Probe();
   runner.CheckFingerprints();
-  std::fprintf(stderr, "study %s: build %s%s, %s kernels, %d threads, numerics fingerprint %s\n", s.name.c_str(),
-               runner.here["build"].value("commit", "?").substr(0, 12).c_str(),
+  std::fprintf(stderr, "study %s: build %s%s, %s kernels, %d threads, numerics fingerprint %s\n",
+               s.name.c_str(), runner.here["build"].value("commit", "?").substr(0, 12).c_str(),
                runner.here["build"].value("dirty", false) ? " (dirty)" : "",
-               runner.here.value("blas", "?").c_str(), s.threads, runner.here.value("fingerprint", "?").c_str());
+               runner.here.value("blas", "?").c_str(), s.threads,
+               runner.here.value("fingerprint", "?").c_str());
   runner.CollectData();
   if (opt.data_only) {
     std::printf("%s: the data are collected\n", s.name.c_str());
     return;
   }
   for (const auto& [name, d] : s.data)
-    runner.data_hash[name] = d.synthetic() ? "synthetic:" + std::to_string(d.synthetic_tasks) : FileHash(d.file);
+    runner.data_hash[name] =
+        d.synthetic() ? "synthetic:" + std::to_string(d.synthetic_tasks) : FileHash(d.file);
   runner.Run();
 }
 

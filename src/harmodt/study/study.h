@@ -46,10 +46,10 @@ struct GroupSpec {
 };
 
 struct StudySpec {
-  std::string file;     // the study file itself
-  std::string name;     // "study"
-  std::string work;     // absolute: heavy files (datasets, checkpoints, logs)
-  std::string publish;  // absolute: light files (results/<study>/)
+  std::string file;              // the study file itself
+  std::string name;              // "study"
+  std::string work;              // absolute: heavy files (datasets, checkpoints, logs)
+  std::string publish;           // absolute: light files (results/<study>/)
   std::string blas = "default";  // OPENBLAS_CORETYPE for every child; "default": OpenBLAS's own choice
   int jobs = 1, threads = 1, nice = 0;
   std::map<std::string, DataSpec> data;

@@ -287,8 +287,10 @@ void PrintDryRun(const SweepSpec& a, const std::string& exe, const std::vector<P
     std::printf("[%zu/%zu] %s%s\n", i + 1, points.size(), p.dir.c_str(),
                 p.status == "done" ? " (done: eval.json exists, skipped)" : "");
     if (p.status == "done") continue;
-    std::printf("  %s >> %s 2>&1\n", core::CommandLine(TrainArgv(a, exe, p)).c_str(), core::ShellQuote(p.Log()).c_str());
-    std::printf("  %s >> %s 2>&1\n", core::CommandLine(EvalArgv(a, exe, p)).c_str(), core::ShellQuote(p.Log()).c_str());
+    std::printf("  %s >> %s 2>&1\n", core::CommandLine(TrainArgv(a, exe, p)).c_str(),
+                core::ShellQuote(p.Log()).c_str());
+    std::printf("  %s >> %s 2>&1\n", core::CommandLine(EvalArgv(a, exe, p)).c_str(),
+                core::ShellQuote(p.Log()).c_str());
   }
 }
 
@@ -364,8 +366,8 @@ void RunSweep(const SweepSpec& a) {
     p.status = "done";
     p.mean = ReadMean(p.dir, split);
     ++done;
-    bar.Update(done, fmt::format("latest {} [{}] s{}: suite mean {:.4f}", p.method, ComboLabel(p.values, ", "),
-                                 p.seed, p.mean));
+    bar.Update(done, fmt::format("latest {} [{}] s{}: suite mean {:.4f}", p.method,
+                                 ComboLabel(p.values, ", "), p.seed, p.mean));
     return "";
   };
   auto sync = [&](const std::vector<core::JobState>& states) {
@@ -382,10 +384,10 @@ void RunSweep(const SweepSpec& a) {
   WriteSweepJson(a, grid, points);
   if (!outcome.failure.empty()) {
     const Point& p = points[outcome.failed_job];
-    throw core::CommandFailed(fmt::format("sweep stopped: `harmodt {}` failed for run {}: {}; see its log {}; "
-                                          "last lines:{}",
-                                          outcome.failed_stage == 0 ? "train" : "eval", p.dir, outcome.failure,
-                                          p.Log(), Tail(p.Log(), 8)));
+    throw core::CommandFailed(fmt::format(
+        "sweep stopped: `harmodt {}` failed for run {}: {}; see its log {}; "
+        "last lines:{}",
+        outcome.failed_stage == 0 ? "train" : "eval", p.dir, outcome.failure, p.Log(), Tail(p.Log(), 8)));
   }
   if (outcome.interrupted)
     throw core::CommandFailed(
