@@ -14,8 +14,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s POLICY.hdtp [EPISODES] [SEED]\n", argv[0]);
     return 2;
   }
-  const int episodes = argc > 2 ? std::atoi(argv[2]) : 3;
-  const uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 0;
+  char* end = nullptr;  // EPISODES and SEED must be whole numbers: "abc" is an error, not 0
+  const long long episodes = argc > 2 ? std::strtoll(argv[2], &end, 10) : 3;
+  if (argc > 2 && (*end != '\0' || end == argv[2] || episodes < 1))
+    return std::fprintf(stderr, "drive_policy: EPISODES '%s' is not a whole number >= 1\n", argv[2]), 2;
+  const uint64_t seed = argc > 3 ? std::strtoull(argv[3], &end, 10) : 0;
+  if (argc > 3 && (*end != '\0' || end == argv[3] || argv[3][0] == '-'))
+    return std::fprintf(stderr, "drive_policy: SEED '%s' is not a whole number >= 0\n", argv[3]), 2;
   harmodt::infer::SetBlasThreads(1);  // one action is too small to split over threads
   try {
     harmodt::infer::Policy policy = harmodt::infer::Policy::Load(argv[1]);
@@ -25,7 +30,7 @@ int main(int argc, char** argv) {
     auto env = fam.make(fam.TaskIndex(f.task));
     std::printf("%s on %s/%s (%s)\n", f.method.c_str(), family.c_str(), f.task.c_str(),
                 f.conditioning.c_str());
-    for (int e = 0; e < episodes; ++e) {
+    for (long long e = 0; e < episodes; ++e) {
       std::vector<float> obs = env->Reset(seed + e), action(policy.act_dim());
       policy.Reset();
       double reward = 0, ret = 0;
@@ -38,7 +43,7 @@ int main(int argc, char** argv) {
         success = success || r.info.success;
         if (r.terminated || r.truncated) break;
       }
-      std::printf("episode %d: return %.2f, %d steps%s\n", e, ret, steps, success ? ", success" : "");
+      std::printf("episode %lld: return %.2f, %d steps%s\n", e, ret, steps, success ? ", success" : "");
     }
   } catch (const std::exception& e) {  // infer::Error (bad file) or an unknown family or task
     std::fprintf(stderr, "drive_policy: error: %s\n", e.what());

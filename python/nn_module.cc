@@ -7,6 +7,8 @@
 #include <pybind11/stl.h>
 #include <torch/torch.h>
 
+#include <cstring>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -18,11 +20,14 @@
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/data/synthetic.h"
+#include "harmodt/eval/conditioning.h"
 #include "harmodt/eval/evaluator.h"
 #include "harmodt/eval/export.h"
 #include "harmodt/eval/periodic.h"
 #include "harmodt/eval/policy.h"
 #include "harmodt/eval/results.h"
+#include "harmodt/run/checkpoint.h"
+#include "harmodt/run/dataset_record.h"
 #include "harmodt/run/loader.h"
 #include "harmodt/train/trainer.h"
 
@@ -56,7 +61,8 @@ class TorchPolicy {
     view_ = run_.Snapshot();
     if (unseen_fraction)
       view_.cfg.masks.unseen_threshold = *unseen_fraction * static_cast<double>(run_.task_names().size());
-    ds_ = data::ReadHdf5(prompt_data ? *prompt_data : run_.cfg().data);
+    eval::SelectTask(view_, eval::FamilyOf(view_.family), task);  // a mistyped task before any data error
+    ds_ = data::ReadHdf5(run::FindRunDataset(dir, run_.cfg().data, prompt_data.value_or(""), "prompt_data="));
     run_.model->eval();
     policy_ = std::make_unique<eval::Policy>(view_, ds_, task, batch);
   }
@@ -93,10 +99,16 @@ std::string Train(const py::dict& config, const std::string& data, const std::st
   if (steps) cfg.train.steps = *steps;
   if (seed) cfg.train.seed = *seed;
   cfg.train.threads = threads;
+  const std::string ckpt = out + "/checkpoint";
+  std::unique_ptr<run::RunConfig> resumed;
+  if (std::filesystem::exists(ckpt))
+    resumed = std::make_unique<run::RunConfig>(run::Checkpoint::ReadHeader(ckpt).cfg);
+  cfg.FollowSteps(resumed.get());
   cfg.Validate();
   py::gil_scoped_release nogil;
   const data::Dataset ds = data == "synthetic" ? data::MakeSyntheticDataset({}) : data::ReadHdf5(data);
   train::Trainer trainer(cfg, ds);
+  run::RecordDataset(out, data, false);
   if (cfg.train.eval_every > 0) {
     eval::EvalOptions opt;
     opt.episodes = cfg.train.eval_episodes;
@@ -124,7 +136,8 @@ py::object Evaluate(const std::string& dir, int episodes, std::vector<uint64_t> 
     opt.episodes = episodes, opt.seeds = seeds, opt.split = split, opt.max_steps = max_steps;
     opt.threads = core::ConfigureTorch(threads);
     opt.engine = engine;  // eval.engine: packed, libtorch or auto
-    const data::Dataset ds = data::ReadHdf5(prompt_data ? *prompt_data : run.cfg().data);
+    const data::Dataset ds =
+        data::ReadHdf5(run::FindRunDataset(dir, run.cfg().data, prompt_data.value_or(""), "prompt_data="));
     const eval::EvalResult r = eval::Evaluate(view, ds, opt);
     j = eval::EvalJson(r, opt, dir, checkpoint);
     if (write)
@@ -145,10 +158,23 @@ std::string Export(const std::string& dir, const std::string& task, const std::s
   run::Snapshot view = run.Snapshot();
   if (unseen_fraction)
     view.cfg.masks.unseen_threshold = *unseen_fraction * static_cast<double>(run.task_names().size());
-  const data::Dataset ds = data::ReadHdf5(prompt_data ? *prompt_data : run.cfg().data);
+  eval::SelectTask(view, eval::FamilyOf(view.family), task);  // a mistyped task before any data error
+  const data::Dataset ds =
+      data::ReadHdf5(run::FindRunDataset(dir, run.cfg().data, prompt_data.value_or(""), "prompt_data="));
   const std::string bytes = infer::Serialize(eval::ExportPolicy(view, ds, task, path));
   core::WriteFileAtomic(out, [&](std::ostream& o) { o.write(bytes.data(), bytes.size()); });
   return out;
+}
+
+// A library message in Python's words: the CLI flags it names become the argument names.
+std::string PythonNames(std::string m) {
+  static const std::pair<const char*, const char*> kNames[] = {
+      {"--task '", "task='"},           {"--prompt-data ", "prompt_data="},
+      {"--checkpoint ", "checkpoint="}, {"--unseen-fraction ", "unseen_fraction="},
+      {"--split ", "split="},           {"--episodes ", "episodes="}};
+  for (const auto& [flag, arg] : kNames)
+    for (size_t at; (at = m.find(flag)) != std::string::npos;) m.replace(at, std::strlen(flag), arg);
+  return m;
 }
 
 }  // namespace
@@ -161,7 +187,7 @@ PYBIND11_MODULE(_nn, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const core::UsageError& e) {
-      PyErr_SetString(usage.ptr(), e.what());
+      PyErr_SetString(usage.ptr(), PythonNames(e.what()).c_str());
     } catch (const core::CommandFailed& e) {
       PyErr_SetString(PyExc_RuntimeError, e.what());
     }

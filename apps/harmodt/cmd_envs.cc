@@ -133,7 +133,7 @@ void RunCheck(const std::string& spec, const std::string& split, const envs::Che
 }
 
 struct RenderArgs : RenderOptions {
-  std::string env, task, policy = "random";
+  std::string env, task, policy = "random", prompt_data;
 };
 
 // A learned policy (an exported .hdtp, or a run's policy exported in memory) as an envs::Policy:
@@ -221,7 +221,7 @@ void RunRender(const RenderArgs& a) {
     HARMODT_REQUIRE(std::filesystem::is_directory(a.policy) ? !a.task.empty() : true,
                     "--policy {}: a run folder needs --task NAME (a trained task, or an unseen test task)",
                     a.policy);
-    const infer::PolicyFile pf = LearnedPolicyFile(a.policy, a.task);
+    const infer::PolicyFile pf = LearnedPolicyFile(a.policy, a.task, a.prompt_data);
     const std::string base = pf.family.substr(0, pf.family.find('/'));
     const Family& f = envs::FindFamily(base);
     HARMODT_REQUIRE(a.env.empty() || a.env == base || a.env == base + "/" + pf.task,
@@ -280,6 +280,8 @@ void AddEnvsCommand(CLI::App& app) {
           "--policy", ra->policy,
           "random | zero | expert, or a learned policy: a run folder (with --task) or an exported .hdtp")
       ->capture_default_str();
+  render->add_option("--prompt-data", ra->prompt_data,
+                     "with a run folder --policy: dataset holding the prompt episodes (default: the run's)");
   render->add_option("--out", ra->out, "Output file: .gif or .mp4 (ffmpeg), .png (last frame)")->required();
   render->add_option("--frames-dir", ra->frames_dir, "Also write every frame as PNG into this folder");
   render->add_option("--seed", ra->seed, "Episode seed")->capture_default_str();

@@ -18,6 +18,7 @@
 #include "harmodt/eval/export.h"
 #include "harmodt/eval/results.h"
 #include "harmodt/infer/policy_file.h"
+#include "harmodt/run/dataset_record.h"
 #include "harmodt/run/loader.h"
 
 namespace harmodt::cli {
@@ -93,10 +94,7 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
   opt.Validate();
   if (a.unseen_fraction >= 0)  // e.g. 0.5 of 50 training tasks = the paper's 25
     view.cfg.masks.unseen_threshold = a.unseen_fraction * static_cast<double>(run.task_names().size());
-  const std::string data_path = a.prompt_data.empty() ? run.cfg().data : a.prompt_data;
-  HARMODT_REQUIRE(data_path != "synthetic",
-                  "run '{}' was trained on synthetic data, which has no environment", a.dir);
-  const data::Dataset ds = data::ReadHdf5(data_path);
+  const data::Dataset ds = data::ReadHdf5(run::FindRunDataset(a.dir, run.cfg().data, a.prompt_data));
   const eval::EvalResult r = eval::Evaluate(view, ds, opt);
   if (!group.root()) return;  // rank 0 renders, writes and prints for the job
   if (!a.render_dir.empty()) RenderTasks(a, view, ds, r, opt);

@@ -9,8 +9,10 @@
 #include "harmodt/core/error.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/hdf5_io.h"
+#include "harmodt/eval/conditioning.h"
 #include "harmodt/eval/export.h"
 #include "harmodt/infer/policy.h"
+#include "harmodt/run/dataset_record.h"
 #include "harmodt/run/loader.h"
 
 namespace harmodt::cli {
@@ -37,10 +39,8 @@ infer::PolicyFile FromRun(const ExportArgs& a, double* verified = nullptr) {
   if (a.unseen_threshold >= 0) view.cfg.masks.unseen_threshold = a.unseen_threshold;
   if (a.unseen_fraction >= 0)
     view.cfg.masks.unseen_threshold = a.unseen_fraction * static_cast<double>(run.task_names().size());
-  const std::string data_path = a.prompt_data.empty() ? run.cfg().data : a.prompt_data;
-  HARMODT_REQUIRE(data_path != "synthetic",
-                  "run '{}' was trained on synthetic data, which has no environment", a.dir);
-  const data::Dataset ds = data::ReadHdf5(data_path);
+  eval::SelectTask(view, eval::FamilyOf(view.family), a.task);  // a mistyped task before any data error
+  const data::Dataset ds = data::ReadHdf5(run::FindRunDataset(a.dir, run.cfg().data, a.prompt_data));
   const std::string src = std::filesystem::is_directory(ckpt) ? ckpt + "/checkpoint" : ckpt;
   infer::PolicyFile p = eval::ExportPolicy(view, ds, a.task, src);
   if (a.verify > 0 && verified) *verified = eval::VerifyExport(view, ds, p, a.verify);
@@ -81,10 +81,11 @@ void RunExport(const ExportArgs& a) {
 
 }  // namespace
 
-infer::PolicyFile LearnedPolicyFile(const std::string& policy, const std::string& task) {
+infer::PolicyFile LearnedPolicyFile(const std::string& policy, const std::string& task,
+                                    const std::string& prompt_data) {
   if (std::filesystem::is_directory(policy)) {
     ExportArgs a;
-    a.dir = policy, a.task = task;
+    a.dir = policy, a.task = task, a.prompt_data = prompt_data;
     return FromRun(a);
   }
   infer::PolicyFile f;
@@ -93,6 +94,8 @@ infer::PolicyFile LearnedPolicyFile(const std::string& policy, const std::string
   } catch (const infer::Error& e) {
     core::FailUsage("--policy: {}", e.what());
   }
+  HARMODT_REQUIRE(prompt_data.empty(), "--prompt-data: an exported policy '{}' holds its prompt already",
+                  policy);
   HARMODT_REQUIRE(task.empty() || task == f.task, "--task '{}': the policy file '{}' holds task '{}'", task,
                   policy, f.task);
   return f;

@@ -1,9 +1,12 @@
 // harmodt train: trains one method on a dataset file (or the built-in synthetic tasks) into DIR,
 // resuming from DIR/checkpoint when present. Ctrl-C stops cleanly with a checkpoint. `--nproc N`
 // (or a launcher's RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT) trains on N ranks (docs/distributed.md).
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -16,6 +19,8 @@
 #include "harmodt/dist/group.h"
 #include "harmodt/dist/launch.h"
 #include "harmodt/eval/periodic.h"
+#include "harmodt/run/checkpoint.h"
+#include "harmodt/run/dataset_record.h"
 #include "harmodt/train/trainer.h"
 
 namespace harmodt::cli {
@@ -41,6 +46,13 @@ data::Dataset LoadDataset(const std::string& spec, int synthetic_tasks, uint64_t
   return ds;
 }
 
+// The config of the checkpoint in `out`, or null when there is none (a new run).
+std::unique_ptr<run::RunConfig> ResumedConfig(const std::string& out) {
+  const std::string ckpt = out + "/checkpoint";
+  if (out.empty() || !std::filesystem::exists(ckpt)) return nullptr;
+  return std::make_unique<run::RunConfig>(run::Checkpoint::ReadHeader(ckpt).cfg);
+}
+
 void RunTrain(TrainArgs& a) {
   const dist::Env env = dist::FromEnvironment();
   if (dist::LaunchIfAsked(a.nproc, env.launched, env.world)) return;  // --nproc N: this was the launcher
@@ -56,6 +68,7 @@ void RunTrain(TrainArgs& a) {
   if (env.world > 1 && cfg.train.tasks_per_iter == 1)
     cfg.train.tasks_per_iter = env.world;                            // a task per rank
   cfg.train.threads = dist::ThreadsPerRank(env, cfg.train.threads);  // the machine's ranks share its cores
+  cfg.FollowSteps(ResumedConfig(a.out).get());
   if (a.help_config) {
     for (const auto& f : cfg.List())
       std::printf("  %-26s %-12s %s\n", f.key.c_str(), f.value.c_str(), f.doc.c_str());
@@ -63,9 +76,12 @@ void RunTrain(TrainArgs& a) {
   }
   HARMODT_REQUIRE(!a.out.empty(), "--out is required");
   cfg.Validate();
+  // The inputs first: a missing dataset is the error, not the warnings about the settings.
+  const data::Dataset ds = LoadDataset(cfg.data, a.synthetic_tasks, static_cast<uint64_t>(cfg.train.seed));
   if (env.rank == 0)
     for (const auto& w : cfg.Warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  const data::Dataset ds = LoadDataset(cfg.data, a.synthetic_tasks, static_cast<uint64_t>(cfg.train.seed));
+  const std::string long_eps = data::LongEpisodeWarning(cfg.data, ds, cfg.model.max_ep_len);
+  if (!long_eps.empty() && env.rank == 0) std::fprintf(stderr, "warning: %s\n", long_eps.c_str());
   dist::Group group(env);  // one process, or the job's rendezvous and Gloo group
   train::Trainer trainer(cfg, ds, &group);
   std::vector<std::string> allowed = core::SplitList(a.allow_change, "--allow-change");
@@ -74,6 +90,7 @@ void RunTrain(TrainArgs& a) {
     for (const auto& f : cfg.List()) known = known || f.key == k;
     HARMODT_REQUIRE(known, "--allow-change {}: unknown config key (see `harmodt train --help-config`)", k);
   }
+  const bool dataset_may_change = std::find(allowed.begin(), allowed.end(), "dataset") != allowed.end();
   trainer.AllowChanges(std::move(allowed));
   const bool speak = group.root();  // rank 0 speaks for the job
   if (!speak) a.quiet = true;
@@ -103,6 +120,7 @@ void RunTrain(TrainArgs& a) {
     opt.Validate();
     trainer.SetEvalHook(eval::PeriodicEval(ds, opt, a.out));
   }
+  if (group.root()) run::RecordDataset(a.out, cfg.data, dataset_may_change);  // eval, export from anywhere
   std::signal(SIGINT, [](int) { train::Trainer::RequestStop(); });
   trainer.Run(a.out, !a.quiet, a.stop_at);
   std::signal(SIGINT, SIG_DFL);
@@ -123,7 +141,10 @@ void AddTrainCommand(CLI::App& app) {
   c->add_option("--out", a->out, "run folder (config.json, metrics.jsonl, checkpoint); required");
   c->add_option("--allow-change", a->allow_change,
                 "resume: config keys that may differ from the checkpoint's, e.g. train.steps,train.lr");
-  c->add_option("--steps", a->steps, "total iterations (train.steps, default 2000)")->check(kCount);
+  c->add_option("--steps", a->steps,
+                "total iterations (train.steps, default 2000); train.warmup and masks.interval follow it "
+                "(a tenth each) unless set")
+      ->check(kCount);
   c->add_option("--seed", a->seed, "run seed (train.seed, default 0)")->check(kSeed);
   c->add_option("--stop-at", a->stop_at, "stop (with a checkpoint) after this many steps; rerun to continue")
       ->check(kCountOrZero);

@@ -3,6 +3,7 @@ cheetah-vel episodes: Policy.act drives the same episodes as the CLI's evaluator
 on the same seeds), an exported policy acts like the run's policy, and bad calls raise ValueError."""
 import json
 import os
+import shutil
 
 import numpy as np
 import pytest
@@ -109,8 +110,9 @@ def test_single_episode_and_bad_calls(run):
     assert p.steps == 2
     with pytest.raises(ValueError, match="obs: expected shape"):
         p.act(np.zeros(19, np.float32))
-    with pytest.raises(ValueError, match="no such task"):
+    with pytest.raises(ValueError, match="no such task") as e:
         harmodt.Policy.load(run["dir"], task="vel-99")
+    assert "task='vel-99'" in str(e.value) and "--task" not in str(e.value)  # Python's argument name
     with pytest.raises(ValueError, match="needs task="):
         harmodt.Policy.load(run["dir"])
     bad = run["tmp"] / "junk.hdtp"
@@ -119,3 +121,23 @@ def test_single_episode_and_bad_calls(run):
         harmodt.Policy.load(str(bad))
     with pytest.raises(ValueError, match="model.preset 'huge'"):
         harmodt.train({"model": {"preset": "huge"}}, "synthetic", str(run["tmp"] / "x"), steps=1)
+
+
+def test_a_moved_run_works_from_another_folder(run, monkeypatch):
+    """The run folder and its dataset moved together; used from another working folder."""
+    tmp = run["tmp"]
+    moved = tmp / "moved"
+    shutil.copytree(run["dir"], moved / "run")
+    shutil.copy(tmp / "cv.h5", moved / "cv.h5")
+    (tmp / "cv.h5").rename(tmp / "cv.h5.away")  # the recorded absolute path is gone
+    try:
+        monkeypatch.chdir(tmp)
+        p = harmodt.Policy.load(str(moved / "run"), task="vel-00")
+        assert p.act(np.zeros(20, np.float32)).shape == (6,)
+        assert harmodt.export(str(moved / "run"), "vel-00", str(tmp / "m.hdtp")) == str(tmp / "m.hdtp")
+        shutil.copytree(run["dir"], tmp / "alone" / "run")  # without its dataset
+        with pytest.raises(ValueError, match="cannot find its dataset.*prompt_data=FILE"):
+            harmodt.Policy.load(str(tmp / "alone" / "run"), task="vel-00")
+        harmodt.Policy.load(str(tmp / "alone" / "run"), task="vel-00", prompt_data=str(moved / "cv.h5"))
+    finally:
+        (tmp / "cv.h5.away").rename(tmp / "cv.h5")

@@ -1,6 +1,8 @@
 // Settings that are valid but waste a run are named in warnings (the defaults of a short run).
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "harmodt/run/config.h"
 
 namespace harmodt::run {
@@ -20,6 +22,36 @@ TEST(ConfigWarnings, ShortRunWithPaperDefaultsIsWarnedAbout) {
   c.masks.interval = 500;
   c.method = "harmodt-m";
   EXPECT_TRUE(c.Warnings().empty());
+}
+
+TEST(ConfigDefaults, WarmupAndMaskIntervalFollowTheStepsUnlessGiven) {
+  RunConfig c;  // as `harmodt train` with no settings: 2000 steps
+  c.FollowSteps();
+  EXPECT_EQ(c.train.warmup, 200);
+  EXPECT_EQ(c.masks.interval, 200);
+  EXPECT_TRUE(c.Warnings().empty());  // the default HarmoDT-F run updates its masks
+
+  RunConfig set;  // given values stay, as the studies' configs set them
+  set.ApplyOverrides({"train.warmup=10000", "train.steps=500"});
+  set.ApplyJson(nlohmann::json::parse(R"({"masks": {"interval": 5000}})"));
+  set.FollowSteps();
+  EXPECT_EQ(set.train.warmup, 10000);
+  EXPECT_EQ(set.masks.interval, 5000);
+  EXPECT_EQ(set.Warnings().size(), 2u);
+
+  RunConfig one;
+  one.train.steps = 5;
+  one.FollowSteps();
+  EXPECT_EQ(one.train.warmup, 0);
+  EXPECT_EQ(one.masks.interval, 1);
+
+  RunConfig resumed;  // a run trained with other values resumes with them
+  resumed.train.warmup = 123, resumed.masks.interval = 45;
+  RunConfig again;
+  again.train.steps = 4000;
+  again.FollowSteps(&resumed);
+  EXPECT_EQ(again.train.warmup, 123);
+  EXPECT_EQ(again.masks.interval, 45);
 }
 
 }  // namespace

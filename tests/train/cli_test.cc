@@ -52,13 +52,24 @@ TEST(TrainCli, NumericFlagsAreRangeChecked) {
   EXPECT_NE(r.out.find("--episodes"), std::string::npos) << r.out;
 }
 
-TEST(TrainCli, ShortRunWithPaperDefaultsWarns) {
-  auto r = RunCli("train --out " + Tmp("warn") + kTiny + "--method harmodt-f --steps 3");
+TEST(TrainCli, ShortRunWithPaperSettingsWarns) {
+  auto r = RunCli("train --out " + Tmp("warn") + kTiny +
+                  "--method harmodt-f --steps 3 --set train.warmup=10000 --set masks.interval=5000");
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("warning: train.warmup 10000 is longer than train.steps 3"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("warning: masks.interval 5000 is longer than train.steps 3"), std::string::npos)
       << r.out;
+}
+
+TEST(TrainCli, DefaultScheduleFollowsTheSteps) {
+  const std::string out = Tmp("follow");
+  auto r = RunCli("train --out " + out + kTiny + "--method harmodt-f --steps 30");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+  const auto cfg = nlohmann::json::parse(std::ifstream(out + "/config.json"));
+  EXPECT_EQ(cfg["train"]["warmup"], 3) << cfg.dump();
+  EXPECT_EQ(cfg["masks"]["interval"], 3) << cfg.dump();
 }
 
 // Without OMP_WAIT_POLICY the trainer executes itself again with the passive policy, so that two

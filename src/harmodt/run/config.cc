@@ -1,7 +1,10 @@
+// The run configuration: its JSON form, --set overrides, validation, warnings and the defaults that
+// follow the run's length.
 #include "harmodt/run/config.h"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "harmodt/masks/mask_updater.h"
@@ -85,6 +88,8 @@ void RunConfig::ApplyJson(const nlohmann::json& j) {
   HARMODT_REQUIRE(j.is_object(), "config: the top level must be a JSON object");
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
+    if (it.value().is_object())
+      for (auto f = it.value().begin(); f != it.value().end(); ++f) given.insert(k + "." + f.key());
     if (k == "method")
       method = it.value().get<std::string>();
     else if (k == "dataset")
@@ -120,6 +125,7 @@ void RunConfig::ApplyOverrides(const std::vector<std::string>& sets) {
   for (const auto& o : parsed)
     if (o.group == "model" && o.name == "preset") model.ApplyPreset(o.value);
   for (const auto& o : parsed) {
+    given.insert(o.group + "." + o.name);
     if (o.group == "model" && o.name == "preset") continue;
     bool ok = false;
     if (o.group == "model")
@@ -133,6 +139,12 @@ void RunConfig::ApplyOverrides(const std::vector<std::string>& sets) {
     HARMODT_REQUIRE(ok, "--set {}.{}: unknown config key (see `harmodt train --help-config`)", o.group,
                     o.name);
   }
+}
+
+void RunConfig::FollowSteps(const RunConfig* resumed) {
+  if (!given.count("train.warmup")) train.warmup = resumed ? resumed->train.warmup : train.steps / 10;
+  if (!given.count("masks.interval"))
+    masks.interval = resumed ? resumed->masks.interval : std::max<int64_t>(1, train.steps / 10);
 }
 
 void RunConfig::Validate() const {

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,7 @@ struct TrainConfig {
     v("batch_size", batch_size, "segments per iteration (all from one task)");
     v("lr", lr, "AdamW learning rate");
     v("weight_decay", weight_decay, "AdamW decoupled weight decay");
-    v("warmup", warmup, "linear warm-up steps");
+    v("warmup", warmup, "linear warm-up steps (default for `harmodt train`: train.steps / 10)");
     v("grad_clip", grad_clip, "gradient-norm clip (0 = off)");
     v("task_order", task_order, "round_robin or uniform task sampling per iteration");
     v("tasks_per_iter", tasks_per_iter,
@@ -70,6 +71,14 @@ struct RunConfig {
   void ApplyFile(const std::string& path, const std::string& flag = "--config");
   // Applies "group.key=value" overrides; presets (model.preset) first, then the rest in order.
   void ApplyOverrides(const std::vector<std::string>& sets);
+  // The "group.key" names a config file (ApplyJson, ApplyFile) or an override set.
+  std::set<std::string> given;
+  // Makes the schedule fit the run's length (`harmodt train`, harmodt.train): train.warmup and
+  // masks.interval, when not given, become train.steps / 10 (at least 1 for the interval), so the
+  // learning rate reaches train.lr and HarmoDT-F/M update their masks about ten times. A resumed
+  // run (`resumed`, its checkpoint's config) keeps its own values instead. The paper's 10000 and
+  // 5000 (of 1e6 iterations) are given explicitly (docs/training.md).
+  void FollowSteps(const RunConfig* resumed = nullptr);
   void Validate() const;
   // Settings that are valid but silently waste a run (e.g. a warm-up longer than the run, or no
   // mask update before the end for HarmoDT-F/M), one sentence each naming the keys.
