@@ -144,29 +144,35 @@ if(HARMODT_BUILD_PYTHON)
   target_compile_options(harmodt_python_nn PRIVATE ${HARMODT_WARNINGS})
   target_link_libraries(harmodt_python_nn PRIVATE harmodt_nn)
   target_precompile_headers(harmodt_python_nn REUSE_FROM harmodt_nn)
-endif()
-
-# `cmake --install build --prefix P` installs the headers, the three libraries, the CLI and a
-# package config: find_package(harmodt) gives harmodt::base (core, environments, datasets, reports;
-# no LibTorch), harmodt::infer (exported policies; BLAS only) and harmodt::nn (model, masks, training,
-# evaluation; LibTorch). The config finds each target's dependencies (README "C++ users").
-include(GNUInstallDirs)
-include(CMakePackageConfigHelpers)
-set_target_properties(harmodt_base PROPERTIES EXPORT_NAME base)
-set_target_properties(harmodt_infer PROPERTIES EXPORT_NAME infer)
   # Installed into the interpreter's site directory under the prefix (Debian's dist-packages), so
   # that PYTHONPATH never points into a build tree: PREFIX/lib/python3/dist-packages/harmodt.
   set(HARMODT_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
       "where `cmake --install` puts the Python package, relative to the prefix")
   install(FILES ${py_sources} DESTINATION ${HARMODT_PYTHON_INSTALL_DIR}/harmodt)
   install(TARGETS harmodt_python harmodt_python_nn LIBRARY DESTINATION ${HARMODT_PYTHON_INSTALL_DIR}/harmodt)
+endif()
+
+# `cmake --install build --prefix P` installs the headers, the three libraries, the CLI and a
+# package config: find_package(harmodt) gives harmodt::base (core, environments, datasets, reports;
+# no LibTorch), harmodt::infer (exported policies; BLAS only) and harmodt::nn (model, masks, training,
+# evaluation; LibTorch). The config finds each target's dependencies (README "C++ users"); with
+# COMPONENTS only those of the components asked for, and it works in a project of LANGUAGES CXX.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(harmodt_base PROPERTIES EXPORT_NAME base)
+set_target_properties(harmodt_infer PROPERTIES EXPORT_NAME infer)
 set_target_properties(harmodt_nn PROPERTIES EXPORT_NAME nn)
-install(TARGETS harmodt_base harmodt_infer harmodt_nn EXPORT harmodtTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# One export set per component, so find_package(harmodt COMPONENTS infer) reads (and finds the
+# dependencies of) harmodt::infer alone (cmake/harmodtConfig.cmake.in).
+foreach(component base infer nn)
+  install(TARGETS harmodt_${component} EXPORT harmodt-${component}-targets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT harmodt-${component}-targets NAMESPACE harmodt::
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/harmodt)
+endforeach()
 install(TARGETS harmodt drive_policy RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/harmodt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.h")
-install(EXPORT harmodtTargets NAMESPACE harmodt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/harmodt)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/harmodtConfig.cmake.in
   ${CMAKE_BINARY_DIR}/harmodtConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/harmodt)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/harmodtConfigVersion.cmake COMPATIBILITY SameMinorVersion)
@@ -202,7 +208,8 @@ if(HARMODT_BUILD_TESTS)
   endforeach()
   # An out-of-tree project (tests/install/consumer) built against the installed package.
   add_test(NAME install.consumer COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
-    -DSRC=${PROJECT_SOURCE_DIR}/tests/install/consumer -P ${PROJECT_SOURCE_DIR}/tests/install/consumer_test.cmake)
+    -DSRC=${PROJECT_SOURCE_DIR}/tests/install/consumer "-DPYTHON=$<$<BOOL:${HARMODT_BUILD_PYTHON}>:${PYTHON_EXECUTABLE}>"
+    -P ${PROJECT_SOURCE_DIR}/tests/install/consumer_test.cmake)
   set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
   # The core-only build (cmake/core_only.cmake, for a GPU machine) still configures; session 9 built
   # it in full and ran its 65 tests by hand (a full build here costs 16 min at -j1).
