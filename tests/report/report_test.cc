@@ -186,8 +186,8 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
   EXPECT_TRUE(cj[0]["resolved"].get<bool>());
   const auto imgs = CheckImages(out);
   for (const char* f :
-       {"loss_mt-test___near-optimal.png", "harmony_mt-test___near-optimal.png", "sparsity.png",
-        "agreement_share_mt-test___near-optimal.png", "pairwise_overlap_mt-test___near-optimal.png",
+       {"loss_mt-test_near-optimal.png", "harmony_mt-test_near-optimal.png", "sparsity.png",
+        "agreement_share_mt-test_near-optimal.png", "pairwise_overlap_mt-test_near-optimal.png",
         "overlap_report_f20.png", "tsne_report_f20.png", "tsne_report_f50.png"})
     EXPECT_TRUE(Has(imgs, f)) << f;
   EXPECT_EQ(imgs.size(), s.figures.size());

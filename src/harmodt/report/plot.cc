@@ -1,6 +1,7 @@
 // gnuplot figures (see plot.h).
 #include "harmodt/report/plot.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -50,7 +51,7 @@ bool Finish(const std::string& script, const std::string& out_dir, const std::st
 
 const std::string& PngTerminal() {
   static const std::string term = [] {
-    for (const char* t : {"pngcairo noenhanced size 800,520 font 'Sans,10'", "png noenhanced size 800,520"}) {
+    for (const char* t : {"pngcairo noenhanced size 900,600 font 'Sans,10'", "png noenhanced size 900,600"}) {
       const std::string cmd = std::string("gnuplot -e \"set terminal ") + t + "\" >/dev/null 2>&1";
       if (std::system(cmd.c_str()) == 0) return std::string(t);
     }
@@ -59,12 +60,85 @@ const std::string& PngTerminal() {
   return term;
 }
 
-bool PlotLines(const LinePlot& p, const std::string& out_dir, const std::string& name, std::string* err) {
-  const std::string dat = out_dir + "/" + name + ".dat";
-  std::ofstream d(dat);
+const std::vector<std::string>& Palette() {
+  static const std::vector<std::string> okabe_ito = {"#E69F00", "#56B4E9", "#009E73", "#0072B2",
+                                                     "#D55E00", "#CC79A7", "#000000"};
+  return okabe_ito;
+}
+
+int CurveCount(const LinePlot& p) {
+  int n = 0;
+  for (const Series& se : p.series) n += !se.marks && !se.reference;
+  return n;
+}
+
+std::vector<LinePlot> SplitCurves(const LinePlot& p) {
+  if (CurveCount(p) <= kMaxCurves) return {p};
+  std::vector<LinePlot> parts;
+  LinePlot blank = p;
+  blank.series.clear();
+  for (const Series& se : p.series) {
+    if (se.reference) continue;
+    if (!se.marks && (parts.empty() || CurveCount(parts.back()) == kMaxCurves)) parts.push_back(blank);
+    if (parts.empty()) parts.push_back(blank);  // marks before any curve
+    parts.back().series.push_back(se);
+  }
+  for (LinePlot& part : parts)
+    for (const Series& se : p.series)
+      if (se.reference) part.series.push_back(se);
+  return parts;
+}
+
+namespace {
+
+// Each curve's palette index: its own colour when set, else the first one no other curve has. The
+// marks take their colour as set (they mark a curve's points); -1 when no colour is left.
+std::vector<int> CurveColours(const LinePlot& p) {
+  std::vector<int> c(p.series.size(), -1);
+  std::vector<bool> taken(Palette().size(), false);
+  for (size_t i = 0; i < p.series.size(); ++i)
+    if (p.series[i].color >= 0 && p.series[i].color < static_cast<int>(Palette().size())) {
+      c[i] = p.series[i].color;
+      if (!p.series[i].marks && !p.series[i].reference) taken[c[i]] = true;
+    }
+  for (size_t i = 0; i < p.series.size(); ++i) {
+    if (c[i] >= 0 || p.series[i].reference || p.series[i].marks) continue;
+    for (size_t k = 0; k < taken.size(); ++k)
+      if (!taken[k]) {
+        c[i] = static_cast<int>(k), taken[k] = true;
+        break;
+      }
+  }
+  return c;
+}
+
+// "" when every curve has a colour of its own, else why the figure is refused.
+std::string ColourProblem(const LinePlot& p, const std::vector<int>& colours) {
+  if (CurveCount(p) > kMaxCurves)
+    return "'" + p.title + "' has " + std::to_string(CurveCount(p)) + " curves; at most " +
+           std::to_string(kMaxCurves) + " fit one figure";
+  std::vector<int> seen;
+  for (size_t i = 0; i < p.series.size(); ++i) {
+    if (p.series[i].marks || p.series[i].reference) continue;
+    if (std::find(seen.begin(), seen.end(), colours[i]) != seen.end())
+      return "'" + p.title + "': two curves share the colour " + Palette()[colours[i]];
+    seen.push_back(colours[i]);
+  }
+  return "";
+}
+
+std::string LineStyle(const Series& se, int colour) {
+  const std::string c = se.reference ? "#777777" : Palette()[std::max(0, colour)];
+  return " lw 2 lc rgb " + Quote(c) + (se.reference ? " dt 2" : "");
+}
+
+// The axes, the legend below the plot and the fixed plot area (kPlotLeft..kPlotRight).
+std::string Frame(const LinePlot& p) {
   std::ostringstream s;
   s << "set title " << Quote(p.title) << "\nset xlabel " << Quote(p.xlabel) << "\nset ylabel "
-    << Quote(p.ylabel) << "\nset key outside right\nset grid\n";
+    << Quote(p.ylabel)
+    << "\nset key below center horizontal Left reverse samplen 2 width 1\nset lmargin at screen " << kPlotLeft
+    << "\nset rmargin at screen " << kPlotRight << "\nset grid\n";
   if (p.logy) s << "set logscale y\n";
   if (p.logx) s << "set logscale x\n";
   if (!p.xtic_labels.empty()) {
@@ -76,8 +150,24 @@ bool PlotLines(const LinePlot& p, const std::string& out_dir, const std::string&
   if (p.margin > 0)  // widens autoscaled axes only
     s << "set offsets graph " << p.margin << ", graph " << p.margin << ", graph " << p.margin << ", graph "
       << p.margin << "\n";
-  s << "plot ";
-  bool first = true;
+  else if (std::any_of(p.series.begin(), p.series.end(), [](const Series& se) { return se.marks; }))
+    s << "set autoscale xfixmax\nset offsets graph 0, graph 0.03, graph 0, graph 0\n";  // marks stay inside
+  return s.str();
+}
+
+}  // namespace
+
+bool PlotLines(const LinePlot& p, const std::string& out_dir, const std::string& name, std::string* err) {
+  const std::vector<int> colours = CurveColours(p);
+  if (const std::string why = ColourProblem(p, colours); !why.empty()) {
+    if (err) *err = why;
+    return false;
+  }
+  const std::string dat = out_dir + "/" + name + ".dat";
+  std::ofstream d(dat);
+  std::ostringstream s;
+  s << Frame(p) << "plot ";
+  bool first = true, marks = false;
   for (size_t i = 0; i < p.series.size(); ++i) {
     const Series& se = p.series[i];
     const bool bars = se.err.size() == se.points.size() && !se.err.empty();
@@ -86,19 +176,23 @@ bool PlotLines(const LinePlot& p, const std::string& out_dir, const std::string&
       d << se.points[k].first << " " << se.points[k].second << " " << (bars ? se.err[k] : 0.0) << " "
         << (band ? se.lo[k] : 0.0) << " " << (band ? se.hi[k] : 0.0) << "\n";
     d << "\n\n";
-    const int lt = se.color > 0 ? se.color : static_cast<int>(i) + 1;
+    const std::string colour = Quote(se.reference ? "#777777" : Palette()[std::max(0, colours[i])]);
     if (band) {
       s << (first ? "" : ", ") << Quote(dat) << " index " << i
-        << " using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt " << lt << " notitle";
+        << " using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb " << colour
+        << " notitle";
       first = false;
     }
+    marks = marks || se.marks;
     s << (first ? "" : ", ") << Quote(dat) << " index " << i
-      << (bars                          ? " using 1:2:3 with yerrorlines"
-          : (p.points_only || se.marks) ? " using 1:2 with points pt 7 ps 1.4"
-                                        : " using 1:2 with lines lw 2")
-      << " lt " << lt << (se.title.empty() ? std::string(" notitle") : " title " + Quote(se.title));
+      << (bars                          ? " using 1:2:3 with yerrorlines" + LineStyle(se, colours[i])
+          : (p.points_only || se.marks) ? " using 1:2 with points pt 7 ps 1.5 lc rgb " + colour
+                                        : " using 1:2 with lines" + LineStyle(se, colours[i]))
+      << (se.title.empty() ? std::string(" notitle") : " title " + Quote(se.title));
     first = false;
   }
+  if (marks && !p.marks_title.empty())  // one legend entry for every curve's marks
+    s << ", NaN with points pt 7 ps 1.5 lc rgb \"#555555\" title " << Quote(p.marks_title);
   if (p.series.empty()) s << "NaN notitle";
   s << "\n";
   d.close();  // gnuplot reads the data file

@@ -53,10 +53,126 @@ bool HasValues(const ResultTable& t) {
   return false;
 }
 
-std::string FileSafe(std::string s) {
-  for (char& c : s)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-  return s;
+// A file-name part: letters, digits, '-' and '_' only, one '_' for each run of other characters
+// ("mt10 / near-optimal" -> "mt10_near-optimal").
+std::string FileSafe(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    const bool keep = std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+    if (keep || (!o.empty() && o.back() != '_')) o += keep ? c : '_';
+  }
+  while (!o.empty() && o.back() == '_') o.pop_back();
+  return o;
+}
+
+// The ablation axis a run varies along: its swept keys ("masks.eta_max"), "masks.score" for a
+// HarmoDT-F/M score form other than the paper's, or "" for a method as the paper's table runs it.
+std::string AxisOf(const RunInfo& r) {
+  std::string axis;
+  for (const auto& [k, v] : r.sweep_point) axis += (axis.empty() ? "" : "+") + k;
+  if (axis.empty() && !r.variant.empty()) axis = "masks.score";
+  return axis;
+}
+
+// The lines of one per-column figure: the main figure (each method of the paper's table, in the
+// paper's form, in its own fixed colour) or one ablation axis (its runs, plus the paper-form runs of
+// their methods as the reference each is read against).
+struct LineSet {
+  std::string axis;                           // "" for the main figure
+  std::string tag;                            // the file-name part after the column ("" for main)
+  std::vector<std::string> labels;            // row labels of the column, in paper order
+  std::map<std::string, std::string> titles;  // legend title per label
+  std::map<std::string, int> colours;         // palette index per label, no two alike
+};
+
+// Gives every label of `set` a palette colour: the fixed ones kept (the main figure's per-method
+// colours), the others the first colours not taken, in order. `set` holds at most kMaxCurves labels.
+void AssignColours(LineSet* set) {
+  std::vector<bool> taken(Palette().size(), false);
+  for (const auto& [l, c] : set->colours) taken[c] = true;
+  for (const auto& l : set->labels) {
+    if (set->colours.count(l)) continue;
+    const size_t k = std::find(taken.begin(), taken.end(), false) - taken.begin();
+    set->colours[l] = static_cast<int>(k), taken[k] = true;
+  }
+}
+
+using LabelRuns = std::map<std::string, std::vector<const RunInfo*>>;
+
+// The reference line's legend title on an axis: the method at its configured value.
+std::string ReferenceTitle(const std::string& label, const RunInfo& r, const std::string& axis) {
+  if (axis == "masks.score") return label + " [score=paper]";
+  const auto it = r.settings.find(axis);  // one swept key: the run's configured value
+  return it == r.settings.end() ? label + " (not swept)" : label + " [" + axis + "=" + it->second + "]";
+}
+
+// An axis's lines split so that no figure holds more than kMaxCurves: one figure per method when
+// they do not fit together, and consecutive parts of a method's lines when those do not fit either.
+std::vector<LineSet> SplitToFit(const LineSet& set, const LabelRuns& by) {
+  if (set.labels.size() <= static_cast<size_t>(kMaxCurves)) return {set};
+  std::map<std::string, std::vector<std::string>> per_method;
+  std::vector<std::string> methods;
+  for (const auto& l : set.labels) {
+    const std::string& m = by.at(l)[0]->method;
+    if (!per_method.count(m)) methods.push_back(m);
+    per_method[m].push_back(l);
+  }
+  std::vector<LineSet> out;
+  for (const auto& m : methods) {
+    const auto& ls = per_method[m];
+    for (size_t start = 0, part = 1; start < ls.size(); start += kMaxCurves, ++part) {
+      const std::string tag = (set.tag.empty() ? "" : set.tag + "_") + m;
+      LineSet s{set.axis, tag + (part > 1 ? "_part" + std::to_string(part) : ""), {}, {}, {}};
+      for (size_t k = start; k < std::min(ls.size(), start + kMaxCurves); ++k) {
+        s.labels.push_back(ls[k]);
+        s.titles[ls[k]] = set.titles.at(ls[k]);
+        if (set.colours.count(ls[k])) s.colours[ls[k]] = set.colours.at(ls[k]);
+      }
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+// The main figure's set and one set per ablation axis of a column (`ordered`: its labels in paper
+// order).
+std::vector<LineSet> LineSets(const LabelRuns& by, const std::vector<std::string>& ordered) {
+  LineSet main{"", "", {}, {}, {}};
+  std::map<std::string, LineSet> axes;
+  for (const auto& l : ordered) {
+    const std::string axis = AxisOf(*by.at(l)[0]);
+    if (axis.empty()) {
+      main.labels.push_back(l);
+      main.titles[l] = l;
+      const int rank = MethodRank(by.at(l)[0]->method);
+      if (rank < static_cast<int>(Palette().size())) main.colours[l] = rank;
+      continue;
+    }
+    LineSet& s = axes.try_emplace(axis, LineSet{axis, "by_" + FileSafe(axis), {}, {}, {}}).first->second;
+    s.labels.push_back(l);
+    s.titles[l] = l;
+  }
+  std::vector<LineSet> sets;
+  if (!main.labels.empty())
+    for (const LineSet& part : SplitToFit(main, by)) sets.push_back(part);
+  for (auto& [axis, s] : axes) {
+    std::set<std::string> methods;
+    for (const auto& l : s.labels) methods.insert(by.at(l)[0]->method);
+    std::vector<std::string> with_reference;
+    for (const auto& l : ordered) {
+      const RunInfo& r = *by.at(l)[0];
+      if (AxisOf(r).empty() && methods.count(r.method)) {
+        with_reference.push_back(l);
+        s.titles[l] = ReferenceTitle(l, r, axis);
+      } else if (AxisOf(r) == axis) {
+        with_reference.push_back(l);
+      }
+    }
+    s.labels = with_reference;
+    for (const LineSet& part : SplitToFit(s, by)) sets.push_back(part);
+  }
+  for (LineSet& s : sets) AssignColours(&s);
+  return sets;
 }
 
 // Parses `s` in full as a finite number.
@@ -334,6 +450,18 @@ class Writer {
     }
   }
 
+  // `p` as one figure, or in parts of at most kMaxCurves curves (NAME, NAME_part2, ...).
+  void Lines(const LinePlot& p, const std::string& name, const std::string& caption) {
+    const std::vector<LinePlot> parts = SplitCurves(p);
+    for (size_t k = 0; k < parts.size(); ++k) {
+      const std::string n = k == 0 ? name : name + "_part" + std::to_string(k + 1);
+      std::string err;
+      Image(PlotLines(parts[k], opt_.out_dir, n, &err), n,
+            parts.size() == 1 ? caption : fmt::format("{} Part {} of {}.", caption, k + 1, parts.size()),
+            err);
+    }
+  }
+
   void Tables() {
     Heading("Results (Table 1/2 style)");
     Para(
@@ -401,58 +529,80 @@ class Writer {
     return rs.size() == 1 ? "1 seed" : fmt::format("{} seeds", rs.size());
   }
 
-  // One figure per column and metric: loss, and the periodic evaluation with the final one marked.
+  // Every column's line sets (LineSets): (column, set), columns in order.
+  std::vector<std::pair<std::string, LineSet>> ColumnSets() const {
+    std::vector<std::pair<std::string, LineSet>> out;
+    for (const auto& [col, by] : Groups())
+      for (LineSet& s : LineSets(by, Ordered(by))) out.emplace_back(col, std::move(s));
+    return out;
+  }
+  static std::string FigureName(const std::string& kind, const std::string& col, const LineSet& set) {
+    return kind + "_" + FileSafe(col) + (set.tag.empty() ? "" : "_" + set.tag);
+  }
+  static std::string SetTitle(const LineSet& set) { return set.axis.empty() ? "" : ", by " + set.axis; }
+  static std::string SetNote(const LineSet& set) {
+    return set.axis.empty() ? " The paper's table methods." : " Ablation along " + set.axis + ".";
+  }
+  static int ColourOf(const LineSet& set, const std::string& label) { return set.colours.at(label); }
+
+  // Per column: the loss, and the periodic evaluation with the final one marked; the main figure
+  // and one per ablation axis.
   void Curves() {
     Heading("Learning curves");
     Para(
-        "One figure per suite / quality and metric. Lines: mean over training seeds; bands: min to max over "
-        "seeds. On the evaluation figures the dots mark the final evaluation of the last checkpoint "
-        "(eval.json, more episodes than the periodic ones).");
-    for (const auto& [col, by] : Groups()) {
-      const std::string metric = by.begin()->second[0]->has_eval()
-                                     ? by.begin()->second[0]->eval.value("metric", "suite mean")
-                                     : "suite mean";
-      LinePlot e{"evaluation during training, " + col, "step", metric + " (suite mean)"};
-      LinePlot l{"training loss, " + col, "step", "train/loss (action MSE)"};
-      int color = 0;
-      for (const auto& label : Ordered(by)) {
-        const auto& rs = by.at(label);
-        ++color;
-        const std::string title = label + " (" + SeedNote(rs) + ")";
-        Series ls = Band(
-            title, rs, [](const RunInfo& r) { return r.loss.empty() ? nullptr : &r.loss; }, color);
-        if (!ls.points.empty()) l.series.push_back(ls);
-        Series es = Band(
-            title, rs, [](const RunInfo& r) { return r.eval_curve.empty() ? nullptr : &r.eval_curve; },
-            color);
-        if (es.points.empty()) continue;
-        e.series.push_back(es);
-        std::vector<double> fin;
-        double step = 0;
-        for (const RunInfo* r : rs)
-          if (std::isfinite(r->SuiteMean("train")))
-            fin.push_back(r->SuiteMean("train")), step = std::max(step, r->eval.value("step", 0.0));
-        if (fin.empty()) continue;
-        Series mark{""};
-        mark.points = {{step, Mean(fin)}};
-        mark.color = color;
-        mark.marks = true;
-        e.series.push_back(mark);
-      }
+        "Per suite / quality, a main figure with the paper's table methods, and one figure per ablation axis "
+        "(score form, swept keys) with the paper-form runs of the same methods as reference. Lines: "
+        "mean over training seeds; bands: min to max over seeds. On the evaluation figures a dot marks "
+        "each line's final evaluation of the last checkpoint (eval.json, more episodes than the periodic "
+        "ones).");
+    std::set<std::string> without_history;
+    const auto groups = Groups();
+    for (const auto& [col, set] : ColumnSets()) {
+      const auto& by = groups.at(col);
+      const RunInfo& first = *by.at(set.labels[0])[0];
+      const std::string metric = first.has_eval() ? first.eval.value("metric", "suite mean") : "suite mean";
+      LinePlot e{"evaluation during training, " + col + SetTitle(set), "step", metric + " (suite mean)"};
+      LinePlot l{"training loss, " + col + SetTitle(set), "step", "train/loss (action MSE)"};
+      e.marks_title = "final evaluation (last checkpoint)";
+      for (const auto& label : set.labels) CurveLines(by.at(label), set, label, &l, &e);
       std::string err;
-      const std::string tag = FileSafe(col);
+      const std::string loss = FigureName("loss", col, set), eval = FigureName("eval", col, set);
       if (!l.series.empty())
-        Image(PlotLines(l, opt_.out_dir, "loss_" + tag, &err), "loss_" + tag,
-              "Training loss vs step, " + col + " (metrics.jsonl).", err);
+        Image(PlotLines(l, opt_.out_dir, loss, &err), loss,
+              "Training loss vs step, " + col + " (metrics.jsonl)." + SetNote(set), err);
       if (!e.series.empty())
-        Image(PlotLines(e, opt_.out_dir, "eval_" + tag, &err), "eval_" + tag,
+        Image(PlotLines(e, opt_.out_dir, eval, &err), eval,
               "Suite " + metric + " of the periodic evaluations vs step, " + col +
-                  " (eval_history.jsonl); dots: final evaluation.",
+                  " (eval_history.jsonl); dots: final evaluation." + SetNote(set),
               err);
-      else
+      else if (without_history.insert(col).second)
         Para("No periodic evaluation (eval_history.jsonl) for " + col +
              ": only the final checkpoint was evaluated.");
     }
+  }
+  // One label's loss line, evaluation line and final-evaluation mark.
+  static void CurveLines(const std::vector<const RunInfo*>& rs, const LineSet& set, const std::string& label,
+                         LinePlot* loss, LinePlot* eval) {
+    const int colour = ColourOf(set, label);
+    const std::string title = set.titles.at(label) + " (" + SeedNote(rs) + ")";
+    Series ls = Band(
+        title, rs, [](const RunInfo& r) { return r.loss.empty() ? nullptr : &r.loss; }, colour);
+    if (!ls.points.empty()) loss->series.push_back(ls);
+    Series es = Band(
+        title, rs, [](const RunInfo& r) { return r.eval_curve.empty() ? nullptr : &r.eval_curve; }, colour);
+    if (es.points.empty()) return;
+    eval->series.push_back(es);
+    std::vector<double> fin;
+    double step = 0;
+    for (const RunInfo* r : rs)
+      if (std::isfinite(r->SuiteMean("train")))
+        fin.push_back(r->SuiteMean("train")), step = std::max(step, r->eval.value("step", 0.0));
+    if (fin.empty()) return;
+    Series mark{""};
+    mark.points = {{step, Mean(fin)}};
+    mark.marks = true;
+    mark.color = colour;  // its line's
+    eval->series.push_back(mark);
   }
 
   // Figure 2a: averaged harmony score over training, with masks (HarmoDT) against without.
@@ -463,37 +613,35 @@ class Writer {
         "schedule and sampler draws: masked gradients g_bar_i for HarmoDT-R/M/F (with masks), dense "
         "gradients for the others (without masks). Mean over seeds, band min to max.");
     bool any = false;
-    for (const auto& [col, by] : Groups()) {
-      LinePlot p{"averaged harmony score, " + col, "step", "harmony score"};
-      int color = 0;
-      for (const auto& label : Ordered(by)) {
+    const auto groups = Groups();
+    for (const auto& [col, set] : ColumnSets()) {
+      const auto& by = groups.at(col);
+      LinePlot p{"averaged harmony score, " + col + SetTitle(set), "step", "harmony score"};
+      for (const auto& label : set.labels) {
         const auto& rs = by.at(label);
-        ++color;
-        const bool masked = rs[0]->masked;
         Series se = Band(
-            label + (masked ? " (with masks)" : " (without masks)"), rs,
-            [](const RunInfo& r) { return r.harmony.empty() ? nullptr : &r.harmony; }, color);
+            set.titles.at(label) + (rs[0]->masked ? " (with masks)" : " (without masks)"), rs,
+            [](const RunInfo& r) { return r.harmony.empty() ? nullptr : &r.harmony; }, ColourOf(set, label));
         if (!se.points.empty()) p.series.push_back(se);
       }
       if (p.series.empty()) continue;
       any = true;
       std::string err;
-      const std::string name = "harmony_" + FileSafe(col);
+      const std::string name = FigureName("harmony", col, set);
       Image(PlotLines(p, opt_.out_dir, name, &err), name,
-            "Averaged harmony score over training, " + col + ".", err);
+            "Averaged harmony score over training, " + col + "." + SetNote(set), err);
     }
     if (!any) Para("No masks/harmony lines in metrics.jsonl (they are logged every masks.interval steps).");
   }
 
-  // The mask-update diagnostics (issue 11): the parts of H, the agreement share, mask movement.
-  void DiagnosticsFigures() {
-    struct Key {
-      const char* key;
-      const char* title;
-      const char* ylabel;
-      bool logy;
-    };
-    static const Key keys[] = {
+  struct DiagnosticKey {
+    const char* key;
+    const char* title;
+    const char* ylabel;
+    bool logy;
+  };
+  static const std::vector<DiagnosticKey>& DiagnosticKeys() {
+    static const std::vector<DiagnosticKey> keys = {
         {"masks/agreement_share", "share of pruned entries decided by the agreement A",
          "share of the prune set", false},
         {"masks/a_part", "mean |a A| over active entries (agreement part of H)", "mean |a A|", true},
@@ -502,51 +650,59 @@ class Writer {
          "entries", false},
         {"masks/self_overlap", "Jaccard overlap of each mask with its own initialisation", "Jaccard", false},
         {"masks/pairwise_overlap", "mean pairwise Jaccard overlap between tasks", "Jaccard", false}};
+    return keys;
+  }
+
+  // The mask-update diagnostics: the parts of H, the agreement share, mask movement.
+  void DiagnosticsFigures() {
     bool heading = false;
-    for (const auto& [col, by] : Groups()) {
-      for (const Key& k : keys) {
-        LinePlot p{std::string(k.title) + ", " + col, "step", k.ylabel};
-        p.logy = k.logy;
-        int color = 0;
-        const Curve* random = nullptr;
-        for (const auto& label : Ordered(by)) {
-          const auto& rs = by.at(label);
-          ++color;
-          const std::string key = k.key;
-          Series se = Band(
-              label, rs,
-              [&](const RunInfo& r) {
-                auto it = r.mask_metrics.find(key);
-                return it == r.mask_metrics.end() ? nullptr : &it->second;
-              },
-              color);
-          if (se.points.empty()) continue;
-          p.series.push_back(se);
-          auto it = rs[0]->mask_metrics.find("masks/random_overlap");
-          if (it != rs[0]->mask_metrics.end()) random = &it->second;
-        }
+    const auto groups = Groups();
+    for (const auto& [col, set] : ColumnSets()) {
+      for (const DiagnosticKey& k : DiagnosticKeys()) {
+        LinePlot p = DiagnosticPlot(groups.at(col), set, k, col);
         if (p.series.empty()) continue;
-        if (std::string(k.key) == "masks/pairwise_overlap" && random) {
-          Series rnd{"two independent random ERK masks (expected)", *random};
-          rnd.color = 99;
-          p.series.push_back(rnd);
-        }
         if (!heading) {
           Heading("Mask-update diagnostics");
           Para(
-              "At every mask update, per task then averaged: the two parts of the harmony score H = a A + b "
-              "I "
-              "(a, b as the run's masks.score form sets them), the share of the pruned entries that the "
-              "importance term alone would not have pruned (0: the agreement changes nothing), and how far "
-              "the "
-              "masks moved. Mean over seeds, band min to max.");
+              "At every mask update, per task then averaged: the two parts of the harmony score "
+              "H = a A + b I (a, b as the run's masks.score form sets them), the share of the pruned "
+              "entries that the importance term alone would not have pruned (0: the agreement changes "
+              "nothing), and how far the masks moved. Mean over seeds, band min to max.");
           heading = true;
         }
         std::string err;
-        const std::string name = FileSafe(std::string(k.key).substr(6)) + "_" + FileSafe(col);
-        Image(PlotLines(p, opt_.out_dir, name, &err), name, std::string(k.title) + ", " + col + ".", err);
+        const std::string name = FigureName(FileSafe(std::string(k.key).substr(6)), col, set);
+        Image(PlotLines(p, opt_.out_dir, name, &err), name,
+              std::string(k.title) + ", " + col + "." + SetNote(set), err);
       }
     }
+  }
+  static LinePlot DiagnosticPlot(const LabelRuns& by, const LineSet& set, const DiagnosticKey& k,
+                                 const std::string& col) {
+    LinePlot p{std::string(k.title) + ", " + col + SetTitle(set), "step", k.ylabel};
+    p.logy = k.logy;
+    const Curve* random = nullptr;
+    const std::string key = k.key;
+    for (const auto& label : set.labels) {
+      const auto& rs = by.at(label);
+      Series se = Band(
+          set.titles.at(label), rs,
+          [&](const RunInfo& r) {
+            auto it = r.mask_metrics.find(key);
+            return it == r.mask_metrics.end() ? nullptr : &it->second;
+          },
+          ColourOf(set, label));
+      if (se.points.empty()) continue;
+      p.series.push_back(se);
+      auto it = rs[0]->mask_metrics.find("masks/random_overlap");
+      if (it != rs[0]->mask_metrics.end()) random = &it->second;
+    }
+    if (!p.series.empty() && key == "masks/pairwise_overlap" && random) {
+      Series rnd{"two independent random ERK masks (expected)", *random};
+      rnd.reference = true;
+      p.series.push_back(rnd);
+    }
+    return p;
   }
 
   // Differences to a baseline with a paired bootstrap CI, final and best periodic evaluation:
@@ -757,7 +913,8 @@ class Writer {
     std::vector<std::vector<std::string>> table = {{"line"}};
     for (const auto& v : axis.values) table[0].push_back(key + "=" + v);
     for (const auto& l : order) {
-      Series se{l};
+      // On unseen tasks MTDT is given the nearest training task by the true goal: an oracle.
+      Series se{test && l.rfind("mtdt", 0) == 0 ? l + " (oracle: nearest training task)" : l};
       std::vector<std::string> row = {l};
       for (size_t i = 0; i < axis.values.size(); ++i) {
         auto it = runs_at.at(l).find(static_cast<int>(i));
@@ -778,11 +935,9 @@ class Writer {
     Para(fmt::format("**{}**{}: {} runs.", KeyTitle(key), test ? " on unseen tasks (test split)" : "",
                      rs.size()));
     blocks_.push_back({Block::kTable, "", table});
-    std::string err;
-    Image(PlotLines(p, opt_.out_dir, name, &err), name,
+    Lines(p, name,
           fmt::format("Suite mean{} (± std over training seeds) vs {}, one line per method.",
-                      test ? " on unseen tasks" : "", key),
-          err);
+                      test ? " on unseen tasks" : "", key));
     AblationDifferences(key, axis, order, runs_at, joined, split);
   }
 
@@ -914,13 +1069,10 @@ class Writer {
     blocks_.push_back({Block::kTable, "", table});
     for (auto& [suite, plot] : plots) {
       plot.margin = 0.05;
-      const std::string name = "mask_geometry_" + FileSafe(suite);
-      std::string err;
-      Image(
-          PlotLines(plot, opt_.out_dir, name, &err), name,
+      Lines(
+          plot, "mask_geometry_" + FileSafe(suite),
           "Mean pairwise overlap of the task masks in 8 equal bins of the goal distance, one line per run (" +
-              suite + ").",
-          err);
+              suite + ").");
     }
   }
 

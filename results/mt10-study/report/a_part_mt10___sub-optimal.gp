@@ -1,9 +1,0 @@
-set terminal pngcairo noenhanced size 800,520 font 'Sans,10'
-set output "results/mt10-study/report/a_part_mt10___sub-optimal.png"
-set title "mean |a A| over active entries (agreement part of H), mt10 / sub-optimal"
-set xlabel "step"
-set ylabel "mean |a A|"
-set key outside right
-set grid
-set logscale y
-plot "results/mt10-study/report/a_part_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 5 notitle, "results/mt10-study/report/a_part_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 5 title "harmodt-m", "results/mt10-study/report/a_part_mt10___sub-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 6 notitle, "results/mt10-study/report/a_part_mt10___sub-optimal.dat" index 1 using 1:2 with lines lw 2 lt 6 title "harmodt-f"

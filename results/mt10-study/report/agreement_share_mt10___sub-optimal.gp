@@ -1,8 +1,0 @@
-set terminal pngcairo noenhanced size 800,520 font 'Sans,10'
-set output "results/mt10-study/report/agreement_share_mt10___sub-optimal.png"
-set title "share of pruned entries decided by the agreement A, mt10 / sub-optimal"
-set xlabel "step"
-set ylabel "share of the prune set"
-set key outside right
-set grid
-plot "results/mt10-study/report/agreement_share_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 5 notitle, "results/mt10-study/report/agreement_share_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 5 title "harmodt-m", "results/mt10-study/report/agreement_share_mt10___sub-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 6 notitle, "results/mt10-study/report/agreement_share_mt10___sub-optimal.dat" index 1 using 1:2 with lines lw 2 lt 6 title "harmodt-f"

@@ -1,8 +1,0 @@
-set terminal pngcairo noenhanced size 800,520 font 'Sans,10'
-set output "results/mt10-study/report/changed_since_init_mt10___sub-optimal.png"
-set title "entries that differ from the ERK initialisation (mean over tasks), mt10 / sub-optimal"
-set xlabel "step"
-set ylabel "entries"
-set key outside right
-set grid
-plot "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 4 notitle, "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 0 using 1:2 with lines lw 2 lt 4 title "harmodt-r", "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 5 notitle, "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 1 using 1:2 with lines lw 2 lt 5 title "harmodt-m", "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 2 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 6 notitle, "results/mt10-study/report/changed_since_init_mt10___sub-optimal.dat" index 2 using 1:2 with lines lw 2 lt 6 title "harmodt-f"

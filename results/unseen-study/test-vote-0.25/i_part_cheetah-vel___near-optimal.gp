@@ -1,9 +1,0 @@
-set terminal pngcairo noenhanced size 800,520 font 'Sans,10'
-set output "results/unseen-study/test-vote-0.25/i_part_cheetah-vel___near-optimal.png"
-set title "mean b I over active entries (importance part of H), cheetah-vel / near-optimal"
-set xlabel "step"
-set ylabel "mean b I"
-set key outside right
-set grid
-set logscale y
-plot "results/unseen-study/test-vote-0.25/i_part_cheetah-vel___near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.18 noborder lt 3 notitle, "results/unseen-study/test-vote-0.25/i_part_cheetah-vel___near-optimal.dat" index 0 using 1:2 with lines lw 2 lt 3 title "harmodt-f"
