@@ -63,7 +63,7 @@ if [ -f "$study" ]; then
   echo "final checkpoint, near-optimal data, difference to Prompt-DT with its 95% interval:"
   awk '/^\*\*mt10 \/ near-optimal, train tasks, final checkpoint\*\*/ {on = 1; next}
        on && /^\*\*/ {exit}
-       on && /^\| (harmodt|mtdt|mtbc)/ {split($0, c, " [|] "); sub(/ [|]$/, "", c[6]); printf "   %-30s %s %s (%s; resolved: %s)\n", substr(c[1], 3), c[3], c[4], c[6], c[5]}' \
+       on && /^\| (harmodt|mtdt|mtbc)/ {split($0, c, " [|] "); sub(/ [|]$/, "", c[7]); printf "   %-30s %s %s (%s; resolved: %s; Holm: %s)\n", substr(c[1], 3), c[3], c[4], c[7], c[5], c[6]}' \
     "$study"
 fi
 echo "The study's full table and what it shows are in results/mt10-study/README.md."

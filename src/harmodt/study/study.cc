@@ -167,7 +167,7 @@ StudySpec LoadStudy(const std::string& path) {
   s.file = path;
   KnownKeys(path, "the study", j,
             {"study", "about", "work", "publish", "blas", "jobs", "threads", "nice", "data", "methods",
-             "train", "evals", "groups", "report"});
+             "train", "evals", "groups", "reports"});
   const fs::path base = fs::absolute(path).parent_path();
   s.name = Get<std::string>(path, "the study", j, "study", "");
   HARMODT_REQUIRE(!s.name.empty(), "{}: 'study' (its name) is required", path);
@@ -274,13 +274,20 @@ StudySpec LoadStudy(const std::string& path) {
                     gs.run_dir);
     s.groups.push_back(gs);
   }
-  if (j.contains("report")) {
-    KnownKeys(path, "report", j["report"], {"out", "args"});
-    s.report_out = Get<std::string>(path, "report", j["report"], "out", "report");
-    HARMODT_REQUIRE(!s.report_out.empty() && s.report_out.find("..") == std::string::npos,
-                    "{}: report.out '{}': expected a folder name inside the publish folder", path,
-                    s.report_out);
-    if (j["report"].contains("args")) s.report_args = Strings(path, "report.args", j["report"]["args"]);
+  HARMODT_REQUIRE(!j.contains("reports") || j["reports"].is_array(), "{}: 'reports' must be a list", path);
+  for (size_t i = 0; j.contains("reports") && i < j["reports"].size(); ++i) {
+    const json& e = j["reports"][i];
+    const std::string where = "reports[" + std::to_string(i) + "]";
+    KnownKeys(path, where, e, {"out", "data", "args"});
+    StudySpec::Report rp;
+    rp.out = Get<std::string>(path, where, e, "out", "");
+    HARMODT_REQUIRE(!rp.out.empty() && rp.out.find("..") == std::string::npos && rp.out[0] != '/',
+                    "{}: {}.out '{}': expected a folder inside the publish folder", path, where, rp.out);
+    if (e.contains("data")) rp.data = Strings(path, where + ".data", e["data"]);
+    for (const auto& d : rp.data)
+      HARMODT_REQUIRE(s.data.count(d), "{}: {}.data: no data set '{}'", path, where, d);
+    if (e.contains("args")) rp.args = Strings(path, where + ".args", e["args"]);
+    s.reports.push_back(rp);
   }
   std::set<std::string> ids;
   for (const RunSpec& r : ExpandRuns(s)) {
@@ -411,11 +418,20 @@ struct Runner {
         s.file, mine, list);
   }
 
+  // The data sets of the runs still to do (a finished study needs none of its files).
+  std::set<std::string> NeededData() const {
+    std::set<std::string> need;
+    for (const RunSpec& r : runs)
+      if (StateOf(s, r).state != "done") need.insert(r.data);
+    return need;
+  }
+
   void CollectData() {
     std::vector<std::vector<std::string>> commands;
     std::vector<std::string> names;
+    const std::set<std::string> need = NeededData();
     for (const auto& [name, d] : s.data) {
-      if (d.synthetic() || fs::exists(d.file)) continue;
+      if (!need.count(name) || d.synthetic() || fs::exists(d.file)) continue;
       HARMODT_REQUIRE(!d.collect.empty(), "{}: data.{}: '{}' does not exist and has no collect command",
                       s.file, name, d.file);
       if (std::find(commands.begin(), commands.end(), d.collect) == commands.end()) {
@@ -442,7 +458,7 @@ struct Runner {
                                             names[o.failed_job], o.failure,
                                             s.work + "/collect-" + names[o.failed_job] + ".log"));
     for (const auto& [name, d] : s.data)
-      HARMODT_REQUIRE(d.synthetic() || fs::exists(d.file),
+      HARMODT_REQUIRE(!need.count(name) || d.synthetic() || fs::exists(d.file),
                       "{}: data.{}: the collect command did not write '{}'", s.file, name, d.file);
   }
 
@@ -580,15 +596,19 @@ struct Runner {
                                 130);
     std::printf("%s: %zu/%zu runs done; light files in %s/runs\n", s.name.c_str(), done, runs.size(),
                 s.publish.c_str());
-    if (done == runs.size() && !s.report_out.empty() && opt.only.empty()) Report();
+    if (done == runs.size() && opt.only.empty())
+      for (const auto& rp : s.reports) Report(rp);
   }
 
-  // `harmodt report` over every published run of the study.
-  void Report() const {
+  // `harmodt report` over the study's runs of the report's data sets: the work folder where it
+  // still holds the checkpoint (the mask figures read it), else the published copy.
+  void Report(const StudySpec::Report& rp) const {
     std::vector<std::string> argv = {"report"};
-    for (const RunSpec& r : runs) argv.push_back(r.Published(s));
-    argv.insert(argv.end(), {"--out", s.publish + "/" + s.report_out});
-    argv.insert(argv.end(), s.report_args.begin(), s.report_args.end());
+    for (const RunSpec& r : runs)
+      if (rp.data.empty() || std::count(rp.data.begin(), rp.data.end(), r.data))
+        argv.push_back(fs::exists(r.Dir(s) + "/checkpoint") ? r.Dir(s) : r.Published(s));
+    argv.insert(argv.end(), {"--out", s.publish + "/" + rp.out});
+    argv.insert(argv.end(), rp.args.begin(), rp.args.end());
     core::Command c = Child(argv, s.work + "/report.log");
     c.parent_death_signal = 0;
     int st = 0;
@@ -598,7 +618,7 @@ struct Runner {
     if (core::StatusFailed(st))
       throw core::CommandFailed(fmt::format("study {}: the report failed ({}); see {}", s.name,
                                             core::DescribeStatus(st), s.work + "/report.log"));
-    std::printf("report: %s/%s/report.md\n", s.publish.c_str(), s.report_out.c_str());
+    std::printf("report: %s/%s/report.md\n", s.publish.c_str(), rp.out.c_str());
   }
 };
 
@@ -657,9 +677,10 @@ void RunStudy(const std::string& file, const StudyOptions& opt) {
     std::printf("%s: the data are collected\n", s.name.c_str());
     return;
   }
-  for (const auto& [name, d] : s.data)
-    runner.data_hash[name] =
-        d.synthetic() ? "synthetic:" + std::to_string(d.synthetic_tasks) : FileHash(d.file);
+  for (const std::string& name : runner.NeededData()) {
+    const DataSpec& d = s.data.at(name);
+    runner.data_hash[name] = d.synthetic() ? "synthetic:" + std::to_string(d.synthetic_tasks) : FileHash(d.file);
+  }
   runner.Run();
 }
 

@@ -58,10 +58,14 @@ struct StudySpec {
   std::vector<std::string> train_sets;
   std::vector<EvalSpec> evals;
   std::vector<GroupSpec> groups;
-  // "report": {"out": FOLDER, "args": [...]}: `harmodt report` over the published runs into
-  // PUBLISH/FOLDER once every run is done (empty out: no report).
-  std::string report_out;
-  std::vector<std::string> report_args;
+  // "reports": [{"out": FOLDER, "data": [NAMES], "args": [...]}]: once every run is done, each runs
+  // `harmodt report` over the runs of those data sets (all when absent) into PUBLISH/FOLDER.
+  struct Report {
+    std::string out;
+    std::vector<std::string> data;
+    std::vector<std::string> args;
+  };
+  std::vector<Report> reports;
 };
 
 // Reads and checks a study file: every key known, every method, data and config override valid
