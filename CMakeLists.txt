@@ -36,7 +36,7 @@ set(HARMODT_WARNINGS -Wall -Wextra -Wno-unused-parameter)
 # model, masks, run, train, eval, collect, sweep, and core's torch_*.cc). Keeping torch out of the
 # base library keeps its translation units cheap; harmodt_nn uses a precompiled torch header.
 set(HARMODT_BASE_DIRS core envs data report)
-set(HARMODT_NN_DIRS model masks run dist train eval collect sweep)
+set(HARMODT_NN_DIRS model masks run dist train eval collect sweep study)
 
 set(base_sources "")
 foreach(d ${HARMODT_BASE_DIRS})
@@ -89,6 +89,16 @@ set(HARMODT_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/harmodt/masks/kernels.cc
                            ${PROJECT_SOURCE_DIR}/src/harmodt/masks/select.cc)
 set_source_files_properties(${HARMODT_KERNEL_SOURCES} PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-Wno-psabi" SKIP_PRECOMPILE_HEADERS ON)
+
+# The commit, dirty flag and build type of this build (study/provenance.cc), refreshed at every build.
+set(build_info_cc ${CMAKE_BINARY_DIR}/generated/build_info.cc)
+add_custom_target(harmodt_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${build_info_cc} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${build_info_cc})
+target_sources(harmodt_nn PRIVATE ${build_info_cc})
+set_source_files_properties(${build_info_cc} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+add_dependencies(harmodt_nn harmodt_build_info)
 
 # Embedded assets (MJCF models): every file under assets/ becomes a string in the binary.
 file(GLOB_RECURSE asset_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/*)

@@ -330,7 +330,7 @@ std::vector<std::vector<std::string>> RunRows(const std::vector<RunInfo>& runs) 
 using TaskValuesOf = std::function<std::map<std::string, double>(const RunInfo&)>;
 
 // Per (seed, task) differences of `runs` to `base` (training seed -> task -> value), paired by seed
-// and task: diff[s][t] for PairedBootstrap. A run whose seed has no baseline run, or whose paired task
+// and task: diff[s][t] for TwoWayBootstrap. A run whose seed has no baseline run, or whose paired task
 // count differs from the first pair's, is left out. *tasks: the paired task count (0: no pair).
 std::vector<std::vector<double>> PairedDifferences(
     const std::vector<const RunInfo*>& runs, const std::map<int64_t, std::map<std::string, double>>& base,
@@ -361,6 +361,9 @@ std::string Verdict(const Interval& ci) {
   return ci.Resolved() ? (ci.estimate > 0 ? "resolved, better" : "resolved, worse") : "not resolved";
 }
 
+// The table cell a comparison's Holm-adjusted verdict goes into once its family is complete.
+std::string HolmPlaceholder(size_t comparison) { return "\x01holm:" + std::to_string(comparison); }
+
 std::string PairsText(size_t seeds, size_t tasks) {
   return fmt::format("{} seed{} x {} tasks", seeds, seeds == 1 ? "" : "s", tasks);
 }
@@ -378,12 +381,15 @@ std::vector<double> SuiteMeans(const std::vector<const RunInfo*>& runs, const Ta
   return means;
 }
 
-// A comparison row's last four cells: difference, interval, resolved, pairs.
-void FillDifference(const Interval& ci, const std::string& pairs, std::vector<std::string>* row) {
+// A comparison row's last five cells: difference, interval, resolved, Holm-adjusted verdict (a
+// placeholder for comparison number `index` until its family is complete), pairs.
+void FillDifference(const Interval& ci, const std::string& pairs, size_t index,
+                    std::vector<std::string>* row) {
   const size_t n = row->size();
-  (*row)[n - 4] = fmt::format("{:+.3f}", ci.estimate);
-  (*row)[n - 3] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
-  (*row)[n - 2] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
+  (*row)[n - 5] = fmt::format("{:+.3f}", ci.estimate);
+  (*row)[n - 4] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
+  (*row)[n - 3] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
+  (*row)[n - 2] = HolmPlaceholder(index);
   (*row)[n - 1] = pairs;
 }
 
@@ -391,10 +397,23 @@ nlohmann::json ComparisonJson(const std::string& group, const std::string& split
                               const std::string& method, const std::string& baseline,
                               const std::vector<double>& means, const Interval& ci, size_t seeds,
                               size_t tasks) {
-  return {{"group", group},       {"split", split},      {"evaluation", which}, {"method", method},
-          {"baseline", baseline}, {"mean", Mean(means)}, {"std", Std(means)},   {"difference", ci.estimate},
-          {"ci_low", ci.lo},      {"ci_high", ci.hi},    {"level", ci.level},   {"resolved", ci.Resolved()},
-          {"seeds", seeds},       {"tasks", tasks}};
+  return {{"group", group},
+          {"split", split},
+          {"evaluation", which},
+          {"method", method},
+          {"baseline", baseline},
+          {"mean", Mean(means)},
+          {"std", Std(means)},
+          {"difference", ci.estimate},
+          {"ci_low", ci.lo},
+          {"ci_high", ci.hi},
+          {"level", ci.level},
+          {"resolved", ci.Resolved()},
+          {"interval", "two-way bootstrap over seeds and tasks"},
+          {"p", ci.p},
+          {"tolerance", ci.tolerance},
+          {"seeds", seeds},
+          {"tasks", tasks}};
 }
 
 class Writer {
@@ -413,6 +432,7 @@ class Writer {
         {Block::kPara, fmt::format("{} runs. Metric: success rate (manipulation) or mean episode return "
                                    "(locomotion) of the final checkpoint, from each run's {}.",
                                    runs_.size(), from.empty() ? "eval.json" : from)});
+    Numerics();
     if (!left_out_.empty()) {
       std::string list;
       for (const auto& l : left_out_) list += (list.empty() ? "" : "; ") + l;
@@ -438,6 +458,32 @@ class Writer {
   }
 
  private:
+  // The builds the runs came from: one numerics fingerprint (harmodt study's provenance.json), or
+  // the mix, named in the report's first lines.
+  void Numerics() {
+    std::map<std::string, std::vector<std::string>> by;  // fingerprint -> runs
+    size_t unknown = 0;
+    for (const auto& r : runs_) {
+      if (r.fingerprints.empty()) ++unknown;
+      for (const auto& f : r.fingerprints) by[f].push_back(r.dir);
+    }
+    if (by.empty()) return;
+    if (by.size() == 1 && unknown == 0) {
+      Para(fmt::format("Every run trained with the numerics fingerprint {} (provenance.json).",
+                       by.begin()->first));
+      return;
+    }
+    std::string text = fmt::format(
+        "**Mixed numerics.** The runs come from {} builds of different numerics "
+        "fingerprints (provenance.json):",
+        by.size() + (unknown ? 1 : 0));
+    for (const auto& [f, dirs] : by) text += fmt::format(" {} ({} runs);", f, dirs.size());
+    if (unknown) text += fmt::format(" no provenance ({} runs);", unknown);
+    text.back() = '.';
+    Para(text + " Differences between methods may include differences between builds.");
+    sum_.warnings.push_back("mixed numerics fingerprints: see the report's first lines");
+  }
+
   void Heading(const std::string& t) { blocks_.push_back({Block::kHeading, t}); }
   void Para(const std::string& t) { blocks_.push_back({Block::kPara, t}); }
   void Image(bool ok, const std::string& name, const std::string& caption, const std::string& err) {
@@ -718,16 +764,57 @@ class Writer {
   // One comparison into the printed summary (with `shown_baseline`) and comparisons.json.
   void Record(const std::string& group, const std::string& split, const std::string& which,
               const std::string& method, const std::string& shown_baseline, const std::string& baseline,
-              const std::vector<double>& means, const Interval& ci, size_t seeds, size_t tasks) {
+              const std::vector<double>& means, const Interval& ci, size_t seeds, size_t tasks,
+              const Interval* pair = nullptr) {
     sum_.comparisons.push_back(
         fmt::format("{}, {}, {}: {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", group, split, which,
                     method, shown_baseline, ci.estimate, ci.lo, ci.hi, PairsText(seeds, tasks), Verdict(ci)));
     comparisons_.push_back(ComparisonJson(group, split, which, method, baseline, means, ci, seeds, tasks));
+    if (pair) {  // the (seed, task)-pair bootstrap, for comparison with the two-way interval
+      comparisons_.back()["pair_bootstrap_ci_low"] = pair->lo;
+      comparisons_.back()["pair_bootstrap_ci_high"] = pair->hi;
+    }
+  }
+
+  // The Holm adjustment over comparisons [first, end) (one family: the comparisons to one reference):
+  // fills their placeholders in the tables since `first_block`, their comparisons.json entries and
+  // summary lines, and states the family's size.
+  void HolmFamily(size_t first, size_t first_block, const std::string& reference) {
+    const size_t m = comparisons_.size() - first;
+    if (m == 0) return;
+    std::vector<double> p;
+    for (size_t k = first; k < comparisons_.size(); ++k) p.push_back(comparisons_[k]["p"].get<double>());
+    const std::vector<double> adj = HolmAdjust(p);
+    std::map<std::string, std::string> cell;
+    size_t resolved = 0, holm_resolved = 0;
+    for (size_t k = first; k < comparisons_.size(); ++k) {
+      nlohmann::json& c = comparisons_[k];
+      const double a = adj[k - first];
+      const bool raw = c["resolved"].get<bool>();
+      const bool holm = raw && a < 1 - c["level"].get<double>();
+      resolved += raw, holm_resolved += holm;
+      c["holm_p"] = a, c["holm_family"] = m, c["holm_resolved"] = holm;
+      const std::string sign = c["difference"].get<double>() > 0 ? "better" : "worse";
+      cell[HolmPlaceholder(k)] = fmt::format("{} (p {:.3f})", holm ? "yes, " + sign : "no", a);
+      sum_.comparisons[k] +=
+          fmt::format("; Holm over {}: p {:.3f}, {}", m, a, holm ? "resolved" : "not resolved");
+    }
+    for (size_t b = first_block; b < blocks_.size(); ++b)
+      for (auto& row : blocks_[b].rows)
+        for (auto& c : row)
+          if (auto it = cell.find(c); it != cell.end()) c = it->second;
+    Para(
+        fmt::format("This section makes {} comparisons to {}. {} of them are resolved on their own; beside "
+                    "each raw verdict, \"Holm\" adjusts its two-sided bootstrap p-value for all {} (Holm's "
+                    "step-down method, family-wise error 5%), and {} stay resolved. An interval end within "
+                    "1e-9 x the largest difference of 0 counts as 0 (round-off).",
+                    m, reference, resolved, m, holm_resolved));
   }
 
   void Compare(const std::string& baseline, const std::string& title,
                const std::function<bool(const std::string&)>& include) {
     bool heading = false;
+    const size_t first = comparisons_.size(), first_block = blocks_.size();
     for (const auto& [col, by] : Groups()) {
       for (const char* split : {"train", "test"}) {
         for (Evaluation e : {Evaluation::kFinal, Evaluation::kBest, Evaluation::kLate}) {
@@ -736,9 +823,9 @@ class Writer {
           auto base_it = by.find(baseline);
           if (base_it == by.end()) continue;
           const auto base = BySeed(base_it->second, values);
-          std::vector<std::vector<std::string>> rows = {{"method", "mean ± std over seeds",
-                                                         "difference to " + baseline,
-                                                         "95% CI (paired bootstrap)", "resolved", "pairs"}};
+          std::vector<std::vector<std::string>> rows = {
+              {"method", "mean ± std over seeds", "difference to " + baseline, "95% CI (two-way bootstrap)",
+               "resolved", "Holm", "pairs"}};
           for (const auto& label : Ordered(by)) {
             if (label != baseline && !include(label)) continue;
             const std::vector<double> means = SuiteMeans(by.at(label), values);
@@ -746,12 +833,13 @@ class Writer {
             size_t tasks = 0;
             const auto diff = label == baseline ? std::vector<std::vector<double>>{}
                                                 : PairedDifferences(by.at(label), base, values, &tasks);
-            std::vector<std::string> row = {label, Cell(means), "-", "-", "-", "-"};
+            std::vector<std::string> row = {label, Cell(means), "-", "-", "-", "-", "-"};
             if (!diff.empty()) {
-              const Interval ci = PairedBootstrap(diff, 10000, 0);
+              const Interval ci = TwoWayBootstrap(diff, 10000, 0);
               const std::string which = EvaluationName(e);
-              FillDifference(ci, PairsText(diff.size(), tasks), &row);
-              Record(col, split, which, label, baseline, baseline, means, ci, diff.size(), tasks);
+              FillDifference(ci, PairsText(diff.size(), tasks), comparisons_.size(), &row);
+              const Interval pair = PairBootstrap(diff, 10000, 0);
+              Record(col, split, which, label, baseline, baseline, means, ci, diff.size(), tasks, &pair);
             }
             rows.push_back(row);
           }
@@ -760,9 +848,12 @@ class Writer {
             Heading(title);
             Para(fmt::format(
                 "Per (seed, task) pair: method minus {} on the same training seed and task. The 95% interval "
-                "resamples seeds and tasks with replacement (10,000 resamples, percentile interval); a "
-                "difference "
-                "is resolved when its interval excludes 0. \"best\" uses each run's best periodic evaluation "
+                "is a two-way bootstrap: each of 10,000 resamples draws the training seeds and, "
+                "independently, "
+                "the tasks with replacement (percentile interval), so that both the spread between training "
+                "runs and the spread between tasks count; a difference is resolved when its interval "
+                "excludes "
+                "0 by more than round-off. \"best\" uses each run's best periodic evaluation "
                 "(fewer episodes, chosen after the fact, as the paper reports), \"final\" the last "
                 "checkpoint, and \"last {} periodic\" each task's mean over the last {} periodic "
                 "evaluations.",
@@ -777,6 +868,7 @@ class Writer {
         }
       }
     }
+    if (heading) HolmFamily(first, first_block, baseline);
   }
 
   // Per-task final metric, mean over seeds, one column per method.
@@ -948,9 +1040,10 @@ class Writer {
                            const std::map<std::string, std::map<int, std::vector<const RunInfo*>>>& runs_at,
                            const std::map<std::string, int>& joined, const std::string& split) {
     const TaskValuesOf values = [&](const RunInfo& r) { return r.TaskValues(Evaluation::kFinal, split); };
-    std::vector<std::vector<std::string>> rows = {{"line", "value", "reference", "mean ± std over seeds",
-                                                   "difference to the reference", "95% CI (paired bootstrap)",
-                                                   "resolved", "pairs"}};
+    std::vector<std::vector<std::string>> rows = {
+        {"line", "value", "reference", "mean ± std over seeds", "difference to the reference",
+         "95% CI (two-way bootstrap)", "resolved", "Holm", "pairs"}};
+    const size_t first = comparisons_.size();
     for (const auto& l : order) {
       const auto& at = runs_at.at(l);
       if (at.size() < 2) continue;
@@ -962,11 +1055,11 @@ class Writer {
         size_t tasks = 0;
         const auto diff = PairedDifferences(rs, base, values, &tasks);
         if (diff.empty()) continue;
-        const Interval ci = PairedBootstrap(diff, 10000, 0);
+        const Interval ci = TwoWayBootstrap(diff, 10000, 0);
         const std::string value = key + "=" + axis.values[v], reference = key + "=" + axis.values[ref];
         const std::vector<double> means = SuiteMeans(rs, values);
-        std::vector<std::string> row = {l, value, reference, Cell(means), "", "", "", ""};
-        FillDifference(ci, PairsText(diff.size(), tasks), &row);
+        std::vector<std::string> row = {l, value, reference, Cell(means), "", "", "", "", ""};
+        FillDifference(ci, PairsText(diff.size(), tasks), comparisons_.size(), &row);
         rows.push_back(row);
         Record(group, split, "final", l + " " + value, reference, l + " " + reference, means, ci, diff.size(),
                tasks);
@@ -975,11 +1068,13 @@ class Writer {
     if (rows.size() < 2) return;
     Para(fmt::format(
         "**{}{}, differences along each line** (final checkpoint): each value minus the line's reference, "
-        "per (seed, task) pair on the same training seed and task, with the 95% paired-bootstrap interval "
-        "as in the comparisons above. The reference is the value of the runs outside the sweep that joined "
-        "the line, else the line's first value.",
+        "per (seed, task) pair on the same training seed and task, with the 95% two-way bootstrap interval "
+        "over seeds and tasks as in the comparisons above. The reference is the value of the runs outside "
+        "the sweep that joined the line, else the line's first value.",
         KeyTitle(key), split == "test" ? " on unseen tasks" : ""));
+    const size_t first_block = blocks_.size();
     blocks_.push_back({Block::kTable, "", rows});
+    HolmFamily(first, first_block, "the reference value of each line");
   }
 
   void MaskFigures() {

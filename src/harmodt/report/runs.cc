@@ -1,6 +1,7 @@
 // Reading run folders for the report (see runs.h).
 #include "harmodt/report/runs.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -111,6 +112,10 @@ double RunInfo::Mean(Evaluation e, const std::string& split) const {
 
 std::string RunInfo::Label() const {
   std::string extra = variant;
+  // On unseen tasks MTDT is given the id of the training task nearest by the true goal, which no
+  // other method is told: an oracle, and named so in every table and figure.
+  if (method == "mtdt" && has_eval() && eval.value("split", "train") != "train")
+    extra += (extra.empty() ? "" : ", ") + std::string("oracle: nearest task by true goal");
   if (!sweep_point.empty()) extra += (extra.empty() ? "" : ", ") + PointLabel();
   return extra.empty() ? method : method + " [" + extra + "]";
 }
@@ -171,6 +176,15 @@ RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval
     r.planned_steps = cfg["train"].value("steps", int64_t{0});
   }
   if (cfg.contains("model")) r.preset = cfg["model"].value("preset", "");
+  if (std::filesystem::exists(dir + "/provenance.json")) {
+    const nlohmann::json prov = ReadJson(dir + "/provenance.json", false);
+    if (prov.is_object() && prov.contains("segments") && prov["segments"].is_array())
+      for (const auto& seg : prov["segments"])
+        if (seg.is_object() && seg.contains("fingerprint") && seg["fingerprint"].is_string() &&
+            std::find(r.fingerprints.begin(), r.fingerprints.end(), seg["fingerprint"]) ==
+                r.fingerprints.end())
+          r.fingerprints.push_back(seg["fingerprint"].get<std::string>());
+  }
   for (const auto& f : eval_files)
     if (std::filesystem::exists(dir + "/" + f)) {
       r.eval = ReadJson(dir + "/" + f, true);

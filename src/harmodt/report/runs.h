@@ -58,6 +58,8 @@ struct RunInfo {
   std::map<std::string, std::vector<std::string>> sweep_grid;
   // config.json flattened to "group.key" -> value text (SettingText), e.g. {"masks.eta_max": "2500"}.
   std::map<std::string, std::string> settings;
+  // The numerics fingerprints of provenance.json's segments (harmodt study); empty without one.
+  std::vector<std::string> fingerprints;
   bool has_eval() const { return eval.is_object(); }
   // eval.json is of the final checkpoint but at an earlier step than train.steps: training stopped
   // before the end and the run was evaluated anyway. The report leaves such evaluations out.
