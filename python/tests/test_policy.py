@@ -68,7 +68,9 @@ def rollout(policy, task, episodes, steps, seed=0):
 
 
 def test_policy_act_equals_the_evaluation(run):
-    result = harmodt.evaluate(run["dir"], episodes=2, seeds=[0], max_steps=20)
+    # Policy.act runs the LibTorch forward: on the same engine the evaluation's returns are the same.
+    result = harmodt.evaluate(run["dir"], episodes=2, seeds=[0], max_steps=20, engine="libtorch")
+    assert result["timing"]["engine"] == "libtorch"
     assert result["format"] == "harmodt-eval" and result["method"] == "harmodt-f"
     by_task = {t["name"]: t for t in result["tasks"]}
     assert sorted(by_task) == TRAIN
