@@ -221,8 +221,8 @@ if(HARMODT_BUILD_TESTS)
     -DSRC=${PROJECT_SOURCE_DIR}/tests/install/consumer "-DPYTHON=$<$<BOOL:${HARMODT_BUILD_PYTHON}>:${PYTHON_EXECUTABLE}>"
     -P ${PROJECT_SOURCE_DIR}/tests/install/consumer_test.cmake)
   set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
-  # The core-only build (cmake/core_only.cmake, for a GPU machine) still configures; session 9 built
-  # it in full and ran its 65 tests by hand (a full build here costs 16 min at -j1).
+  # The core-only build (cmake/core_only.cmake, for a GPU machine) still configures; it was built in
+  # full and its 65 tests run by hand on 2026-12-16 (a full build here costs 16 min at -j1).
   add_test(NAME core_only.configure COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}
     -B ${CMAKE_BINARY_DIR}/core-only-check -G Ninja -DCMAKE_BUILD_TYPE=Release -DHARMODT_CORE_ONLY=ON)
   set_tests_properties(core_only.configure PROPERTIES TIMEOUT 120)
