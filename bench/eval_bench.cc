@@ -4,7 +4,7 @@
 // Untrained weights (speed does not depend on them); cheetah-vel envs (K = 20, K* = 5: 75 tokens).
 // HARMODT_BENCH_STEPS (default 60) steps per episode (0 skips this table), HARMODT_BENCH_THREADS
 // (default 2).
-// Second table, the shape users evaluate at (issue 12): the paper preset on MT50, 50 tasks x 10
+// Second table, the shape users evaluate at: the paper preset on MT50, 50 tasks x 10
 // episodes, in waves of 10, 25 and 50 tasks (100 to 500 rows per forward), HARMODT_BENCH_MT50_STEPS
 // (default 30) steps per episode; 0 skips it. HARMODT_BENCH_WAVE=N runs only waves of N tasks,
 // HARMODT_BENCH_METHOD=NAME only that method.

@@ -50,6 +50,13 @@ TEST(TrainCli, NumericFlagsAreRangeChecked) {
   auto r = RunCli("eval /nonexistent --episodes 0");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--episodes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 is outside 1 to"), std::string::npos) << r.out;
+  // Text and fractions are not numbers, which the message says (not "not in range").
+  for (const std::string bad : {"abc", "1.5", "3x"}) {
+    r = RunCli("train --out " + Tmp("range") + kTiny + "--steps " + bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find("--steps: '" + bad + "' is not a whole number"), std::string::npos) << r.out;
+  }
 }
 
 TEST(TrainCli, ShortRunWithPaperSettingsWarns) {
