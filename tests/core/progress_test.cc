@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "support/cli.h"
 #include "support/temp_dir.h"
 
 namespace harmodt::core {
@@ -129,6 +130,34 @@ TEST(ProgressOnTerminal, CollectRowsStartTheirLineWithALegend) {
   }
   EXPECT_EQ(rows, 2) << out;
   EXPECT_TRUE(legend) << out;
+}
+
+TEST(ProgressOnTerminal, EvalBarSaysHowFarTheRunningEpisodesAre) {
+  // The episodes of a wave all end at its last step, so the bar's text says the running episodes'
+  // step: "0 of 20 episodes done" alone would stand still until the end.
+  const std::string dir = harmodt::testing::FreshTempDir("eval", harmodt::testing::Create::kYes);
+  auto r = harmodt::testing::RunCli(
+      "collect --env cheetah-dir --collector scripted --quality near-optimal "
+      "--episodes-per-task 2 --seed 0 --threads 1 --quiet --out " +
+      dir + "/d.h5");
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = harmodt::testing::RunCli("train --data " + dir +
+                               "/d.h5 --method prompt-dt --steps 2 --threads 1 --quiet "
+                               "--set model.preset=tiny --set model.context=4 --out " +
+                               dir + "/run");
+  ASSERT_EQ(r.code, 0) << r.out;
+  bool ok = false;
+  int code = -1;
+  const std::string out = RunOnTerminal("eval " + dir + "/run --episodes 10 --threads 1", &ok, &code);
+  if (!ok) GTEST_SKIP() << "no pseudo-terminal";
+  ASSERT_EQ(code, 0) << out;
+  const std::regex running(R"(0 of 20 episodes done, 20 at step (\d+) of 200)");
+  int between = 0;
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), running); it != std::sregex_iterator(); ++it) {
+    const int t = std::stoi((*it)[1]);
+    between += t > 0 && t < 200;
+  }
+  EXPECT_GE(between, 1) << out;
 }
 
 TEST(Progress, TickerRedrawsWithoutUpdates) {

@@ -506,8 +506,9 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
     bodies = std::move(kept);
     const int64_t before = static_cast<int64_t>(b - first) * horizon, n = static_cast<int64_t>(rows.size());
     const auto on_step = [&](int t) {
-      bar->Update(before + n * (t + 1),
-                  fmt::format("{} of {} episodes done", r.episodes.size(), last - first));
+      // Episodes finish together at the end of their wave, so the text says how far the running ones are.
+      bar->Update(before + n * (t + 1), fmt::format("{} of {} episodes done, {} at step {} of {}",
+                                                    r.episodes.size(), last - first, n, t + 1, horizon));
     };
     Wave(v, f, jobs, rows, opt, target, bodies)
         .Run(&r.episodes, &r.policy_steps, &r.forwards, bar ? std::function<void(int)>(on_step) : nullptr);
