@@ -146,18 +146,21 @@ void AddTrainCommand(CLI::App& app) {
                 "(a tenth each) unless set")
       ->check(kCount);
   c->add_option("--seed", a->seed, "run seed (train.seed, default 0)")->check(kSeed);
-  c->add_option("--stop-at", a->stop_at, "stop (with a checkpoint) after this many steps; rerun to continue")
+  c->add_option(
+       "--stop-at", a->stop_at,
+       "stop (with a checkpoint) after this many steps; rerun to continue (default 0: train to the end)")
       ->check(kCountOrZero);
   c->add_option("--threads", a->threads, "intra-op threads, 0 = all cores (train.threads, default 0)")
       ->check(kThreads);
-  c->add_option("--device", a->device, "cpu or cuda (train.device)");
+  c->add_option("--device", a->device, "cpu or cuda (train.device, default cpu)");
   c->add_option("--config", a->config_file, "JSON config file applied before --set");
   c->add_option("--set", a->sets, "override group.key=value (e.g. model.preset=paper, masks.sparsity=0.3)");
   c->add_option("--synthetic-tasks", a->synthetic_tasks, "number of tasks for --data synthetic")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   c->add_option("--nproc", a->nproc,
-                "train on N local ranks (c10d Gloo); train.tasks_per_iter defaults to N. Launchers set RANK, "
+                "train on N local ranks (c10d Gloo; default 1); train.tasks_per_iter defaults to N. "
+                "Launchers set RANK, "
                 "WORLD_SIZE, MASTER_ADDR, MASTER_PORT instead (docs/distributed.md)")
       ->check(CLI::Range(1, 1024));
   c->add_flag("--help-config", a->help_config, "list every config key with its default and exit");
