@@ -172,10 +172,12 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
   // its two seed-0 runs against 0.3, so +0.2 with a bootstrap interval [0.1, 0.3] (resampling the two
   // runs' rows), resolved.
   EXPECT_NE(md.find("## Differences to Prompt-DT"), std::string::npos) << md;
-  EXPECT_NE(md.find("| harmodt-f | 0.500 ± 0.100 (2 seeds) | +0.200 | [+0.100, +0.300] | yes, better | 2 "
-                    "seeds x 4 tasks |"),
+  // No resample reaches 0, so p = 0; one comparison in the family: Holm leaves it as it is.
+  EXPECT_NE(md.find("| harmodt-f | 0.500 ± 0.100 (2 seeds) | +0.200 | [+0.100, +0.300] | yes, better | "
+                    "yes, better (p 0.000) | 2 seeds x 4 tasks |"),
             std::string::npos)
       << md;
+  EXPECT_NE(md.find("This section makes 1 comparisons to prompt-dt."), std::string::npos) << md;
   EXPECT_NE(md.find("## Per-task results"), std::string::npos) << md;
   ASSERT_FALSE(s.comparisons.empty());
   EXPECT_NE(s.comparisons[0].find("harmodt-f - prompt-dt = +0.200, 95% CI [+0.100, +0.300]"),
@@ -184,6 +186,13 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
   const auto cj = nlohmann::json::parse(Slurp(out + "/comparisons.json"));
   ASSERT_TRUE(cj.is_array());
   EXPECT_TRUE(cj[0]["resolved"].get<bool>());
+  EXPECT_EQ(cj[0]["interval"], "two-way bootstrap over seeds and tasks");
+  EXPECT_DOUBLE_EQ(cj[0]["p"].get<double>(), 0.0);
+  EXPECT_EQ(cj[0]["holm_family"], 1);
+  EXPECT_DOUBLE_EQ(cj[0]["holm_p"].get<double>(), 0.0);
+  EXPECT_TRUE(cj[0]["holm_resolved"].get<bool>());
+  EXPECT_LE(cj[0]["pair_bootstrap_ci_low"].get<double>(), 0.2);
+  EXPECT_GE(cj[0]["pair_bootstrap_ci_high"].get<double>(), 0.2);
   const auto imgs = CheckImages(out);
   for (const char* f :
        {"loss_mt-test_near-optimal.png", "harmony_mt-test_near-optimal.png", "sparsity.png",
@@ -353,12 +362,12 @@ TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
   // by seed and task: 500 - 2500 is 0.6 - 0.3 (seed 0) and 0.8 - 0.5 (seed 1) on both tasks; 100 - 2500
   // is 0.5 - 0.3 on seed 0, the only seed both have.
   EXPECT_NE(md.find("| harmodt-f | masks.eta_max=100 | masks.eta_max=2500 | 0.500 (1 seed) | +0.200 | "
-                    "[+0.200, +0.200] | yes, better | 1 seed x 2 tasks |"),
+                    "[+0.200, +0.200] | yes, better | yes, better (p 0.000) | 1 seed x 2 tasks |"),
             std::string::npos)
       << md;
   EXPECT_NE(
       md.find("| harmodt-f | masks.eta_max=500 | masks.eta_max=2500 | 0.700 ± 0.100 (2 seeds) | +0.300 | "
-              "[+0.300, +0.300] | yes, better | 2 seeds x 2 tasks |"),
+              "[+0.300, +0.300] | yes, better | yes, better (p 0.000) | 2 seeds x 2 tasks |"),
       std::string::npos)
       << md;
   const nlohmann::json cmp = nlohmann::json::parse(Slurp(out + "/comparisons.json"));
