@@ -113,6 +113,14 @@ pid_t Spawn(const Command& c) {
   return pid;
 }
 
+int RunToEnd(const Command& c) {
+  const pid_t pid = Spawn(c);
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  return st;
+}
+
 namespace {
 
 volatile sig_atomic_t g_received = 0;

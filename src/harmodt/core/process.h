@@ -43,6 +43,9 @@ struct Command {
 // An exec failure shows in the log (or on stderr) and as exit code 127.
 pid_t Spawn(const Command& c);
 
+// Starts `c` and waits for it (through EINTR); returns its waitpid status.
+int RunToEnd(const Command& c);
+
 // While alive, SIGINT and SIGTERM set a flag instead of ending the process (no SA_RESTART, so a
 // blocking waitpid returns EINTR); the previous handlers come back on destruction. One at a time.
 class InterruptScope {

@@ -6,10 +6,8 @@
 #include "harmodt/study/study.h"
 
 #include <signal.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -378,10 +376,7 @@ struct Runner {
     core::Command c = Child({"provenance", "--threads", std::to_string(s.threads), "--out", out},
                             s.work + "/provenance.log");
     c.nice = 0;
-    const pid_t pid = core::Spawn(c);
-    int st = 0;
-    while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-    }
+    const int st = core::RunToEnd(c);
     HARMODT_REQUIRE(!core::StatusFailed(st), "`harmodt provenance` failed ({}); see {}",
                     core::DescribeStatus(st), s.work + "/provenance.log");
     ojson j = ReadJsonOr(out, ojson());
@@ -556,13 +551,14 @@ struct Runner {
       ojson& seg = p["segments"].back();
       seg["end"] = UtcNow();
       seg["seconds"] = seconds;
-      seg["to_step"] = CheckpointStep(r.Dir(s));
+      const int64_t step = CheckpointStep(r.Dir(s));
+      seg["to_step"] = step;
       WriteProvenance(r, p);
-      if (stages[j][k].first == "train" && CheckpointStep(r.Dir(s)) < r.steps)
+      if (stages[j][k].first == "train" && step < r.steps)
         return fmt::format(
             "run {}: training stopped at step {} of {} (exit code 0); not evaluated, rerun to "
             "resume; see {}",
-            r.id, CheckpointStep(r.Dir(s)), r.steps, Log(r));
+            r.id, step, r.steps, Log(r));
       if (k + 1 == static_cast<int>(stages[j].size())) {
         Publish(s, r);
         ++done;
@@ -611,10 +607,7 @@ struct Runner {
     argv.insert(argv.end(), rp.args.begin(), rp.args.end());
     core::Command c = Child(argv, s.work + "/report.log");
     c.parent_death_signal = 0;
-    int st = 0;
-    const pid_t pid = core::Spawn(c);
-    while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-    }
+    const int st = core::RunToEnd(c);
     if (core::StatusFailed(st))
       throw core::CommandFailed(fmt::format("study {}: the report failed ({}); see {}", s.name,
                                             core::DescribeStatus(st), s.work + "/report.log"));
@@ -679,7 +672,8 @@ void RunStudy(const std::string& file, const StudyOptions& opt) {
   }
   for (const std::string& name : runner.NeededData()) {
     const DataSpec& d = s.data.at(name);
-    runner.data_hash[name] = d.synthetic() ? "synthetic:" + std::to_string(d.synthetic_tasks) : FileHash(d.file);
+    runner.data_hash[name] =
+        d.synthetic() ? "synthetic:" + std::to_string(d.synthetic_tasks) : FileHash(d.file);
   }
   runner.Run();
 }
