@@ -232,9 +232,16 @@ class Wave {
       torch::Tensor a = v_.model->ActLast(b, c, s.body).contiguous();  // [count, A]
       std::copy_n(a.data_ptr<float>(), size_t(s.count) * A_, env_->actions() + size_t(s.start) * A_);
     };
+    return ActOnSegments(t, act);
+  }
+
+  // Runs `act` on every segment, side by side when there are several (one thread each, grad mode
+  // off per thread), then records the actions in the history. Returns the forwards (one per segment).
+  template <typename Act>
+  int ActOnSegments(int t, const Act& act) {
     const int n = static_cast<int>(segs_.size()), workers = std::min(opt_.threads, n);
     if (workers <= 1) {
-      for (const Segment& s : segs_) act(s);
+      for (Segment& s : segs_) act(s);
     } else {
       std::exception_ptr error;
 #pragma omp parallel for num_threads(workers) schedule(dynamic, 1)
@@ -261,21 +268,7 @@ class Wave {
       const double* rew = t == 0 ? nullptr : env_->rewards().data() + s.start;
       s.packed->Act(env_->observations() + size_t(s.start) * S_, rew, env_->actions() + size_t(s.start) * A_);
     };
-    const int n = static_cast<int>(segs_.size()), workers = std::min(opt_.threads, n);
-    std::exception_ptr error;
-#pragma omp parallel for num_threads(std::max(workers, 1)) schedule(dynamic, 1) if (workers > 1)
-    for (int k = 0; k < n; ++k) {
-      try {
-        act(segs_[k]);
-      } catch (...) {
-#pragma omp critical(harmodt_eval_error)
-        if (!error) error = std::current_exception();
-      }
-    }
-    if (error) std::rethrow_exception(error);
-    for (int i = 0; i < R_; ++i)
-      std::copy_n(env_->actions() + size_t(i) * A_, A_, &a_hist_[(size_t(i) * (H_ + 1) + t) * A_]);
-    return n;
+    return ActOnSegments(t, act);
   }
 
   void Record(int t, std::vector<uint8_t>& live) {
