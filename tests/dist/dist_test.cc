@@ -36,17 +36,8 @@ namespace {
 using harmodt::testing::FreshTempDir;
 using harmodt::testing::OnRanks;
 
-data::Dataset Tasks(int n) {
-  data::SyntheticConfig sc;
-  sc.tasks = n;
-  return data::MakeSyntheticDataset(sc);
-}
-
-run::RunConfig Tiny(const std::string& method, int64_t steps, int B) {
-  run::RunConfig c = harmodt::testing::TinyRunConfig(method, steps);
-  c.train.tasks_per_iter = B;
-  return c;
-}
+using harmodt::testing::SyntheticTasks;
+using harmodt::testing::TinyRunConfig;
 
 // A trainer of rank `g` built on a rank thread: one at a time, since the model's initialisation
 // draws from torch's global generator (separate processes each have their own).
@@ -72,8 +63,8 @@ void ExpectSameState(Trainer& a, Trainer& b) {
 // The core claim: W ranks with B = W are one process with B = W (two-term sums commute exactly),
 // mask updates and the sharded harmony score included.
 void ExpectRanksEqualOneProcess(const std::string& method) {
-  const auto ds = Tasks(3);
-  const run::RunConfig c = Tiny(method, 24, 2);  // mask updates (or harmony scores) at 6, 12, 18, 24
+  const auto ds = SyntheticTasks(3);
+  const run::RunConfig c = TinyRunConfig(method, 24, 2);  // mask updates (or harmony scores) at 6, 12, 18, 24
   Trainer one(c, ds);
   one.Run(FreshTempDir("one"), false);
   const std::string dir = FreshTempDir("ranks");
@@ -92,8 +83,8 @@ TEST(Ranks, TwoGlooRanksEqualOneProcessWithTwoTasksPerIteration) { ExpectRanksEq
 TEST(Ranks, DenseMethodOnTwoRanksEqualsOneProcess) { ExpectRanksEqualOneProcess("prompt-dt"); }
 
 TEST(Ranks, ShardedMaskUpdateRecordsEqualTheSingleProcess) {
-  const auto ds = Tasks(4);
-  const run::RunConfig c = Tiny("harmodt-m", 12, 2);
+  const auto ds = SyntheticTasks(4);
+  const run::RunConfig c = TinyRunConfig("harmodt-m", 12, 2);
   const std::string one_dir = FreshTempDir("one"), dir = FreshTempDir("ranks");
   Trainer one(c, ds);
   one.Run(one_dir, false);
@@ -112,8 +103,8 @@ TEST(Ranks, ShardedMaskUpdateRecordsEqualTheSingleProcess) {
 }
 
 TEST(Ranks, CheckpointOfTwoRanksResumesOnOneProcess) {
-  const auto ds = Tasks(3);
-  const run::RunConfig c = Tiny("harmodt-f", 30, 2);
+  const auto ds = SyntheticTasks(3);
+  const run::RunConfig c = TinyRunConfig("harmodt-f", 30, 2);
   Trainer straight(c, ds);
   straight.Run(FreshTempDir("straight"), false);
   const std::string dir = FreshTempDir("cut");

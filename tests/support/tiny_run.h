@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "harmodt/data/synthetic.h"
 #include "harmodt/run/config.h"
 
 namespace harmodt::testing {
@@ -30,6 +31,20 @@ inline run::RunConfig TinyRunConfig(const std::string& method, int64_t steps) {
   // scripts/gpu_check.sh runs the train tests on the GPU machine's device.
   if (const char* d = std::getenv("HARMODT_TEST_DEVICE"); d != nullptr && *d != '\0') c.train.device = d;
   return c;
+}
+
+// TinyRunConfig with B = `tasks_per_iter` tasks per iteration.
+inline run::RunConfig TinyRunConfig(const std::string& method, int64_t steps, int tasks_per_iter) {
+  run::RunConfig c = TinyRunConfig(method, steps);
+  c.train.tasks_per_iter = tasks_per_iter;
+  return c;
+}
+
+// The built-in synthetic tasks, `n` of them, at their default settings.
+inline data::Dataset SyntheticTasks(int n) {
+  data::SyntheticConfig sc;
+  sc.tasks = n;
+  return data::MakeSyntheticDataset(sc);
 }
 
 }  // namespace harmodt::testing

@@ -14,25 +14,16 @@
 namespace harmodt::train {
 namespace {
 
-data::Dataset Tasks(int n) {
-  data::SyntheticConfig sc;
-  sc.tasks = n;
-  return data::MakeSyntheticDataset(sc);
-}
-
-run::RunConfig Tiny(const std::string& method, int64_t steps, int B) {
-  run::RunConfig c = harmodt::testing::TinyRunConfig(method, steps);
-  c.train.tasks_per_iter = B;
-  return c;
-}
+using harmodt::testing::SyntheticTasks;
+using harmodt::testing::TinyRunConfig;
 
 TEST(TasksPerIter, RoundRobinAndUniformTakeDifferentTasks) {
-  const auto ds = Tasks(3);
-  Trainer rr(Tiny("harmodt-f", 10, 2), ds);
+  const auto ds = SyntheticTasks(3);
+  Trainer rr(TinyRunConfig("harmodt-f", 10, 2), ds);
   EXPECT_EQ(rr.NextTasks(2), (std::vector<int>{0, 1}));  // iteration 0: slots 0, 1
   rr.TrainIteration({0, 1});
   EXPECT_EQ(rr.NextTasks(2), (std::vector<int>{2, 0}));  // iteration 1: (1 * 2 + j) mod 3
-  run::RunConfig u = Tiny("harmodt-f", 10, 3);
+  run::RunConfig u = TinyRunConfig("harmodt-f", 10, 3);
   u.train.task_order = "uniform";
   Trainer un(u, ds);
   for (int it = 0; it < 20; ++it) {
@@ -40,13 +31,13 @@ TEST(TasksPerIter, RoundRobinAndUniformTakeDifferentTasks) {
     std::sort(t.begin(), t.end());
     EXPECT_EQ(t, (std::vector<int>{0, 1, 2}));  // three draws without replacement of three tasks
   }
-  run::RunConfig bad = Tiny("harmodt-f", 10, 4);
+  run::RunConfig bad = TinyRunConfig("harmodt-f", 10, 4);
   EXPECT_THROW(Trainer(bad, ds), core::UsageError);  // more tasks per iteration than tasks
 }
 
 TEST(TasksPerIter, StepChangesExactlyTheUnionOfTheMasks) {
-  const auto ds = Tasks(3);
-  run::RunConfig c = Tiny("harmodt-f", 10, 2);
+  const auto ds = SyntheticTasks(3);
+  run::RunConfig c = TinyRunConfig("harmodt-f", 10, 2);
   c.masks.sparsity = 0.6;  // masks of 40%: the union and the single masks differ widely
   Trainer tr(c, ds);
   tr.TrainIteration({1, 2});  // non-zero moments everywhere in that union
