@@ -1,7 +1,7 @@
 // harmodt report DIR... --out OUT: tables and figures from run folders (report/report.h), and
 // --collection FILE: a SAC collection's learning curves (report/collection.h). This file
-// reads each masked run's task masks from its checkpoint (without building the model) and hands them
-// to the torch-free report library as packed bit rows.
+// reads each masked run's task masks from its checkpoint or its masks-only file (without building the
+// model) and hands them to the torch-free report library as packed bit rows.
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -54,7 +54,9 @@ void RunReport(ReportArgs& a) {
     if (!r.has_eval())
       std::fprintf(stderr, "note: %s has no %s (run `harmodt eval %s` first)\n", d.c_str(),
                    a.eval_files.size() == 1 ? a.eval_files[0].c_str() : "file of --eval-file", d.c_str());
-    if (r.masked && !a.no_masks && std::filesystem::exists(d + "/checkpoint")) r.masks = ReadMasks(d);
+    if (r.masked && !a.no_masks &&
+        (std::filesystem::exists(d + "/checkpoint") || std::filesystem::exists(d + "/" + run::kMasksFile)))
+      r.masks = ReadMasks(d);
     runs.push_back(std::move(r));
   }
   const report::ReportSummary s = report::WriteReport(runs, a.opt);

@@ -82,6 +82,40 @@ TEST(Checkpoint, MasksWithoutTheModelEqualTheLoadedRun) {
   EXPECT_FALSE(hp.masked);
 }
 
+TEST(Checkpoint, MasksOnlyFileHoldsTheMasksAndNoWeights) {
+  const std::string dir = TrainTiny("harmodt-f");
+  const LoadedRun run = LoadRun(dir);
+  const std::string pub = harmodt::testing::FreshTempDir("published", harmodt::testing::Create::kYes);
+  const std::string file = pub + "/" + kMasksFile;
+  ASSERT_TRUE(ExportMasks(dir, file));
+  // One bit per masked entry and task, no tensors: far smaller than the checkpoint.
+  EXPECT_LT(std::filesystem::file_size(file) * 4, std::filesystem::file_size(CheckpointFile(dir)));
+  EXPECT_GE(std::filesystem::file_size(file), run.masks.bits().size() * 8);
+  // Read back from the file and from a folder that holds it instead of a checkpoint.
+  for (const std::string& p : {file, pub}) {
+    Checkpoint h;
+    ExpectSameMasks(LoadMasks(p, &h), run.masks);
+    EXPECT_TRUE(h.masks_only);
+    EXPECT_EQ(h.task_names, run.header.task_names);
+    EXPECT_EQ(h.step, run.header.step);
+  }
+  // It is not a checkpoint: loading the weights is refused naming the file.
+  try {
+    LoadRun(file);
+    ADD_FAILURE() << "a masks-only file loaded as a run";
+  } catch (const core::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("masks only"), std::string::npos) << e.what();
+  }
+  // Unmasked runs export nothing; the old format (no layout in the header) exports its layout.
+  const std::string none = pub + "/none.ckpt";
+  EXPECT_FALSE(ExportMasks(TrainTiny("prompt-dt", 2), none));
+  EXPECT_FALSE(std::filesystem::exists(none));
+  const std::string old = pub + "/old.ckpt";
+  ASSERT_TRUE(ExportMasks(kOld, old));
+  ExpectSameMasks(LoadMasks(old), LoadRun(kOld).masks);
+}
+
 TEST(Checkpoint, VersionOneCheckpointFromBeforeTheMaskLayoutStillLoads) {
   const Checkpoint h = Checkpoint::ReadHeader(kOld + "/checkpoint");
   EXPECT_TRUE(h.mask_layers.empty());

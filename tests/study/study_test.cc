@@ -201,6 +201,14 @@ TEST(StudyCli, TinyStudyPlansRunsPublishesAndRefusesOtherNumerics) {
     for (const std::string f : {"eval.json", "provenance.json", "config.json", "metrics.jsonl"})
       EXPECT_TRUE(fs::exists(dir + "/published/runs/" + run + "/" + f)) << run << " " << f;
   }
+  // The masked run publishes its final task masks (the same as its checkpoint's); the other none.
+  const std::string pub_f = dir + "/published/runs/cd/f-norm/s0";
+  ASSERT_TRUE(fs::exists(pub_f + "/" + run::kMasksFile));
+  EXPECT_FALSE(fs::exists(dir + "/published/runs/cd/prompt-dt/s0/" + run::kMasksFile));
+  const auto from_work = RunCli("masks " + work + "/cd/f-norm/s0 --json");
+  const auto from_pub = RunCli("masks " + pub_f + " --json");
+  ASSERT_EQ(from_work.code, 0) << from_work.out;
+  EXPECT_EQ(from_pub.out, from_work.out);
   // The tied overrides reached the run's configuration.
   const json cfg = json::parse(std::ifstream(work + "/cd/f-norm/s0/config.json"));
   EXPECT_EQ(cfg["masks"]["score"], "normalized");

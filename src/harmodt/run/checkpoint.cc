@@ -194,6 +194,7 @@ nlohmann::json HeaderJson(const Checkpoint& c) {
     h["mask_layers"] = layers;
   }
   if (c.best_step >= 0) h["best_eval"] = {{"step", c.best_step}, {"suite_mean", c.best_score}};
+  if (c.masks_only) h["masks_only"] = true;
   return h;
 }
 
@@ -232,6 +233,7 @@ Checkpoint FromHeaderJson(const nlohmann::json& h, const std::string& path) {
         c.mask_layers.push_back(std::move(L));
       }
     }
+    c.masks_only = h.value("masks_only", false);
     if (h.contains("best_eval")) {  // absent in checkpoints without a periodic evaluation
       c.best_step = h.at("best_eval").at("step").get<int64_t>();
       c.best_score = h.at("best_eval").at("suite_mean").get<double>();
@@ -263,12 +265,28 @@ void Checkpoint::Save(const std::string& path, const CheckpointTensors& t) const
   });
 }
 
+void Checkpoint::SaveMasks(const std::string& path, const masks::TaskMasks& m) const {
+  int64_t entries = 0;  // per task, from the header's layout
+  for (const auto& l : mask_layers) entries += l.numel;
+  HARMODT_REQUIRE(
+      masked && entries > 0 && m.size() == entries && m.num_tasks() == static_cast<int>(task_names.size()),
+      "masks file '{}': needs a masked run's header with its mask layout and one mask of that "
+      "layout per task",
+      path);
+  Checkpoint h = *this;
+  h.masks_only = true;
+  std::vector<uint64_t> bits = m.bits();
+  h.Save(path, CheckpointTensors{{}, nullptr, nullptr, &bits});
+}
+
 Checkpoint Checkpoint::ReadHeader(const std::string& path) {
   Reader r(path);
   return FromHeaderJson(r.Header(), path);
 }
 
 void Checkpoint::LoadTensors(const std::string& path, const CheckpointTensors& t) const {
+  HARMODT_REQUIRE(!masks_only, "'{}' holds a run's task masks only, no weights: load the run's checkpoint",
+                  path);
   Reader r(path);
   const int64_t again =
       r.Header().value("step", int64_t{-1});  // only the step: no second parse of the header

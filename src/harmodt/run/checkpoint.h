@@ -2,6 +2,8 @@
 //   magic "HARMODT-CKPT", format version (uint32), a JSON header (the fields of Checkpoint below),
 //   then the named float32 tensors theta, adam.m.*, adam.v.* (model AllParams() order) and, for
 //   masked methods, the packed task masks ("masks").
+// A masks-only file (kMasksFile, what a study publishes for a masked run) has the same layout with
+// the header and the masks but no tensors: ReadMasks reads it, LoadTensors refuses it.
 // Written atomically (temporary file + rename); reading checks magic, version, names and shapes and
 // names the file and key on any error (UsageError, exit 2).
 #pragma once
@@ -19,6 +21,8 @@
 namespace harmodt::run {
 
 constexpr uint32_t kCheckpointVersion = 1;
+// The masks-only file's name in a run folder.
+constexpr const char* kMasksFile = "masks.ckpt";
 
 // The tensors of a checkpoint, by reference: Save reads them, LoadTensors writes into them (names
 // and shapes must match).
@@ -48,9 +52,14 @@ struct Checkpoint {
   // its step (-1: none yet) and suite mean. Resume carries it on.
   int64_t best_step = -1;
   double best_score = 0;
+  // A masks-only file (SaveMasks): the header and the masks, no weights.
+  bool masks_only = false;
 
   // Writes this header and the tensors of `t` to `path` atomically.
   void Save(const std::string& path, const CheckpointTensors& t) const;
+  // Writes this header and `masks` alone (a masks-only file) to `path` atomically. Needs a masked
+  // header with mask_layers and masks of its size; UsageError naming `path` otherwise.
+  void SaveMasks(const std::string& path, const masks::TaskMasks& masks) const;
   // The header of `path` (a checkpoint file).
   static Checkpoint ReadHeader(const std::string& path);
   // Reads the tensors of `path` into `t` (the header is read again and must match this one's step).

@@ -49,12 +49,24 @@ Snapshot SnapshotOf(const Checkpoint& h, model::PromptDTImpl* model, const masks
 run::Snapshot LoadedRun::Snapshot() { return SnapshotOf(header, model.get(), set.get(), &masks); }
 
 masks::TaskMasks LoadMasks(const std::string& path, Checkpoint* header) {
-  const std::string file = CheckpointFile(path);
+  std::string file = CheckpointFile(path);
+  if (std::filesystem::is_directory(path) && !std::filesystem::exists(file) &&
+      std::filesystem::exists(path + "/" + kMasksFile))
+    file = path + "/" + kMasksFile;
   Checkpoint h = Checkpoint::ReadHeader(file);
   masks::TaskMasks m;
   if (h.masked) m = h.mask_layers.empty() ? std::move(LoadRun(path).masks) : h.ReadMasks(file);
   if (header) *header = std::move(h);
   return m;
+}
+
+bool ExportMasks(const std::string& path, const std::string& out) {
+  Checkpoint h;
+  const masks::TaskMasks m = LoadMasks(path, &h);
+  if (!h.masked) return false;
+  if (h.mask_layers.empty()) h.mask_layers = m.layers();  // a checkpoint from before the layout was stored
+  h.SaveMasks(out, m);
+  return true;
 }
 
 }  // namespace harmodt::run

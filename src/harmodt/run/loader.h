@@ -35,8 +35,13 @@ Snapshot SnapshotOf(const Checkpoint& h, model::PromptDTImpl* model, const masks
 // `path` is a run folder (reads path/checkpoint) or a checkpoint file. UsageError naming the file.
 LoadedRun LoadRun(const std::string& path);
 
-// The task masks of a masked run (`path` as for LoadRun) and its header, without building the model
-// when the checkpoint records its mask layout (older checkpoints are loaded whole).
+// The task masks of a masked run and its header, without building the model when the checkpoint
+// records its mask layout (older checkpoints are loaded whole). `path` is as for LoadRun, a masks-only
+// file, or a folder with no checkpoint but a masks-only file (kMasksFile: a published run).
 masks::TaskMasks LoadMasks(const std::string& path, Checkpoint* header = nullptr);
+
+// Writes the task masks of the run at `path` (as for LoadMasks) to `out` as a masks-only file
+// (Checkpoint::SaveMasks), atomically. Returns false, writing nothing, for an unmasked run.
+bool ExportMasks(const std::string& path, const std::string& out);
 
 }  // namespace harmodt::run

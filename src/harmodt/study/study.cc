@@ -23,6 +23,7 @@
 #include "harmodt/core/progress.h"
 #include "harmodt/run/checkpoint.h"
 #include "harmodt/run/config.h"
+#include "harmodt/run/loader.h"
 #include "harmodt/study/provenance.h"
 
 namespace harmodt::study {
@@ -134,6 +135,10 @@ void Publish(const StudySpec& s, const RunSpec& r) {
       fs::copy_file(src, tmp, fs::copy_options::overwrite_existing);
     });
   }
+  // A masked run's final task masks, one bit per masked entry and task (run/checkpoint.h kMasksFile),
+  // so the mask figures redraw from the published folder without the checkpoint.
+  const std::string ckpt = r.Dir(s) + "/checkpoint";
+  if (fs::exists(ckpt)) run::ExportMasks(ckpt, dst + "/" + run::kMasksFile);
 }
 
 // An evaluation argument with "{data}" (the run's data set's name), then "{data:NAME}" (that data
@@ -596,13 +601,13 @@ struct Runner {
       for (const auto& rp : s.reports) Report(rp);
   }
 
-  // `harmodt report` over the study's runs of the report's data sets: the work folder where it
-  // still holds the checkpoint (the mask figures read it), else the published copy.
+  // `harmodt report` over the published copies of the study's runs of the report's data sets (their
+  // light files and masks-only files), so the committed report redraws from committed files.
   void Report(const StudySpec::Report& rp) const {
     std::vector<std::string> argv = {"report"};
     for (const RunSpec& r : runs)
       if (rp.data.empty() || std::count(rp.data.begin(), rp.data.end(), r.data))
-        argv.push_back(fs::exists(r.Dir(s) + "/checkpoint") ? r.Dir(s) : r.Published(s));
+        argv.push_back(r.Published(s));
     argv.insert(argv.end(), {"--out", s.publish + "/" + rp.out});
     argv.insert(argv.end(), rp.args.begin(), rp.args.end());
     core::Command c = Child(argv, s.work + "/report.log");
