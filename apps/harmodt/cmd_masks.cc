@@ -1,5 +1,6 @@
 // harmodt masks DIR: per task the density of the masked set and of each layer, and the pairwise
-// overlap (Jaccard) of the tasks' masks; --json prints one object (what the report's figures use).
+// overlap (Jaccard) of the tasks' masks; --json prints one object (what the report's figures use);
+// --export FILE writes the masks alone as packed bits (run/checkpoint.h, a masks-only file).
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -63,14 +64,24 @@ void PrintTable(const run::Checkpoint& run, const masks::TaskMasks& m) {
 void AddMasksCommand(CLI::App& app) {
   auto dir = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
+  auto out = std::make_shared<std::string>();
   auto* c =
       app.add_subcommand("masks", "show the task masks of a run: densities per layer and pairwise overlap");
   c->add_option("DIR", *dir, "run folder or checkpoint file")->required();
   c->add_flag("--json", *json, "print one JSON object");
-  c->callback([dir, json]() {
+  c->add_option("--export", *out,
+                "write the task masks alone (packed bits with the run's header, no weights) to this file; "
+                "harmodt masks and harmodt report read it like the run");
+  c->callback([dir, json, out]() {
     run::Checkpoint header;
     const masks::TaskMasks m = run::LoadMasks(*dir, &header);
     HARMODT_REQUIRE(header.masked, "'{}' is a {} run, which has no task masks", *dir, header.cfg.method);
+    if (!out->empty()) {
+      run::ExportMasks(*dir, *out);
+      std::printf("%s: %d tasks x %lld entries\n", out->c_str(), m.num_tasks(),
+                  static_cast<long long>(m.size()));
+      return;
+    }
     if (*json)
       std::printf("%s\n", MasksJson(header, m).dump(2).c_str());
     else

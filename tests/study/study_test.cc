@@ -209,6 +209,10 @@ TEST(StudyCli, TinyStudyPlansRunsPublishesAndRefusesOtherNumerics) {
   const auto from_pub = RunCli("masks " + pub_f + " --json");
   ASSERT_EQ(from_work.code, 0) << from_work.out;
   EXPECT_EQ(from_pub.out, from_work.out);
+  const std::string exported = dir + "/exported.ckpt";
+  ASSERT_EQ(RunCli("masks " + work + "/cd/f-norm/s0 --export " + exported).code, 0);
+  EXPECT_EQ(Slurp(exported), Slurp(pub_f + "/" + run::kMasksFile));
+  EXPECT_EQ(RunCli("masks " + work + "/cd/prompt-dt/s0 --export " + exported).code, 2);
   // The tied overrides reached the run's configuration.
   const json cfg = json::parse(std::ifstream(work + "/cd/f-norm/s0/config.json"));
   EXPECT_EQ(cfg["masks"]["score"], "normalized");
