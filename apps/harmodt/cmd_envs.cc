@@ -1,22 +1,19 @@
 // harmodt envs list | check | render: inspect the environment families, roll out learning-free
-// policies (random, zero, expert) and render an episode to a GIF/MP4 or PNG frames.
+// policies (random, zero, expert) and render an episode to a GIF/MP4 or PNG frames (eval/render.h).
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <optional>
 
 #include "commands.h"
 #include "harmodt/core/error.h"
-#include "harmodt/core/progress.h"
 #include "harmodt/core/threads.h"
 #include "harmodt/envs/check.h"
 #include "harmodt/envs/env.h"
 #include "harmodt/envs/policies.h"
-#include "harmodt/envs/render/renderer.h"
-#include "harmodt/infer/policy.h"
+#include "harmodt/eval/render.h"
 
 namespace harmodt::cli {
 namespace {
@@ -132,89 +129,13 @@ void RunCheck(const std::string& spec, const std::string& split, const envs::Che
   if (as_json) std::cout << out.dump(2) << "\n";
 }
 
-struct RenderArgs : RenderOptions {
+struct RenderArgs : eval::RenderOptions {
   std::string env, task, policy = "random", prompt_data;
-};
-
-// A learned policy (an exported .hdtp, or a run's policy exported in memory) as an envs::Policy:
-// it keeps the reward of its previous action for the return-to-go (RecordEpisode's on_step).
-class LearnedPolicy : public envs::Policy {
- public:
-  explicit LearnedPolicy(infer::PolicyFile f) : p_(std::move(f)) {}
-  void Reset(uint64_t) override { p_.Reset(1), reward_ = 0; }
-  std::vector<float> Act(const std::vector<float>& obs) override {
-    std::vector<float> a(p_.act_dim());
-    p_.Act(obs.data(), &reward_, a.data());
-    return a;
-  }
-  void SetReward(double r) { reward_ = r; }
-
- private:
-  infer::Policy p_;
-  double reward_ = 0;
 };
 
 bool IsLearned(const std::string& policy) {
   return std::filesystem::is_directory(policy) || std::filesystem::path(policy).extension() == ".hdtp";
 }
-
-}  // namespace
-
-Rendered RenderEpisode(const std::string& family, int task, const std::string& policy,
-                       const infer::PolicyFile* learned, const RenderOptions& o) {
-  const Family& f = envs::FindFamily(family);
-  std::string ext = std::filesystem::path(o.out).extension().string();
-  HARMODT_REQUIRE(ext == ".gif" || ext == ".mp4" || ext == ".png",
-                  "--out: expected a .gif, .mp4 or .png file (got '{}')", o.out);
-  HARMODT_REQUIRE(o.width >= 16 && o.height >= 16 && o.width <= 4096 && o.height <= 4096,
-                  "--width/--height must be in [16, 4096]");
-  std::unique_ptr<envs::Env> env = f.make(task);
-  auto* mj = dynamic_cast<envs::mujoco::MjEnv*>(env.get());
-  HARMODT_REQUIRE(mj != nullptr, "--env: '{}' is not a MuJoCo environment and cannot be rendered", f.name);
-  std::unique_ptr<envs::Policy> pol;
-  LearnedPolicy* lp = nullptr;
-  if (learned) {
-    auto p = std::make_unique<LearnedPolicy>(*learned);
-    lp = p.get();
-    pol = std::move(p);
-  } else {
-    pol = envs::MakePolicy(f, task, policy, env->ActionSpace());
-  }
-  envs::render::RenderConfig rc;
-  rc.width = o.width;
-  rc.height = o.height;
-  const int horizon = o.steps > 0 ? std::min(o.steps, env->MaxEpisodeSteps()) : env->MaxEpisodeSteps();
-  std::optional<core::Progress> bar;  // rendering is about 10 ms a frame: a 500-step episode takes seconds
-  if (!o.quiet) bar.emplace("render " + f.tasks[task].name, horizon);
-  double ret = 0;
-  const auto rec =
-      envs::render::RecordEpisode(*mj, *pol, o.seed, rc, o.steps, [&](int t, const envs::StepResult& r) {
-        if (lp) lp->SetReward(r.reward);
-        ret += r.reward;
-        if (bar) bar->Update(t + 1, fmt::format("return {:.1f}{}", ret, r.info.success ? ", success" : ""));
-      });
-  if (bar) bar->Finish();
-  const auto& frames = rec.frames;
-  if (!o.frames_dir.empty()) {
-    std::filesystem::create_directories(o.frames_dir);
-    for (size_t i = 0; i < frames.size(); ++i) {
-      envs::render::WritePng(fmt::format("{}/frame_{:04d}.png", o.frames_dir, i), frames[i]);
-    }
-  }
-  if (ext == ".png") {
-    envs::render::WritePng(o.out, frames.back());
-  } else {
-    if (!o.quiet) fmt::print(stderr, "encoding {} frames into {}\n", frames.size(), o.out);
-    envs::render::EncodeVideo(o.out, frames, 1.0 / mj->control_dt());
-  }
-  const std::string name = f.tasks.size() == 1 ? f.name : f.name + "/" + f.tasks[task].name;  // mt50/reach
-  if (o.print)
-    fmt::print("{}: {} steps, return {:.2f}{} -> {}\n", name, rec.steps, rec.ret,
-               f.eval.has_success ? (rec.success ? ", success" : ", no success") : "", o.out);
-  return {rec.steps, rec.ret, rec.success};
-}
-
-namespace {
 
 void RunRender(const RenderArgs& a) {
   if (IsLearned(a.policy)) {  // the family and task come from the policy
@@ -227,7 +148,7 @@ void RunRender(const RenderArgs& a) {
     HARMODT_REQUIRE(a.env.empty() || a.env == base || a.env == base + "/" + pf.task,
                     "--env '{}': the policy acts in {}/{}", a.env, base, pf.task);
     fmt::print("{} policy ({}, step {}) on {}/{}\n", pf.method, pf.conditioning, pf.step, base, pf.task);
-    RenderEpisode(base, f.TaskIndex(pf.task), "", &pf, a);
+    eval::RenderEpisode(base, f.TaskIndex(pf.task), "", &pf, a);
     return;
   }
   HARMODT_REQUIRE(!a.env.empty(), "--env is required (or --policy RUN_DIR|FILE.hdtp with --task)");
@@ -236,7 +157,7 @@ void RunRender(const RenderArgs& a) {
   int task = sel.tasks.size() == 1 ? sel.tasks[0] : -1;
   if (!a.task.empty()) task = ParseTask(f, a.task, "--task");
   HARMODT_REQUIRE(task >= 0, "--task is required for family '{}' ({} tasks)", f.name, f.tasks.size());
-  RenderEpisode(f.name, task, a.policy, nullptr, a);
+  eval::RenderEpisode(f.name, task, a.policy, nullptr, a);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "harmodt/dist/group.h"
 #include "harmodt/dist/launch.h"
 #include "harmodt/eval/export.h"
+#include "harmodt/eval/render.h"
 #include "harmodt/eval/results.h"
 #include "harmodt/infer/policy_file.h"
 #include "harmodt/run/dataset_record.h"
@@ -58,13 +59,13 @@ void RenderTasks(const EvalArgs& a, const run::Snapshot& view, const data::Datas
   const std::string family = r.family.substr(0, r.family.find('/'));
   for (const auto& t : r.tasks) {
     const infer::PolicyFile pf = eval::ExportPolicy(view, ds, t.name, a.dir);
-    RenderOptions o;
+    eval::RenderOptions o;
     o.out = a.render_dir + "/" + t.name + ".gif";
     o.seed = core::EvalEpisodeSeed(opt.seeds.front(), t.family_index, 0);
     o.steps = opt.max_steps;
     o.quiet = a.quiet || a.json;
     o.print = !a.json;
-    RenderEpisode(family, t.family_index, "", &pf, o);
+    eval::RenderEpisode(family, t.family_index, "", &pf, o);
   }
 }
 

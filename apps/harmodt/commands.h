@@ -61,23 +61,6 @@ std::string CheckpointPath(const std::string& dir, const std::string& which);
 infer::PolicyFile LearnedPolicyFile(const std::string& policy, const std::string& task,
                                     const std::string& prompt_data = "");
 
-// Renders one episode to o.out (.gif, .mp4 or .png) and prints its steps, return and success
-// (cmd_envs.cc): with `learned` when set, else the learning-free `policy` (random, zero, expert).
-struct RenderOptions {
-  std::string out, frames_dir;
-  uint64_t seed = 0;
-  int width = 480, height = 320, steps = 0;
-  bool quiet = false;  // no progress bar
-  bool print = true;   // the summary line on stdout
-};
-struct Rendered {
-  int steps = 0;
-  double ret = 0;
-  bool success = false;
-};
-Rendered RenderEpisode(const std::string& family, int task, const std::string& policy,
-                       const infer::PolicyFile* learned, const RenderOptions& o);
-
 // Warns on stderr when actions of `ds` (read from `file`) lie outside its family's action space
 // (nothing when the family is not one of harmodt's). Used by `data stats` and `train` (cmd_data.cc).
 void WarnActionsOutsideSpace(const std::string& file, const data::Dataset& ds);
