@@ -1,19 +1,21 @@
-// The report writer (see report.h): a small document model rendered to Markdown and HTML.
+// The report writer (see report.h): the results tables and the report's sections, written into a
+// Document (document.h) with the ablation axes of axes.h and the paired comparisons of comparisons.h.
 #include "harmodt/report/report.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <set>
 
 #include "harmodt/core/error.h"
 #include "harmodt/envs/env.h"
+#include "harmodt/report/axes.h"
+#include "harmodt/report/comparisons.h"
+#include "harmodt/report/document.h"
 #include "harmodt/report/mask_geometry.h"
 #include "harmodt/report/plot.h"
 #include "harmodt/report/stats.h"
@@ -22,23 +24,7 @@
 namespace harmodt::report {
 namespace {
 
-struct Block {
-  enum Kind { kHeading, kPara, kTable, kImage };
-  Block(Kind k, std::string t, std::vector<std::vector<std::string>> r = {}, std::string s = "")
-      : kind(k), text(std::move(t)), rows(std::move(r)), src(std::move(s)) {}
-  Kind kind;
-  std::string text;                            // heading, paragraph or image caption
-  std::vector<std::vector<std::string>> rows;  // table: first row is the header
-  std::string src;                             // image file
-};
-
-int MethodRank(const std::string& m) {
-  static const std::vector<std::string> order = {"mtbc",      "mtdt",      "prompt-dt",
-                                                 "harmodt-r", "harmodt-m", "harmodt-f"};
-  auto it = std::find(order.begin(), order.end(), m);
-  return it == order.end() ? 100 : static_cast<int>(it - order.begin());
-}
-
+// A table cell of per-seed values: "mean ± std (n seeds)", the value alone for one seed, "-" for none.
 std::string Cell(const std::vector<double>& v) {
   if (v.empty()) return "-";
   if (v.size() == 1) return fmt::format("{:.3f} (1 seed)", v[0]);
@@ -53,244 +39,8 @@ bool HasValues(const ResultTable& t) {
   return false;
 }
 
-// A file-name part: letters, digits, '-' and '_' only, one '_' for each run of other characters
-// ("mt10 / near-optimal" -> "mt10_near-optimal").
-std::string FileSafe(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    const bool keep = std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
-    if (keep || (!o.empty() && o.back() != '_')) o += keep ? c : '_';
-  }
-  while (!o.empty() && o.back() == '_') o.pop_back();
-  return o;
-}
-
-// The ablation axis a run varies along: its swept keys ("masks.eta_max"), "masks.score" for a
-// HarmoDT-F/M score form other than the paper's, or "" for a method as the paper's table runs it.
-std::string AxisOf(const RunInfo& r) {
-  std::string axis;
-  for (const auto& [k, v] : r.sweep_point) axis += (axis.empty() ? "" : "+") + k;
-  if (axis.empty() && !r.variant.empty()) axis = "masks.score";
-  return axis;
-}
-
-// The lines of one per-column figure: the main figure (each method of the paper's table, in the
-// paper's form, in its own fixed colour) or one ablation axis (its runs, plus the paper-form runs of
-// their methods as the reference each is read against).
-struct LineSet {
-  std::string axis;                           // "" for the main figure
-  std::string tag;                            // the file-name part after the column ("" for main)
-  std::vector<std::string> labels;            // row labels of the column, in paper order
-  std::map<std::string, std::string> titles;  // legend title per label
-  std::map<std::string, int> colours;         // palette index per label, no two alike
-};
-
-// Gives every label of `set` a palette colour: the fixed ones kept (the main figure's per-method
-// colours), the others the first colours not taken, in order. `set` holds at most kMaxCurves labels.
-void AssignColours(LineSet* set) {
-  std::vector<bool> taken(Palette().size(), false);
-  for (const auto& [l, c] : set->colours) taken[c] = true;
-  for (const auto& l : set->labels) {
-    if (set->colours.count(l)) continue;
-    const size_t k = std::find(taken.begin(), taken.end(), false) - taken.begin();
-    set->colours[l] = static_cast<int>(k), taken[k] = true;
-  }
-}
-
-using LabelRuns = std::map<std::string, std::vector<const RunInfo*>>;
-
-// The reference line's legend title on an axis: the method at its configured value.
-std::string ReferenceTitle(const std::string& label, const RunInfo& r, const std::string& axis) {
-  if (axis == "masks.score") return label + " [score=paper]";
-  const auto it = r.settings.find(axis);  // one swept key: the run's configured value
-  return it == r.settings.end() ? label + " (not swept)" : label + " [" + axis + "=" + it->second + "]";
-}
-
-// An axis's lines split so that no figure holds more than kMaxCurves: one figure per method when
-// they do not fit together, and consecutive parts of a method's lines when those do not fit either.
-std::vector<LineSet> SplitToFit(const LineSet& set, const LabelRuns& by) {
-  if (set.labels.size() <= static_cast<size_t>(kMaxCurves)) return {set};
-  std::map<std::string, std::vector<std::string>> per_method;
-  std::vector<std::string> methods;
-  for (const auto& l : set.labels) {
-    const std::string& m = by.at(l)[0]->method;
-    if (!per_method.count(m)) methods.push_back(m);
-    per_method[m].push_back(l);
-  }
-  std::vector<LineSet> out;
-  for (const auto& m : methods) {
-    const auto& ls = per_method[m];
-    for (size_t start = 0, part = 1; start < ls.size(); start += kMaxCurves, ++part) {
-      const std::string tag = (set.tag.empty() ? "" : set.tag + "_") + m;
-      LineSet s{set.axis, tag + (part > 1 ? "_part" + std::to_string(part) : ""), {}, {}, {}};
-      for (size_t k = start; k < std::min(ls.size(), start + kMaxCurves); ++k) {
-        s.labels.push_back(ls[k]);
-        s.titles[ls[k]] = set.titles.at(ls[k]);
-        if (set.colours.count(ls[k])) s.colours[ls[k]] = set.colours.at(ls[k]);
-      }
-      out.push_back(s);
-    }
-  }
-  return out;
-}
-
-// The main figure's set and one set per ablation axis of a column (`ordered`: its labels in paper
-// order).
-std::vector<LineSet> LineSets(const LabelRuns& by, const std::vector<std::string>& ordered) {
-  LineSet main{"", "", {}, {}, {}};
-  std::map<std::string, LineSet> axes;
-  for (const auto& l : ordered) {
-    const std::string axis = AxisOf(*by.at(l)[0]);
-    if (axis.empty()) {
-      main.labels.push_back(l);
-      main.titles[l] = l;
-      const int rank = MethodRank(by.at(l)[0]->method);
-      if (rank < static_cast<int>(Palette().size())) main.colours[l] = rank;
-      continue;
-    }
-    LineSet& s = axes.try_emplace(axis, LineSet{axis, "by_" + FileSafe(axis), {}, {}, {}}).first->second;
-    s.labels.push_back(l);
-    s.titles[l] = l;
-  }
-  std::vector<LineSet> sets;
-  if (!main.labels.empty())
-    for (const LineSet& part : SplitToFit(main, by)) sets.push_back(part);
-  for (auto& [axis, s] : axes) {
-    std::set<std::string> methods;
-    for (const auto& l : s.labels) methods.insert(by.at(l)[0]->method);
-    std::vector<std::string> with_reference;
-    for (const auto& l : ordered) {
-      const RunInfo& r = *by.at(l)[0];
-      if (AxisOf(r).empty() && methods.count(r.method)) {
-        with_reference.push_back(l);
-        s.titles[l] = ReferenceTitle(l, r, axis);
-      } else if (AxisOf(r) == axis) {
-        with_reference.push_back(l);
-      }
-    }
-    s.labels = with_reference;
-    for (const LineSet& part : SplitToFit(s, by)) sets.push_back(part);
-  }
-  for (LineSet& s : sets) AssignColours(&s);
-  return sets;
-}
-
-// Parses `s` in full as a finite number.
-bool ParseNumber(const std::string& s, double* out) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || !end || *end != '\0' || !std::isfinite(v)) return false;
-  *out = v;
-  return true;
-}
-
-// The values one sweep key takes among the runs, in axis order: ascending when all are numeric,
-// else in the order given to --grid (sweep_grid), then in order of appearance.
-struct KeyAxis {
-  std::vector<std::string> values;
-  bool numeric = true;
-  // Position of `v` in `values` (values.size() when absent).
-  int Rank(const std::string& v) const {
-    return static_cast<int>(std::find(values.begin(), values.end(), v) - values.begin());
-  }
-};
-
-// Orders `a.values`: ascending when all are numeric, else as in `grid` (then as they came).
-void SortAxis(KeyAxis& a, const std::vector<std::string>& grid) {
-  if (a.numeric) {
-    std::sort(a.values.begin(), a.values.end(), [](const std::string& x, const std::string& y) {
-      double u = 0, w = 0;
-      ParseNumber(x, &u), ParseNumber(y, &w);
-      return u < w;
-    });
-    return;
-  }
-  auto pos = [&](const std::string& v) {
-    return static_cast<size_t>(std::find(grid.begin(), grid.end(), v) - grid.begin());
-  };
-  std::stable_sort(a.values.begin(), a.values.end(),
-                   [&](const std::string& x, const std::string& y) { return pos(x) < pos(y); });
-}
-
-void AddAxisValue(KeyAxis& a, const std::string& v) {
-  if (std::find(a.values.begin(), a.values.end(), v) != a.values.end()) return;
-  a.values.push_back(v);
-  double x = 0;
-  a.numeric = a.numeric && ParseNumber(v, &x);
-}
-
-// The first --grid order seen per key.
-std::map<std::string, std::vector<std::string>> SweepGrids(const std::vector<RunInfo>& runs) {
-  std::map<std::string, std::vector<std::string>> grid;
-  for (const auto& r : runs)
-    for (const auto& [k, vs] : r.sweep_grid)
-      if (!grid.count(k)) grid[k] = vs;
-  return grid;
-}
-
-std::map<std::string, KeyAxis> SweepAxes(const std::vector<RunInfo>& runs) {
-  std::map<std::string, KeyAxis> axes;
-  for (const auto& r : runs)
-    for (const auto& [k, v] : r.sweep_point) AddAxisValue(axes[k], v);
-  const auto grid = SweepGrids(runs);
-  for (auto& [k, a] : axes) SortAxis(a, grid.count(k) ? grid.at(k) : std::vector<std::string>{});
-  return axes;
-}
-
-// A run of a swept key's ablation and its point (swept key -> value text).
-struct AblationMember {
-  const RunInfo* run;
-  std::map<std::string, std::string> point;
-};
-
-// `plain` (a run outside any sweep) is at sweep run `s`'s point but for `key` when both configs have
-// every swept key of `s`, and agree on every key that both have except `key` and train.seed. (A key
-// that only one of them has, e.g. one added by a later version, is not compared.)
-bool SameButKey(const RunInfo& plain, const RunInfo& s, const std::string& key) {
-  for (const auto& [k, v] : s.sweep_point)
-    if (!plain.settings.count(k) || !s.settings.count(k)) return false;
-  for (const auto& [k, v] : plain.settings) {
-    if (k == key || k == "train.seed") continue;
-    const auto it = s.settings.find(k);
-    if (it != s.settings.end() && it->second != v) return false;
-  }
-  return true;
-}
-
-// The runs of `key`'s ablation: the sweep runs that swept it, and every run outside a sweep that
-// SameButKey matches to one of them, at its configured value of `key`.
-std::vector<AblationMember> AblationMembers(const std::vector<RunInfo>& runs, const std::string& key) {
-  std::vector<AblationMember> m;
-  std::vector<const RunInfo*> swept;
-  for (const auto& r : runs)
-    if (r.sweep_point.count(key)) m.push_back({&r, r.sweep_point}), swept.push_back(&r);
-  for (const auto& r : runs) {
-    if (!r.sweep_point.empty()) continue;
-    for (const RunInfo* s : swept)
-      if (SameButKey(r, *s, key)) {
-        AblationMember a{&r, s->sweep_point};
-        a.point[key] = r.settings.at(key);
-        m.push_back(std::move(a));
-        break;
-      }
-  }
-  return m;
-}
-
 // Row label of a run in the results tables: "method", or "method [variant, k=v, ...]".
 std::string RowLabel(const RunInfo& r) { return r.Label(); }
-
-// The paper's names for the keys of its Section 5.3 ablations (axis labels).
-std::string KeyTitle(const std::string& key) {
-  static const std::map<std::string, std::string> names = {
-      {"masks.sparsity", "S, mask sparsity"},
-      {"masks.eta_max", "eta_max, upper bound of alpha_t"},
-      {"masks.lambda", "lambda, balance factor of eq. 11"},
-      {"masks.interval", "t_m, iterations between mask updates"},
-      {"model.preset", "model size"}};
-  auto it = names.find(key);
-  return it == names.end() ? key : key + " (" + it->second + ")";
-}
 
 std::vector<std::vector<std::string>> TableRows(const ResultTable& t) {
   std::vector<std::vector<std::string>> rows;
@@ -327,119 +77,30 @@ std::vector<std::vector<std::string>> RunRows(const std::vector<RunInfo>& runs) 
   return rows;
 }
 
-using TaskValuesOf = std::function<std::map<std::string, double>(const RunInfo&)>;
-
-// Per (seed, task) differences of `runs` to `base` (training seed -> task -> value), paired by seed
-// and task: diff[s][t] for TwoWayBootstrap. A run whose seed has no baseline run, or whose paired task
-// count differs from the first pair's, is left out. *tasks: the paired task count (0: no pair).
-std::vector<std::vector<double>> PairedDifferences(
-    const std::vector<const RunInfo*>& runs, const std::map<int64_t, std::map<std::string, double>>& base,
-    const TaskValuesOf& values, size_t* tasks) {
-  std::vector<std::vector<double>> diff;
-  *tasks = 0;
-  for (const RunInfo* r : runs) {
-    const auto b = base.find(r->seed);
-    if (b == base.end()) continue;
-    std::vector<double> d;
-    for (const auto& [t, x] : values(*r))
-      if (b->second.count(t)) d.push_back(x - b->second.at(t));
-    if (d.empty() || (*tasks && d.size() != *tasks)) continue;
-    *tasks = d.size();
-    diff.push_back(std::move(d));
-  }
-  return diff;
-}
-
-std::map<int64_t, std::map<std::string, double>> BySeed(const std::vector<const RunInfo*>& runs,
-                                                        const TaskValuesOf& values) {
-  std::map<int64_t, std::map<std::string, double>> m;
-  for (const RunInfo* r : runs) m[r->seed] = values(*r);
-  return m;
-}
-
-std::string Verdict(const Interval& ci) {
-  return ci.Resolved() ? (ci.estimate > 0 ? "resolved, better" : "resolved, worse") : "not resolved";
-}
-
-// The table cell a comparison's Holm-adjusted verdict goes into once its family is complete.
-std::string HolmPlaceholder(size_t comparison) { return "\x01holm:" + std::to_string(comparison); }
-
-std::string PairsText(size_t seeds, size_t tasks) {
-  return fmt::format("{} seed{} x {} tasks", seeds, seeds == 1 ? "" : "s", tasks);
-}
-
-// The suite mean of each run that has task values.
-std::vector<double> SuiteMeans(const std::vector<const RunInfo*>& runs, const TaskValuesOf& values) {
-  std::vector<double> means;
-  for (const RunInfo* r : runs) {
-    const auto v = values(*r);
-    if (v.empty()) continue;
-    double sum = 0;
-    for (const auto& [t, x] : v) sum += x;
-    means.push_back(sum / v.size());
-  }
-  return means;
-}
-
-// A comparison row's last five cells: difference, interval, resolved, Holm-adjusted verdict (a
-// placeholder for comparison number `index` until its family is complete), pairs.
-void FillDifference(const Interval& ci, const std::string& pairs, size_t index,
-                    std::vector<std::string>* row) {
-  const size_t n = row->size();
-  (*row)[n - 5] = fmt::format("{:+.3f}", ci.estimate);
-  (*row)[n - 4] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
-  (*row)[n - 3] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
-  (*row)[n - 2] = HolmPlaceholder(index);
-  (*row)[n - 1] = pairs;
-}
-
-nlohmann::json ComparisonJson(const std::string& group, const std::string& split, const std::string& which,
-                              const std::string& method, const std::string& baseline,
-                              const std::vector<double>& means, const Interval& ci, size_t seeds,
-                              size_t tasks) {
-  return {{"group", group},
-          {"split", split},
-          {"evaluation", which},
-          {"method", method},
-          {"baseline", baseline},
-          {"mean", Mean(means)},
-          {"std", Std(means)},
-          {"difference", ci.estimate},
-          {"ci_low", ci.lo},
-          {"ci_high", ci.hi},
-          {"level", ci.level},
-          {"resolved", ci.Resolved()},
-          {"interval", "two-way bootstrap over seeds and tasks"},
-          {"p", ci.p},
-          {"tolerance", ci.tolerance},
-          {"seeds", seeds},
-          {"tasks", tasks}};
-}
-
 class Writer {
  public:
   Writer(const std::vector<RunInfo>& runs, const std::vector<std::string>& left_out, const ReportOptions& opt)
       : runs_(runs), left_out_(left_out), opt_(opt) {}
 
   ReportSummary Write() {
-    blocks_.push_back({Block::kHeading, opt_.title});
+    doc_.Heading(opt_.title);
     std::set<std::string> files;  // where the evaluations came from (harmodt report --eval-file)
     for (const auto& r : runs_)
       if (!r.eval_file.empty()) files.insert(r.eval_file);
     std::string from;
     for (const auto& f : files) from += (from.empty() ? "" : " or ") + f;
-    blocks_.push_back(
-        {Block::kPara, fmt::format("{} runs. Metric: success rate (manipulation) or mean episode return "
-                                   "(locomotion) of the final checkpoint, from each run's {}.",
-                                   runs_.size(), from.empty() ? "eval.json" : from)});
+    doc_.Para(
+        fmt::format("{} runs. Metric: success rate (manipulation) or mean episode return "
+                    "(locomotion) of the final checkpoint, from each run's {}.",
+                    runs_.size(), from.empty() ? "eval.json" : from));
     Numerics();
     if (!left_out_.empty()) {
       std::string list;
       for (const auto& l : left_out_) list += (list.empty() ? "" : "; ") + l;
-      Para("Left out: " + std::to_string(left_out_.size()) +
-           " run(s) whose evaluation is of an unfinished training (the final checkpoint at an earlier "
-           "step than the configured train.steps): " +
-           list + ".");
+      doc_.Para("Left out: " + std::to_string(left_out_.size()) +
+                " run(s) whose evaluation is of an unfinished training (the final checkpoint at an earlier "
+                "step than the configured train.steps): " +
+                list + ".");
       for (const auto& l : left_out_) sum_.warnings.push_back("left out, training unfinished: " + l);
     }
     Tables();
@@ -451,9 +112,10 @@ class Writer {
     SparsityFigure();
     AblationFigures();
     MaskFigures();
-    std::ofstream(opt_.out_dir + "/comparisons.json") << nlohmann::json(comparisons_).dump(2) << "\n";
-    RenderMarkdown();
-    RenderHtml();
+    log_.WriteJson(opt_.out_dir + "/comparisons.json");
+    doc_.WriteMarkdown(opt_.out_dir + "/report.md");
+    doc_.WriteHtml(opt_.out_dir + "/report.html", opt_.title);
+    sum_.comparisons = log_.Lines();
     return sum_;
   }
 
@@ -469,8 +131,8 @@ class Writer {
     }
     if (by.empty()) return;
     if (by.size() == 1 && unknown == 0) {
-      Para(fmt::format("Every run trained with the numerics fingerprint {} (provenance.json).",
-                       by.begin()->first));
+      doc_.Para(fmt::format("Every run trained with the numerics fingerprint {} (provenance.json).",
+                            by.begin()->first));
       return;
     }
     std::string text = fmt::format(
@@ -480,18 +142,16 @@ class Writer {
     for (const auto& [f, dirs] : by) text += fmt::format(" {} ({} runs);", f, dirs.size());
     if (unknown) text += fmt::format(" no provenance ({} runs);", unknown);
     text.back() = '.';
-    Para(text + " Differences between methods may include differences between builds.");
+    doc_.Para(text + " Differences between methods may include differences between builds.");
     sum_.warnings.push_back("mixed numerics fingerprints: see the report's first lines");
   }
 
-  void Heading(const std::string& t) { blocks_.push_back({Block::kHeading, t}); }
-  void Para(const std::string& t) { blocks_.push_back({Block::kPara, t}); }
   void Image(bool ok, const std::string& name, const std::string& caption, const std::string& err) {
     if (ok) {
-      blocks_.push_back({Block::kImage, caption, {}, name + ".png"});
+      doc_.Figure(caption, name + ".png");
       sum_.figures.push_back(name + ".png");
     } else {
-      Para("Figure not made: " + err);
+      doc_.Para("Figure not made: " + err);
       sum_.warnings.push_back(name + ": " + err);
     }
   }
@@ -509,16 +169,16 @@ class Writer {
   }
 
   void Tables() {
-    Heading("Results (Table 1/2 style)");
-    Para(
+    doc_.Heading("Results (Table 1/2 style)");
+    doc_.Para(
         "Rows: methods, and one row per sweep point (method [key=value, ...]) for runs of `harmodt sweep`; "
         "columns: suite / dataset quality; cells: mean ± std over training seeds (one run per seed) of the "
         "suite mean over the trained tasks. Best mean per column in bold.");
-    blocks_.push_back({Block::kTable, "", TableRows(BuildTable(runs_, "train"))});
+    doc_.Table(TableRows(BuildTable(runs_, "train")));
     for (Evaluation e : {Evaluation::kBest, Evaluation::kLate}) {
       const ResultTable t = BuildTable(runs_, "train", e);
       if (!HasValues(t)) continue;
-      Para(
+      doc_.Para(
           e == Evaluation::kBest
               ? "Best periodic evaluation over training (eval_history.jsonl, fewer episodes per task, chosen "
                 "after the fact; the paper and its code report this one):"
@@ -527,15 +187,15 @@ class Writer {
                     "tasks): several checkpoints, so less swayed by one checkpoint's luck than the "
                     "final one, and not chosen after the fact:",
                     kLateEvaluations));
-      blocks_.push_back({Block::kTable, "", TableRows(t)});
+      doc_.Table(TableRows(t));
     }
     const ResultTable test = BuildTable(runs_, "test");
     if (HasValues(test)) {
-      Heading("Unseen tasks (test split, voted mask eq. 14)");
-      blocks_.push_back({Block::kTable, "", TableRows(test)});
+      doc_.Heading("Unseen tasks (test split, voted mask eq. 14)");
+      doc_.Table(TableRows(test));
     }
-    Heading("Runs");
-    blocks_.push_back({Block::kTable, "", RunRows(runs_)});
+    doc_.Heading("Runs");
+    doc_.Table(RunRows(runs_));
   }
 
   // Runs by column ("suite / quality") and row label, both in order.
@@ -594,8 +254,8 @@ class Writer {
   // Per column: the loss, and the periodic evaluation with the final one marked; the main figure
   // and one per ablation axis.
   void Curves() {
-    Heading("Learning curves");
-    Para(
+    doc_.Heading("Learning curves");
+    doc_.Para(
         "Per suite / quality, a main figure with the paper's table methods, and one figure per ablation axis "
         "(score form, swept keys) with the paper-form runs of the same methods as reference. Lines: "
         "mean over training seeds; bands: min to max over seeds. On the evaluation figures a dot marks "
@@ -622,8 +282,8 @@ class Writer {
                   " (eval_history.jsonl); dots: final evaluation." + SetNote(set),
               err);
       else if (without_history.insert(col).second)
-        Para("No periodic evaluation (eval_history.jsonl) for " + col +
-             ": only the final checkpoint was evaluated.");
+        doc_.Para("No periodic evaluation (eval_history.jsonl) for " + col +
+                  ": only the final checkpoint was evaluated.");
     }
   }
   // One label's loss line, evaluation line and final-evaluation mark.
@@ -653,8 +313,8 @@ class Writer {
 
   // Figure 2a: averaged harmony score over training, with masks (HarmoDT) against without.
   void HarmonyFigure() {
-    Heading("Harmony score over training (Figure 2a)");
-    Para(
+    doc_.Heading("Harmony score over training (Figure 2a)");
+    doc_.Para(
         "Averaged harmony score (Definition 3.2) at every mask-update step, for every method on the same "
         "schedule and sampler draws: masked gradients g_bar_i for HarmoDT-R/M/F (with masks), dense "
         "gradients for the others (without masks). Mean over seeds, band min to max.");
@@ -677,7 +337,8 @@ class Writer {
       Image(PlotLines(p, opt_.out_dir, name, &err), name,
             "Averaged harmony score over training, " + col + "." + SetNote(set), err);
     }
-    if (!any) Para("No masks/harmony lines in metrics.jsonl (they are logged every masks.interval steps).");
+    if (!any)
+      doc_.Para("No masks/harmony lines in metrics.jsonl (they are logged every masks.interval steps).");
   }
 
   struct DiagnosticKey {
@@ -708,8 +369,8 @@ class Writer {
         LinePlot p = DiagnosticPlot(groups.at(col), set, k, col);
         if (p.series.empty()) continue;
         if (!heading) {
-          Heading("Mask-update diagnostics");
-          Para(
+          doc_.Heading("Mask-update diagnostics");
+          doc_.Para(
               "At every mask update, per task then averaged: the two parts of the harmony score "
               "H = a A + b I (a, b as the run's masks.score form sets them), the share of the pruned "
               "entries that the importance term alone would not have pruned (0: the agreement changes "
@@ -761,60 +422,10 @@ class Writer {
         [](const std::string& l) { return l.rfind("harmodt-f", 0) == 0 || l.rfind("harmodt-m", 0) == 0; });
   }
 
-  // One comparison into the printed summary (with `shown_baseline`) and comparisons.json.
-  void Record(const std::string& group, const std::string& split, const std::string& which,
-              const std::string& method, const std::string& shown_baseline, const std::string& baseline,
-              const std::vector<double>& means, const Interval& ci, size_t seeds, size_t tasks,
-              const Interval* pair = nullptr) {
-    sum_.comparisons.push_back(
-        fmt::format("{}, {}, {}: {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", group, split, which,
-                    method, shown_baseline, ci.estimate, ci.lo, ci.hi, PairsText(seeds, tasks), Verdict(ci)));
-    comparisons_.push_back(ComparisonJson(group, split, which, method, baseline, means, ci, seeds, tasks));
-    if (pair) {  // the (seed, task)-pair bootstrap, for comparison with the two-way interval
-      comparisons_.back()["pair_bootstrap_ci_low"] = pair->lo;
-      comparisons_.back()["pair_bootstrap_ci_high"] = pair->hi;
-    }
-  }
-
-  // The Holm adjustment over comparisons [first, end) (one family: the comparisons to one reference):
-  // fills their placeholders in the tables since `first_block`, their comparisons.json entries and
-  // summary lines, and states the family's size.
-  void HolmFamily(size_t first, size_t first_block, const std::string& reference) {
-    const size_t m = comparisons_.size() - first;
-    if (m == 0) return;
-    std::vector<double> p;
-    for (size_t k = first; k < comparisons_.size(); ++k) p.push_back(comparisons_[k]["p"].get<double>());
-    const std::vector<double> adj = HolmAdjust(p);
-    std::map<std::string, std::string> cell;
-    size_t resolved = 0, holm_resolved = 0;
-    for (size_t k = first; k < comparisons_.size(); ++k) {
-      nlohmann::json& c = comparisons_[k];
-      const double a = adj[k - first];
-      const bool raw = c["resolved"].get<bool>();
-      const bool holm = raw && a < 1 - c["level"].get<double>();
-      resolved += raw, holm_resolved += holm;
-      c["holm_p"] = a, c["holm_family"] = m, c["holm_resolved"] = holm;
-      const std::string sign = c["difference"].get<double>() > 0 ? "better" : "worse";
-      cell[HolmPlaceholder(k)] = fmt::format("{} (p {:.3f})", holm ? "yes, " + sign : "no", a);
-      sum_.comparisons[k] +=
-          fmt::format("; Holm over {}: p {:.3f}, {}", m, a, holm ? "resolved" : "not resolved");
-    }
-    for (size_t b = first_block; b < blocks_.size(); ++b)
-      for (auto& row : blocks_[b].rows)
-        for (auto& c : row)
-          if (auto it = cell.find(c); it != cell.end()) c = it->second;
-    Para(
-        fmt::format("This section makes {} comparisons to {}. {} of them are resolved on their own; beside "
-                    "each raw verdict, \"Holm\" adjusts its two-sided bootstrap p-value for all {} (Holm's "
-                    "step-down method, family-wise error 5%), and {} stay resolved. An interval end within "
-                    "1e-9 x the largest difference of 0 counts as 0 (round-off).",
-                    m, reference, resolved, m, holm_resolved));
-  }
-
   void Compare(const std::string& baseline, const std::string& title,
                const std::function<bool(const std::string&)>& include) {
     bool heading = false;
-    const size_t first = comparisons_.size(), first_block = blocks_.size();
+    const size_t first = log_.size(), first_block = doc_.size();
     for (const auto& [col, by] : Groups()) {
       for (const char* split : {"train", "test"}) {
         for (Evaluation e : {Evaluation::kFinal, Evaluation::kBest, Evaluation::kLate}) {
@@ -837,16 +448,16 @@ class Writer {
             if (!diff.empty()) {
               const Interval ci = TwoWayBootstrap(diff, 10000, 0);
               const std::string which = EvaluationName(e);
-              FillDifference(ci, PairsText(diff.size(), tasks), comparisons_.size(), &row);
+              FillDifference(ci, PairsText(diff.size(), tasks), log_.size(), &row);
               const Interval pair = PairBootstrap(diff, 10000, 0);
-              Record(col, split, which, label, baseline, baseline, means, ci, diff.size(), tasks, &pair);
+              log_.Record(col, split, which, label, baseline, baseline, means, ci, diff.size(), tasks, &pair);
             }
             rows.push_back(row);
           }
           if (rows.size() < 3) continue;
           if (!heading) {
-            Heading(title);
-            Para(fmt::format(
+            doc_.Heading(title);
+            doc_.Para(fmt::format(
                 "Per (seed, task) pair: method minus {} on the same training seed and task. The 95% interval "
                 "is a two-way bootstrap: each of 10,000 resamples draws the training seeds and, "
                 "independently, "
@@ -860,15 +471,15 @@ class Writer {
                 baseline, kLateEvaluations, kLateEvaluations));
             heading = true;
           }
-          Para(fmt::format("**{}, {} tasks, {}**", col, split,
-                           e == Evaluation::kFinal  ? "final checkpoint"
-                           : e == Evaluation::kBest ? "best periodic evaluation"
-                                                    : EvaluationName(e) + " evaluations (mean)"));
-          blocks_.push_back({Block::kTable, "", rows});
+          doc_.Para(fmt::format("**{}, {} tasks, {}**", col, split,
+                                e == Evaluation::kFinal  ? "final checkpoint"
+                                : e == Evaluation::kBest ? "best periodic evaluation"
+                                                         : EvaluationName(e) + " evaluations (mean)"));
+          doc_.Table(rows);
         }
       }
     }
-    if (heading) HolmFamily(first, first_block, baseline);
+    if (heading) log_.HolmFamily(first, first_block, baseline, &doc_);
   }
 
   // Per-task final metric, mean over seeds, one column per method.
@@ -883,8 +494,8 @@ class Writer {
             for (const auto& [t, v] : r->TaskMetrics(split)) cell[t][label].push_back(v);
         if (cell.empty()) continue;
         if (!heading) {
-          Heading("Per-task results");
-          Para("Final checkpoint, mean over training seeds, per task.");
+          doc_.Heading("Per-task results");
+          doc_.Para("Final checkpoint, mean over training seeds, per task.");
           heading = true;
         }
         std::vector<std::vector<std::string>> rows = {{"task"}};
@@ -897,8 +508,8 @@ class Writer {
           }
           rows.push_back(row);
         }
-        Para(fmt::format("**{}, {} tasks**", col, split));
-        blocks_.push_back({Block::kTable, "", rows});
+        doc_.Para(fmt::format("**{}, {} tasks**", col, split));
+        doc_.Table(rows);
       }
     }
   }
@@ -913,7 +524,7 @@ class Writer {
         levels.insert(r.sparsity);
       }
     if (levels.size() < 2) return;
-    Heading("Performance vs sparsity (Figure 2b)");
+    doc_.Heading("Performance vs sparsity (Figure 2b)");
     LinePlot p{"suite mean vs mask sparsity", "masks.sparsity", "suite mean"};
     for (const auto& [m, by] : pts) {
       Series s{m};
@@ -929,8 +540,8 @@ class Writer {
   void AblationFigures() {
     const std::map<std::string, KeyAxis> axes = SweepAxes(runs_);
     if (axes.empty()) return;
-    Heading("Ablations (Section 5.3)");
-    Para(
+    doc_.Heading("Ablations (Section 5.3)");
+    doc_.Para(
         "Runs of `harmodt sweep` (sweep_point.json): for each swept key, the suite mean (± std over training "
         "seeds) against the key's value, one line per method; other swept keys, and the suite, appear in the "
         "line label when they vary. A run outside the sweep joins a key's figure at its configured value "
@@ -949,7 +560,7 @@ class Writer {
       any = true;
       for (const char* split : {"train", "test"}) AblationFigure(key, axis, members, split);
     }
-    if (!any) Para("No swept key takes two or more values among these runs.");
+    if (!any) doc_.Para("No swept key takes two or more values among these runs.");
   }
 
   void AblationFigure(const std::string& key, const KeyAxis& axis, const std::vector<AblationMember>& members,
@@ -1024,9 +635,9 @@ class Writer {
       table.push_back(row);
     }
     const std::string name = "ablation_" + FileSafe(key) + (test ? "_test" : "");
-    Para(fmt::format("**{}**{}: {} runs.", KeyTitle(key), test ? " on unseen tasks (test split)" : "",
-                     rs.size()));
-    blocks_.push_back({Block::kTable, "", table});
+    doc_.Para(fmt::format("**{}**{}: {} runs.", KeyTitle(key), test ? " on unseen tasks (test split)" : "",
+                          rs.size()));
+    doc_.Table(table);
     Lines(p, name,
           fmt::format("Suite mean{} (± std over training seeds) vs {}, one line per method.",
                       test ? " on unseen tasks" : "", key));
@@ -1043,7 +654,7 @@ class Writer {
     std::vector<std::vector<std::string>> rows = {
         {"line", "value", "reference", "mean ± std over seeds", "difference to the reference",
          "95% CI (two-way bootstrap)", "resolved", "Holm", "pairs"}};
-    const size_t first = comparisons_.size();
+    const size_t first = log_.size();
     for (const auto& l : order) {
       const auto& at = runs_at.at(l);
       if (at.size() < 2) continue;
@@ -1059,22 +670,22 @@ class Writer {
         const std::string value = key + "=" + axis.values[v], reference = key + "=" + axis.values[ref];
         const std::vector<double> means = SuiteMeans(rs, values);
         std::vector<std::string> row = {l, value, reference, Cell(means), "", "", "", "", ""};
-        FillDifference(ci, PairsText(diff.size(), tasks), comparisons_.size(), &row);
+        FillDifference(ci, PairsText(diff.size(), tasks), log_.size(), &row);
         rows.push_back(row);
-        Record(group, split, "final", l + " " + value, reference, l + " " + reference, means, ci, diff.size(),
-               tasks);
+        log_.Record(group, split, "final", l + " " + value, reference, l + " " + reference, means, ci,
+                    diff.size(), tasks);
       }
     }
     if (rows.size() < 2) return;
-    Para(fmt::format(
+    doc_.Para(fmt::format(
         "**{}{}, differences along each line** (final checkpoint): each value minus the line's reference, "
         "per (seed, task) pair on the same training seed and task, with the 95% two-way bootstrap interval "
         "over seeds and tasks as in the comparisons above. The reference is the value of the runs outside "
         "the sweep that joined the line, else the line's first value.",
         KeyTitle(key), split == "test" ? " on unseen tasks" : ""));
-    const size_t first_block = blocks_.size();
-    blocks_.push_back({Block::kTable, "", rows});
-    HolmFamily(first, first_block, "the reference value of each line");
+    const size_t first_block = doc_.size();
+    doc_.Table(rows);
+    log_.HolmFamily(first, first_block, "the reference value of each line", &doc_);
   }
 
   void MaskFigures() {
@@ -1091,7 +702,7 @@ class Writer {
       if (n == 0) continue;
       const bool shared = name_count[r.name] > 1;
       const std::string label = shared ? r.name + " (" + r.suite + " / " + r.quality + ")" : r.name;
-      if (!any) Heading("Task masks (Figure 5 and overlap)");
+      if (!any) doc_.Heading("Task masks (Figure 5 and overlap)");
       any = true;
       if (const envs::Family* fam = envs::TryFindFamily(r.suite))
         if (auto g = MaskOverlapVsTaskDistance(m, *fam)) geometry.emplace_back(&r, std::move(*g));
@@ -1111,7 +722,7 @@ class Writer {
             "overlap_" + base,
             "Pairwise Jaccard overlap |Ma ∧ Mb| / |Ma ∨ Mb| of the task masks of " + label + ".", err);
       if (n < 3) {
-        Para("t-SNE of " + label + " skipped: it needs at least 3 tasks.");
+        doc_.Para("t-SNE of " + label + " skipped: it needs at least 3 tasks.");
         continue;
       }
       TsneConfig tc;
@@ -1129,7 +740,7 @@ class Writer {
   // Do close tasks share more of their masks? One table row per masked run of a family with a goal
   // geometry, and per suite a figure of the mean overlap against the goal distance.
   void MaskGeometrySection(const std::vector<std::pair<const RunInfo*, MaskGeometry>>& geometry) {
-    Para(
+    doc_.Para(
         "**Mask overlap and task distance.** Pairwise Jaccard overlap of the final task masks against the "
         "distance between the tasks' goals (velocity difference; angle between directions), over every task "
         "pair. r: Pearson's correlation; p: two-sided Mantel permutation test (the tasks relabelled: every "
@@ -1161,7 +772,7 @@ class Writer {
         if (count[b] > 0) line.points.emplace_back(top * (b + 0.5) / kBins, sum[b] / count[b]);
       it->second.series.push_back(std::move(line));
     }
-    blocks_.push_back({Block::kTable, "", table});
+    doc_.Table(table);
     for (auto& [suite, plot] : plots) {
       plot.margin = 0.05;
       Lines(
@@ -1171,80 +782,13 @@ class Writer {
     }
   }
 
-  void RenderMarkdown() {
-    std::ofstream o(opt_.out_dir + "/report.md");
-    for (const Block& b : blocks_) {
-      if (b.kind == Block::kHeading) o << (&b == &blocks_[0] ? "# " : "## ") << b.text << "\n\n";
-      if (b.kind == Block::kPara) o << b.text << "\n\n";
-      if (b.kind == Block::kImage) o << "![" << b.text << "](" << b.src << ")\n\n*" << b.text << "*\n\n";
-      if (b.kind != Block::kTable) continue;
-      for (size_t i = 0; i < b.rows.size(); ++i) {
-        o << "|";
-        for (const auto& c : b.rows[i]) o << " " << c << " |";
-        o << "\n";
-        if (i == 0) {
-          o << "|";
-          for (size_t k = 0; k < b.rows[0].size(); ++k) o << "---|";
-          o << "\n";
-        }
-      }
-      o << "\n";
-    }
-  }
-
-  static std::string Html(const std::string& s) {
-    std::string o;
-    bool bold = false;
-    for (size_t i = 0; i < s.size(); ++i) {
-      if (s.compare(i, 2, "**") == 0) {
-        o += bold ? "</b>" : "<b>";
-        bold = !bold, ++i;
-      } else if (s[i] == '<')
-        o += "&lt;";
-      else if (s[i] == '>')
-        o += "&gt;";
-      else if (s[i] == '&')
-        o += "&amp;";
-      else
-        o += s[i];
-    }
-    return o;
-  }
-
-  void RenderHtml() {
-    std::ofstream o(opt_.out_dir + "/report.html");
-    o << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << Html(opt_.title)
-      << "</"
-         "title><style>body{font-family:sans-serif;max-width:1000px;margin:auto}table{border-collapse:"
-         "collapse}"
-         "td,th{border:1px solid #999;padding:3px 8px}img{max-width:100%}</style></head><body>\n";
-    for (const Block& b : blocks_) {
-      if (b.kind == Block::kHeading)
-        o << (&b == &blocks_[0] ? "<h1>" : "<h2>") << Html(b.text)
-          << (&b == &blocks_[0] ? "</h1>\n" : "</h2>\n");
-      if (b.kind == Block::kPara) o << "<p>" << Html(b.text) << "</p>\n";
-      if (b.kind == Block::kImage)
-        o << "<figure><img src=\"" << b.src << "\" alt=\"" << Html(b.text) << "\"><figcaption>"
-          << Html(b.text) << "</figcaption></figure>\n";
-      if (b.kind != Block::kTable) continue;
-      o << "<table>\n";
-      for (size_t i = 0; i < b.rows.size(); ++i) {
-        o << "<tr>";
-        for (const auto& c : b.rows[i]) o << (i ? "<td>" : "<th>") << Html(c) << (i ? "</td>" : "</th>");
-        o << "</tr>\n";
-      }
-      o << "</table>\n";
-    }
-    o << "</body></html>\n";
-  }
-
   const std::vector<RunInfo>& runs_;
   const std::vector<std::string>& left_out_;
   const ReportOptions& opt_;
-  std::vector<Block> blocks_;
+  Document doc_;
+  ComparisonLog log_;
   ReportSummary sum_;
   std::set<std::string> used_bases_;
-  std::vector<nlohmann::json> comparisons_;
 };
 
 }  // namespace
