@@ -358,7 +358,8 @@ void WriteDataset(const std::string& path, const py::dict& d) {
       for (auto e : py::cast<py::list>(td["prompts"]))
         t.prompts.push_back(
             EpisodeFrom(e, fmt::format("task '{}', prompt {}", t.name, k++), ds.obs_dim, ds.act_dim));
-    for (const auto& e : t.episodes) longest = std::max(longest, e.length);
+    for (const auto* eps : {&t.episodes, &t.prompts})  // the horizon bounds prompts too (Validate)
+      for (const auto& e : *eps) longest = std::max(longest, e.length);
     ds.tasks.push_back(std::move(t));
   }
   ds.horizon = d.contains("horizon") ? py::cast<int>(d["horizon"]) : longest;

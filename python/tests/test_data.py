@@ -5,23 +5,24 @@ import pytest
 import harmodt
 
 
-def make_dataset(rng):
-    def episode(T):
-        return {
-            "observations": rng.normal(size=(T, 20)).astype(np.float32),
-            "actions": rng.uniform(-1, 1, (T, 6)).astype(np.float32),
-            "rewards": rng.normal(size=T).astype(np.float32),
-            "terminals": np.zeros(T, bool),
-            "truncations": np.eye(1, T, T - 1, dtype=bool)[0],
-        }
+def episode(rng, T):
+    return {
+        "observations": rng.normal(size=(T, 20)).astype(np.float32),
+        "actions": rng.uniform(-1, 1, (T, 6)).astype(np.float32),
+        "rewards": rng.normal(size=T).astype(np.float32),
+        "terminals": np.zeros(T, bool),
+        "truncations": np.eye(1, T, T - 1, dtype=bool)[0],
+    }
 
+
+def make_dataset(rng):
     return {
         "family": "cheetah-vel", "obs_dim": 20, "act_dim": 6, "quality": "near-optimal",
         "return_scale": 500.0, "target_return": 0.0,
         "tasks": {
-            "vel-00": {"params": {"goal_velocity": 0.075}, "episodes": [episode(7), episode(3)],
-                       "prompts": [episode(5)]},
-            "vel-01": {"episodes": [episode(4)]},
+            "vel-00": {"params": {"goal_velocity": 0.075}, "episodes": [episode(rng, 7), episode(rng, 3)],
+                       "prompts": [episode(rng, 5)]},
+            "vel-01": {"episodes": [episode(rng, 4)]},
         },
     }
 
@@ -40,6 +41,17 @@ def test_round_trip(tmp_path):
                 for key in ("observations", "actions", "rewards", "terminals", "truncations"):
                     np.testing.assert_array_equal(a[key], b[key])
                 assert not b["success"].any()
+
+
+def test_default_horizon_covers_prompts_longer_than_every_episode(tmp_path):
+    rng = np.random.default_rng(2)
+    ds = make_dataset(rng)
+    ds["tasks"]["vel-01"]["prompts"] = [episode(rng, 9)]  # longer than every training episode (7 at most)
+    path = str(tmp_path / "p.h5")
+    harmodt.write_dataset(path, ds)
+    back = harmodt.read_dataset(path)
+    assert back["horizon"] == 9
+    assert len(back["tasks"]["vel-01"]["prompts"][0]["rewards"]) == 9
 
 
 def test_bad_input_names_the_cause(tmp_path):
