@@ -2,8 +2,10 @@
 // recover the highest g_i * g_hat among previously inactive ones; the alpha_t schedule; harmony.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "harmodt/masks/harmony.h"
 #include "harmodt/masks/mask_updater.h"
@@ -107,6 +109,59 @@ TEST(MaskUpdate, RecoverNeverPicksEntriesPrunedInTheSameUpdate) {
   // Among inactive {2,3}: g*g_hat = 1*0 and 2*0 tie at 0 -> lower index 2.
   EXPECT_TRUE(m.Get(0, 2));
   EXPECT_FALSE(m.Get(0, 3));
+}
+
+TEST(MaskUpdate, StepPrunesThePruneSetInEveryScoreForm) {
+  // Two tasks, eight entries, two pruned and two recovered per task. Under the Fisher importance
+  // the four forms prune four different pairs of task 0, under the magnitude importance of task 1
+  // (lambda 1, gamma 10), so a Step whose H drifted from PruneSet's would prune other entries.
+  const std::vector<std::vector<int>> on = {{1, 1, 1, 1, 1, 1, 0, 0}, {0, 0, 1, 1, 1, 1, 1, 1}};
+  const float g_bar[2][8] = {{0.5f, 0.3f, -0.8f, -0.9f, 0.6f, 0.5f, 0, 0},
+                             {0, 0, 1.0f, 0.4f, -0.7f, -0.3f, -0.4f, 0.2f}};
+  const float theta[8] = {0.8f, 0.4f, 0.2f, 0.9f, 0.6f, 0.9f, 0.1f, 0.5f};
+  const float dense[2][8] = {{1, 1, 1, 1, 1, 1, 0.3f, -0.2f}, {0.7f, -0.1f, 1, 1, 1, 1, 1, 1}};
+  const double loss[2] = {0.5, 2.0};
+  const std::vector<float> g_hat = MeanGradient(&g_bar[0][0], 2, 8);
+  MaskUpdateInputs in;
+  in.theta = theta;
+  in.g_bar = &g_bar[0][0];
+  in.loss = loss;
+  in.dense_grad = [&](int i) { return dense[i]; };
+  for (Importance importance : {Importance::kFisher, Importance::kMagnitude}) {
+    for (bool diagnostics : {true, false}) {
+      std::set<std::vector<int64_t>> forms_prune;  // the distinct prune sets of the discriminating task
+      const int task = importance == Importance::kFisher ? 0 : 1;
+      for (ScoreForm form :
+           {ScoreForm::kPaper, ScoreForm::kNormalized, ScoreForm::kReference, ScoreForm::kRank}) {
+        MaskUpdateConfig cfg;
+        cfg.importance = importance;
+        cfg.form = form;
+        cfg.lambda = 1;
+        cfg.gamma = 10;
+        cfg.diagnostics = diagnostics;
+        const MaskUpdater up(cfg);
+        const TaskMasks before = Toy(on);
+        TaskMasks m = before;
+        EXPECT_EQ(up.Step(m, in, 2).changed, (std::vector<int64_t>{2, 2}));
+        for (int t = 0; t < 2; ++t) {
+          std::vector<int64_t> pruned, recovered;
+          for (int64_t j = 0; j < 8; ++j) {
+            if (before.Get(t, j) && !m.Get(t, j)) pruned.push_back(j);
+            if (!before.Get(t, j) && m.Get(t, j)) recovered.push_back(j);
+          }
+          std::vector<int64_t> prune =
+              up.PruneSet(before.row(t), 8, g_bar[t], g_hat.data(), theta, loss[t], 2);
+          std::vector<int64_t> recover = MaskUpdater::RecoverSet(before.row(t), 8, dense[t], g_hat.data(), 2);
+          std::sort(prune.begin(), prune.end());
+          std::sort(recover.begin(), recover.end());
+          if (t == task) forms_prune.insert(prune);
+          EXPECT_EQ(pruned, prune) << ScoreFormName(form) << " task " << t << " diagnostics " << diagnostics;
+          EXPECT_EQ(recovered, recover) << ScoreFormName(form) << " task " << t;
+        }
+      }
+      EXPECT_EQ(forms_prune.size(), 4u) << "the case must tell the forms apart";
+    }
+  }
 }
 
 TEST(MaskUpdate, DensityConstantOverManyUpdates) {

@@ -35,12 +35,15 @@ double Score(const ScoreSpec& sp, int64_t j) {
           sp.lambda * std::fabs(static_cast<double>(sp.theta[j]));
       break;
     case ScoreSpec::kHarmonyFisher: {
-      const double f = static_cast<double>(sp.g[j]) * sp.inv_loss;
-      s = sp.weight * static_cast<double>(sp.g[j]) * sp.g_hat[j] + sp.lambda * f * f;
+      const double f = sp.g[j];
+      s = sp.weight * f * sp.g_hat[j] + sp.lambda * f * f;
       break;
     }
     case ScoreSpec::kNegAgreement:
       s = -static_cast<double>(sp.g[j]) * sp.g_hat[j];
+      break;
+    case ScoreSpec::kPrecomputed:
+      s = sp.score[j];
       break;
   }
   return std::isnan(s) ? std::numeric_limits<double>::infinity() : s;
@@ -67,7 +70,6 @@ TEST(Select, SmallestKMatchesBruteForceWithTiesAndNaN) {
     sp.theta = d.theta.data();
     sp.weight = 1.5;
     sp.lambda = 0.7;
-    sp.inv_loss = 2.0;
     for (bool want : {true, false})
       for (int64_t k : {1, 7, 1000, 5000})
         EXPECT_EQ(SmallestK(d.row.data(), want, d.n, k, sp), BruteForce(d, want, k, sp))
@@ -93,8 +95,7 @@ TEST(Select, OnePassPairEqualsTwoSingleSelections) {
   prune.kind = ScoreSpec::kHarmonyFisher;
   prune.g = d.g.data();
   prune.g_hat = d.g_hat.data();
-  prune.lambda = 3;
-  prune.inv_loss = 0.5;
+  prune.lambda = 0.75;
   recover.kind = ScoreSpec::kNegAgreement;
   recover.g = d.theta.data();
   recover.g_hat = d.g_hat.data();

@@ -101,7 +101,7 @@ ScoreSpec MaskUpdater::HarmonyScoreSpec(const float* g_bar_i, const float* g_hat
   h.kind =
       cfg_.importance == Importance::kMagnitude ? ScoreSpec::kHarmonyMagnitude : ScoreSpec::kHarmonyFisher;
   h.g = g_bar_i, h.g_hat = g_hat, h.theta = theta;
-  h.weight = c.a, h.lambda = c.b, h.inv_loss = 1.0;
+  h.weight = c.a, h.lambda = c.b;
   return h;
 }
 
@@ -147,19 +147,40 @@ ScoreSpec MaskUpdater::RecoveryScoreSpec(const float* g_i, const float* g_hat) {
   return a;
 }
 
+TaskSelection MaskUpdater::SelectTask(const uint64_t* row, int64_t n, const float* g_bar_i,
+                                      const float* g_hat, const float* theta, double loss_i, const float* g_i,
+                                      int64_t k, std::vector<double>* rank) const {
+  TaskSelection out;
+  if (cfg_.diagnostics || cfg_.form == ScoreForm::kNormalized)
+    out.mom = Moments(row, n, g_bar_i, g_hat, theta);
+  out.coef = Coefficients(out.mom, loss_i);
+  // One pass over the task's data for every set, chosen from the mask before this update:
+  //   weights evaluation + masking: the k lowest harmony scores H among active entries (eq. 12);
+  //   weights recovery: the k highest g_i * g_hat among inactive entries (eq. 13);
+  //   (diagnostics) the k lowest importance terms alone, i.e. H with A left out.
+  ScoreSpec h = HarmonyScoreSpec(g_bar_i, g_hat, theta, out.coef);
+  std::vector<double> own_rank;
+  if (cfg_.form == ScoreForm::kRank) {
+    std::vector<double>* scores = rank ? rank : &own_rank;
+    RankScores(row, n, g_bar_i, g_hat, theta, scores);
+    h.kind = ScoreSpec::kPrecomputed, h.score = scores->data();
+  }
+  std::vector<Selection> sel = {Selection{h, true, k}};
+  if (g_i) sel.push_back(Selection{RecoveryScoreSpec(g_i, g_hat), false, k});
+  if (cfg_.diagnostics)
+    sel.push_back(Selection{HarmonyScoreSpec(g_bar_i, g_hat, theta, {0.0, 1.0}), true, k});
+  auto sets = SmallestK(row, n, sel);
+  size_t q = 0;
+  out.prune = std::move(sets[q++]);
+  if (g_i) out.recover = std::move(sets[q++]);
+  if (cfg_.diagnostics) out.by_importance = std::move(sets[q++]);
+  return out;
+}
+
 std::vector<int64_t> MaskUpdater::PruneSet(const uint64_t* row, int64_t n, const float* g_bar_i,
                                            const float* g_hat, const float* theta, double loss_i,
                                            int64_t alpha) const {
-  ScoreMoments mom;
-  if (cfg_.form == ScoreForm::kNormalized) mom = Moments(row, n, g_bar_i, g_hat, theta);
-  const ScoreCoefficients c = Coefficients(mom, loss_i);
-  std::vector<double> rank;
-  ScoreSpec h = HarmonyScoreSpec(g_bar_i, g_hat, theta, c);
-  if (cfg_.form == ScoreForm::kRank) {
-    RankScores(row, n, g_bar_i, g_hat, theta, &rank);
-    h.kind = ScoreSpec::kPrecomputed, h.score = rank.data();
-  }
-  return SmallestK(row, /*want=*/true, n, alpha, h);
+  return SelectTask(row, n, g_bar_i, g_hat, theta, loss_i, /*g_i=*/nullptr, alpha).prune;
 }
 
 std::vector<int64_t> MaskUpdater::RecoverSet(const uint64_t* row, int64_t n, const float* g_i,
@@ -179,7 +200,7 @@ MaskUpdateStats MaskUpdater::Step(TaskMasks& masks, const MaskUpdateInputs& in, 
   std::vector<float> own_g_hat;
   if (!in.g_hat) own_g_hat = MeanGradient(in.g_bar, N, n);  // g_hat = 1/N sum_i g_bar_i
   const float* g_hat = in.g_hat ? in.g_hat : own_g_hat.data();
-  std::vector<double> rank;  // the rank form's scores, reused
+  std::vector<double> rank;  // the rank form's scores, reused across tasks
   for (int r = 0; r < rows; ++r) {
     const int i = in.first_task + r;
     const int64_t active = masks.ActiveCount(i);
@@ -188,36 +209,20 @@ MaskUpdateStats MaskUpdater::Step(TaskMasks& masks, const MaskUpdateInputs& in, 
     uint64_t* row = masks.row(i);
     const float* g_bar_i = in.g_bar + static_cast<int64_t>(r) * n;
     const float* g_i = in.dense_grad(i);
-    ScoreMoments mom;
-    if (cfg_.diagnostics || cfg_.form == ScoreForm::kNormalized)
-      mom = Moments(row, n, g_bar_i, g_hat, in.theta);
-    const ScoreCoefficients c = Coefficients(mom, in.loss[r]);
-    // One pass over the task's data for every set, chosen from the mask before this update:
-    //   weights evaluation + masking: the k lowest harmony scores H among active entries (eq. 12);
-    //   weights recovery: the k highest g_i * g_hat among inactive entries (eq. 13);
-    //   (diagnostics) the k lowest importance terms alone, i.e. H with A left out.
-    ScoreSpec h = HarmonyScoreSpec(g_bar_i, g_hat, in.theta, c);
-    if (cfg_.form == ScoreForm::kRank) {
-      RankScores(row, n, g_bar_i, g_hat, in.theta, &rank);
-      h.kind = ScoreSpec::kPrecomputed, h.score = rank.data();
-    }
-    std::vector<Selection> sel = {Selection{h, true, k}, Selection{RecoveryScoreSpec(g_i, g_hat), false, k}};
-    if (cfg_.diagnostics)
-      sel.push_back(Selection{HarmonyScoreSpec(g_bar_i, g_hat, in.theta, {0.0, 1.0}), true, k});
-    const auto sets = SmallestK(row, n, sel);
+    const TaskSelection sel = SelectTask(row, n, g_bar_i, g_hat, in.theta, in.loss[r], g_i, k, &rank);
     if (cfg_.diagnostics) {
       auto& d = stats.diag[i];
-      const double cnt = mom.count > 0 ? static_cast<double>(mom.count) : 1.0;
-      d.a_part = std::fabs(c.a) * mom.sum_abs_a / cnt;
-      d.i_part = c.b * mom.sum_i / cnt;
-      const std::unordered_set<int64_t> by_importance(sets[2].begin(), sets[2].end());
+      const double cnt = sel.mom.count > 0 ? static_cast<double>(sel.mom.count) : 1.0;
+      d.a_part = std::fabs(sel.coef.a) * sel.mom.sum_abs_a / cnt;
+      d.i_part = sel.coef.b * sel.mom.sum_i / cnt;
+      const std::unordered_set<int64_t> by_importance(sel.by_importance.begin(), sel.by_importance.end());
       int64_t differ = 0;
-      for (int64_t j : sets[0]) differ += by_importance.count(j) ? 0 : 1;
-      d.agreement_share = sets[0].empty() ? 0.0 : static_cast<double>(differ) / sets[0].size();
+      for (int64_t j : sel.prune) differ += by_importance.count(j) ? 0 : 1;
+      d.agreement_share = sel.prune.empty() ? 0.0 : static_cast<double>(differ) / sel.prune.size();
     }
-    for (int64_t j : sets[0]) masks.Set(i, j, false);
-    for (int64_t j : sets[1]) masks.Set(i, j, true);
-    stats.changed[i] = static_cast<int64_t>(sets[0].size());
+    for (int64_t j : sel.prune) masks.Set(i, j, false);
+    for (int64_t j : sel.recover) masks.Set(i, j, true);
+    stats.changed[i] = static_cast<int64_t>(sel.prune.size());
   }
   return stats;
 }

@@ -88,6 +88,17 @@ struct TaskUpdateDiagnostics {
   double agreement_share = 0;
 };
 
+// One task's selections in an update, chosen from its mask before the update, each sorted by
+// (score, index).
+struct TaskSelection {
+  std::vector<int64_t> prune;          // the k lowest H among active entries (eq. 12)
+  std::vector<int64_t> recover;        // the k highest g_i * g_hat among inactive entries (eq. 13)
+  std::vector<int64_t> by_importance;  // the k lowest importance terms alone, H with A left out
+                                       // (diagnostics only)
+  ScoreMoments mom;                    // over the active entries (diagnostics or the normalized form)
+  ScoreCoefficients coef;              // of H
+};
+
 struct MaskUpdateStats {
   int64_t alpha = 0;
   std::vector<int64_t> changed;             // entries pruned (= recovered) per task
@@ -101,7 +112,16 @@ class MaskUpdater {
   // by default); the rows of other tasks stay as they are, and their stats are zero.
   MaskUpdateStats Step(TaskMasks& masks, const MaskUpdateInputs& in, int64_t alpha) const;
 
-  // The alpha entries with the smallest H among active entries of `row` (sorted by (H, index)).
+  // The selections of one task's update in one pass over its data (what Step applies): the prune
+  // set, the recover set when g_i is given, and with cfg.diagnostics the importance-only set, k
+  // entries each at most. `rank` (may be null) holds the rank form's scores, so that a caller can
+  // reuse the buffer across tasks.
+  TaskSelection SelectTask(const uint64_t* row, int64_t n, const float* g_bar_i, const float* g_hat,
+                           const float* theta, double loss_i, const float* g_i, int64_t k,
+                           std::vector<double>* rank = nullptr) const;
+
+  // The alpha entries with the smallest H among active entries of `row` (sorted by (H, index)):
+  // SelectTask's prune set.
   std::vector<int64_t> PruneSet(const uint64_t* row, int64_t n, const float* g_bar_i, const float* g_hat,
                                 const float* theta, double loss_i, int64_t alpha) const;
   // The alpha entries with the largest g_i * g_hat among inactive entries of `row`.

@@ -50,8 +50,8 @@ HARMODT_CLONES double ScoreBlock(const ScoreSpec& sp, int64_t j, const int32_t* 
     }
     case ScoreSpec::kHarmonyFisher:
       for (int i = 0; i < cnt; ++i) {
-        const double f = static_cast<double>(g[i]) * sp.inv_loss;
-        const double s = sp.weight * static_cast<double>(g[i]) * gh[i] + sp.lambda * f * f;
+        const double f = g[i];
+        const double s = sp.weight * f * gh[i] + sp.lambda * f * f;
         out[i] = (on[i] != 0) & (s == s) ? s : kInf;  // branch-free select
       }
       break;

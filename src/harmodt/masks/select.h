@@ -10,8 +10,9 @@
 namespace harmodt::masks {
 
 // The score of entry j, by kind:
-//   kHarmonyMagnitude: w * g_bar[j] * g_hat[j] + lambda * |theta[j]|            (eq. 11, HarmoDT-M)
-//   kHarmonyFisher:    w * g_bar[j] * g_hat[j] + lambda * (g_bar[j] * inv_loss)^2 (eq. 11, HarmoDT-F)
+//   kHarmonyMagnitude: w * g_bar[j] * g_hat[j] + lambda * |theta[j]|  (eq. 11, HarmoDT-M)
+//   kHarmonyFisher:    w * g_bar[j] * g_hat[j] + lambda * g_bar[j]^2   (eq. 11, HarmoDT-F; the paper
+//                      form's 1 / L_i^2 of (g_bar / L_i)^2 is part of lambda)
 //   kNegAgreement:     -g[j] * g_hat[j]   (smallest = largest g_i * g_hat, eq. 13)
 //   kPrecomputed:      score[j]           (scores computed beforehand, e.g. the rank form)
 // computed in double from the float inputs.
@@ -21,7 +22,7 @@ struct ScoreSpec {
   const float* g = nullptr;       // g_bar_i (harmony kinds) or g_i (kNegAgreement)
   const float* g_hat = nullptr;   // mean masked gradient
   const float* theta = nullptr;   // kHarmonyMagnitude only
-  double weight = 1, lambda = 0, inv_loss = 0;
+  double weight = 1, lambda = 0;
 };
 
 // Indices of the k smallest scores among j in [0, n) with bit j of `row` == want, sorted by
