@@ -120,17 +120,25 @@ class AttentionFn : public torch::autograd::Function<AttentionFn> {
 
 }  // namespace
 
+torch::Tensor AttendHeads(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
+                          const torch::Tensor& bias, const torch::Tensor& drop) {
+  const int64_t B = q.size(0), H = q.size(1), Tq = q.size(2), Tk = k.size(2), hd = q.size(3);
+  auto att = torch::baddbmm(bias.expand({B, H, Tq, Tk}).reshape({B * H, Tq, Tk}), q.reshape({B * H, Tq, hd}),
+                            k.reshape({B * H, Tk, hd}).transpose(1, 2),
+                            /*beta=*/1.0, /*alpha=*/1.0 / std::sqrt(static_cast<double>(hd)));
+  att = torch::softmax(att, -1);
+  if (drop.defined()) att = att * drop;
+  return torch::bmm(att, v.reshape({B * H, Tk, hd}))
+      .view({B, H, Tq, hd})
+      .transpose(1, 2)
+      .reshape({B, Tq, H * hd});
+}
+
 torch::Tensor AttentionReference(const torch::Tensor& qkv, const torch::Tensor& bias,
                                  const torch::Tensor& drop, int64_t heads) {
   const int64_t B = qkv.size(0), T = qkv.size(1), D = qkv.size(2) / 3, hd = D / heads;
   auto parts = qkv.view({B, T, 3, heads, hd}).permute({2, 0, 3, 1, 4});  // [3, B, H, T, hd]
-  auto q = parts[0].reshape({B * heads, T, hd}), k = parts[1].reshape({B * heads, T, hd});
-  auto v = parts[2].reshape({B * heads, T, hd});
-  auto att = torch::baddbmm(bias.expand({B, heads, T, T}).reshape({B * heads, T, T}), q, k.transpose(1, 2),
-                            /*beta=*/1.0, /*alpha=*/1.0 / std::sqrt(static_cast<double>(hd)));
-  att = torch::softmax(att, -1);
-  if (drop.defined()) att = att * drop;
-  return torch::bmm(att, v).view({B, heads, T, hd}).transpose(1, 2).reshape({B, T, D});
+  return AttendHeads(parts[0], parts[1], parts[2], bias, drop);
 }
 
 torch::Tensor Attention(const torch::Tensor& qkv, const torch::Tensor& bias, const DropPattern& drop,

@@ -5,7 +5,8 @@
 // permute/reshape copies, no per-matrix dispatch of bmm), with the bias, the softmax, its backward
 // and the hashed dropout pattern applied to that pair's [T, T] block while it is in cache
 // (row_kernels.h). Other devices use the same formula in plain torch ops (AttentionReference),
-// which the tests compare against.
+// which the tests compare against; its general form AttendHeads also serves the batched inference
+// with a prompt K/V cache (PromptDTImpl::EncodePrompt, ActLast).
 #pragma once
 #include <torch/types.h>
 
@@ -21,8 +22,14 @@ namespace harmodt::model {
 torch::Tensor Attention(const torch::Tensor& qkv, const torch::Tensor& bias, const DropPattern& drop,
                         int64_t heads);
 // The same in plain torch ops (any device), with the dropout as a scale-mask tensor [B*H, T, T]
-// (0 or 1/(1-p)) or undefined for none.
+// (0 or 1/(1-p)) or undefined for none: AttendHeads on the three parts of qkv.
 torch::Tensor AttentionReference(const torch::Tensor& qkv, const torch::Tensor& bias,
                                  const torch::Tensor& drop, int64_t heads);
+// (softmax(q k^T / sqrt(hd) + bias) * drop) v in plain torch ops (any device) for q [B, H, Tq, hd]
+// and k, v [B, H, Tk, hd] (the keys of a cached prompt, say, ahead of the queries' own); bias
+// additive, broadcastable to [B, H, Tq, Tk]; drop a scale-mask [B*H, Tq, Tk] or undefined for none.
+// Returns [B, Tq, H*hd], heads concatenated.
+torch::Tensor AttendHeads(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
+                          const torch::Tensor& bias, const torch::Tensor& drop = {});
 
 }  // namespace harmodt::model

@@ -5,8 +5,7 @@
 // prompt tokens, D = embed, H = heads, hd = D / H.
 #include <torch/torch.h>
 
-#include <cmath>
-
+#include "harmodt/model/attention.h"
 #include "harmodt/model/prompt_dt.h"
 
 namespace harmodt::model {
@@ -17,16 +16,6 @@ constexpr double kNegInf = -1e9;  // the model's additive mask value
 // Additive causal bias [T, T]: 0 on and below the diagonal, -1e9 above.
 torch::Tensor CausalBias(int64_t T, const torch::TensorOptions& o) {
   return (1.0 - torch::ones({T, T}, o).tril()) * kNegInf;
-}
-
-// softmax(q k^T / sqrt(hd) + bias) v for q [B,H,Tq,hd], k/v [B,H,Tk,hd], bias broadcastable to
-// [B,H,Tq,Tk]; returns [B, Tq, D].
-torch::Tensor Attend(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
-                     const torch::Tensor& bias) {
-  const int64_t B = q.size(0), H = q.size(1), Tq = q.size(2), hd = q.size(3);
-  auto att = torch::matmul(q, k.transpose(-2, -1)) * (1.0 / std::sqrt(static_cast<double>(hd))) + bias;
-  auto y = torch::matmul(torch::softmax(att, -1), v);  // [B, H, Tq, hd]
-  return y.transpose(1, 2).reshape({B, Tq, H * hd});
 }
 
 }  // namespace
@@ -49,7 +38,7 @@ KVCache PromptDTImpl::EncodePrompt(const TensorBatch& b,
     c.k.push_back(qkv[1].contiguous());  // [B, H, Tp, hd]
     c.v.push_back(qkv[2].contiguous());
     if (l + 1 == blocks_.size()) break;  // the last block's prompt outputs are never read
-    x = x + torch::linear(Attend(qkv[0], qkv[1], qkv[2], bias), w[ix.proj_w], w[ix.proj_b]);
+    x = x + torch::linear(AttendHeads(qkv[0], qkv[1], qkv[2], bias), w[ix.proj_w], w[ix.proj_b]);
     x = x + MlpOut(x, ix, w);
   }
   return c;
@@ -94,7 +83,7 @@ torch::Tensor PromptDTImpl::ActLast(const TensorBatch& b, const KVCache* cache,
       bl = bias.narrow(2, Tm - 1, 1);
       x = x.narrow(1, Tm - 1, 1);
     }
-    x = x + torch::linear(Attend(q, k, v, bl), w[ix.proj_w], w[ix.proj_b]);
+    x = x + torch::linear(AttendHeads(q, k, v, bl), w[ix.proj_w], w[ix.proj_b]);
     x = x + MlpOut(x, ix, w);
   }
   x = torch::layer_norm(x.select(1, x.size(1) - 1), {D}, w[lnf_w_], w[lnf_b_], 1e-5);  // [B, D]
