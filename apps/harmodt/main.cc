@@ -52,7 +52,9 @@ bool RejectUnknownCommand(const CLI::App& app, int argc, char** argv) {
 int main(int argc, char** argv) {
   // The commands that run OpenMP work get the passive wait policy unless the user chose one
   // (core/threads.h: two runs sharing the cores would otherwise slow each other down 5-8x).
-  const std::vector<std::string> heavy = {"train", "eval", "collect", "sweep", "masks"};
+  // A study's runs inherit its policy, and its provenance and `provenance` record the one they use.
+  const std::vector<std::string> heavy = {"train", "eval",  "collect",   "sweep",
+                                          "masks", "study", "provenance"};
   if (argc >= 2 && std::find(heavy.begin(), heavy.end(), argv[1]) != heavy.end())
     harmodt::core::UsePassiveOpenMpWait(argv);
   harmodt::core::ConfigureMalloc();

@@ -91,6 +91,10 @@ TEST(TrainCli, OpenMpWaitPolicyIsPassiveUnlessChosen) {
              "env OMP_WAIT_POLICY=active ");
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("OpenMP wait active"), std::string::npos) << r.out;
+  // The provenance a study records names the policy its runs get.
+  r = RunCli("provenance --json --no-fingerprint", "env -u OMP_WAIT_POLICY ");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"omp_wait_policy\": \"PASSIVE\""), std::string::npos) << r.out;
 }
 
 TEST(TrainCli, UnknownMethodNamesTheFlag) {
