@@ -77,7 +77,7 @@ void AddMasksCommand(CLI::App& app) {
     const masks::TaskMasks m = run::LoadMasks(*dir, &header);
     HARMODT_REQUIRE(header.masked, "'{}' is a {} run, which has no task masks", *dir, header.cfg.method);
     if (!out->empty()) {
-      run::ExportMasks(*dir, *out);
+      header.SaveMasks(*out, m);  // the masks read above, not a second read
       std::printf("%s: %d tasks x %lld entries\n", out->c_str(), m.num_tasks(),
                   static_cast<long long>(m.size()));
       return;

@@ -266,15 +266,14 @@ void Checkpoint::Save(const std::string& path, const CheckpointTensors& t) const
 }
 
 void Checkpoint::SaveMasks(const std::string& path, const masks::TaskMasks& m) const {
-  int64_t entries = 0;  // per task, from the header's layout
-  for (const auto& l : mask_layers) entries += l.numel;
-  HARMODT_REQUIRE(
-      masked && entries > 0 && m.size() == entries && m.num_tasks() == static_cast<int>(task_names.size()),
-      "masks file '{}': needs a masked run's header with its mask layout and one mask of that "
-      "layout per task",
-      path);
   Checkpoint h = *this;
   h.masks_only = true;
+  if (h.mask_layers.empty()) h.mask_layers = m.layers();  // a checkpoint from before the layout was stored
+  int64_t entries = 0;                                    // per task, from the header's layout
+  for (const auto& l : h.mask_layers) entries += l.numel;
+  HARMODT_REQUIRE(
+      masked && entries > 0 && m.size() == entries && m.num_tasks() == static_cast<int>(task_names.size()),
+      "masks file '{}': needs a masked run's header and one mask of its layout per task", path);
   std::vector<uint64_t> bits = m.bits();
   h.Save(path, CheckpointTensors{{}, nullptr, nullptr, &bits});
 }

@@ -57,8 +57,9 @@ struct Checkpoint {
 
   // Writes this header and the tensors of `t` to `path` atomically.
   void Save(const std::string& path, const CheckpointTensors& t) const;
-  // Writes this header and `masks` alone (a masks-only file) to `path` atomically. Needs a masked
-  // header with mask_layers and masks of its size; UsageError naming `path` otherwise.
+  // Writes this header and `masks` alone (a masks-only file) to `path` atomically, with the masks'
+  // layout where the header has none. Needs a masked header and masks of its layout, one per task;
+  // UsageError naming `path` otherwise.
   void SaveMasks(const std::string& path, const masks::TaskMasks& masks) const;
   // The header of `path` (a checkpoint file).
   static Checkpoint ReadHeader(const std::string& path);

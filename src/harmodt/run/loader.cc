@@ -64,7 +64,6 @@ bool ExportMasks(const std::string& path, const std::string& out) {
   Checkpoint h;
   const masks::TaskMasks m = LoadMasks(path, &h);
   if (!h.masked) return false;
-  if (h.mask_layers.empty()) h.mask_layers = m.layers();  // a checkpoint from before the layout was stored
   h.SaveMasks(out, m);
   return true;
 }
