@@ -25,6 +25,7 @@
 #include "harmodt/eval/export.h"
 #include "harmodt/eval/periodic.h"
 #include "harmodt/eval/policy.h"
+#include "harmodt/eval/prompt_choice.h"
 #include "harmodt/eval/results.h"
 #include "harmodt/run/checkpoint.h"
 #include "harmodt/run/dataset_record.h"
@@ -55,8 +56,9 @@ class TorchPolicy {
  public:
   TorchPolicy(const std::string& dir, const std::string& task, int batch,
               std::optional<std::string> prompt_data, std::optional<double> unseen_fraction,
-              const std::string& checkpoint)
+              const std::string& checkpoint, const std::string& unseen_mask)
       : run_(run::LoadRun(RunPath(dir, checkpoint))) {
+    eval::CheckUnseenMask(unseen_mask);
     core::ConfigureTorch(1);
     view_ = run_.Snapshot();
     if (unseen_fraction)
@@ -64,7 +66,7 @@ class TorchPolicy {
     eval::SelectTask(view_, eval::FamilyOf(view_.family), task);  // a mistyped task before any data error
     ds_ = data::ReadHdf5(run::FindRunDataset(dir, run_.cfg().data, prompt_data.value_or(""), "prompt_data="));
     run_.model->eval();
-    policy_ = std::make_unique<eval::Policy>(view_, ds_, task, batch);
+    policy_ = std::make_unique<eval::Policy>(view_, ds_, task, batch, unseen_mask);
   }
 
   void Reset(std::optional<int> batch) {
@@ -79,6 +81,11 @@ class TorchPolicy {
   int batch() const { return policy_->batch(); }
   int steps() const { return policy_->steps(); }
   std::string conditioning() const { return policy_->conditioning().conditioning; }
+  // The prompt-chosen trained task (unseen_mask="prompt"), else None.
+  std::optional<std::string> chosen_task() const {
+    const int c = policy_->conditioning().chosen;
+    return c >= 0 ? std::optional<std::string>(view_.task_names[c]) : std::nullopt;
+  }
   std::string task() const { return policy_->conditioning().name; }
   std::string family() const { return view_.family; }
   std::string method() const { return view_.method.name; }
@@ -124,7 +131,8 @@ std::string Train(const py::dict& config, const std::string& data, const std::st
 py::object Evaluate(const std::string& dir, int episodes, std::vector<uint64_t> seeds,
                     const std::string& split, int max_steps, int threads,
                     std::optional<std::string> prompt_data, std::optional<double> unseen_fraction,
-                    const std::string& checkpoint, bool write, const std::string& engine) {
+                    const std::string& checkpoint, bool write, const std::string& engine,
+                    const std::string& unseen_mask) {
   nlohmann::json j;
   {
     py::gil_scoped_release nogil;
@@ -136,6 +144,8 @@ py::object Evaluate(const std::string& dir, int episodes, std::vector<uint64_t> 
     opt.episodes = episodes, opt.seeds = seeds, opt.split = split, opt.max_steps = max_steps;
     opt.threads = core::ConfigureTorch(threads);
     opt.engine = engine;  // eval.engine: packed, libtorch or auto
+    eval::CheckUnseenMask(unseen_mask);
+    opt.unseen_mask = unseen_mask;  // eval.unseen_mask: voted or prompt
     const data::Dataset ds =
         data::ReadHdf5(run::FindRunDataset(dir, run.cfg().data, prompt_data.value_or(""), "prompt_data="));
     const eval::EvalResult r = eval::Evaluate(view, ds, opt);
@@ -150,8 +160,9 @@ py::object Evaluate(const std::string& dir, int episodes, std::vector<uint64_t> 
 // harmodt.export: as `harmodt export` (apps/harmodt/cmd_export.cc); returns the file's path.
 std::string Export(const std::string& dir, const std::string& task, const std::string& out,
                    std::optional<std::string> prompt_data, std::optional<double> unseen_fraction,
-                   const std::string& checkpoint) {
+                   const std::string& checkpoint, const std::string& unseen_mask) {
   py::gil_scoped_release nogil;
+  eval::CheckUnseenMask(unseen_mask);
   core::ConfigureTorch(1);
   const std::string path = RunPath(dir, checkpoint);
   run::LoadedRun run = run::LoadRun(path);
@@ -161,7 +172,7 @@ std::string Export(const std::string& dir, const std::string& task, const std::s
   eval::SelectTask(view, eval::FamilyOf(view.family), task);  // a mistyped task before any data error
   const data::Dataset ds =
       data::ReadHdf5(run::FindRunDataset(dir, run.cfg().data, prompt_data.value_or(""), "prompt_data="));
-  const std::string bytes = infer::Serialize(eval::ExportPolicy(view, ds, task, path));
+  const std::string bytes = infer::Serialize(eval::ExportPolicy(view, ds, task, path, unseen_mask));
   core::WriteFileAtomic(out, [&](std::ostream& o) { o.write(bytes.data(), bytes.size()); });
   return out;
 }
@@ -169,9 +180,14 @@ std::string Export(const std::string& dir, const std::string& task, const std::s
 // A library message in Python's words: the CLI flags it names become the argument names.
 std::string PythonNames(std::string m) {
   static const std::pair<const char*, const char*> kNames[] = {
-      {"--task '", "task='"},           {"--prompt-data ", "prompt_data="},
-      {"--checkpoint ", "checkpoint="}, {"--unseen-fraction ", "unseen_fraction="},
-      {"--split ", "split="},           {"--episodes ", "episodes="}};
+      {"--task '", "task='"},
+      {"--prompt-data ", "prompt_data="},
+      {"--checkpoint ", "checkpoint="},
+      {"--unseen-fraction ", "unseen_fraction="},
+      {"--split ", "split="},
+      {"--episodes ", "episodes="},
+      {"--unseen-mask (eval.unseen_mask) '", "unseen_mask='"},
+      {"--unseen-mask ", "unseen_mask="}};
   for (const auto& [flag, arg] : kNames)
     for (size_t at; (at = m.find(flag)) != std::string::npos;) m.replace(at, std::strlen(flag), arg);
   return m;
@@ -194,14 +210,16 @@ PYBIND11_MODULE(_nn, m) {
   });
   py::class_<TorchPolicy>(m, "TorchPolicy")
       .def(py::init<const std::string&, const std::string&, int, std::optional<std::string>,
-                    std::optional<double>, const std::string&>(),
+                    std::optional<double>, const std::string&, const std::string&>(),
            py::arg("run_dir"), py::arg("task"), py::arg("batch") = 1, py::arg("prompt_data") = py::none(),
-           py::arg("unseen_fraction") = py::none(), py::arg("checkpoint") = "final")
+           py::arg("unseen_fraction") = py::none(), py::arg("checkpoint") = "final",
+           py::arg("unseen_mask") = "voted")
       .def("reset", &TorchPolicy::Reset, py::arg("batch") = py::none())
       .def("act", &TorchPolicy::Act, py::arg("obs"), py::arg("reward") = py::none())
       .def_property_readonly("batch", &TorchPolicy::batch)
       .def_property_readonly("steps", &TorchPolicy::steps)
       .def_property_readonly("conditioning", &TorchPolicy::conditioning)
+      .def_property_readonly("chosen_task", &TorchPolicy::chosen_task)
       .def_property_readonly("task", &TorchPolicy::task)
       .def_property_readonly("family", &TorchPolicy::family)
       .def_property_readonly("method", &TorchPolicy::method);
@@ -209,9 +227,10 @@ PYBIND11_MODULE(_nn, m) {
         py::arg("seed") = py::none(), py::arg("threads") = 1, py::arg("progress") = false);
   m.def("export", &Export, py::arg("run_dir"), py::arg("task"), py::arg("out"),
         py::arg("prompt_data") = py::none(), py::arg("unseen_fraction") = py::none(),
-        py::arg("checkpoint") = "final");
+        py::arg("checkpoint") = "final", py::arg("unseen_mask") = "voted");
   m.def("evaluate", &Evaluate, py::arg("run_dir"), py::arg("episodes") = 10,
         py::arg("seeds") = std::vector<uint64_t>{0}, py::arg("split") = "train", py::arg("max_steps") = 0,
         py::arg("threads") = 1, py::arg("prompt_data") = py::none(), py::arg("unseen_fraction") = py::none(),
-        py::arg("checkpoint") = "final", py::arg("write") = false, py::arg("engine") = "auto");
+        py::arg("checkpoint") = "final", py::arg("write") = false, py::arg("engine") = "auto",
+        py::arg("unseen_mask") = "voted");
 }

@@ -45,6 +45,7 @@ eval::EvalOptions Settings(const EvalArgs& a, const CLI::App& c, masks::MaskConf
   if (c.count("--max-steps")) opt.max_steps = a.flags.max_steps;
   if (c.count("--wave-tasks")) opt.wave_tasks = a.flags.wave_tasks;
   if (c.count("--engine")) opt.engine = a.flags.engine;
+  if (c.count("--unseen-mask")) opt.unseen_mask = a.flags.unseen_mask;
   if (a.no_batch) opt.batched = false;
   if (a.no_cache) opt.prompt_cache = false;
   if (a.unseen_threshold >= 0) masks.unseen_threshold = a.unseen_threshold;
@@ -58,7 +59,7 @@ void RenderTasks(const EvalArgs& a, const run::Snapshot& view, const data::Datas
   std::filesystem::create_directories(a.render_dir);
   const std::string family = r.family.substr(0, r.family.find('/'));
   for (const auto& t : r.tasks) {
-    const infer::PolicyFile pf = eval::ExportPolicy(view, ds, t.name, a.dir);
+    const infer::PolicyFile pf = eval::ExportPolicy(view, ds, t.name, a.dir, opt.unseen_mask);
     eval::RenderOptions o;
     o.out = a.render_dir + "/" + t.name + ".gif";
     o.seed = core::EvalEpisodeSeed(opt.seeds.front(), t.family_index, 0);
@@ -109,9 +110,13 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
   std::printf("%s on %s (%s checkpoint, step %lld): %s over %d episodes x %zu seeds\n", r.method.c_str(),
               r.family.c_str(), a.checkpoint.c_str(), static_cast<long long>(r.step), r.metric.c_str(),
               r.episodes_per_seed, r.seeds.size());
-  for (const auto& t : r.tasks)
-    std::printf("  %-28s %-5s %-10s %10.4f\n", t.name.c_str(), t.split.c_str(), t.conditioning.c_str(),
+  for (const auto& t : r.tasks) {
+    std::printf("  %-28s %-5s %-10s %10.4f", t.name.c_str(), t.split.c_str(), t.conditioning.c_str(),
                 t.metric);
+    if (t.chosen >= 0)  // the trained task chosen from the prompt episode, and its action loss there
+      std::printf("  (chosen: %s, prompt loss %.4g)", t.chosen_name.c_str(), t.prompt_losses[t.chosen]);
+    std::printf("\n");
+  }
   for (const char* s : {"train", "test"}) {
     if (!j["suite"].contains(s)) continue;
     const double mean = j["suite"][s]["mean"].get<double>();
@@ -164,6 +169,11 @@ void AddEvalCommand(CLI::App& app) {
                 "eq. 14 vote threshold (default: masks.unseen_threshold)");
   c->add_option("--unseen-fraction", a->unseen_fraction,
                 "eq. 14 vote threshold as a share of the training tasks (0.5 = the paper's 25 of 50)");
+  c->add_option(
+       "--unseen-mask", a->flags.unseen_mask,
+       "unseen tasks: voted (eq. 14's voted mask; MTDT/MTBC: the nearest trained task by the goal) or "
+       "prompt (the trained task whose mask or id best predicts the task's prompt episode)")
+      ->capture_default_str();
   c->add_option("--wave-tasks", a->flags.wave_tasks, "tasks whose episodes step together")
       ->capture_default_str();
   c->add_option("--engine", a->flags.engine,

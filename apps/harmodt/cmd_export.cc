@@ -11,6 +11,7 @@
 #include "harmodt/data/hdf5_io.h"
 #include "harmodt/eval/conditioning.h"
 #include "harmodt/eval/export.h"
+#include "harmodt/eval/prompt_choice.h"
 #include "harmodt/infer/policy.h"
 #include "harmodt/run/dataset_record.h"
 #include "harmodt/run/loader.h"
@@ -19,14 +20,16 @@ namespace harmodt::cli {
 namespace {
 
 struct ExportArgs {
-  std::string dir, task, out, prompt_data, checkpoint = "final";
+  std::string dir, task, out, prompt_data, checkpoint = "final", unseen_mask = "voted";
   double unseen_threshold = -1, unseen_fraction = -1;
   int verify = 0;
 };
 
 // The policy of `a.task` of run folder `a.dir`, with its prompt data, checkpoint and vote threshold;
 // with a.verify > 0 also the largest action difference over that many steps (eval::VerifyExport).
-infer::PolicyFile FromRun(const ExportArgs& a, double* verified = nullptr) {
+// `chosen`, when given, receives a line on the prompt choice of an unseen task (--unseen-mask prompt).
+infer::PolicyFile FromRun(const ExportArgs& a, double* verified = nullptr, std::string* chosen = nullptr) {
+  eval::CheckUnseenMask(a.unseen_mask, "--unseen-mask");
   HARMODT_REQUIRE(a.unseen_threshold < 0 || a.unseen_fraction < 0,
                   "--unseen-threshold and --unseen-fraction: give one of them");
   HARMODT_REQUIRE(a.unseen_fraction < 1,
@@ -42,14 +45,19 @@ infer::PolicyFile FromRun(const ExportArgs& a, double* verified = nullptr) {
   eval::SelectTask(view, eval::FamilyOf(view.family), a.task);  // a mistyped task before any data error
   const data::Dataset ds = data::ReadHdf5(run::FindRunDataset(a.dir, run.cfg().data, a.prompt_data));
   const std::string src = std::filesystem::is_directory(ckpt) ? ckpt + "/checkpoint" : ckpt;
-  infer::PolicyFile p = eval::ExportPolicy(view, ds, a.task, src);
+  eval::TaskConditioning c;
+  infer::PolicyFile p = eval::ExportPolicy(view, ds, a.task, src, a.unseen_mask, &c);
+  if (chosen && c.chosen >= 0)
+    *chosen = fmt::format("chosen from the prompt episode: trained task {} (index {}, action loss {:.4g})",
+                          view.task_names[c.chosen], c.chosen, c.prompt_losses[c.chosen]);
   if (a.verify > 0 && verified) *verified = eval::VerifyExport(view, ds, p, a.verify);
   return p;
 }
 
 void RunExport(const ExportArgs& a) {
   double diff = 0;
-  const infer::PolicyFile p = FromRun(a, &diff);
+  std::string chosen;
+  const infer::PolicyFile p = FromRun(a, &diff, &chosen);
   const std::string bytes = infer::Serialize(p);
   infer::Policy check(infer::Parse(bytes, a.out));  // what harmodt_infer will read
   core::WriteFileAtomic(a.out, [&](std::ostream& o) { o.write(bytes.data(), bytes.size()); });
@@ -63,6 +71,7 @@ void RunExport(const ExportArgs& a) {
   }
   std::printf("%s %s (%s, step %lld) -> %s\n", p.method.c_str(), p.task.c_str(), p.conditioning.c_str(),
               static_cast<long long>(p.step), a.out.c_str());
+  if (!chosen.empty()) std::printf("  %s\n", chosen.c_str());
   std::printf(
       "  mask density %.3f; %lld rows and %lld columns of the block matrices dropped; %lld of %lld values "
       "kept\n",
@@ -113,6 +122,11 @@ void AddExportCommand(CLI::App& app) {
   c->add_option("--checkpoint", a->checkpoint, "final or best (the best periodic evaluation's weights)")
       ->capture_default_str();
   c->add_option("--unseen-threshold", a->unseen_threshold, "eq. 14 vote threshold for an unseen task");
+  c->add_option(
+       "--unseen-mask", a->unseen_mask,
+       "an unseen task: voted (eq. 14's voted mask; MTDT/MTBC: the nearest trained task by the goal) "
+       "or prompt (the trained task whose mask or id best predicts the task's prompt episode)")
+      ->capture_default_str();
   c->add_option("--verify", a->verify,
                 "replay STEPS steps of the run's policy in the environment through the exported file and "
                 "report the largest action difference (fails above 1e-5)")

@@ -38,14 +38,18 @@ class Policy:
         self._impl = impl
 
     @staticmethod
-    def load(path, task=None, batch=1, prompt_data=None, unseen_fraction=None, checkpoint="final"):
+    def load(path, task=None, batch=1, prompt_data=None, unseen_fraction=None, checkpoint="final",
+             unseen_mask="voted"):
         """A run folder (task= a trained task, or an unseen test task: the voted mask of eq. 14,
-        with unseen_fraction= the vote threshold as a share of the trained tasks; the prompt from
-        prompt_data= or the run's dataset), or an exported .hdtp file (task, if given, must match)."""
+        with unseen_fraction= the vote threshold as a share of the trained tasks, or with
+        unseen_mask="prompt" the trained task's mask or MTDT id that best predicts the task's prompt
+        episode; the prompt from prompt_data= or the run's dataset), or an exported .hdtp file (task,
+        if given, must match)."""
         if _os.path.isdir(path):
             if task is None:
                 raise UsageError(f"Policy.load('{path}'): a run folder needs task=NAME")
-            return Policy(_lib().TorchPolicy(path, task, batch, prompt_data, unseen_fraction, checkpoint))
+            return Policy(_lib().TorchPolicy(path, task, batch, prompt_data, unseen_fraction, checkpoint,
+                                             unseen_mask))
         p = ExportedPolicy(path, batch)
         if task is not None and task != p.task:
             raise UsageError(f"Policy.load('{path}'): the file holds task '{p.task}', not '{task}'")
@@ -63,7 +67,10 @@ class Policy:
     task = property(lambda self: self._impl.task)
     family = property(lambda self: self._impl.family)
     method = property(lambda self: self._impl.method)
-    conditioning = property(lambda self: self._impl.conditioning, doc="own-mask, voted-mask or dense")
+    conditioning = property(lambda self: self._impl.conditioning,
+                            doc="own-mask, voted-mask, prompt-mask, prompt-id or dense")
+    chosen_task = property(lambda self: getattr(self._impl, "chosen_task", None),
+                           doc="the trained task chosen from the prompt (unseen_mask='prompt'), else None")
 
     def __repr__(self):
         return f"Policy({self.method} on {self.family}/{self.task}, {self.conditioning}, batch {self.batch})"
@@ -76,15 +83,17 @@ def train(config, data, out, steps=None, seed=None, threads=1, progress=False):
     return _lib().train(config, data, out, steps, seed, threads, progress)
 
 
-def export(run_dir, task, out, prompt_data=None, unseen_fraction=None, checkpoint="final"):
-    """Writes one task's policy as an .hdtp file for harmodt_infer, as `harmodt export` does."""
-    return _lib().export(run_dir, task, out, prompt_data, unseen_fraction, checkpoint)
+def export(run_dir, task, out, prompt_data=None, unseen_fraction=None, checkpoint="final", unseen_mask="voted"):
+    """Writes one task's policy as an .hdtp file for harmodt_infer, as `harmodt export` does
+    (unseen_mask= as `--unseen-mask`)."""
+    return _lib().export(run_dir, task, out, prompt_data, unseen_fraction, checkpoint, unseen_mask)
 
 
 def evaluate(run_dir, episodes=10, seeds=(0,), split="train", max_steps=0, threads=1, prompt_data=None,
-             unseen_fraction=None, checkpoint="final", write=False, engine="auto"):
+             unseen_fraction=None, checkpoint="final", write=False, engine="auto", unseen_mask="voted"):
     """Evaluates a run online as `harmodt eval` does; returns the eval.json object as a dict (and
     writes it to run_dir/eval.json when write=True). engine= packed, libtorch or auto (packed where
-    the CPU has AVX-512), as `harmodt eval --engine`."""
+    the CPU has AVX-512), as `harmodt eval --engine`; unseen_mask= voted or prompt, as
+    `harmodt eval --unseen-mask`."""
     return _lib().evaluate(run_dir, episodes, list(seeds), split, max_steps, threads, prompt_data,
-                          unseen_fraction, checkpoint, write, engine)
+                          unseen_fraction, checkpoint, write, engine, unseen_mask)

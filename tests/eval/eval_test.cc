@@ -17,7 +17,10 @@
 #include "harmodt/envs/env.h"
 #include "harmodt/eval/conditioning.h"
 #include "harmodt/eval/evaluator.h"
+#include "harmodt/eval/export.h"
 #include "harmodt/eval/periodic.h"
+#include "harmodt/eval/policy.h"
+#include "harmodt/eval/prompt_choice.h"
 #include "harmodt/eval/results.h"
 #include "harmodt/infer/gemm.h"
 #include "harmodt/run/loader.h"
@@ -501,6 +504,343 @@ TEST(Eval, PeriodicEvaluationDuringTraining) {
   // The last line is the evaluation of the final weights.
   const EvalResult r = Evaluate(a.Snapshot(), F().prompt_data, o);
   EXPECT_DOUBLE_EQ(last["mean"].get<double>(), r.SuiteMean("train"));
+}
+
+// --- Unseen tasks conditioned from their prompt episode (eval.unseen_mask = prompt) ---
+
+// The unseen tasks' prompt data: random episodes of cheetah-vel's five test tasks.
+data::Dataset UnseenData() { return RandomCheetahData({2, 7, 15, 23, 26}, 2, 12); }
+
+// A private copy of a fixture run, whose weights a test may change.
+std::unique_ptr<run::LoadedRun> CopyRun(const std::string& m) {
+  return std::make_unique<run::LoadedRun>(run::LoadRun(F().dirs[m]));
+}
+
+// Zeroes the named parameter where the model has it (e.g. the prompt's action embedding).
+void ZeroParam(run::LoadedRun& r, const std::string& name) {
+  torch::NoGradGuard ng;
+  for (const model::NamedParam& p : r.model->AllParams())
+    if (p.name == name) p.tensor.zero_();
+}
+
+// The index in ds.tasks[di].episodes of the task's prompt episode (the best return; first of ties).
+int PromptEpisodeIndex(const data::Dataset& ds, int di) {
+  const auto& eps = ds.tasks[di].episodes;
+  int best = 0;
+  for (size_t e = 1; e < eps.size(); ++e)
+    if (eps[e].Return() > eps[best].Return()) best = static_cast<int>(e);
+  return best;
+}
+
+// Rewrites the actions of `task`'s prompt episode in `ds` to what trained task j's conditioning
+// predicts on it, one window position at a time (a step's prediction sees only the actions before
+// it), so that candidate j reproduces every action. The run's prompt action embedding must be zero,
+// since the prompt is cut from the same episode.
+void Imitate(const run::Snapshot& v, data::Dataset& ds, const std::string& task, int j) {
+  const int K = v.cfg.model.context, A = ds.act_dim, di = ds.TaskIndex(task);
+  data::Episode& e = ds.tasks[di].episodes[PromptEpisodeIndex(ds, di)];
+  for (int k = 0; k < K; ++k) {
+    std::vector<TaskConditioning> c = {SelectTask(v, FamilyOf(v.family), task)};
+    PreparePrompts(v, ds, c);
+    const data::Batch w = PromptEpisodeWindows(v, ds, c[0]);
+    const std::vector<float> a = PromptActions(v, w, j);
+    for (int b = 0; b < w.B; ++b) {
+      const int len = std::min(K, e.length - b * K), pad = K - len;
+      if (k < pad) continue;
+      const int t = b * K + k - pad;
+      std::copy_n(&a[(size_t(b) * K + k) * A], A, &e.actions[size_t(t) * A]);
+    }
+  }
+}
+
+// The windows: ceil(T / K) K-step windows over the prompt episode from its first step, the last
+// left-padded, with the episode's actions, its RTG / scale, and the task's prompt on every row.
+TEST(EvalPrompt, WindowsCoverThePromptEpisodeOnce) {
+  run::Snapshot v = F().runs["harmodt-f"]->Snapshot();
+  const data::Dataset ds = UnseenData();
+  std::vector<TaskConditioning> c = {SelectTask(v, FamilyOf(v.family), "vel-02")};
+  PreparePrompts(v, ds, c);
+  const data::Batch w = PromptEpisodeWindows(v, ds, c[0]);
+  const int K = 5, A = ds.act_dim;  // 12 steps: windows of 5, 5 and 2 (3 padded slots)
+  ASSERT_EQ(w.B, 3);
+  ASSERT_EQ(w.K, K);
+  const data::Episode& e = ds.tasks[0].episodes[PromptEpisodeIndex(ds, 0)];
+  const std::vector<double> rtg = data::ReturnsToGo(e.rewards);
+  int valid = 0;
+  for (int b = 0; b < 3; ++b)
+    for (int k = 0; k < K; ++k) {
+      const int pad = b == 2 ? 3 : 0, row = b * K + k;
+      if (k < pad) {
+        EXPECT_EQ(w.mask[row], 0.0f);
+        EXPECT_EQ(w.actions[size_t(row) * A], -10.0f);
+        continue;
+      }
+      const int t = b * K + k - pad;
+      ++valid;
+      EXPECT_EQ(w.mask[row], 1.0f);
+      EXPECT_EQ(w.timesteps[row], t);
+      EXPECT_EQ(w.actions[size_t(row) * A + 1], e.actions[size_t(t) * A + 1]);
+      EXPECT_FLOAT_EQ(w.rtg[row], static_cast<float>(rtg[t] / v.return_scale));
+      EXPECT_FLOAT_EQ(w.states[size_t(row) * ds.obs_dim],
+                      (e.obs[size_t(t) * ds.obs_dim] - c[0].stats.mean[0]) / c[0].stats.std[0]);
+    }
+  EXPECT_EQ(valid, 12);  // every step once
+  for (int b = 0; b < 3; ++b)
+    EXPECT_TRUE(
+        std::equal(c[0].p_actions.begin(), c[0].p_actions.end(), w.prompt_actions.begin() + b * 2 * A));
+}
+
+// Hand-built: the prompt episode's actions are what trained task j's mask (or MTDT id) predicts, so
+// j's loss is zero and the rule picks j, for each j, including tasks that are not the nearest by the
+// goal.
+TEST(EvalPrompt, PicksTheTrainedTaskThatReproducesThePromptActions) {
+  const envs::Family& f = envs::FindFamily("cheetah-vel");
+  const int nearest = NearestTrained(f, kTrain, 2);
+  int differs = 0;
+  for (const char* m : {"harmodt-f", "mtdt"}) {
+    auto run = CopyRun(m);
+    ZeroParam(*run, "prompt_embed_action.weight");
+    run::Snapshot v = run->Snapshot();
+    for (int j = 0; j < 3; ++j) {
+      data::Dataset ds = UnseenData();
+      Imitate(v, ds, "vel-02", j);
+      std::vector<TaskConditioning> c = SelectTasks(v, f, "test");
+      PreparePrompts(v, ds, c);
+      ASSERT_EQ(c[0].name, "vel-02");
+      ChooseFromPrompts(v, ds, c);
+      ASSERT_EQ(c[0].prompt_losses.size(), 3u);
+      EXPECT_LT(c[0].prompt_losses[j], 1e-12) << m << " " << j;
+      for (int i = 0; i < 3; ++i)
+        if (i != j) EXPECT_GT(c[0].prompt_losses[i], 1e-6) << m << " " << j << " " << i;
+      EXPECT_EQ(c[0].chosen, j) << m;
+      EXPECT_EQ(c[0].task_id, j) << m;
+      EXPECT_EQ(c[0].group, std::string(m) == "mtdt" ? 0 : j) << m;
+      EXPECT_EQ(c[0].conditioning, std::string(m) == "mtdt" ? "prompt-id" : "prompt-mask") << m;
+      differs += j != nearest;
+      // The other unseen tasks are chosen too, each from its own episode.
+      for (const TaskConditioning& t : c) {
+        EXPECT_GE(t.chosen, 0) << t.name;
+        EXPECT_EQ(t.chosen,
+                  std::min_element(t.prompt_losses.begin(), t.prompt_losses.end()) - t.prompt_losses.begin());
+      }
+    }
+  }
+  EXPECT_GT(differs, 0);  // the prompt choice is not the nearest task by the goal
+}
+
+// With the action embeddings at zero the predictions do not depend on the actions, so a blend
+// a = p_0 + 0.25 (p_1 - p_0) of two candidates' predictions has losses 0.25^2 D and 0.75^2 D
+// (D = mean squared difference of p_0 and p_1): the vector orders them, and the third candidate is
+// its own mean squared distance to a.
+TEST(EvalPrompt, LossVectorIsTheMeanSquaredActionError) {
+  auto run = CopyRun("harmodt-f");
+  ZeroParam(*run, "prompt_embed_action.weight");
+  ZeroParam(*run, "embed_action.weight");
+  run::Snapshot v = run->Snapshot();
+  data::Dataset ds = UnseenData();
+  std::vector<TaskConditioning> c = {SelectTask(v, FamilyOf(v.family), "vel-07")};
+  PreparePrompts(v, ds, c);
+  const data::Batch w0 = PromptEpisodeWindows(v, ds, c[0]);
+  std::vector<std::vector<float>> p;
+  for (int i = 0; i < 3; ++i) p.push_back(PromptActions(v, w0, i));
+  const int K = 5, A = ds.act_dim, di = ds.TaskIndex("vel-07");
+  data::Episode& e = ds.tasks[di].episodes[PromptEpisodeIndex(ds, di)];
+  double D = 0, d2 = 0;
+  int n = 0;
+  std::vector<float> blend;
+  for (int b = 0; b < w0.B; ++b)
+    for (int k = 0; k < K; ++k) {
+      const int pad = K - std::min(K, e.length - b * K), t = b * K + k - pad;
+      if (k < pad) continue;
+      for (int d = 0; d < A; ++d) {
+        const size_t r = (size_t(b) * K + k) * A + d;
+        const float a = p[0][r] + 0.25f * (p[1][r] - p[0][r]);
+        e.actions[size_t(t) * A + d] = a;
+        D += double(p[0][r] - p[1][r]) * (p[0][r] - p[1][r]);
+        d2 += double(p[2][r] - a) * (p[2][r] - a);
+        ++n;
+      }
+    }
+  D /= n, d2 /= n;
+  PreparePrompts(v, ds, c);
+  const std::vector<double> l = PromptLosses(v, PromptEpisodeWindows(v, ds, c[0]));
+  ASSERT_EQ(l.size(), 3u);
+  EXPECT_GT(D, 1e-6);
+  EXPECT_NEAR(l[0], 0.0625 * D, 1e-6 * D);
+  EXPECT_NEAR(l[1], 0.5625 * D, 1e-6 * D);
+  EXPECT_NEAR(l[2], d2, 1e-6 * d2 + 1e-12);
+  EXPECT_LT(l[0], l[1]);
+  ChooseFromPrompts(v, ds, c);
+  EXPECT_EQ(c[0].chosen, l[2] < l[0] ? 2 : 0);
+}
+
+// The choice reads the prompt episode only: a family whose goals (task parameters and distance) are
+// changed, and prompt data that records other goal parameters, move the nearest trained task but
+// not the prompt choice, loss for loss.
+TEST(EvalPrompt, ChoiceDoesNotReadTheGoal) {
+  run::Snapshot v = F().runs["mtdt"]->Snapshot();
+  const data::Dataset ds = UnseenData();
+  const envs::Family& f = envs::FindFamily("cheetah-vel");
+  std::vector<TaskConditioning> a = SelectTasks(v, f, "test");
+  ASSERT_EQ(a[0].name, "vel-02");
+  const int moved = a[0].task_id == 0 ? 1 : 0;  // another trained task becomes the nearest to vel-02
+  envs::Family g = f;                           // the same tasks with other goals
+  for (auto& [k, x] : g.tasks[2].params) x = -x - 7.0;
+  const int to = kTrain[moved];
+  g.task_distance = [to](int x, int y) {
+    return x == y ? 0.0 : (x == 2 && y == to) || (x == to && y == 2) ? 0.1 : 9.0;
+  };
+  std::vector<TaskConditioning> b = SelectTasks(v, g, "test");
+  EXPECT_EQ(b[0].task_id, moved);  // the nearest trained task moved ...
+  data::Dataset other = ds;  // the prompt data with the goal parameters it records changed too
+  for (auto& [k, x] : other.tasks[0].params) x = -x - 7.0;
+  PreparePrompts(v, ds, a);
+  PreparePrompts(v, other, b);
+  ChooseFromPrompts(v, ds, a);
+  ChooseFromPrompts(v, other, b);
+  for (size_t t = 0; t < a.size(); ++t) {  // ... the prompt choice did not
+    EXPECT_EQ(a[t].chosen, b[t].chosen) << a[t].name;
+    EXPECT_EQ(a[t].task_id, b[t].task_id) << a[t].name;
+    EXPECT_EQ(a[t].prompt_losses, b[t].prompt_losses) << a[t].name;
+  }
+}
+
+// Deterministic: the same losses, to the bit, with 1 or 3 intra-op threads and on a second call.
+TEST(EvalPrompt, LossesDoNotDependOnTheThreadCount) {
+  const int before = at::get_num_threads();
+  for (const char* m : {"harmodt-f", "mtdt"}) {
+    run::Snapshot v = F().runs[m]->Snapshot();
+    const data::Dataset ds = UnseenData();
+    std::vector<TaskConditioning> c = {SelectTask(v, FamilyOf(v.family), "vel-15")};
+    PreparePrompts(v, ds, c);
+    const data::Batch w = PromptEpisodeWindows(v, ds, c[0]);
+    at::set_num_threads(1);
+    const std::vector<double> one = PromptLosses(v, w);
+    at::set_num_threads(3);
+    const std::vector<double> three = PromptLosses(v, w);
+    EXPECT_EQ(one, three) << m;
+    EXPECT_EQ(one, PromptLosses(v, w)) << m;
+    EXPECT_NE(one[0], one[1]) << m;
+  }
+  at::set_num_threads(before);
+}
+
+// The evaluator: unseen tasks act with the chosen trained task's mask (its own group, no voted
+// mask) or MTDT id; eval.json records the conditioning, the chosen task and the losses; Prompt-DT is
+// unchanged ("dense"); the default (voted) writes no new key and equals an explicit "voted".
+TEST(EvalPrompt, EvaluatorRecordsTheChoiceInEvalJson) {
+  const data::Dataset ds = UnseenData();
+  for (const char* m : {"harmodt-f", "mtdt", "prompt-dt"}) {
+    run::Snapshot v = F().runs[m]->Snapshot();
+    EvalOptions o = Quick(1);
+    o.split = "test";
+    const EvalResult voted = Evaluate(v, ds, o);
+    nlohmann::json jv = EvalJson(voted, o, F().dirs[m]);
+    o.unseen_mask = "voted";
+    nlohmann::json jv2 = EvalJson(Evaluate(v, ds, o), o, F().dirs[m]);
+    jv.erase("timing"), jv2.erase("timing");
+    EXPECT_EQ(jv.dump(), jv2.dump()) << m;
+    EXPECT_FALSE(jv.contains("unseen_mask")) << m;
+    for (const auto& t : jv["tasks"]) EXPECT_FALSE(t.contains("chosen_task")) << m;
+
+    o.unseen_mask = "prompt";
+    const EvalResult r = Evaluate(v, ds, o);
+    const nlohmann::json j = EvalJson(r, o, F().dirs[m]);
+    EXPECT_EQ(j["unseen_mask"], "prompt");
+    ASSERT_EQ(j["tasks"].size(), 5u);
+    std::vector<TaskConditioning> c = SelectTasks(v, FamilyOf(v.family), "test");
+    PreparePrompts(v, ds, c);
+    ChooseFromPrompts(v, ds, c);  // the one implementation, called directly
+    for (size_t k = 0; k < 5; ++k) {
+      const nlohmann::json& t = j["tasks"][k];
+      if (std::string(m) == "prompt-dt") {
+        EXPECT_EQ(t["conditioning"], "dense");
+        EXPECT_FALSE(t.contains("chosen_task"));
+        continue;
+      }
+      EXPECT_EQ(t["conditioning"], std::string(m) == "mtdt" ? "prompt-id" : "prompt-mask");
+      const int chosen = t["chosen_index"].get<int>();
+      EXPECT_EQ(chosen, c[k].chosen) << t["name"];
+      EXPECT_EQ(t["chosen_task"], v.task_names[chosen]);
+      ASSERT_EQ(t["prompt_losses"].size(), 3u);
+      EXPECT_EQ(t["prompt_loss"].get<double>(), c[k].prompt_losses[chosen]);
+      for (int i = 0; i < 3; ++i) EXPECT_EQ(t["prompt_losses"][i].get<double>(), c[k].prompt_losses[i]);
+      if (std::string(m) == "mtdt") EXPECT_EQ(t["task_id"], chosen);
+    }
+    if (std::string(m) == "harmodt-f") {
+      EXPECT_TRUE(j["voted_density"].is_null());  // no voted mask was made
+      EXPECT_GT(MaxActionDiff(voted, r), 1e-4);   // a trained mask acts unlike the voted one
+    }
+    if (std::string(m) == "prompt-dt") EXPECT_EQ(MaxActionDiff(voted, r), 0.0);
+  }
+  EvalOptions bad = Quick(1);
+  bad.unseen_mask = "bogus";
+  EXPECT_THROW(bad.Validate(), core::UsageError);
+}
+
+// An unseen task with the prompt choice acts as the chosen trained task's mask: the stateful
+// policy's mask is that row, the exported file says "prompt-mask" and verifies against the policy.
+TEST(EvalPrompt, PolicyAndExportTakeTheSameChoice) {
+  auto run = CopyRun("harmodt-f");
+  ZeroParam(*run, "prompt_embed_action.weight");
+  run::Snapshot v = run->Snapshot();
+  data::Dataset ds = UnseenData();
+  Imitate(v, ds, "vel-23", 1);
+  Policy p(v, ds, "vel-23", 2, "prompt");
+  EXPECT_EQ(p.conditioning().conditioning, "prompt-mask");
+  EXPECT_EQ(p.conditioning().chosen, 1);
+  const std::vector<uint64_t> mask = TaskMask(v, p.conditioning());
+  EXPECT_TRUE(std::equal(mask.begin(), mask.end(), v.masks->row(1)));
+  EXPECT_EQ(Policy(v, ds, "vel-23", 1).conditioning().conditioning, "voted-mask");
+  EXPECT_THROW(Policy(v, ds, "vel-23", 1, "bogus"), core::UsageError);
+  TaskConditioning c;
+  const infer::PolicyFile file = ExportPolicy(v, ds, "vel-23", "test", "prompt", &c);
+  EXPECT_EQ(file.conditioning, "prompt-mask");
+  EXPECT_EQ(c.chosen, 1);
+  EXPECT_DOUBLE_EQ(file.density, static_cast<double>(masks::CountBits(v.masks->row(1), 0, v.masks->size())) /
+                                     v.masks->size());
+  EXPECT_LT(VerifyExport(v, ds, file, 6), 1e-5);
+  EXPECT_EQ(ExportPolicy(v, ds, "vel-23", "test").conditioning, "voted-mask");
+}
+
+// The command: --unseen-mask prompt writes the choice to eval.json and prints it; a bad value is
+// refused with exit 2 naming the flag (eval and export).
+TEST(EvalPrompt, CommandTakesUnseenMask) {
+  const std::string dir = F().dirs["mtdt"], out = dir + "/eval-prompt.json", prompts = dir + "/unseen.h5";
+  data::WriteHdf5(prompts, UnseenData());
+  auto r =
+      harmodt::testing::RunCli("eval " + dir + " --split test --prompt-data " + prompts +
+                               " --unseen-mask prompt --episodes 1 --max-steps 3 --threads 1 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("prompt-id"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(chosen: vel-"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_EQ(j["unseen_mask"], "prompt");
+  for (const auto& t : j["tasks"]) {
+    EXPECT_EQ(t["conditioning"], "prompt-id");
+    EXPECT_EQ(t["task_id"], t["chosen_index"]);
+  }
+  r = harmodt::testing::RunCli(
+      "eval " + dir + " --split test --prompt-data " + prompts +
+      " --set eval.unseen_mask=prompt --episodes 1 --max-steps 2 --threads 1 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(out))["unseen_mask"], "prompt");
+  r = harmodt::testing::RunCli("eval " + dir + " --unseen-mask bogus");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--unseen-mask"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("'bogus'"), std::string::npos) << r.out;
+  r = harmodt::testing::RunCli("eval " + dir + " --set eval.unseen_mask=bogus");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("eval.unseen_mask"), std::string::npos) << r.out;
+  r = harmodt::testing::RunCli("export " + dir + " --task vel-02 --out " + dir +
+                               "/x.hdtp --unseen-mask bogus");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--unseen-mask 'bogus'"), std::string::npos) << r.out;
+  r = harmodt::testing::RunCli("export " + dir + " --task vel-02 --prompt-data " + prompts + " --out " + dir +
+                               "/x.hdtp --unseen-mask prompt --verify 4");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("prompt-id"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("chosen from the prompt episode: trained task vel-"), std::string::npos) << r.out;
 }
 
 }  // namespace

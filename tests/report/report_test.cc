@@ -549,6 +549,32 @@ TEST(Report, EvalFileReadsTheUnseenTaskEvaluations) {
       << s.comparisons[0];
 }
 
+// MTDT on unseen tasks is named an oracle when it was given the nearest training task by the goal,
+// and not when its id was chosen from the prompt episode (eval.unseen_mask = prompt); a masked run
+// with the prompt choice says so too. The train split and the voted mask add nothing.
+TEST(Report, LabelsSayHowUnseenTasksWereConditioned) {
+  auto run = [](const std::string& method, const std::string& split, const std::string& conditioning) {
+    RunInfo r;
+    r.method = method;
+    r.eval = {{"split", split},
+              {"tasks",
+               nlohmann::json::array({{{"name", "t0"}, {"split", split}, {"conditioning", conditioning}}})}};
+    return r;
+  };
+  EXPECT_EQ(run("mtdt", "test", "dense").Label(), "mtdt [oracle: nearest task by true goal]");
+  EXPECT_TRUE(run("mtdt", "test", "dense").GoalOracle());
+  EXPECT_EQ(run("mtdt", "test", "prompt-id").Label(), "mtdt [prompt-chosen id]");
+  EXPECT_FALSE(run("mtdt", "test", "prompt-id").GoalOracle());
+  EXPECT_EQ(run("mtdt", "train", "dense").Label(), "mtdt");
+  EXPECT_EQ(run("mtbc", "test", "prompt-id").Label(), "mtbc [prompt-chosen id]");
+  EXPECT_EQ(run("harmodt-f", "test", "prompt-mask").Label(), "harmodt-f [prompt-chosen mask]");
+  EXPECT_EQ(run("harmodt-f", "test", "voted-mask").Label(), "harmodt-f");
+  EXPECT_EQ(run("prompt-dt", "test", "dense").Label(), "prompt-dt");
+  RunInfo none;
+  none.method = "mtdt";
+  EXPECT_EQ(none.Label(), "mtdt");
+}
+
 // Evaluation::kLate: per task, the mean of the last 3 periodic evaluations; compared like the others.
 TEST(Report, LastPeriodicEvaluationsAreAveragedPerTask) {
   const std::string base = TmpDir("late");

@@ -7,6 +7,7 @@
 
 #include "harmodt/core/error.h"
 #include "harmodt/data/sampler.h"
+#include "harmodt/eval/prompt_choice.h"
 
 namespace harmodt::eval {
 namespace {
@@ -146,9 +147,11 @@ void PreparePrompts(const run::Snapshot& v, const data::Dataset& ds, std::vector
 }
 
 TaskConditioning ConditionTask(const run::Snapshot& v, const data::Dataset& prompt_data,
-                               const std::string& task) {
+                               const std::string& task, const std::string& unseen_mask) {
+  CheckUnseenMask(unseen_mask);
   std::vector<TaskConditioning> one = {SelectTask(v, FamilyOf(v.family), task)};
   PreparePrompts(v, prompt_data, one);
+  if (unseen_mask == "prompt") ChooseFromPrompts(v, prompt_data, one);
   return one[0];
 }
 

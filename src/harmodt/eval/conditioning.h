@@ -2,9 +2,11 @@
 // policy (policy.h) and the exporter (export.h): which trained task or voted mask it uses, its MTDT
 // task id, its state statistics and its prompt (method-facts "Evaluation protocol").
 //   - A trained task uses its own mask M_i (masked methods), its id and its training statistics.
-//   - An unseen task (a test task not trained on) uses the voted mask of eq. 14, the id of the
-//     nearest trained task (by the family's goal distance), and statistics from the prompt data
-//     (per_task).
+//   - An unseen task (a test task not trained on) uses, with unseen_mask "voted" (the default), the
+//     voted mask of eq. 14 and the id of the nearest trained task (by the family's goal distance);
+//     with "prompt", the mask and id of the trained task whose policy best predicts the task's prompt
+//     episode (prompt_choice.h: task-id free, the goal is never read). Its statistics come from the
+//     prompt data (per_task).
 //   - The prompt is the task's held-out best-return episode of the prompt data, normalised with
 //     the task's statistics exactly as in training.
 #pragma once
@@ -24,12 +26,16 @@ namespace harmodt::eval {
 int NearestTrained(const envs::Family& f, const std::vector<int>& trained_fi, int fi);
 
 struct TaskConditioning {
-  std::string name, split, conditioning;  // split "train" or "test"; "own-mask", "voted-mask" or "dense"
+  // split "train" or "test"; conditioning "own-mask", "voted-mask", "prompt-mask", "prompt-id" or "dense"
+  std::string name, split, conditioning;
   int family_index = 0;
-  int trained = -1;        // index into Snapshot::task_names, -1 for unseen tasks
-  int task_id = 0;         // MTDT task id (nearest trained task for unseen tasks)
-  int group = 0;           // mask group: trained index (masked methods), -1 voted mask, 0 unmasked
-  data::StateStats stats;  // empty = no normalisation
+  int trained = -1;  // index into Snapshot::task_names, -1 for unseen tasks
+  int task_id = 0;   // MTDT task id (unseen tasks: the nearest trained task, or the prompt-chosen one)
+  int group =
+      0;  // mask group: trained index (masked methods; the prompt-chosen one), -1 voted mask, 0 unmasked
+  int chosen = -1;                    // prompt-chosen trained task (index into Snapshot::task_names), else -1
+  std::vector<double> prompt_losses;  // with `chosen`: each trained task's action loss on the prompt episode
+  data::StateStats stats;             // empty = no normalisation
   std::vector<float> p_states, p_actions, p_rtg, p_mask;  // [P, S] [P, A] [P] [P]
   std::vector<int64_t> p_time;                            // [P]
 };
@@ -50,12 +56,13 @@ TaskConditioning SelectTask(const run::Snapshot& v, const envs::Family& f, const
 void PreparePrompts(const run::Snapshot& v, const data::Dataset& prompt_data,
                     std::vector<TaskConditioning>& tasks);
 
-// FamilyOf, SelectTask and PreparePrompts for one task: what a single-task policy starts from.
+// FamilyOf, SelectTask and PreparePrompts for one task, and with unseen_mask "prompt" the prompt
+// choice (ChooseFromPrompts) for an unseen one: what a single-task policy starts from.
 TaskConditioning ConditionTask(const run::Snapshot& v, const data::Dataset& prompt_data,
-                               const std::string& task);
+                               const std::string& task, const std::string& unseen_mask = "voted");
 
-// The packed mask a task acts with: its own row M_i, or the voted mask for an unseen task (empty
-// for unmasked methods).
+// The packed mask a task acts with: the row M_g of its group (its own, or the prompt-chosen task's),
+// or the voted mask for an unseen task (empty for unmasked methods).
 std::vector<uint64_t> TaskMask(const run::Snapshot& v, const TaskConditioning& c);
 
 // The eq. 14 voted mask of a masked run at v.cfg.masks.unseen_threshold, and its density;

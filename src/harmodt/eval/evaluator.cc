@@ -24,6 +24,7 @@
 #include "harmodt/envs/vector_env.h"
 #include "harmodt/eval/conditioning.h"
 #include "harmodt/eval/export.h"
+#include "harmodt/eval/prompt_choice.h"
 #include "harmodt/infer/policy.h"
 
 namespace harmodt::eval {
@@ -362,6 +363,7 @@ void EvalOptions::Validate() const {
   HARMODT_REQUIRE(engine != "packed" || (prompt_cache && !pad_context),
                   "--engine (eval.engine) packed caches the prompt: it needs eval.prompt_cache=true "
                   "and eval.pad_context=false (or the libtorch engine)");
+  CheckUnseenMask(unseen_mask);
 }
 
 std::string EvalOptions::ResolvedEngine() const {
@@ -436,6 +438,7 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   const envs::Family& f = FamilyOf(v.family);
   std::vector<Job> jobs = SelectTasks(v, f, opt.split);
   PreparePrompts(v, prompt_data, jobs);
+  if (opt.unseen_mask == "prompt") ChooseFromPrompts(v, prompt_data, jobs);
   EvalResult r;
   r.family = v.family, r.method = v.method.name, r.split = opt.split, r.step = v.step;
   r.quality = prompt_data.quality;
@@ -447,6 +450,8 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
     TaskResult t;
     t.name = j.name, t.family_index = j.family_index, t.split = j.split, t.conditioning = j.conditioning;
     t.task_id = v.method.task_id ? j.task_id : -1;
+    t.chosen = j.chosen, t.prompt_losses = j.prompt_losses;
+    if (j.chosen >= 0) t.chosen_name = v.task_names[j.chosen];
     r.tasks.push_back(t);
   }
 

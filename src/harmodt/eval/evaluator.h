@@ -1,7 +1,9 @@
 // Online evaluation of a trained run (method-facts "Evaluation protocol"): per task, episodes from
 // seeded goals, RTG starting at target/scale and decreasing by r/scale, the last K steps as
 // context, the task's held-out best-return prompt episode, success at any step (manipulation) or
-// the episode return (locomotion). Unseen tasks use the voted mask (paper eq. 14).
+// the episode return (locomotion). Unseen tasks use the voted mask (paper eq. 14), or with
+// eval.unseen_mask = prompt the trained task's mask (or MTDT id) chosen from their prompt episode
+// (prompt_choice.h).
 //
 // Batched: the episodes of several tasks step together through one envs::VectorEnv; per step there
 // is one batched forward per mask group (one group per task for masked methods, one shared group
@@ -36,6 +38,7 @@ struct EvalOptions {
   bool batched = true;
   bool pad_context = false;
   std::string engine = "auto";
+  std::string unseen_mask = "voted";
   // The `eval` config group (--config FILE, --set eval.KEY=VALUE); the fields below are not in it.
   template <class V>
   void Visit(V& v) {
@@ -49,6 +52,9 @@ struct EvalOptions {
     v("engine", engine,
       "the forward: packed (harmodt_infer's kernels), libtorch (the reference) or auto (packed where the "
       "CPU has AVX-512)");
+    v("unseen_mask", unseen_mask,
+      "unseen tasks: voted (eq. 14's voted mask; MTDT/MTBC: the nearest trained task by the goal) or prompt "
+      "(the trained task whose mask or id best predicts the task's prompt episode)");
   }
 
   std::vector<uint64_t> seeds = {0};  // evaluation seeds (goals and initial states derive from them)
@@ -88,9 +94,12 @@ struct TaskResult {
   std::string name;
   int family_index = 0;
   std::string split;         // "train" (a trained task) or "test" (unseen)
-  std::string conditioning;  // "own-mask", "voted-mask" or "dense"
-  int task_id = -1;          // MTDT id used (nearest trained task for unseen tasks), else -1
-  double metric = 0;         // success rate or mean return, over all episodes
+  std::string conditioning;  // "own-mask", "voted-mask", "prompt-mask", "prompt-id" or "dense"
+  int task_id = -1;          // MTDT id used (unseen tasks: nearest or prompt-chosen trained task), else -1
+  int chosen = -1;           // prompt-chosen trained task (index into the run's tasks), else -1
+  std::string chosen_name;   // its name
+  std::vector<double> prompt_losses;  // each trained task's action loss on the prompt episode
+  double metric = 0;                  // success rate or mean return, over all episodes
   double success_rate = 0, return_mean = 0, return_std = 0;
   std::vector<double> per_seed;  // metric per evaluation seed
   int episodes = 0;

@@ -86,8 +86,10 @@ void ExportTask(const run::Snapshot& v, TaskConditioning& c, const std::vector<t
 }
 
 infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prompt_data,
-                               const std::string& task, const std::string& source) {
-  TaskConditioning c = ConditionTask(v, prompt_data, task);  // not const: the prompt is wrapped
+                               const std::string& task, const std::string& source,
+                               const std::string& unseen_mask, TaskConditioning* chosen) {
+  TaskConditioning c = ConditionTask(v, prompt_data, task, unseen_mask);  // not const: the prompt is wrapped
+  if (chosen) *chosen = c;
   // The body: theta * M (own or voted mask), or theta for unmasked methods.
   const std::vector<uint64_t> mask = TaskMask(v, c);
   const std::vector<torch::Tensor> body =
@@ -104,7 +106,7 @@ double VerifyExport(const run::Snapshot& v, const data::Dataset& prompt_data, co
                     int steps, int batch) {
   const envs::Family& f = FamilyOf(v.family);
   const int fi = f.TaskIndex(file.task), S = f.obs_dim, A = f.act_dim;
-  Policy p(v, prompt_data, file.task, batch);
+  Policy p(v, prompt_data, file.task, batch, file.conditioning.rfind("prompt-", 0) == 0 ? "prompt" : "voted");
   infer::Policy q(file, batch);
   std::vector<std::unique_ptr<envs::Env>> env;
   std::vector<float> obs(size_t(batch) * S), a(size_t(batch) * A), b(size_t(batch) * A);

@@ -12,10 +12,13 @@
 
 namespace harmodt::eval {
 
-// The policy of `task` (trained: its own mask; unseen test task: the voted mask of eq. 14) with its
-// prompt from `prompt_data`. `source` names the checkpoint in the file. UsageError for an unknown task.
+// The policy of `task` (trained: its own mask; unseen test task: the voted mask of eq. 14, or with
+// unseen_mask "prompt" the prompt-chosen trained task's mask or id, prompt_choice.h) with its prompt
+// from `prompt_data`. `source` names the checkpoint in the file. UsageError for an unknown task.
+// `chosen`, when given, receives the task's conditioning (the prompt choice and its losses).
 infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prompt_data,
-                               const std::string& task, const std::string& source);
+                               const std::string& task, const std::string& source,
+                               const std::string& unseen_mask = "voted", TaskConditioning* chosen = nullptr);
 
 // The two halves of ExportPolicy, which the evaluator's packed engine (evaluator.h) also builds
 // its infer::Model and infer::Conditioning from:
@@ -31,7 +34,8 @@ void ExportTask(const run::Snapshot& v, TaskConditioning& c, const std::vector<t
 // The largest |a_infer - a_torch| over `steps` steps of `batch` episodes of `file`'s task: the run's
 // LibTorch policy (eval::Policy) acts in the environment from the evaluator's episode seeds, and
 // harmodt_infer acts on the same observations and rewards (an episode that ends restarts; both
-// policies keep their window). What `harmodt export --verify` reports.
+// policies keep their window). The LibTorch policy conditions an unseen task as the file says (a
+// "prompt-" conditioning: the prompt choice). What `harmodt export --verify` reports.
 double VerifyExport(const run::Snapshot& v, const data::Dataset& prompt_data, const infer::PolicyFile& file,
                     int steps, int batch = 1);
 

@@ -9,14 +9,15 @@
 
 namespace harmodt::eval {
 
-Policy::Policy(const run::Snapshot& v, const data::Dataset& prompt_data, const std::string& task, int batch)
+Policy::Policy(const run::Snapshot& v, const data::Dataset& prompt_data, const std::string& task, int batch,
+               const std::string& unseen_mask)
     : v_(v),
       S_(v.model->obs_dim()),
       A_(v.model->act_dim()),
       K_(v.cfg.model.context),
       P_(v.cfg.model.prompt_length),
       target_(v.target_return) {
-  c_ = ConditionTask(v, prompt_data, task);
+  c_ = ConditionTask(v, prompt_data, task, unseen_mask);
   if (v.method.masked) body_ = v.set->Masked(TaskMask(v, c_).data());
   Reset(batch);
 }

@@ -1,8 +1,9 @@
 // A stateful policy on the LibTorch model: one task of a run (trained, or unseen with the voted
-// mask), `batch` episodes stepping together, acting exactly as the evaluator does (evaluator.h:
-// the prompt K/V once per episode batch, the last K steps as context, the RTG starting at target /
-// scale and falling by reward / scale). What the Python `harmodt.Policy` and the export's agreement
-// check and benchmark use; infer::Policy (infer/policy.h) is its LibTorch-free counterpart.
+// mask or, with unseen_mask "prompt", the prompt-chosen trained task's mask or id: prompt_choice.h), `batch`
+// episodes stepping together, acting exactly as the evaluator does (evaluator.h: the prompt K/V once per
+// episode batch, the last K steps as context, the RTG starting at target / scale and falling by reward /
+// scale). What the Python `harmodt.Policy` and the export's agreement check and benchmark use; infer::Policy
+// (infer/policy.h) is its LibTorch-free counterpart.
 #pragma once
 #include <string>
 #include <vector>
@@ -17,8 +18,10 @@ namespace harmodt::eval {
 class Policy {
  public:
   // `v` (and what it points at) must outlive the policy. Prompts and unseen tasks' statistics come
-  // from `prompt_data`. UsageError for a task the run neither trained nor has as a test task.
-  Policy(const run::Snapshot& v, const data::Dataset& prompt_data, const std::string& task, int batch = 1);
+  // from `prompt_data`. UsageError for a task the run neither trained nor has as a test task, and for
+  // an unseen_mask other than voted or prompt.
+  Policy(const run::Snapshot& v, const data::Dataset& prompt_data, const std::string& task, int batch = 1,
+         const std::string& unseen_mask = "voted");
 
   // Starts new episodes for `batch` rows (0 keeps the current count).
   void Reset(int batch = 0);

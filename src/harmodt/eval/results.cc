@@ -24,6 +24,14 @@ nlohmann::json TaskJson(const TaskResult& t) {
                       {"per_seed", per_seed},
                       {"episodes", t.episodes}};
   if (t.task_id >= 0) j["task_id"] = t.task_id;
+  if (t.chosen >= 0) {  // eval.unseen_mask = prompt: the trained task chosen from the prompt episode
+    j["chosen_task"] = t.chosen_name;
+    j["chosen_index"] = t.chosen;
+    j["prompt_loss"] = Num(t.prompt_losses.at(t.chosen));
+    nlohmann::json losses = nlohmann::json::array();
+    for (double x : t.prompt_losses) losses.push_back(Num(x));
+    j["prompt_losses"] = losses;
+  }
   return j;
 }
 
@@ -69,6 +77,7 @@ nlohmann::json EvalJson(const EvalResult& r, const EvalOptions& opt, const std::
   }
   j["suite"] = suite;
   j["episodes"] = EpisodesJson(r);
+  if (opt.unseen_mask != "voted") j["unseen_mask"] = opt.unseen_mask;  // absent: voted (the default)
   j["voted_density"] = r.voted_density >= 0 ? nlohmann::json(r.voted_density) : nlohmann::json(nullptr);
   j["best_over_training"] = BestOverTraining(run_dir, r.split == "test" ? "test" : "train");
   j["timing"] = {{"wall_s", r.wall_s},

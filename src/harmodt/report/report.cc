@@ -592,9 +592,11 @@ class Writer {
     std::map<std::string, std::map<int, std::vector<const RunInfo*>>> runs_at;  // label -> value rank -> runs
     std::map<std::string, int> rank;                                            // label -> method rank
     std::map<std::string, int> joined;  // label -> value rank of the runs outside the sweep
+    std::set<std::string> oracle;       // labels of MTDT runs given the nearest task by the true goal
     for (const AblationMember* m : rs) {
       const int v = axis.Rank(m->point.at(key));
       runs_at[label(*m)][v].push_back(m->run);
+      if (m->run->GoalOracle()) oracle.insert(label(*m));
       rank[label(*m)] = MethodRank(m->run->method);
       if (m->run->sweep_point.empty()) joined.emplace(label(*m), v);
     }
@@ -616,8 +618,11 @@ class Writer {
     std::vector<std::vector<std::string>> table = {{"line"}};
     for (const auto& v : axis.values) table[0].push_back(key + "=" + v);
     for (const auto& l : order) {
-      // On unseen tasks MTDT is given the nearest training task by the true goal: an oracle.
-      Series se{test && l.rfind("mtdt", 0) == 0 ? l + " (oracle: nearest training task)" : l};
+      // On unseen tasks MTDT is given the nearest training task by the true goal: an oracle (not
+      // when its id was chosen from the prompt episode, eval.unseen_mask = prompt).
+      Series se{test && oracle.count(l)           ? l + " (oracle: nearest training task)"
+                : test && l.rfind("mtdt", 0) == 0 ? l + " (prompt-chosen id)"
+                                                  : l};
       std::vector<std::string> row = {l};
       for (size_t i = 0; i < axis.values.size(); ++i) {
         auto it = runs_at.at(l).find(static_cast<int>(i));

@@ -110,12 +110,30 @@ double RunInfo::Mean(Evaluation e, const std::string& split) const {
   return sum / v.size();
 }
 
+std::string RunInfo::PromptChoice() const {
+  if (!has_eval() || !eval.contains("tasks") || !eval["tasks"].is_array()) return "";
+  for (const auto& t : eval["tasks"]) {
+    const std::string c = t.is_object() ? t.value("conditioning", "") : "";
+    if (c == "prompt-mask" || c == "prompt-id") return c;
+  }
+  return "";
+}
+
+bool RunInfo::GoalOracle() const {
+  return method == "mtdt" && has_eval() && eval.value("split", "train") != "train" && PromptChoice().empty();
+}
+
 std::string RunInfo::Label() const {
   std::string extra = variant;
   // On unseen tasks MTDT is given the id of the training task nearest by the true goal, which no
-  // other method is told: an oracle, and named so in every table and figure.
-  if (method == "mtdt" && has_eval() && eval.value("split", "train") != "train")
+  // other method is told: an oracle, and named so in every table and figure. An id or mask chosen
+  // from the unseen task's prompt episode (eval.unseen_mask = prompt) reads no goal: named as such.
+  const std::string chosen = PromptChoice();
+  if (GoalOracle())
     extra += (extra.empty() ? "" : ", ") + std::string("oracle: nearest task by true goal");
+  else if (!chosen.empty())
+    extra += (extra.empty() ? "" : ", ") +
+             std::string(chosen == "prompt-id" ? "prompt-chosen id" : "prompt-chosen mask");
   if (!sweep_point.empty()) extra += (extra.empty() ? "" : ", ") + PointLabel();
   return extra.empty() ? method : method + " [" + extra + "]";
 }

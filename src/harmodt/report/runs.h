@@ -79,7 +79,16 @@ struct RunInfo {
   // The suite mean of evaluation `e`: SuiteMean, BestMean, or the mean of kLate's task values; NaN
   // when absent.
   double Mean(Evaluation e, const std::string& split) const;
-  // "method" or "method [score=...]" (and the sweep point): the row of this run in the tables.
+  // How the evaluation conditioned unseen tasks when a trained task was chosen from their prompt
+  // episode (eval.unseen_mask = prompt): "prompt-mask" or "prompt-id"; "" otherwise (the voted mask,
+  // MTDT's nearest task by the goal, or no unseen task).
+  std::string PromptChoice() const;
+  // Whether the evaluation gave MTDT the nearest training task by the true goal on unseen tasks (an
+  // oracle): an MTDT evaluation beyond the train split without a prompt choice.
+  bool GoalOracle() const;
+  // "method" or "method [score=...]" (and the sweep point): the row of this run in the tables; an
+  // evaluation of unseen tasks adds how their task was chosen when it was not the voted mask
+  // ("oracle: nearest task by true goal", "prompt-chosen id", "prompt-chosen mask").
   std::string Label() const;
 };
 
