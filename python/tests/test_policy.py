@@ -39,7 +39,7 @@ def random_dataset(path, tasks, episodes=3, T=30):
 def run(tmp_path_factory):
     d = tmp_path_factory.mktemp("policy")
     data = random_dataset(str(d / "cv.h5"), TRAIN)
-    prompts = random_dataset(str(d / "prompts.h5"), TRAIN + ["vel-02"])
+    prompts = random_dataset(str(d / "prompts.h5"), TRAIN + ["vel-02", "vel-07", "vel-15", "vel-23", "vel-26"])
     cfg = {"method": "harmodt-f",
            "model": {"preset": "tiny", "context": 5, "prompt_length": 2, "max_ep_len": 64},
            "train": {"batch_size": 4, "warmup": 5, "lr": 3e-3, "log_every": 5},
@@ -101,6 +101,31 @@ def test_exported_policy_acts_like_the_run(run):
         _, a_exported = rollout(exported, task, 2, 40)
         assert a_exported.dtype == np.float32 and a_exported.shape == (40, 2, 6)
         assert np.abs(a_exported - a_torch).max() <= 1e-5
+
+
+def test_unseen_mask_prompt_chooses_a_trained_mask(run):
+    """unseen_mask="prompt": the unseen task acts with a trained task's mask chosen from its prompt
+    episode, the same in the policy, the export and the evaluation; a bad value names the argument."""
+    p = harmodt.Policy.load(run["dir"], task="vel-02", prompt_data=run["prompts"], unseen_mask="prompt")
+    assert p.conditioning == "prompt-mask" and p.chosen_task in TRAIN
+    assert harmodt.Policy.load(run["dir"], task="vel-02", prompt_data=run["prompts"]).chosen_task is None
+    path = str(run["tmp"] / "vel-02-prompt.hdtp")
+    harmodt.export(run["dir"], "vel-02", path, prompt_data=run["prompts"], unseen_mask="prompt")
+    exported = harmodt.Policy.load(path)
+    assert exported.conditioning == "prompt-mask" and exported.chosen_task is None
+    _, a_torch = rollout(p, "vel-02", 1, 10)
+    _, a_exported = rollout(exported, "vel-02", 1, 10)
+    assert np.abs(a_exported - a_torch).max() <= 1e-5
+    result = harmodt.evaluate(run["dir"], episodes=1, split="test", max_steps=3, prompt_data=run["prompts"],
+                              unseen_mask="prompt")
+    assert result["unseen_mask"] == "prompt"
+    task = result["tasks"][0]
+    assert task["conditioning"] == "prompt-mask" and task["chosen_task"] == p.chosen_task
+    assert len(task["prompt_losses"]) == 3 and task["prompt_loss"] == min(task["prompt_losses"])
+    with pytest.raises(ValueError, match="unseen_mask='bogus'"):
+        harmodt.Policy.load(run["dir"], task="vel-02", prompt_data=run["prompts"], unseen_mask="bogus")
+    with pytest.raises(ValueError, match="unseen_mask='bogus'"):
+        harmodt.evaluate(run["dir"], unseen_mask="bogus")
 
 
 def test_single_episode_and_bad_calls(run):

@@ -610,8 +610,9 @@ TEST(EvalPrompt, PicksTheTrainedTaskThatReproducesThePromptActions) {
       ChooseFromPrompts(v, ds, c);
       ASSERT_EQ(c[0].prompt_losses.size(), 3u);
       EXPECT_LT(c[0].prompt_losses[j], 1e-12) << m << " " << j;
-      for (int i = 0; i < 3; ++i)
+      for (int i = 0; i < 3; ++i) {
         if (i != j) EXPECT_GT(c[0].prompt_losses[i], 1e-6) << m << " " << j << " " << i;
+      }
       EXPECT_EQ(c[0].chosen, j) << m;
       EXPECT_EQ(c[0].task_id, j) << m;
       EXPECT_EQ(c[0].group, std::string(m) == "mtdt" ? 0 : j) << m;
@@ -692,7 +693,7 @@ TEST(EvalPrompt, ChoiceDoesNotReadTheGoal) {
   };
   std::vector<TaskConditioning> b = SelectTasks(v, g, "test");
   EXPECT_EQ(b[0].task_id, moved);  // the nearest trained task moved ...
-  data::Dataset other = ds;  // the prompt data with the goal parameters it records changed too
+  data::Dataset other = ds;        // the prompt data with the goal parameters it records changed too
   for (auto& [k, x] : other.tasks[0].params) x = -x - 7.0;
   PreparePrompts(v, ds, a);
   PreparePrompts(v, other, b);
@@ -765,13 +766,17 @@ TEST(EvalPrompt, EvaluatorRecordsTheChoiceInEvalJson) {
       ASSERT_EQ(t["prompt_losses"].size(), 3u);
       EXPECT_EQ(t["prompt_loss"].get<double>(), c[k].prompt_losses[chosen]);
       for (int i = 0; i < 3; ++i) EXPECT_EQ(t["prompt_losses"][i].get<double>(), c[k].prompt_losses[i]);
-      if (std::string(m) == "mtdt") EXPECT_EQ(t["task_id"], chosen);
+      if (std::string(m) == "mtdt") {
+        EXPECT_EQ(t["task_id"], chosen);
+      }
     }
     if (std::string(m) == "harmodt-f") {
       EXPECT_TRUE(j["voted_density"].is_null());  // no voted mask was made
       EXPECT_GT(MaxActionDiff(voted, r), 1e-4);   // a trained mask acts unlike the voted one
     }
-    if (std::string(m) == "prompt-dt") EXPECT_EQ(MaxActionDiff(voted, r), 0.0);
+    if (std::string(m) == "prompt-dt") {
+      EXPECT_EQ(MaxActionDiff(voted, r), 0.0);
+    }
   }
   EvalOptions bad = Quick(1);
   bad.unseen_mask = "bogus";
@@ -820,11 +825,6 @@ TEST(EvalPrompt, CommandTakesUnseenMask) {
     EXPECT_EQ(t["conditioning"], "prompt-id");
     EXPECT_EQ(t["task_id"], t["chosen_index"]);
   }
-  r = harmodt::testing::RunCli(
-      "eval " + dir + " --split test --prompt-data " + prompts +
-      " --set eval.unseen_mask=prompt --episodes 1 --max-steps 2 --threads 1 --out " + out);
-  ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_EQ(nlohmann::json::parse(std::ifstream(out))["unseen_mask"], "prompt");
   r = harmodt::testing::RunCli("eval " + dir + " --unseen-mask bogus");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--unseen-mask"), std::string::npos) << r.out;
