@@ -567,6 +567,12 @@ TEST(Report, LabelsSayHowUnseenTasksWereConditioned) {
   EXPECT_FALSE(run("mtdt", "test", "prompt-id").GoalOracle());
   EXPECT_EQ(run("mtdt", "train", "dense").Label(), "mtdt");
   EXPECT_EQ(run("mtbc", "test", "prompt-id").Label(), "mtbc [prompt-chosen id]");
+  EXPECT_EQ(run("mtbc", "test", "dense").Label(), "mtbc [oracle: nearest task by true goal]");
+  // cheetah-dir: the test split is the training tasks, each with its own id (task split "train").
+  RunInfo own = run("mtdt", "test", "dense");
+  own.eval["tasks"][0]["split"] = "train";
+  EXPECT_FALSE(own.GoalOracle());
+  EXPECT_EQ(own.Label(), "mtdt");
   EXPECT_EQ(run("harmodt-f", "test", "prompt-mask").Label(), "harmodt-f [prompt-chosen mask]");
   EXPECT_EQ(run("harmodt-f", "test", "voted-mask").Label(), "harmodt-f");
   EXPECT_EQ(run("prompt-dt", "test", "dense").Label(), "prompt-dt");

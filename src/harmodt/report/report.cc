@@ -592,11 +592,13 @@ class Writer {
     std::map<std::string, std::map<int, std::vector<const RunInfo*>>> runs_at;  // label -> value rank -> runs
     std::map<std::string, int> rank;                                            // label -> method rank
     std::map<std::string, int> joined;  // label -> value rank of the runs outside the sweep
-    std::set<std::string> oracle;       // labels of MTDT runs given the nearest task by the true goal
+    std::set<std::string> oracle;       // labels of MTDT/MTBC runs given the nearest task by the true goal
+    std::set<std::string> chosen_id;  // labels of MTDT/MTBC runs whose unseen tasks' id came from the prompt
     for (const AblationMember* m : rs) {
       const int v = axis.Rank(m->point.at(key));
       runs_at[label(*m)][v].push_back(m->run);
       if (m->run->GoalOracle()) oracle.insert(label(*m));
+      if (m->run->PromptChoice() == "prompt-id") chosen_id.insert(label(*m));
       rank[label(*m)] = MethodRank(m->run->method);
       if (m->run->sweep_point.empty()) joined.emplace(label(*m), v);
     }
@@ -620,9 +622,9 @@ class Writer {
     for (const auto& l : order) {
       // On unseen tasks MTDT is given the nearest training task by the true goal: an oracle (not
       // when its id was chosen from the prompt episode, eval.unseen_mask = prompt).
-      Series se{test && oracle.count(l)           ? l + " (oracle: nearest training task)"
-                : test && l.rfind("mtdt", 0) == 0 ? l + " (prompt-chosen id)"
-                                                  : l};
+      Series se{test && oracle.count(l)      ? l + " (oracle: nearest training task)"
+                : test && chosen_id.count(l) ? l + " (prompt-chosen id)"
+                                             : l};
       std::vector<std::string> row = {l};
       for (size_t i = 0; i < axis.values.size(); ++i) {
         auto it = runs_at.at(l).find(static_cast<int>(i));

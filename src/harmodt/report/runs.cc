@@ -120,7 +120,11 @@ std::string RunInfo::PromptChoice() const {
 }
 
 bool RunInfo::GoalOracle() const {
-  return method == "mtdt" && has_eval() && eval.value("split", "train") != "train" && PromptChoice().empty();
+  if ((method != "mtdt" && method != "mtbc") || !has_eval() || !PromptChoice().empty()) return false;
+  // A test task that was also trained on (cheetah-dir's two directions) uses its own id: split "train".
+  for (const auto& t : eval.value("tasks", nlohmann::json::array()))
+    if (t.is_object() && t.value("split", "train") == "test") return true;
+  return false;
 }
 
 std::string RunInfo::Label() const {

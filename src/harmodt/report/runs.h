@@ -83,8 +83,9 @@ struct RunInfo {
   // episode (eval.unseen_mask = prompt): "prompt-mask" or "prompt-id"; "" otherwise (the voted mask,
   // MTDT's nearest task by the goal, or no unseen task).
   std::string PromptChoice() const;
-  // Whether the evaluation gave MTDT the nearest training task by the true goal on unseen tasks (an
-  // oracle): an MTDT evaluation beyond the train split without a prompt choice.
+  // Whether the evaluation gave a task-id method (MTDT, MTBC) the nearest training task by the true
+  // goal (an oracle): an evaluation with an unseen task (a task of split "test") and no prompt choice.
+  // A test task that was trained on (cheetah-dir) keeps its own id and is no oracle.
   bool GoalOracle() const;
   // "method" or "method [score=...]" (and the sweep point): the row of this run in the tables; an
   // evaluation of unseen tasks adds how their task was chosen when it was not the voted mask
