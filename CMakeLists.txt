@@ -33,10 +33,10 @@ find_library(OPENGL_LIBRARY OpenGL REQUIRED)
 set(HARMODT_WARNINGS -Wall -Wextra -Wno-unused-parameter)
 
 # Two libraries: harmodt_base (no LibTorch: core, envs, data, report) and harmodt_nn (LibTorch:
-# model, masks, run, train, eval, collect, sweep, and core's torch_*.cc). Keeping torch out of the
+# model, iql, masks, run, train, eval, collect, sweep, and core's torch_*.cc). Keeping torch out of the
 # base library keeps its translation units cheap; harmodt_nn uses a precompiled torch header.
 set(HARMODT_BASE_DIRS core envs data report)
-set(HARMODT_NN_DIRS model masks run dist train eval collect sweep study)
+set(HARMODT_NN_DIRS model iql masks run dist train eval collect sweep study)
 
 set(base_sources "")
 foreach(d ${HARMODT_BASE_DIRS})

@@ -1,5 +1,5 @@
-# HARMODT_CORE_ONLY=ON (included by CMakeLists.txt, which then stops): the model, masks, run, dist
-# and train modules, core and the synthetic data in one static library harmodt_core, and the
+# HARMODT_CORE_ONLY=ON (included by CMakeLists.txt, which then stops): the model, iql, masks, run,
+# dist and train modules, core and the synthetic data in one static library harmodt_core, and the
 # GoogleTest suites of tests/masks, tests/model and tests/train. Only LibTorch is required (README
 # "Building for a GPU machine"): no MuJoCo, HDF5, PNG/EGL/OpenGL, CLI11, pybind11, no CLI, no
 # Python module, no install rules, no benchmarks (they need Google Benchmark).
@@ -91,7 +91,7 @@ file(GLOB core_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/harmodt/core/
 list(REMOVE_ITEM core_sources ${PROJECT_SOURCE_DIR}/src/harmodt/core/assets.cc)
 list(APPEND core_sources ${PROJECT_SOURCE_DIR}/src/harmodt/data/dataset.cc
   ${PROJECT_SOURCE_DIR}/src/harmodt/data/sampler.cc ${PROJECT_SOURCE_DIR}/src/harmodt/data/synthetic.cc)
-foreach(d model masks run dist train)
+foreach(d model iql masks run dist train)
   file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/harmodt/${d}/*.cc)
   list(APPEND core_sources ${s})
 endforeach()

@@ -29,6 +29,7 @@
 #include "harmodt/run/checkpoint.h"
 #include "harmodt/run/dataset_record.h"
 #include "harmodt/run/loader.h"
+#include "harmodt/train/iql_trainer.h"
 #include "harmodt/train/trainer.h"
 
 namespace py = pybind11;
@@ -63,6 +64,7 @@ class TorchPolicy {
       view_.cfg.masks.unseen_threshold = *unseen_fraction * static_cast<double>(run_.task_names().size());
     eval::SelectTask(view_, eval::FamilyOf(view_.family), task);  // a mistyped task before any data error
     ds_ = data::ReadHdf5(run::FindRunDataset(dir, run_.cfg().data, prompt_data.value_or(""), "prompt_data="));
+    run::RequireTransformer(view_, "Policy.load");
     run_.model->eval();
     policy_ = std::make_unique<eval::Policy>(view_, ds_, task, batch);
   }
@@ -107,15 +109,23 @@ std::string Train(const py::dict& config, const std::string& data, const std::st
   cfg.Validate();
   py::gil_scoped_release nogil;
   const data::Dataset ds = data == "synthetic" ? data::MakeSyntheticDataset({}) : data::ReadHdf5(data);
-  train::Trainer trainer(cfg, ds);
-  run::RecordDataset(out, data, false);
-  if (cfg.train.eval_every > 0) {
-    eval::EvalOptions opt;
-    opt.episodes = cfg.train.eval_episodes;
-    opt.threads = std::max(1, threads);
-    trainer.SetEvalHook(eval::PeriodicEval(ds, opt, out));
+  const auto train = [&](auto& trainer) {  // train::Trainer, or train::IqlTrainer for mtiql
+    run::RecordDataset(out, data, false);
+    if (cfg.train.eval_every > 0) {
+      eval::EvalOptions opt;
+      opt.episodes = cfg.train.eval_episodes;
+      opt.threads = std::max(1, threads);
+      trainer.SetEvalHook(eval::PeriodicEval(ds, opt, out));
+    }
+    trainer.Run(out, progress);
+  };
+  if (run::ParseMethod(cfg.method).iql) {
+    train::IqlTrainer trainer(cfg, ds);
+    train(trainer);
+  } else {
+    train::Trainer trainer(cfg, ds);
+    train(trainer);
   }
-  trainer.Run(out, progress);
   return out;
 }
 

@@ -80,6 +80,7 @@ void RunEval(const EvalArgs& a, const CLI::App& c) {
   const bool best = a.checkpoint == "best";
   run::LoadedRun run = run::LoadRun(CheckpointPath(a.dir, a.checkpoint));
   run::Snapshot view = run.Snapshot();
+  if (!a.render_dir.empty()) run::RequireTransformer(view, "--render-dir");
   eval::EvalOptions opt = Settings(a, c, view.cfg.masks);
   opt.seeds = core::ParseSeeds(a.seeds);
   opt.threads = core::ConfigureTorch(dist::ThreadsPerRank(env, a.threads));  // ranks share the cores

@@ -21,6 +21,7 @@
 #include "harmodt/eval/periodic.h"
 #include "harmodt/run/checkpoint.h"
 #include "harmodt/run/dataset_record.h"
+#include "harmodt/train/iql_trainer.h"
 #include "harmodt/train/trainer.h"
 
 namespace harmodt::cli {
@@ -53,7 +54,53 @@ std::unique_ptr<run::RunConfig> ResumedConfig(const std::string& out) {
   return std::make_unique<run::RunConfig>(run::Checkpoint::ReadHeader(ckpt).cfg);
 }
 
+// --method mtiql: the IQL learner (train/iql_trainer.h) on one process, with the same flags and files.
+void RunIqlTrain(TrainArgs& a, const run::RunConfig& cfg, const data::Dataset& ds) {
+  train::IqlTrainer trainer(cfg, ds);
+  std::vector<std::string> allowed = core::SplitList(a.allow_change, "--allow-change");
+  for (const auto& k : allowed) {
+    bool known = k == "method" || k == "dataset";
+    for (const auto& f : run::RunConfig(cfg).List()) known = known || f.key == k;
+    HARMODT_REQUIRE(known, "--allow-change {}: unknown config key (see `harmodt train --help-config`)", k);
+  }
+  const bool dataset_may_change = std::find(allowed.begin(), allowed.end(), "dataset") != allowed.end();
+  trainer.AllowChanges(std::move(allowed));
+  const run::RunConfig& c = trainer.config();
+  const iql::TransitionSampler& tr = trainer.transitions();
+  int64_t transitions = 0;
+  double lo = tr.reward_scale(0), hi = lo;
+  for (int i = 0; i < tr.num_tasks(); ++i) {
+    transitions += tr.transitions(i);
+    lo = std::min(lo, tr.reward_scale(i)), hi = std::max(hi, tr.reward_scale(i));
+  }
+  std::fprintf(
+      stderr,
+      "%s on %s: %s, %lld transitions with a next state; networks %lld parameters (actor, 2 Q, V: %d "
+      "hidden layers of %d; MTBC at these model.* settings: %lld); reward scale %s; %d threads, BLAS "
+      "kernels %s, OpenMP wait %s\n",
+      c.method.c_str(), c.data.c_str(), core::Count(static_cast<int64_t>(ds.tasks.size()), "task").c_str(),
+      static_cast<long long>(transitions), static_cast<long long>(trainer.agent().NumParams()),
+      c.iql.hidden_layers, c.iql.hidden, static_cast<long long>(trainer.mtbc_params()),
+      lo == hi ? fmt::format("{:.4g}", lo).c_str() : fmt::format("{:.4g}-{:.4g} over tasks", lo, hi).c_str(),
+      torch::get_num_threads(), core::BlasCore().c_str(), core::OpenMpWaitPolicy().c_str());
+  if (c.train.eval_every > 0) {
+    HARMODT_REQUIRE(c.data != "synthetic",
+                    "train.eval_every: synthetic data has no environment to evaluate in (set it to 0)");
+    eval::EvalOptions opt;
+    opt.episodes = c.train.eval_episodes;
+    opt.threads = std::max(1, c.train.threads);
+    opt.Validate();
+    trainer.SetEvalHook(eval::PeriodicEval(ds, opt, a.out));
+  }
+  run::RecordDataset(a.out, c.data, dataset_may_change);
+  std::signal(SIGINT, [](int) { train::IqlTrainer::RequestStop(); });
+  trainer.Run(a.out, !a.quiet, a.stop_at);
+  std::signal(SIGINT, SIG_DFL);
+  std::printf("%s\n", a.out.c_str());
+}
+
 void RunTrain(TrainArgs& a) {
+  HARMODT_REQUIRE(!(a.method == "mtiql" && a.nproc > 1), "--nproc {}: mtiql trains on one process", a.nproc);
   const dist::Env env = dist::FromEnvironment();
   if (dist::LaunchIfAsked(a.nproc, env.launched, env.world)) return;  // --nproc N: this was the launcher
   run::RunConfig cfg;
@@ -81,7 +128,9 @@ void RunTrain(TrainArgs& a) {
   if (env.rank == 0)
     for (const auto& w : cfg.Warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
   const std::string long_eps = data::LongEpisodeWarning(cfg.data, ds, cfg.model.max_ep_len);
-  if (!long_eps.empty() && env.rank == 0) std::fprintf(stderr, "warning: %s\n", long_eps.c_str());
+  if (!long_eps.empty() && env.rank == 0 && !run::ParseMethod(cfg.method).iql)  // no timestep table
+    std::fprintf(stderr, "warning: %s\n", long_eps.c_str());
+  if (run::ParseMethod(cfg.method).iql) return RunIqlTrain(a, cfg, ds);
   dist::Group group(env);  // one process, or the job's rendezvous and Gloo group
   train::Trainer trainer(cfg, ds, &group);
   std::vector<std::string> allowed = core::SplitList(a.allow_change, "--allow-change");
@@ -136,8 +185,8 @@ void AddTrainCommand(CLI::App& app) {
                 "dataset .h5 file, or 'synthetic' for built-in synthetic tasks (default: synthetic, or the "
                 "--config file's dataset)");
   c->add_option("--method", a->method,
-                "harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt | mtbc (default: harmodt-f, or the "
-                "--config file's method)");
+                "harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt | mtbc | mtiql (default: harmodt-f, or "
+                "the --config file's method)");
   c->add_option("--out", a->out, "run folder (config.json, metrics.jsonl, checkpoint); required");
   c->add_option("--allow-change", a->allow_change,
                 "resume: config keys that may differ from the checkpoint's, e.g. train.steps,train.lr");

@@ -316,3 +316,44 @@ TEST(StudyCli, ResumesAfterAKillMidRunAndBetweenRunsWithTheSameResult) {
 
 }  // namespace
 }  // namespace harmodt::study
+
+namespace harmodt::study {
+namespace {
+
+// An mtiql method entry runs as any other: --plan shows it todo, partial (a training stopped early,
+// with its step) and done, and its run publishes the usual light files.
+TEST(StudyCli, MtiqlEntryPlansRunsAndShowsItsStates) {
+  const std::string dir = harmodt::testing::FreshTempDir("mtiql", harmodt::testing::Create::kYes);
+  const std::string work = dir + "/work";
+  json j = TinyStudy(work);
+  j["methods"] =
+      json::parse(R"({"mtiql": {"method": "mtiql", "set": ["iql.hidden=8", "iql.batch_size=8"]}})");
+  j["train"]["set"] = {"train.checkpoint_every=2", "train.log_every=2"};
+  j["groups"][0]["methods"] = {"mtiql"};
+  const std::string file = WriteStudy(dir, j);
+  auto r = RunCli("study " + file + " --plan");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("todo     cd/mtiql/s0"), std::string::npos) << r.out;
+  const std::string wrapper = dir + "/stops-early.sh";
+  const char* bin = std::getenv("HARMODT_BIN");
+  ASSERT_NE(bin, nullptr);
+  std::ofstream(wrapper) << "#!/bin/sh\nif [ \"$1\" = train ]; then exec " << fs::absolute(bin).string()
+                         << " \"$@\" --stop-at 2; fi\nexec " << fs::absolute(bin).string() << " \"$@\"\n";
+  fs::permissions(wrapper, fs::perms::owner_all);
+  r = RunCli("study " + file + " --exe " + wrapper);
+  EXPECT_EQ(r.code, 1) << r.out;
+  r = RunCli("study " + file + " --plan");
+  EXPECT_NE(r.out.find("partial  cd/mtiql/s0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("step 2/6"), std::string::npos) << r.out;
+  r = RunCli("study " + file);
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = RunCli("study " + file + " --plan");
+  EXPECT_NE(r.out.find("done     cd/mtiql/s0"), std::string::npos) << r.out;
+  const json e = json::parse(std::ifstream(dir + "/published/runs/cd/mtiql/s0/eval.json"));
+  EXPECT_EQ(e["method"], "mtiql");
+  EXPECT_EQ(e["step"], 6);
+  EXPECT_EQ(json::parse(std::ifstream(work + "/cd/mtiql/s0/config.json"))["iql"]["hidden"], 8);
+}
+
+}  // namespace
+}  // namespace harmodt::study

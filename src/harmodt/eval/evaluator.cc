@@ -25,6 +25,7 @@
 #include "harmodt/eval/conditioning.h"
 #include "harmodt/eval/export.h"
 #include "harmodt/infer/policy.h"
+#include "harmodt/iql/agent.h"
 
 namespace harmodt::eval {
 namespace {
@@ -218,6 +219,7 @@ class Wave {
   // small op across threads (measured in docs/eval.md, "Speed"), and a segment's result does not
   // depend on the thread count. A single segment uses the intra-op threads instead.
   int Decide(int t) {
+    if (v_.iql) return DecideMarkov(t);
     if (segs_.front().packed) return DecidePacked(t);
     const int L = BuildContext(t);
     auto st = FromVec(states_, {R_, L, S_}), ac = FromVec(actions_, {R_, L, A_});
@@ -259,6 +261,25 @@ class Wave {
     for (int i = 0; i < R_; ++i)
       std::copy_n(env_->actions() + size_t(i) * A_, A_, &a_hist_[(size_t(i) * (H_ + 1) + t) * A_]);
     return n;
+  }
+
+  // Decide for a Markovian actor (MTIQL's, v_.iql): each segment's rows act from their current
+  // normalised states and task ids.
+  int DecideMarkov(int t) {
+    states_.resize(size_t(R_) * S_);
+    ids_.resize(R_);
+    for (int i = 0; i < R_; ++i) {
+      std::copy_n(&s_hist_[(size_t(i) * (H_ + 1) + t) * S_], S_, &states_[size_t(i) * S_]);
+      ids_[i] = jobs_[rows_[i].job].task_id;
+    }
+    auto st = FromVec(states_, {R_, S_});
+    auto id = FromVec(ids_, {R_});
+    const auto act = [&](const Segment& s) {
+      torch::Tensor a =
+          v_.iql->Act(st.narrow(0, s.start, s.count), id.narrow(0, s.start, s.count)).contiguous();
+      std::copy_n(a.data_ptr<float>(), size_t(s.count) * A_, env_->actions() + size_t(s.start) * A_);
+    };
+    return ActOnSegments(t, act);
   }
 
   // Decide on the packed engine: each segment's policy keeps its own window of the rows' raw
@@ -431,8 +452,9 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   opt.Validate();
   const auto t0 = std::chrono::steady_clock::now();
   torch::NoGradGuard ng;
-  const bool was_training = v.model->is_training();
-  v.model->eval();
+  HARMODT_REQUIRE(v.model != nullptr || v.iql != nullptr, "evaluation: the run's snapshot holds no policy");
+  const bool was_training = v.model && v.model->is_training();
+  if (v.model) v.model->eval();
   const envs::Family& f = FamilyOf(v.family);
   std::vector<Job> jobs = SelectTasks(v, f, opt.split);
   PreparePrompts(v, prompt_data, jobs);
@@ -442,6 +464,11 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   r.metric = f.eval.has_success ? "success" : "return";
   r.episodes_per_seed = opt.episodes, r.seeds = opt.seeds;
   r.engine = opt.ResolvedEngine();
+  if (v.iql) {  // the MLP actor runs on LibTorch; the packed engine holds the transformer
+    HARMODT_REQUIRE(opt.engine != "packed",
+                    "--engine (eval.engine) packed: an {} run's actor runs on libtorch only", v.method.name);
+    r.engine = "libtorch";
+  }
   const bool packed = r.engine == "packed";
   for (const Job& j : jobs) {
     TaskResult t;
@@ -510,7 +537,7 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   if (bar) bar->Finish();
   if (sharded) GatherEpisodes(*opt.group, all_rows, first, &r);
   Aggregate(jobs, f.eval.has_success, &r);
-  if (was_training) v.model->train();
+  if (was_training) v.model->train();  // only the transformer has a training mode
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

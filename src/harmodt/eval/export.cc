@@ -9,6 +9,7 @@
 #include "harmodt/eval/conditioning.h"
 #include "harmodt/eval/policy.h"
 #include "harmodt/infer/policy.h"
+#include "harmodt/run/loader.h"
 
 namespace harmodt::eval {
 namespace {
@@ -28,6 +29,7 @@ torch::Tensor Blob(std::vector<float>& x, std::vector<int64_t> shape) {
 }  // namespace
 
 infer::PolicyFile ExportHeader(const run::Snapshot& v) {
+  run::RequireTransformer(v, "export (.hdtp)");
   const model::ModelConfig& m = v.cfg.model;
   const model::PromptDTImpl& net = *v.model;
   infer::PolicyFile p;
@@ -42,6 +44,7 @@ infer::PolicyFile ExportHeader(const run::Snapshot& v) {
 }
 
 infer::PolicyFile ExportModel(const run::Snapshot& v, const std::vector<torch::Tensor>& body) {
+  run::RequireTransformer(v, "export (.hdtp)");
   torch::NoGradGuard ng;
   model::PromptDTImpl& net = *v.model;
   infer::PolicyFile p = ExportHeader(v);
@@ -87,6 +90,7 @@ void ExportTask(const run::Snapshot& v, TaskConditioning& c, const std::vector<t
 
 infer::PolicyFile ExportPolicy(const run::Snapshot& v, const data::Dataset& prompt_data,
                                const std::string& task, const std::string& source) {
+  run::RequireTransformer(v, "export (.hdtp)");
   TaskConditioning c = ConditionTask(v, prompt_data, task);  // not const: the prompt is wrapped
   // The body: theta * M (own or voted mask), or theta for unmasked methods.
   const std::vector<uint64_t> mask = TaskMask(v, c);

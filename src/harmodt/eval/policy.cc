@@ -6,16 +6,18 @@
 #include <cstring>
 
 #include "harmodt/core/error.h"
+#include "harmodt/run/loader.h"
 
 namespace harmodt::eval {
 
 Policy::Policy(const run::Snapshot& v, const data::Dataset& prompt_data, const std::string& task, int batch)
     : v_(v),
-      S_(v.model->obs_dim()),
-      A_(v.model->act_dim()),
+      S_(v.model ? v.model->obs_dim() : 0),
+      A_(v.model ? v.model->act_dim() : 0),
       K_(v.cfg.model.context),
       P_(v.cfg.model.prompt_length),
       target_(v.target_return) {
+  run::RequireTransformer(v, "the stateful policy");
   c_ = ConditionTask(v, prompt_data, task);
   if (v.method.masked) body_ = v.set->Masked(TaskMask(v, c_).data());
   Reset(batch);

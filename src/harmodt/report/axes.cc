@@ -85,7 +85,7 @@ bool SameButKey(const RunInfo& plain, const RunInfo& s, const std::string& key) 
 }  // namespace
 
 int MethodRank(const std::string& m) {
-  static const std::vector<std::string> order = {"mtbc",      "mtdt",      "prompt-dt",
+  static const std::vector<std::string> order = {"mtbc",      "mtiql",     "mtdt",     "prompt-dt",
                                                  "harmodt-r", "harmodt-m", "harmodt-f"};
   auto it = std::find(order.begin(), order.end(), m);
   return it == order.end() ? 100 : static_cast<int>(it - order.begin());

@@ -261,6 +261,7 @@ void Checkpoint::Save(const std::string& path, const CheckpointTensors& t) const
     for (size_t k = 0; k < ps.size(); ++k) WriteTensor(o, ps[k].name, ps[k].tensor);
     for (size_t k = 0; k < ps.size(); ++k) WriteTensor(o, "adam.m." + ps[k].name, t.adam_m->at(k));
     for (size_t k = 0; k < ps.size(); ++k) WriteTensor(o, "adam.v." + ps[k].name, t.adam_v->at(k));
+    for (const auto& b : t.buffers) WriteTensor(o, b.name, b.tensor);
     if (masked) WriteWords(o, "masks", *t.masks);
   });
 }
@@ -299,6 +300,10 @@ void Checkpoint::LoadTensors(const std::string& path, const CheckpointTensors& t
     r.Tensor("adam.m." + t.params[k].name, t.adam_m ? &t.adam_m->at(k) : nullptr);
   for (size_t k = 0; k < t.params.size(); ++k)
     r.Tensor("adam.v." + t.params[k].name, t.adam_v ? &t.adam_v->at(k) : nullptr);
+  for (const auto& b : t.buffers) {
+    torch::Tensor dst = b.tensor;
+    r.Tensor(b.name, &dst);
+  }
   if (masked && t.masks) {
     auto words = r.Words("masks");
     HARMODT_REQUIRE(words.size() == t.masks->size(), "checkpoint '{}': masks have {} words, expected {}",

@@ -1,6 +1,7 @@
 // The checkpoint of a run, and the only place that knows its file format:
 //   magic "HARMODT-CKPT", format version (uint32), a JSON header (the fields of Checkpoint below),
-//   then the named float32 tensors theta, adam.m.*, adam.v.* (model AllParams() order) and, for
+//   then the named float32 tensors theta, adam.m.*, adam.v.* (model AllParams() order), the tensors
+//   without optimiser state (MTIQL's target critics, "target.*"; none for the other methods) and, for
 //   masked methods, the packed task masks ("masks").
 // A masks-only file (kMasksFile, what a study publishes for a masked run) has the same layout with
 // the header and the masks but no tensors: ReadMasks reads it, LoadTensors refuses it.
@@ -31,6 +32,8 @@ struct CheckpointTensors {
   std::vector<torch::Tensor>* adam_m = nullptr;  // Adam moments per parameter; on load, null = skip
   std::vector<torch::Tensor>* adam_v = nullptr;
   std::vector<uint64_t>* masks = nullptr;  // packed task masks (masked methods only)
+  // Tensors without optimiser state, after the moments (MTIQL's target critics); on load, empty = skip.
+  std::vector<model::NamedParam> buffers = {};
 };
 
 struct Checkpoint {

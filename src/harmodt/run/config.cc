@@ -3,6 +3,7 @@
 #include "harmodt/run/config.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -21,6 +22,16 @@ std::vector<std::string> RunConfig::Warnings() const {
         train.warmup, train.steps,
         train.lr * static_cast<double>(train.steps) / static_cast<double>(train.warmup)));
   const MethodSpec m = ParseMethod(method);
+  if (m.iql) {  // the transformer's optimiser and the masks are not MTIQL's (docs/mtiql.md)
+    std::vector<std::string> unread;
+    for (const std::string& k : given)
+      if (k.rfind("masks.", 0) == 0 || k == "train.batch_size" || k == "train.lr" ||
+          k == "train.weight_decay" || k == "train.warmup" || k == "train.grad_clip")
+        unread.push_back(k);
+    if (!unread.empty())
+      w.push_back(fmt::format("mtiql does not read {}: its settings are iql.* (docs/mtiql.md)",
+                              fmt::join(unread, ", ")));
+  }
   if (m.update_masks && masks.interval > train.steps)
     w.push_back(
         fmt::format("masks.interval {} is longer than train.steps {}: {} never updates its masks and equals "
@@ -56,6 +67,7 @@ nlohmann::json RunConfig::ToJson() {
   j["masks"] = core::GroupToJson(masks);
   j["train"] = core::GroupToJson(train);
   j["data"] = core::GroupToJson(sampler);
+  if (method == "mtiql") j["iql"] = core::GroupToJson(iql);
   return j;
 }
 
@@ -63,8 +75,8 @@ std::vector<std::string> ChangedKeys(const RunConfig& a, const RunConfig& b) {
   const nlohmann::json ja = RunConfig(a).ToJson(), jb = RunConfig(b).ToJson();
   std::vector<std::string> out;
   for (auto it = ja.begin(); it != ja.end(); ++it) {
-    const nlohmann::json& other = jb.at(it.key());
-    if (!it.value().is_object()) {
+    const nlohmann::json other = jb.contains(it.key()) ? jb.at(it.key()) : nlohmann::json();
+    if (!it.value().is_object() || !other.is_object()) {
       if (it.value() != other)
         out.push_back(it.key() + " (" + it.value().dump() + " -> " + other.dump() + ")");
       continue;
@@ -103,8 +115,11 @@ void RunConfig::ApplyJson(const nlohmann::json& j) {
       core::GroupFromJson("train", it.value(), train);
     else if (k == "data")
       core::GroupFromJson("data", it.value(), sampler);
+    else if (k == "iql")
+      core::GroupFromJson("iql", it.value(), iql);
     else
-      core::FailUsage("unknown config key '{}' (groups: method, data, model, masks, train, data_sampler)", k);
+      core::FailUsage(
+          "unknown config key '{}' (groups: method, data, model, masks, train, data_sampler, iql)", k);
   }
 }
 
@@ -136,6 +151,8 @@ void RunConfig::ApplyOverrides(const std::vector<std::string>& sets) {
       ok = core::GroupSet("train", train, o.name, o.value);
     else if (o.group == "data")
       ok = core::GroupSet("data", sampler, o.name, o.value);
+    else if (o.group == "iql")
+      ok = core::GroupSet("iql", iql, o.name, o.value);
     HARMODT_REQUIRE(ok, "--set {}.{}: unknown config key (see `harmodt train --help-config`)", o.group,
                     o.name);
   }
@@ -148,11 +165,24 @@ void RunConfig::FollowSteps(const RunConfig* resumed) {
 }
 
 void RunConfig::Validate() const {
-  ParseMethod(method);
+  const MethodSpec m = ParseMethod(method);
   model.Validate();
   masks.Validate();
   train.Validate();
   sampler.Validate();
+  iql.Validate();
+  if (!m.iql)
+    for (const std::string& k : given)
+      HARMODT_REQUIRE(k.rfind("iql.", 0) != 0, "{}: the iql.* keys are settings of --method mtiql, not {}", k,
+                      method);
+  if (m.iql) {
+    HARMODT_REQUIRE(
+        train.tasks_per_iter == 1,
+        "train.tasks_per_iter = {}: mtiql trains one task per iteration on one process (set it to 1, "
+        "no --nproc)",
+        train.tasks_per_iter);
+    HARMODT_REQUIRE(train.device == "cpu", "train.device '{}': mtiql trains on the cpu", train.device);
+  }
 }
 
 std::vector<core::FieldInfo> RunConfig::List() {
@@ -161,6 +191,7 @@ std::vector<core::FieldInfo> RunConfig::List() {
   core::GroupList("masks", masks, out);
   core::GroupList("train", train, out);
   core::GroupList("data", sampler, out);
+  core::GroupList("iql", iql, out);
   return out;
 }
 

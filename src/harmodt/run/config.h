@@ -10,6 +10,7 @@
 
 #include "harmodt/core/config.h"
 #include "harmodt/data/sampler.h"
+#include "harmodt/iql/config.h"
 #include "harmodt/masks/config.h"
 #include "harmodt/model/config.h"
 
@@ -57,13 +58,15 @@ struct TrainConfig {
 
 struct RunConfig {
   std::string method =
-      "harmodt-f";  // harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt | mtbc (run/method.h)
+      "harmodt-f";  // harmodt-f | harmodt-m | harmodt-r | prompt-dt | mtdt | mtbc | mtiql (run/method.h)
   std::string data = "synthetic";  // dataset file, or "synthetic"
   model::ModelConfig model;
   masks::MaskConfig masks;
   TrainConfig train;
   data::SamplerConfig sampler;
+  iql::IqlConfig iql;  // --method mtiql only (docs/mtiql.md); other methods refuse iql.* keys
 
+  // The groups as JSON; the iql group only for --method mtiql (the other methods' files stay as they were).
   nlohmann::json ToJson();
   // Applies a config file's JSON (groups model, masks, train, data); UsageError naming bad keys.
   void ApplyJson(const nlohmann::json& j);

@@ -16,6 +16,16 @@ LoadedRun LoadRun(const std::string& path) {
   run.header = Checkpoint::ReadHeader(file);
   run.method = ParseMethod(run.header.cfg.method);
   const int N = static_cast<int>(run.header.task_names.size());
+  if (run.method.iql) {  // the width was resolved when training started (train::IqlTrainer)
+    const iql::IqlConfig& c = run.header.cfg.iql;
+    HARMODT_REQUIRE(c.hidden > 0, "checkpoint '{}': an mtiql run without its resolved iql.hidden", file);
+    run.iql = std::make_unique<iql::Agent>(c, run.header.obs_dim, run.header.act_dim, N, c.hidden);
+    CheckpointTensors t;
+    t.params = run.iql->params();
+    t.buffers = run.iql->targets();
+    run.header.LoadTensors(file, t);
+    return run;
+  }
   run.model = model::PromptDT(run.header.cfg.model, run.header.obs_dim, run.header.act_dim, N);
   CheckpointTensors t;
   t.params = run.model->AllParams();
@@ -30,9 +40,10 @@ LoadedRun LoadRun(const std::string& path) {
 }
 
 Snapshot SnapshotOf(const Checkpoint& h, model::PromptDTImpl* model, const masks::MaskedParamSet* set,
-                    const masks::TaskMasks* masks) {
+                    const masks::TaskMasks* masks, const iql::Agent* agent) {
   Snapshot s;
   s.model = model;
+  s.iql = agent;
   s.set = set;
   s.method = ParseMethod(h.cfg.method);
   s.masks = s.method.masked ? masks : nullptr;
@@ -46,7 +57,16 @@ Snapshot SnapshotOf(const Checkpoint& h, model::PromptDTImpl* model, const masks
   return s;
 }
 
-run::Snapshot LoadedRun::Snapshot() { return SnapshotOf(header, model.get(), set.get(), &masks); }
+run::Snapshot LoadedRun::Snapshot() {
+  return SnapshotOf(header, model.is_empty() ? nullptr : model.get(), set.get(), &masks, iql.get());
+}
+
+void RequireTransformer(const Snapshot& v, const std::string& what) {
+  HARMODT_REQUIRE(v.model != nullptr,
+                  "{}: an {} run acts with an MLP actor, not the transformer this needs; `harmodt eval` "
+                  "evaluates it",
+                  what, v.method.name);
+}
 
 masks::TaskMasks LoadMasks(const std::string& path, Checkpoint* header) {
   std::string file = CheckpointFile(path);

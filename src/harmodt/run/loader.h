@@ -1,6 +1,6 @@
 // Loads a finished (or in-progress) training run from its checkpoint for inference tools: the
-// model weights, the task masks, the config, task names and normalisation statistics. The
-// optimiser state is skipped.
+// model weights (MTIQL: its networks), the task masks, the config, task names and normalisation
+// statistics. The optimiser state is skipped.
 #pragma once
 #include <memory>
 #include <string>
@@ -17,7 +17,8 @@ namespace harmodt::run {
 struct LoadedRun {
   Checkpoint header;  // header.cfg is resolved (method conditioning applied)
   MethodSpec method;
-  model::PromptDT model{nullptr};
+  model::PromptDT model{nullptr};              // null for mtiql
+  std::unique_ptr<iql::Agent> iql;             // mtiql only
   std::unique_ptr<masks::MaskedParamSet> set;  // null for unmasked methods
   masks::TaskMasks masks;                      // empty for unmasked methods
 
@@ -30,10 +31,13 @@ struct LoadedRun {
 // The Snapshot of weights held elsewhere (a LoadedRun, a live trainer) described by header `h`:
 // config, method, task names and statistics, family, return scale, target and step from `h`.
 Snapshot SnapshotOf(const Checkpoint& h, model::PromptDTImpl* model, const masks::MaskedParamSet* set,
-                    const masks::TaskMasks* masks);
+                    const masks::TaskMasks* masks, const iql::Agent* agent = nullptr);
 
 // `path` is a run folder (reads path/checkpoint) or a checkpoint file. UsageError naming the file.
 LoadedRun LoadRun(const std::string& path);
+// For tools that act with the transformer (export, rendering, the stateful policy): UsageError naming
+// `what` for an mtiql run, whose policy is an MLP actor (`harmodt eval` evaluates it).
+void RequireTransformer(const Snapshot& v, const std::string& what);
 
 // The task masks of a masked run and its header, without building the model when the checkpoint
 // records its mask layout (older checkpoints are loaded whole). `path` is as for LoadRun, a masks-only

@@ -24,8 +24,14 @@ MethodSpec ParseMethod(const std::string& name) {
     m.prompt = false;
     m.task_id = true;
     m.returns = false;
+  } else if (name == "mtiql") {
+    m.prompt = false;
+    m.task_id = true;
+    m.returns = false;
+    m.iql = true;
   } else {
-    core::FailUsage("--method '{}': expected harmodt-f, harmodt-m, harmodt-r, prompt-dt, mtdt or mtbc", name);
+    core::FailUsage("--method '{}': expected harmodt-f, harmodt-m, harmodt-r, prompt-dt, mtdt, mtbc or mtiql",
+                    name);
   }
   return m;
 }

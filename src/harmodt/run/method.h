@@ -7,6 +7,8 @@
 //   mtdt:      no masks, no prompt, task-ID embedding concatenated to the state (MTDT)
 //   mtbc:      MTDT without return conditioning: behaviour cloning with a task ID (paper Table 1's
 //              MTBC baseline on the same backbone; the return-to-go input is zero)
+//   mtiql:     IQL with a task ID (paper Table 1's MTIQL): MLP actor and multi-head critics sized to
+//              MTBC's parameter count, trained by train::IqlTrainer (iql/agent.h, docs/mtiql.md)
 #pragma once
 #include <string>
 
@@ -28,11 +30,12 @@ struct MethodSpec {
   bool prompt = true;    // condition on a trajectory prompt
   bool task_id = false;  // condition on a task-ID embedding (MTDT, MTBC)
   bool returns = true;   // condition on the return-to-go (false: MTBC)
+  bool iql = false;      // MTIQL: the IQL learner and its networks instead of the transformer
 
-  // Resolves the method's conditioning in `cfg`: no prompt (prompt_length 0) without a prompt, a
-  // task-ID embedding (kDefaultTaskEmbedDim unless set) with a task ID and none without, the
-  // return-to-go input on or off, and the sampler's timestep clip at the model's table size.
-  // Idempotent: a resolved config (e.g. from a checkpoint) is left as it is.
+  // Resolves the method's conditioning in `cfg` (mtiql: MTBC's, the model its networks match): no prompt
+  // (prompt_length 0) without a prompt, a task-ID embedding (kDefaultTaskEmbedDim unless set) with a task ID
+  // and none without, the return-to-go input on or off, and the sampler's timestep clip at the model's table
+  // size. Idempotent: a resolved config (e.g. from a checkpoint) is left as it is.
   void Apply(RunConfig& cfg) const;
 };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "harmodt/data/dataset.h"
+#include "harmodt/iql/agent.h"
 #include "harmodt/masks/masked_params.h"
 #include "harmodt/masks/task_masks.h"
 #include "harmodt/model/prompt_dt.h"
@@ -17,7 +18,8 @@
 namespace harmodt::run {
 
 struct Snapshot {
-  model::PromptDTImpl* model = nullptr;
+  model::PromptDTImpl* model = nullptr;        // the transformer methods; null for mtiql
+  const iql::Agent* iql = nullptr;             // mtiql: its actor acts (null for the others)
   const masks::MaskedParamSet* set = nullptr;  // null for unmasked methods
   const masks::TaskMasks* masks = nullptr;     // null for unmasked methods
   MethodSpec method;

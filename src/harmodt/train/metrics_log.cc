@@ -88,6 +88,17 @@ void MetricsLog::Train(int64_t t, int task, double lr) {
   loss_sum_ = 0, loss_n_ = 0;
 }
 
+void MetricsLog::Terms(int64_t t, int task, nlohmann::json terms, const std::string& bar_text) {
+  const auto now = std::chrono::steady_clock::now();
+  const double dt = std::chrono::duration<double>(now - last_time_).count();
+  const double ips = dt > 0 ? static_cast<double>(t - last_step_) / dt : 0;
+  last_time_ = now, last_step_ = t;
+  terms["step"] = t, terms["task"] = task, terms["perf/it_per_s"] = ips;
+  Write(terms);
+  out_.flush();
+  if (bar_) bar_->Update(t, bar_text + eval_note_);
+}
+
 void MetricsLog::Finish() {
   out_.flush();
   if (bar_) bar_->Finish();

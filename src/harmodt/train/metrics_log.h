@@ -38,6 +38,9 @@ class MetricsLog {
   // The train record at step t: mean loss since the last one, learning rate and iterations per
   // second; redraws the bar and flushes.
   void Train(int64_t t, int task, double lr);
+  // A train record of other terms than the action loss (MTIQL's losses): `terms` (each a mean since
+  // the last record) with the step, the task and iterations per second; the bar shows `bar_text`.
+  void Terms(int64_t t, int task, nlohmann::json terms, const std::string& bar_text);
   // The bar's count after every iteration, so it moves on time between records.
   void Step(int64_t t) {
     if (bar_) bar_->Update(t);

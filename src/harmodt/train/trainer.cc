@@ -50,6 +50,8 @@ Trainer::Trainer(run::RunConfig cfg, const data::Dataset& ds, dist::Group* group
       group_(group ? group : &single_),
       device_(core::ParseDevice(cfg_.train.device)) {
   cfg_.Validate();
+  HARMODT_REQUIRE(!method_.iql, "--method {}: trained by train::IqlTrainer (train/iql_trainer.h)",
+                  cfg_.method);
   core::ConfigureTorch(cfg_.train.threads);
   method_.Apply(cfg_);
   const int N = static_cast<int>(ds_.tasks.size());
