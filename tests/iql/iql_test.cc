@@ -26,6 +26,7 @@ namespace harmodt::iql {
 namespace {
 
 using harmodt::testing::FreshTempDir;
+using train::IqlTrainer;
 
 TEST(IqlLoss, ExpectileOnHandComputedValues) {
   const torch::Tensor u = torch::tensor({-2.0f, -0.5f, 0.0f, 1.0f, 3.0f});
@@ -243,7 +244,10 @@ TEST(IqlCli, TrainAndEvalWriteTheUsualFiles) {
   EXPECT_EQ(cfg["iql"]["expectile"], 0.7);
   int records = 0, evals = 0;
   core::ForEachJsonLine(run + "/metrics.jsonl", [&](const nlohmann::json& j) {
-    if (j.contains("iql/value_loss")) ++records, EXPECT_TRUE(j["iql/critic_loss"].is_number());
+    if (j.contains("iql/value_loss")) {
+      ++records;
+      EXPECT_TRUE(j["iql/critic_loss"].is_number());
+    }
     if (j.contains("eval/mean")) ++evals;
   });
   EXPECT_EQ(records, 4);
