@@ -143,3 +143,13 @@ def test_a_moved_run_works_from_another_folder(run, monkeypatch):
         harmodt.Policy.load(str(tmp / "alone" / "run"), task="vel-00", prompt_data=str(moved / "cv.h5"))
     finally:
         (tmp / "cv.h5.away").rename(tmp / "cv.h5")
+
+
+def test_mtiql_trains_and_evaluates_and_has_no_stateful_policy(run):
+    out = harmodt.train({"method": "mtiql", "iql": {"hidden": 8, "batch_size": 16}}, str(run["tmp"] / "cv.h5"),
+                        str(run["tmp"] / "iql"), steps=6, seed=0)
+    r = harmodt.evaluate(out, episodes=1, seeds=[0], max_steps=5)
+    assert r["method"] == "mtiql" and r["step"] == 6 and r["timing"]["engine"] == "libtorch"
+    assert len(r["episodes"]) == len(TRAIN) and all(e["length"] == 5 for e in r["episodes"])
+    with pytest.raises(ValueError, match="MLP actor"):
+        harmodt.Policy.load(out, task=TRAIN[0])
