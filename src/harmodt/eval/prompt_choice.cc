@@ -141,6 +141,11 @@ void ChooseFromPrompts(const run::Snapshot& v, const data::Dataset& prompt_data,
   if (!PromptChoiceApplies(v)) return;
   for (TaskConditioning& c : tasks) {
     if (c.trained >= 0) continue;
+    // The losses come from the Decision Transformer's forward; MTIQL's actor has none.
+    HARMODT_REQUIRE(v.model != nullptr,
+                    "--unseen-mask (eval.unseen_mask) prompt: a {} run has no Decision Transformer to score "
+                    "the prompt with; use voted (the nearest task by the true goal, an oracle)",
+                    v.method.name);
     c.prompt_losses = PromptLosses(v, PromptEpisodeWindows(v, prompt_data, c));
     const int best = static_cast<int>(std::min_element(c.prompt_losses.begin(), c.prompt_losses.end()) -
                                       c.prompt_losses.begin());

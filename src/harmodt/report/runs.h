@@ -83,7 +83,7 @@ struct RunInfo {
   // episode (eval.unseen_mask = prompt): "prompt-mask" or "prompt-id"; "" otherwise (the voted mask,
   // MTDT's nearest task by the goal, or no unseen task).
   std::string PromptChoice() const;
-  // Whether the evaluation gave a task-id method (MTDT, MTBC) the nearest training task by the true
+  // Whether the evaluation gave a task-id method (MTDT, MTBC, MTIQL) the nearest training task by the true
   // goal (an oracle): an evaluation with an unseen task (a task of split "test") and no prompt choice.
   // A test task that was trained on (cheetah-dir) keeps its own id and is no oracle.
   bool GoalOracle() const;
