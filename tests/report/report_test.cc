@@ -378,6 +378,54 @@ TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
   EXPECT_TRUE(found) << cmp.dump(2);
 }
 
+// The sparsity figure: one line per configuration of a masked method (runs that agree in all but S and
+// the seed), so HarmoDT-F at lambda 1 and at lambda 10 are two lines told apart by their lambda, a
+// configuration at one S alone draws no line, and Prompt-DT is the S = 0 reference.
+TEST(Report, SparsityFigureKeepsConfigurationsApartWithPromptDtAsReference) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string base = TmpDir("sparsity_axis");
+  auto masks = [](double sparsity, double lambda) {
+    return nlohmann::json{{"sparsity", sparsity}, {"lambda", lambda}, {"score", "paper"}};
+  };
+  std::vector<std::string> dirs;
+  auto run = [&](const std::string& name, const std::string& method, int seed, double sp, double lambda,
+                 double mean) {
+    dirs.push_back(base + "/" + name);
+    ConfigRun(dirs.back(), method, seed, masks(sp, lambda), mean);
+  };
+  run("r-0.2-s0", "harmodt-r", 0, 0.2, 10, 0.5);
+  run("r-0.2-s1", "harmodt-r", 1, 0.2, 10, 0.7);
+  run("r-0.6-s0", "harmodt-r", 0, 0.6, 10, 0.4);
+  run("f10-0.2", "harmodt-f", 0, 0.2, 10, 0.3);
+  run("f10-0.6", "harmodt-f", 0, 0.6, 10, 0.2);
+  run("f1-0.2", "harmodt-f", 0, 0.2, 1, 0.9);
+  run("f1-0.6", "harmodt-f", 0, 0.6, 1, 0.8);
+  run("f100-0.2", "harmodt-f", 0, 0.2, 100, 0.05);  // one level: no line
+  run("p-s0", "prompt-dt", 0, 0.2, 10, 0.1);
+  run("p-s1", "prompt-dt", 1, 0.2, 10, 0.3);
+  std::vector<RunInfo> runs;
+  for (const auto& d : dirs) runs.push_back(LoadRunInfo(d));
+  const std::string out = TmpDir("sparsity_axis_out");
+  ReportOptions o;
+  o.out_dir = out;
+  WriteReport(runs, o);
+  const std::string md = Slurp(out + "/report.md");
+  EXPECT_NE(md.find("| line | S = 0 | S = 0.2 | S = 0.6 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| harmodt-r | - | 0.600 ± 0.100 (2 seeds) | 0.400 (1 seed) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| harmodt-f (masks.lambda=1) | - | 0.900 (1 seed) | 0.800 (1 seed) |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| harmodt-f (masks.lambda=10) | - | 0.300 (1 seed) | 0.200 (1 seed) |"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("masks.lambda=100"), std::string::npos) << md;
+  EXPECT_NE(md.find("| prompt-dt | 0.200 ± 0.100 (2 seeds) | - | - |"), std::string::npos) << md;
+  EXPECT_TRUE(Has(CheckImages(out), "sparsity.png"));
+  // Prompt-DT is drawn as a flat line across the S range, at its mean.
+  const std::string dat = Slurp(out + "/sparsity.dat");
+  EXPECT_NE(dat.find("0.2 0.2 0 0 0\n0.6 0.2 0 0 0\n"), std::string::npos) << dat;
+}
+
 TEST(Report, SweepRunsGetTheirOwnRowsAndAblationFigures) {
   ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
   const std::string base = TmpDir("sweep_runs");

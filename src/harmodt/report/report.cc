@@ -514,26 +514,95 @@ class Writer {
     }
   }
 
-  // Figure 2b: success vs sparsity when masked runs differ in masks.sparsity.
+  // Success against the mask sparsity S (paper Figure 2b and the appendix ablation figure) when masked runs
+  // of one configuration differ in masks.sparsity. One line per configuration: runs that agree in every
+  // setting but masks.sparsity and the seed (so runs with another score form or lambda at one S never
+  // mix), drawn when it has two or more levels, its mean over seeds with a band of ± one std. Each
+  // Prompt-DT configuration (no masks: S = 0) is a grey dashed reference line across the S range.
   void SparsityFigure() {
-    std::map<std::string, std::map<double, std::vector<double>>> pts;
-    std::set<double> levels;
-    for (const auto& r : runs_)
-      if (r.masked && std::isfinite(r.SuiteMean("train"))) {
-        pts[r.method][r.sparsity].push_back(r.SuiteMean("train"));
-        levels.insert(r.sparsity);
-      }
-    if (levels.size() < 2) return;
-    doc_.Heading("Performance vs sparsity (Figure 2b)");
-    LinePlot p{"suite mean vs mask sparsity", "masks.sparsity", "suite mean"};
-    for (const auto& [m, by] : pts) {
-      Series s{m};
-      for (const auto& [sp, v] : by) s.points.push_back({sp, Mean(v)}), s.err.push_back(Std(v));
-      p.series.push_back(s);
+    struct Line {
+      const RunInfo* first = nullptr;
+      std::map<double, std::vector<double>> at;  // S -> suite mean per seed
+    };
+    std::set<std::string> suites;
+    for (const auto& r : runs_) suites.insert(r.suite + " / " + r.quality);
+    // Everything that tells two configurations apart: the suite, the method and every setting but
+    // masks.sparsity and the seed.
+    auto signature = [](const RunInfo& r) {
+      std::string sig = r.suite + "\n" + r.quality + "\n" + r.method;
+      for (const auto& [k, v] : r.settings)
+        if (k != "masks.sparsity" && k != "train.seed") sig += "\n" + k + "=" + v;
+      return sig;
+    };
+    std::map<std::string, Line> masked, reference;
+    for (const auto& r : runs_) {
+      const double m = r.SuiteMean("train");
+      if (!std::isfinite(m) || (!r.masked && r.method != "prompt-dt")) continue;
+      Line& l = (r.masked ? masked : reference)[signature(r)];
+      if (!l.first) l.first = &r;
+      l.at[r.masked ? r.sparsity : 0.0].push_back(m);
     }
-    std::string err;
-    Image(PlotLines(p, opt_.out_dir, "sparsity", &err), "sparsity",
-          "Suite mean (± std over seeds) of masked runs at each sparsity S.", err);
+    for (auto it = masked.begin(); it != masked.end();)
+      it = it->second.at.size() < 2 ? masked.erase(it) : ++it;
+    if (masked.empty()) return;
+    // A line's title: the method and score form, the suite when there are several, and the settings
+    // in which it differs from another line of that title.
+    auto base = [&](const RunInfo& r) {
+      std::string t = r.variant.empty() ? r.method : r.method + " [" + r.variant + "]";
+      return suites.size() > 1 ? t + " " + r.suite + " / " + r.quality : t;
+    };
+    std::vector<const Line*> lines;
+    for (const auto& [sig, l] : masked) lines.push_back(&l);
+    for (const auto& [sig, l] : reference) lines.push_back(&l);
+    std::map<const Line*, std::string> title;
+    for (const Line* l : lines) {
+      std::string extra;
+      for (const auto& [k, v] : l->first->settings) {
+        if (k == "masks.sparsity" || k == "train.seed") continue;
+        bool differs = false;
+        for (const Line* o : lines)
+          if (o != l && base(*o->first) == base(*l->first)) {
+            const auto f = o->first->settings.find(k);
+            differs = differs || f == o->first->settings.end() || f->second != v;
+          }
+        if (differs) extra += (extra.empty() ? "" : ", ") + k + "=" + v;
+      }
+      title[l] = base(*l->first) + (extra.empty() ? "" : " (" + extra + ")");
+    }
+    std::set<double> levels = {0.0};
+    double lo = 1, hi = 0;
+    for (const auto& [sig, l] : masked)
+      for (const auto& [sp, v] : l.at) levels.insert(sp), lo = std::min(lo, sp), hi = std::max(hi, sp);
+    doc_.Heading("Performance vs sparsity (Figure 2b)");
+    std::vector<std::vector<std::string>> table = {{"line"}};
+    for (double sp : levels) table[0].push_back(fmt::format("S = {}", sp));
+    LinePlot p{"suite mean vs mask sparsity", "masks.sparsity (S)", "suite mean"};
+    p.margin = 0.05;
+    for (const Line* l : lines) {
+      const bool ref = !l->first->masked;
+      Series s{ref ? title[l] + ", no masks (S = 0)" : title[l]};
+      s.reference = ref;
+      if (ref) {
+        const double m = Mean(l->at.begin()->second);
+        s.points = {{lo, m}, {hi, m}};
+      } else {
+        for (const auto& [sp, v] : l->at) {
+          const double m = Mean(v), sd = v.size() > 1 ? Std(v) : 0.0;
+          s.points.push_back({sp, m}), s.lo.push_back(m - sd), s.hi.push_back(m + sd);
+        }
+      }
+      p.series.push_back(s);
+      std::vector<std::string> row = {title[l]};
+      for (double sp : levels) row.push_back(l->at.count(sp) ? Cell(l->at.at(sp)) : "-");
+      table.push_back(row);
+    }
+    doc_.Para(
+        "Suite mean on the training tasks (final evaluation) against the mask sparsity S: one line per "
+        "configuration of a masked method (runs that agree in every setting but S and the seed), mean over "
+        "training seeds with a band of ± one standard deviation; Prompt-DT, which has no masks (S = 0), is "
+        "the grey dashed reference line.");
+    doc_.Table(table);
+    Lines(p, "sparsity", "Suite mean (band: ± std over training seeds) against the mask sparsity S.");
   }
 
   // Section 5.3: one figure (and table) per swept key that takes >= 2 values among the runs.
