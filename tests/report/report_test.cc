@@ -378,6 +378,39 @@ TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
   EXPECT_TRUE(found) << cmp.dump(2);
 }
 
+// A study's run folders are all named s0, s1, ...: the report names them by as many of their last
+// folders as tell them apart, and leaves unique names alone.
+TEST(Report, RunsThatShareANameGetTheirLastFolders) {
+  auto run = [](const std::string& dir) {
+    RunInfo r;
+    r.dir = dir;
+    r.name = std::filesystem::path(dir).filename().string();
+    return r;
+  };
+  std::vector<RunInfo> runs = {run("/w/runs/near/prompt-dt/s0"),       run("/w/runs/near/harmodt-r/s0/"),
+                               run("results/x/runs/sub/prompt-dt/s0"), run("/w/runs/near/prompt-dt/s1"),
+                               run("/w/runs/near/harmodt-r/s1"),       run("/w/mt10/harmodt-r-s0")};
+  runs[1].name = "s0";
+  UniqueRunNames(runs);
+  EXPECT_EQ(runs[0].name, "near/prompt-dt/s0");
+  EXPECT_EQ(runs[1].name, "near/harmodt-r/s0");
+  EXPECT_EQ(runs[2].name, "sub/prompt-dt/s0");
+  EXPECT_EQ(runs[3].name, "prompt-dt/s1");
+  EXPECT_EQ(runs[4].name, "harmodt-r/s1");
+  EXPECT_EQ(runs[5].name, "harmodt-r-s0");
+  // The same name in another quality is told apart by the quality: left alone.
+  std::vector<RunInfo> qualities = {run("/w/near/harmodt-r-s0"), run("/w/sub/harmodt-r-s0")};
+  qualities[1].quality = "sub-optimal";
+  UniqueRunNames(qualities);
+  EXPECT_EQ(qualities[0].name, "harmodt-r-s0");
+  EXPECT_EQ(qualities[1].name, "harmodt-r-s0");
+  // One folder read twice: its paths cannot tell the two apart, so both keep the name.
+  std::vector<RunInfo> twice = {run("/w/runs/f20"), run("/w/runs/f20")};
+  UniqueRunNames(twice);
+  EXPECT_EQ(twice[0].name, "f20");
+  EXPECT_EQ(twice[1].name, "f20");
+}
+
 // The sparsity figure: one line per configuration of a masked method (runs that agree in all but S and
 // the seed), so HarmoDT-F at lambda 1 and at lambda 10 are two lines told apart by their lambda, a
 // configuration at one S alone draws no line, and Prompt-DT is the S = 0 reference.

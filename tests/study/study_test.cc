@@ -114,6 +114,12 @@ TEST(StudyFile, TiedOverridesUnknownKeysAndDuplicates) {
   bad = j;
   bad["evals"][0]["args"].push_back("--out");
   refused(bad, "evals[0].out");
+  bad = j;
+  bad["methods"]["f-norm"]["axis"] = {"masks.sparsity"};
+  refused(bad, "methods.f-norm.axis names 'masks.sparsity', which the entry's 'set' does not override");
+  j["methods"]["f-norm"]["axis"] = {"masks.lambda"};
+  EXPECT_EQ(LoadStudy(WriteStudy(dir, j)).methods.at("f-norm").axis,
+            std::vector<std::string>{"masks.lambda"});
 }
 
 // Runs `harmodt ARGS` in the background; returns its pid.
@@ -165,6 +171,7 @@ TEST(StudyCli, TinyStudyPlansRunsPublishesAndRefusesOtherNumerics) {
   const std::string dir = harmodt::testing::FreshTempDir("e2e", harmodt::testing::Create::kYes);
   const std::string work = dir + "/work";
   json j = TinyStudy(work);
+  j["methods"]["f-norm"]["axis"] = {"masks.lambda"};  // a point on the report's masks.lambda axis
   const std::string file = WriteStudy(dir, j);
   // --plan touches nothing.
   auto r = RunCli("study " + file + " --plan");
@@ -201,6 +208,14 @@ TEST(StudyCli, TinyStudyPlansRunsPublishesAndRefusesOtherNumerics) {
     for (const std::string f : {"eval.json", "provenance.json", "config.json", "metrics.jsonl"})
       EXPECT_TRUE(fs::exists(dir + "/published/runs/" + run + "/" + f)) << run << " " << f;
   }
+  // The entry with an axis gets its point, as a sweep run's, in the work and the published folder.
+  for (const std::string d : {work + "/cd/f-norm/s0", dir + "/published/runs/cd/f-norm/s0"}) {
+    ASSERT_TRUE(fs::exists(d + "/sweep_point.json")) << d;
+    const json sp = json::parse(std::ifstream(d + "/sweep_point.json"));
+    EXPECT_EQ(sp["sweep"], "tiny");
+    EXPECT_EQ(sp["point"], json({{"masks.lambda", "1"}}));
+  }
+  EXPECT_FALSE(fs::exists(dir + "/published/runs/cd/prompt-dt/s0/sweep_point.json"));
   // The masked run publishes its final task masks (the same as its checkpoint's); the other none.
   const std::string pub_f = dir + "/published/runs/cd/f-norm/s0";
   ASSERT_TRUE(fs::exists(pub_f + "/" + run::kMasksFile));

@@ -920,6 +920,7 @@ ReportSummary WriteReport(const std::vector<RunInfo>& runs, const ReportOptions&
     else
       kept.push_back(r);
   HARMODT_REQUIRE(!kept.empty(), "harmodt report: every run given is unfinished ({})", left_out[0]);
+  UniqueRunNames(kept);
   return Writer(kept, left_out, opt).Write();
 }
 

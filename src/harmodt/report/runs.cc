@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <set>
+#include <tuple>
 
 #include "harmodt/core/error.h"
 #include "harmodt/core/jsonl.h"
@@ -147,6 +150,38 @@ std::string RunInfo::PointLabel() const {
   std::string s;
   for (const auto& [k, v] : sweep_point) s += (s.empty() ? "" : ", ") + k + "=" + v;
   return s;
+}
+
+void UniqueRunNames(std::vector<RunInfo>& runs) {
+  // The last `depth` folders of a run's path (its name's own parts counted), joined by '/'.
+  auto tail = [](const RunInfo& r, size_t depth) {
+    std::vector<std::string> parts;
+    for (const auto& p : std::filesystem::path(r.dir).lexically_normal())
+      if (!p.empty() && p != "/" && p != ".") parts.push_back(p.string());
+    std::string t;
+    for (size_t i = parts.size() > depth ? parts.size() - depth : 0; i < parts.size(); ++i)
+      t += (t.empty() ? "" : "/") + parts[i];
+    return t;
+  };
+  // Runs of one name in different suites or qualities are told apart by those already.
+  std::map<std::tuple<std::string, std::string, std::string>, std::vector<size_t>> by_name;
+  for (size_t i = 0; i < runs.size(); ++i)
+    by_name[{runs[i].name, runs[i].suite, runs[i].quality}].push_back(i);
+  for (const auto& [key, group] : by_name) {
+    if (group.size() < 2) continue;
+    const std::string& name = std::get<0>(key);
+    // Start from as many folders as the name already spans (a sweep run's "method/point/s0"). Runs of
+    // one folder (read twice, e.g. as two suites) cannot be told apart by their paths: left as they are.
+    bool unique = false;
+    size_t depth = static_cast<size_t>(std::count(name.begin(), name.end(), '/')) + 2;
+    for (; depth < 64 && !unique; ++depth) {
+      std::set<std::string> seen;
+      for (size_t i : group) seen.insert(tail(runs[i], depth));
+      unique = seen.size() == group.size();
+    }
+    if (unique)
+      for (size_t i : group) runs[i].name = tail(runs[i], depth - 1);
+  }
 }
 
 std::string SweepValueText(const nlohmann::json& v) {

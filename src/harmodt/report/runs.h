@@ -101,6 +101,12 @@ struct RunInfo {
 // names.
 RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval_files = {"eval.json"});
 
+// Gives runs of one suite and quality that share a name (a study's "{data}/{method}/s{seed}" folders
+// are all "s0", "s1", ...) the last folders of their paths, one more at a time until no two of them
+// are alike ("prompt-dt/s0", then "near/prompt-dt/s0"), so that tables and per-run figure files tell
+// them apart. Other names are left as they are (the report tells suites and qualities apart itself).
+void UniqueRunNames(std::vector<RunInfo>& runs);
+
 // A sweep_point.json value as text: strings as they are, numbers as JSON writes them.
 std::string SweepValueText(const nlohmann::json& v);
 // A config.json value as text, in the form a sweep point writes it: SweepValueText, except that a

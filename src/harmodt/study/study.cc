@@ -125,9 +125,35 @@ std::vector<std::string> LightFiles(const StudySpec& s, const RunSpec& r) {
   return f;
 }
 
+// An entry's value of override `key` (the last "key=value" of its overrides; LoadStudy checks that
+// there is one).
+std::string OverrideValue(const MethodEntry& m, const std::string& key) {
+  std::string v;
+  for (const auto& x : m.sets)
+    if (x.rfind(key + "=", 0) == 0) v = x.substr(key.size() + 1);
+  return v;
+}
+
+// RUN/sweep_point.json for a run whose method entry has an `axis`: {"sweep": the study, "point": {KEY:
+// VALUE as the entry's override gives it}, "grid": {}}. The report reads it as a sweep run's point
+// (report/runs.h), so the entry's runs form the key's ablation line, and a run of the same
+// configuration outside any axis joins the line at its configured value as its reference.
+void WriteAxisPoint(const StudySpec& s, const RunSpec& r, const std::string& dir) {
+  if (r.method.axis.empty()) return;
+  ojson point = ojson::object();
+  for (const auto& key : r.method.axis) point[key] = OverrideValue(r.method, key);
+  ojson j;
+  j["sweep"] = s.name;
+  j["point"] = point;
+  j["grid"] = ojson::object();
+  core::WriteFileAtomic(dir + "/sweep_point.json", [&](std::ostream& o) { o << j.dump(2) << "\n"; });
+}
+
 void Publish(const StudySpec& s, const RunSpec& r) {
   const std::string dst = r.Published(s);
   fs::create_directories(dst);
+  WriteAxisPoint(s, r, r.Dir(s));
+  WriteAxisPoint(s, r, dst);
   for (const auto& f : LightFiles(s, r)) {
     const std::string src = r.Dir(s) + "/" + f;
     if (!fs::exists(src)) continue;
@@ -213,10 +239,17 @@ StudySpec LoadStudy(const std::string& path) {
                   "{}: 'methods' must name at least one method entry", path);
   for (const auto& [name, m] : j["methods"].items()) {
     const std::string where = "methods." + name;
-    KnownKeys(path, where, m, {"method", "set"});
+    KnownKeys(path, where, m, {"method", "set", "axis"});
     MethodEntry e;
     e.method = Get<std::string>(path, where, m, "method", name);
     if (m.contains("set")) e.sets = Strings(path, where + ".set", m["set"]);
+    if (m.contains("axis")) e.axis = Strings(path, where + ".axis", m["axis"]);
+    for (const auto& key : e.axis)
+      HARMODT_REQUIRE(
+          std::any_of(e.sets.begin(), e.sets.end(),
+                      [&](const std::string& x) { return x.rfind(key + "=", 0) == 0; }),
+          "{}: {}.axis names '{}', which the entry's 'set' does not override (expected '{}=VALUE')", path,
+          where, key, key);
     HARMODT_REQUIRE(!name.empty() && name[0] != '.' && name[0] != '/' && name.find("..") == std::string::npos,
                     "{}: method entry '{}': not a relative folder name", path, name);
     s.methods[name] = e;

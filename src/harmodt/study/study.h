@@ -23,6 +23,9 @@ struct DataSpec {
 struct MethodEntry {
   std::string method;
   std::vector<std::string> sets;
+  // Keys among `sets` that make the entry a point on an ablation axis of the report: each run gets
+  // RUN/sweep_point.json with the entry's values of them (AxisPoint), as a `harmodt sweep` run does.
+  std::vector<std::string> axis;
 };
 
 // One evaluation of a finished training: `harmodt eval RUN ARGS --out RUN/OUT`.
