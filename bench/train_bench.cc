@@ -82,8 +82,11 @@ void BM_PaperIterationLinearsOnly(benchmark::State& st) {
 }
 BENCHMARK(BM_PaperIterationLinearsOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void TrainIteration(benchmark::State& st, const std::string& preset, const std::string& method) {
-  Trainer tr(Config(preset, method), Data(5));
+void TrainIteration(benchmark::State& st, const std::string& preset, const std::string& method,
+                    const std::string& kernels = "fused") {
+  RunConfig c = Config(preset, method);
+  c.train.kernels = kernels;
+  Trainer tr(c, Data(5));
   for (int i = 0; i < 3; ++i) tr.TrainStep(i % 5);  // warm-up: allocator and caches
   int task = 0;
   for (auto _ : st) tr.TrainStep(task++ % 5);
@@ -96,10 +99,23 @@ void BM_TrainIterPaperMasked(benchmark::State& st) { TrainIteration(st, "paper",
 void BM_TrainIterPaperDense(benchmark::State& st) { TrainIteration(st, "paper", "prompt-dt"); }
 void BM_TrainIterSmallMasked(benchmark::State& st) { TrainIteration(st, "small", "harmodt-f"); }
 void BM_TrainIterSmallDense(benchmark::State& st) { TrainIteration(st, "small", "prompt-dt"); }
+// The same steps on LibTorch's ops (train.kernels = libtorch, the reference).
+void BM_TrainIterPaperMaskedLibtorch(benchmark::State& st) {
+  TrainIteration(st, "paper", "harmodt-f", "libtorch");
+}
+void BM_TrainIterSmallMaskedLibtorch(benchmark::State& st) {
+  TrainIteration(st, "small", "harmodt-f", "libtorch");
+}
+void BM_TrainIterSmallDenseLibtorch(benchmark::State& st) {
+  TrainIteration(st, "small", "prompt-dt", "libtorch");
+}
 BENCHMARK(BM_TrainIterPaperMasked)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
 BENCHMARK(BM_TrainIterPaperDense)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
 BENCHMARK(BM_TrainIterSmallMasked)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
 BENCHMARK(BM_TrainIterSmallDense)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+BENCHMARK(BM_TrainIterPaperMaskedLibtorch)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
+BENCHMARK(BM_TrainIterSmallMaskedLibtorch)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+BENCHMARK(BM_TrainIterSmallDenseLibtorch)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
 
 // Full mask update: 2N gradient passes (masked and dense) plus scoring and selection.
 void MaskUpdateFull(benchmark::State& st, const std::string& preset) {

@@ -5,27 +5,12 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "support/model_batch.h"
+
 namespace harmodt::model {
 namespace {
 
-TensorBatch RandomBatch(int B, int K, int P, int S, int A, int seed) {
-  torch::manual_seed(seed);
-  TensorBatch b;
-  b.states = torch::randn({B, K, S});
-  b.actions = torch::rand({B, K, A}) * 2 - 1;
-  b.rtg = torch::randn({B, K, 1});
-  b.timesteps = torch::arange(K).repeat({B, 1});
-  b.mask = torch::ones({B, K});
-  if (P > 0) {
-    b.prompt_states = torch::randn({B, P, S});
-    b.prompt_actions = torch::rand({B, P, A}) * 2 - 1;
-    b.prompt_rtg = torch::randn({B, P, 1});
-    b.prompt_timesteps = torch::arange(P).repeat({B, 1});
-    b.prompt_mask = torch::ones({B, P});
-  }
-  b.task_ids = torch::zeros({B}, torch::kLong);
-  return b;
-}
+using harmodt::testing::RandomBatch;
 
 ModelConfig Tiny() {
   ModelConfig c;

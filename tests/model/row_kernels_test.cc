@@ -1,10 +1,12 @@
 // The model's element kernels (model/row_kernels.h): the hashed dropout pattern against its scalar
-// definition, the dropout autograd function, and the row softmax and its backward against torch.
+// definition, the dropout autograd function, the row softmax and its backward against torch, and
+// the fused block's LayerNorm (a hand-computed row, and its backward against autograd) and GELU.
 #include "harmodt/model/row_kernels.h"
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <vector>
 
 #include "harmodt/core/rng.h"
@@ -95,6 +97,49 @@ TEST(RowKernels, SoftmaxBackwardMatchesTorch) {
     SoftmaxBackwardRows(p.data_ptr<float>(), out.data_ptr<float>(), 5, T);
     EXPECT_LT((out - ref).abs().max().item<double>(), 1e-6) << "T " << T;
   }
+}
+
+// x = 1..20 (D = 20: one full 16-lane vector and a tail of 4): mean 10.5, biased variance 33.25.
+TEST(RowKernels, LayerNormRowByHand) {
+  std::vector<float> x(20), w(20, 2.0f), b(20, 0.5f), y(20);
+  for (int j = 0; j < 20; ++j) x[j] = static_cast<float>(j + 1);
+  float mean = 0, rstd = 0;
+  LayerNormRows(x.data(), w.data(), b.data(), 1, 20, 1e-5f, y.data(), &mean, &rstd);
+  EXPECT_FLOAT_EQ(mean, 10.5f);
+  EXPECT_NEAR(rstd, 1.0 / std::sqrt(33.25 + 1e-5), 1e-7);
+  for (int j = 0; j < 20; ++j) EXPECT_NEAR(y[j], (j + 1 - 10.5) / std::sqrt(33.25 + 1e-5) * 2.0 + 0.5, 1e-5);
+}
+
+TEST(RowKernels, LayerNormBackwardMatchesAutograd) {
+  torch::manual_seed(4);
+  const int64_t rows = 5, D = 20;
+  auto x = torch::randn({rows, D}), w = torch::randn({D}), b = torch::randn({D}),
+       dy = torch::randn({rows, D});
+  auto xr = x.clone().requires_grad_(true), wr = w.clone().requires_grad_(true),
+       br = b.clone().requires_grad_(true);
+  (torch::layer_norm(xr, {D}, wr, br, 1e-5) * dy).sum().backward();
+  auto y = torch::empty({rows, D}), mean = torch::empty({rows}), rstd = torch::empty({rows});
+  LayerNormRows(x.data_ptr<float>(), w.data_ptr<float>(), b.data_ptr<float>(), rows, D, 1e-5f,
+                y.data_ptr<float>(), mean.data_ptr<float>(), rstd.data_ptr<float>());
+  EXPECT_LT((y - torch::layer_norm(x, {D}, w, b, 1e-5)).abs().max().item<double>(), 1e-5);
+  auto dx = torch::full({rows, D}, 1.0f), dw = torch::zeros({D}), db = torch::zeros({D});
+  LayerNormBackwardRows(dy.data_ptr<float>(), x.data_ptr<float>(), mean.data_ptr<float>(),
+                        rstd.data_ptr<float>(), w.data_ptr<float>(), rows, D, /*accumulate=*/true,
+                        dx.data_ptr<float>(), dw.data_ptr<float>(), db.data_ptr<float>());
+  EXPECT_LT((dx - 1.0 - xr.grad()).abs().max().item<double>(), 1e-5);  // added to the 1s already there
+  EXPECT_LT((dw - wr.grad()).abs().max().item<double>(), 1e-5);
+  EXPECT_LT((db - br.grad()).abs().max().item<double>(), 1e-5);
+}
+
+TEST(RowKernels, GeluAndItsDerivativeMatchTorch) {
+  auto f = torch::linspace(-4, 4, 81), a = torch::empty({81}), g = torch::ones({81});
+  ActivationForward(Activation::kGelu, f.data_ptr<float>(), 81, a.data_ptr<float>());
+  ActivationBackward(Activation::kGelu, f.data_ptr<float>(), a.data_ptr<float>(), 81, g.data_ptr<float>());
+  auto fr = f.clone().requires_grad_(true);
+  auto ar = torch::gelu(fr);
+  ar.sum().backward();
+  EXPECT_LT((a - ar.detach()).abs().max().item<double>(), 1e-6);
+  EXPECT_LT((g - fr.grad()).abs().max().item<double>(), 1e-6);
 }
 
 }  // namespace

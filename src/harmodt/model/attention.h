@@ -21,6 +21,16 @@ namespace harmodt::model {
 // Float CPU tensors only. Returns [B, T, D].
 torch::Tensor Attention(const torch::Tensor& qkv, const torch::Tensor& bias, const DropPattern& drop,
                         int64_t heads);
+// The fused kernel's loops on raw buffers, for (batch, head) pairs bh0 <= bh < bh1 (bh = b H + h):
+// qkv [B, T, 3D], bias [B, T, T], probs [B H, T, T] (written forward, read backward), y and dy
+// [B, T, D], dqkv [B, T, 3D] (its rows of those pairs written). The fused block (block.h) calls them
+// on its share of the batch.
+void AttentionForwardPairs(const float* qkv, const float* bias, int64_t B, int64_t T, int64_t D,
+                           int64_t heads, const DropPattern& drop, int64_t bh0, int64_t bh1, float* probs,
+                           float* y);
+void AttentionBackwardPairs(const float* qkv, const float* probs, const float* dy, int64_t B, int64_t T,
+                            int64_t D, int64_t heads, const DropPattern& drop, int64_t bh0, int64_t bh1,
+                            float* dqkv);
 // The same in plain torch ops (any device), with the dropout as a scale-mask tensor [B*H, T, T]
 // (0 or 1/(1-p)) or undefined for none: AttendHeads on the three parts of qkv.
 torch::Tensor AttentionReference(const torch::Tensor& qkv, const torch::Tensor& bias,

@@ -40,17 +40,17 @@ class DropoutFn : public torch::autograd::Function<DropoutFn> {
 
 }  // namespace
 
-void SavePattern(torch::autograd::AutogradContext* ctx, const DropPattern& d) {
-  ctx->saved_data["drop_seed"] = static_cast<int64_t>(d.seed);
-  ctx->saved_data["drop_threshold"] = static_cast<int64_t>(d.threshold);
-  ctx->saved_data["drop_keep"] = static_cast<double>(d.keep_scale);
+void SavePattern(torch::autograd::AutogradContext* ctx, const DropPattern& d, const std::string& name) {
+  ctx->saved_data[name + "_seed"] = static_cast<int64_t>(d.seed);
+  ctx->saved_data[name + "_threshold"] = static_cast<int64_t>(d.threshold);
+  ctx->saved_data[name + "_keep"] = static_cast<double>(d.keep_scale);
 }
 
-DropPattern SavedPattern(torch::autograd::AutogradContext* ctx) {
+DropPattern SavedPattern(torch::autograd::AutogradContext* ctx, const std::string& name) {
   DropPattern d;
-  d.seed = static_cast<uint64_t>(ctx->saved_data["drop_seed"].toInt());
-  d.threshold = static_cast<uint32_t>(ctx->saved_data["drop_threshold"].toInt());
-  d.keep_scale = static_cast<float>(ctx->saved_data["drop_keep"].toDouble());
+  d.seed = static_cast<uint64_t>(ctx->saved_data[name + "_seed"].toInt());
+  d.threshold = static_cast<uint32_t>(ctx->saved_data[name + "_threshold"].toInt());
+  d.keep_scale = static_cast<float>(ctx->saved_data[name + "_keep"].toDouble());
   return d;
 }
 

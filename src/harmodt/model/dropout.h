@@ -7,6 +7,7 @@
 #include <torch/types.h>
 
 #include <cstdint>
+#include <string>
 
 #include "harmodt/model/row_kernels.h"
 
@@ -17,9 +18,10 @@ struct AutogradContext;
 namespace harmodt::model {
 
 // A pattern kept in (and read back from) a custom autograd function's context, so the backward
-// pass regenerates it.
-void SavePattern(torch::autograd::AutogradContext* ctx, const DropPattern& d);
-DropPattern SavedPattern(torch::autograd::AutogradContext* ctx);
+// pass regenerates it; `name` tells apart several patterns in one context.
+void SavePattern(torch::autograd::AutogradContext* ctx, const DropPattern& d,
+                 const std::string& name = "drop");
+DropPattern SavedPattern(torch::autograd::AutogradContext* ctx, const std::string& name = "drop");
 
 class HashDropout {
  public:

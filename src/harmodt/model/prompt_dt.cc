@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "harmodt/model/attention.h"
+#include "harmodt/model/block.h"
 
 namespace harmodt::model {
 namespace {
@@ -150,6 +151,18 @@ std::vector<torch::Tensor> PromptDTImpl::Body(const std::vector<torch::Tensor>* 
 torch::Tensor PromptDTImpl::Block(const torch::Tensor& x_in, const torch::Tensor& attn_bias,
                                   const BlockIdx& ix, const std::vector<torch::Tensor>& p) {
   const int64_t B = x_in.size(0), T = x_in.size(1), D = cfg_.embed, H = cfg_.heads;
+  if (fused_blocks_ && x_in.device().is_cpu() && x_in.scalar_type() == torch::kFloat) {
+    BlockSpec spec;  // the dropout sites in the reference's order: probabilities, c_proj, MLP
+    spec.heads = H;
+    spec.activation = cfg_.activation == "gelu" ? Activation::kGelu : Activation::kRelu;
+    spec.attn = dropout_.Next(is_training());
+    spec.proj = dropout_.Next(is_training());
+    spec.mlp = dropout_.Next(is_training());
+    return FusedBlock(x_in, attn_bias,
+                      {p[ix.ln1_w], p[ix.ln1_b], p[ix.attn_w], p[ix.attn_b], p[ix.proj_w], p[ix.proj_b],
+                       p[ix.ln2_w], p[ix.ln2_b], p[ix.fc_w], p[ix.fc_b], p[ix.fc2_w], p[ix.fc2_b]},
+                      spec);
+  }
   auto h = torch::layer_norm(x_in, {D}, p[ix.ln1_w], p[ix.ln1_b], 1e-5);
   auto qkv = torch::linear(h, p[ix.attn_w], p[ix.attn_b]);  // [B, T, 3D] = q | k | v
   // Attention-probability dropout, then softmax(q k^T / sqrt(hd) + bias) v (attention.h).

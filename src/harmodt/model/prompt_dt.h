@@ -82,6 +82,9 @@ class PromptDTImpl : public torch::nn::Module {
   double ForwardFlops(int B) const;
 
   HashDropout& dropout() { return dropout_; }
+  // Training-time blocks on float CPU tensors: the fused block (block.h, the default) or LibTorch's
+  // ops (the reference). Other devices always use LibTorch's ops.
+  void set_fused_blocks(bool on) { fused_blocks_ = on; }
   const ModelConfig& config() const { return cfg_; }
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
@@ -112,6 +115,7 @@ class PromptDTImpl : public torch::nn::Module {
   torch::Tensor embed_ln_w_, embed_ln_b_, task_embed_;  // task_embed_: [N, task_embed_dim] (MTDT)
   torch::Tensor head_w_, head_b_;                       // [A, D], [A]
   HashDropout dropout_;
+  bool fused_blocks_ = true;
 };
 TORCH_MODULE(PromptDT);
 

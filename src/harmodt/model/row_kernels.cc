@@ -1,11 +1,16 @@
 #include "harmodt/model/row_kernels.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 
 #include "harmodt/core/rng.h"
 #include "harmodt/core/simd.h"
+
+extern "C" void sgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+                       const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
+                       const float* beta, float* c, const int* ldc);
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the dropout draws read a hash as 16-bit words");
 
@@ -126,7 +131,132 @@ HARMODT_CLONES void SoftmaxBackwardRow(const float* __restrict__ p, float* __res
   for (int64_t j = 0; j < T; ++j) g[j] = p[j] * (g[j] - d);
 }
 
+// The lanes of a 16-lane partial sum added in order.
+inline float LaneSum(V16f v) {
+  float t = 0;
+  for (int l = 0; l < kLanes; ++l) t += v[l];
+  return t;
+}
+
+// LayerNorm's row sums run on 16 lanes like the softmax's (the tail into the first lanes), so every
+// target clone adds in the same order.
+HARMODT_CLONES void LayerNormRow(const float* __restrict__ x, const float* __restrict__ w,
+                                 const float* __restrict__ b, int64_t D, float eps, float* __restrict__ y,
+                                 float* mean, float* rstd) {
+  const int64_t full = D - D % kLanes;
+  V16f s{};
+  for (int64_t j = 0; j < full; j += kLanes) s += Load16(x + j);
+  for (int64_t j = full; j < D; ++j) s[j - full] += x[j];
+  const float mu = LaneSum(s) / static_cast<float>(D);
+  V16f v{};
+  for (int64_t j = 0; j < full; j += kLanes) {
+    const V16f d = Load16(x + j) - mu;
+    v += d * d;
+  }
+  for (int64_t j = full; j < D; ++j) v[j - full] += (x[j] - mu) * (x[j] - mu);
+  const float r = 1.0f / std::sqrt(LaneSum(v) / static_cast<float>(D) + eps);
+  for (int64_t j = 0; j < D; ++j) y[j] = (x[j] - mu) * r * w[j] + b[j];
+  *mean = mu;
+  *rstd = r;
+}
+
+HARMODT_CLONES void LayerNormBackwardRow(const float* __restrict__ dy, const float* __restrict__ x, float mu,
+                                         float r, const float* __restrict__ w, int64_t D, bool accumulate,
+                                         float* __restrict__ dx, float* __restrict__ dw,
+                                         float* __restrict__ db) {
+  const int64_t full = D - D % kLanes;
+  V16f sg{}, sgx{};
+  for (int64_t j = 0; j < full; j += kLanes) {
+    const V16f xh = (Load16(x + j) - mu) * r, g = Load16(dy + j) * Load16(w + j);
+    sg += g;
+    sgx += g * xh;
+  }
+  for (int64_t j = full; j < D; ++j) {
+    const float xh = (x[j] - mu) * r, g = dy[j] * w[j];
+    sg[j - full] += g;
+    sgx[j - full] += g * xh;
+  }
+  const float mg = LaneSum(sg) / static_cast<float>(D), mgx = LaneSum(sgx) / static_cast<float>(D);
+  for (int64_t j = 0; j < D; ++j) {
+    const float xh = (x[j] - mu) * r;
+    const float d = r * (dy[j] * w[j] - mg - xh * mgx);
+    dx[j] = accumulate ? dx[j] + d : d;
+    dw[j] += dy[j] * xh;
+    db[j] += dy[j];
+  }
+}
+
+HARMODT_CLONES void AddRow(const float* __restrict__ b, int64_t n, float* __restrict__ y) {
+  for (int64_t j = 0; j < n; ++j) y[j] += b[j];
+}
+
+HARMODT_CLONES void Relu(const float* f, int64_t n, float* a) {
+  for (int64_t k = 0; k < n; ++k) a[k] = f[k] > 0.0f ? f[k] : 0.0f;
+}
+
+HARMODT_CLONES void ReluBackward(const float* __restrict__ a, int64_t n, float* __restrict__ g) {
+  for (int64_t k = 0; k < n; ++k) g[k] = a[k] > 0.0f ? g[k] : 0.0f;
+}
+
+void Gelu(const float* f, int64_t n, float* a) {
+  for (int64_t k = 0; k < n; ++k)
+    a[k] = 0.5f * f[k] * (1.0f + std::erf(f[k] * static_cast<float>(M_SQRT1_2)));
+}
+
+void GeluBackward(const float* __restrict__ f, int64_t n, float* __restrict__ g) {
+  const float kPdf = static_cast<float>(0.5 * M_2_SQRTPI * M_SQRT1_2);  // 1 / sqrt(2 pi)
+  for (int64_t k = 0; k < n; ++k) {
+    const float cdf = 0.5f * (1.0f + std::erf(f[k] * static_cast<float>(M_SQRT1_2)));
+    g[k] *= cdf + f[k] * kPdf * std::exp(-0.5f * f[k] * f[k]);
+  }
+}
+
 }  // namespace
+
+void RowGemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
+             const float* B, int64_t ldb, float beta, float* C, int64_t ldc) {
+  // C^T = op(B)^T op(A)^T in the column-major BLAS: the same flags, operands swapped.
+  const char tA = tb ? 'T' : 'N', tB = ta ? 'T' : 'N';
+  const int m = static_cast<int>(N), n = static_cast<int>(M), k = static_cast<int>(K);
+  const int la = static_cast<int>(ldb), lb = static_cast<int>(lda), lc = static_cast<int>(ldc);
+  sgemm_(&tA, &tB, &m, &n, &k, &alpha, B, &la, A, &lb, &beta, C, &lc);
+}
+
+void LayerNormRows(const float* x, const float* w, const float* b, int64_t rows, int64_t D, float eps,
+                   float* y, float* mean, float* rstd) {
+  for (int64_t r = 0; r < rows; ++r) LayerNormRow(x + r * D, w, b, D, eps, y + r * D, mean + r, rstd + r);
+}
+
+void LayerNormBackwardRows(const float* dy, const float* x, const float* mean, const float* rstd,
+                           const float* w, int64_t rows, int64_t D, bool accumulate, float* dx, float* dw,
+                           float* db) {
+  for (int64_t r = 0; r < rows; ++r)
+    LayerNormBackwardRow(dy + r * D, x + r * D, mean[r], rstd[r], w, D, accumulate, dx + r * D, dw, db);
+}
+
+void AddRowBias(float* y, const float* b, int64_t rows, int64_t N) {
+  for (int64_t r = 0; r < rows; ++r) AddRow(b, N, y + r * N);
+}
+
+void ColumnSumsAdd(const float* x, int64_t rows, int64_t N, float* out) {
+  for (int64_t r = 0; r < rows; ++r) AddRow(x + r * N, N, out);
+}
+
+void AddTo(const float* x, int64_t n, float* y) { AddRow(x, n, y); }
+
+void ActivationForward(Activation act, const float* f, int64_t n, float* a) {
+  if (act == Activation::kRelu)
+    Relu(f, n, a);
+  else
+    Gelu(f, n, a);
+}
+
+void ActivationBackward(Activation act, const float* f, const float* a, int64_t n, float* g) {
+  if (act == Activation::kRelu)
+    ReluBackward(a, n, g);
+  else
+    GeluBackward(f, n, g);
+}
 
 void DropScales(const DropPattern& d, int64_t begin, int64_t n, float* out) {
   ForDraws(d, begin, n, [&](const uint16_t* draw, int64_t off, int64_t cnt) {

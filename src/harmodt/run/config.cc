@@ -52,6 +52,8 @@ void TrainConfig::Validate() const {
                   "train.task_order '{}': expected round_robin or uniform", task_order);
   HARMODT_REQUIRE(tasks_per_iter >= 1, "train.tasks_per_iter must be >= 1 (got {})", tasks_per_iter);
   HARMODT_REQUIRE(seed >= 0, "train.seed must be >= 0");
+  HARMODT_REQUIRE(kernels == "fused" || kernels == "libtorch",
+                  "train.kernels '{}': expected fused or libtorch", kernels);
   HARMODT_REQUIRE(threads >= 0, "train.threads must be >= 0");
   HARMODT_REQUIRE(log_every >= 1 && checkpoint_every >= 1,
                   "train.log_every and train.checkpoint_every must be >= 1");

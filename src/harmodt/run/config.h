@@ -32,6 +32,7 @@ struct TrainConfig {
   int64_t checkpoint_every = 1000;
   int64_t eval_every = 0;
   int eval_episodes = 5;
+  std::string kernels = "fused";
 
   template <class V>
   void Visit(V& v) {
@@ -52,14 +53,17 @@ struct TrainConfig {
     v("checkpoint_every", checkpoint_every, "checkpoint interval in steps");
     v("eval_every", eval_every, "online evaluation every n steps into eval_history.jsonl (0 = off)");
     v("eval_episodes", eval_episodes, "episodes per task (seed 0) for the periodic evaluation");
+    v("kernels", kernels,
+      "the CPU step's transformer blocks: fused (forward and backward each one pass per half batch, "
+      "docs/architecture.md) or libtorch (LibTorch's ops: the reference, and always on CUDA)");
   }
   void Validate() const;
 };
 
 struct RunConfig {
-  std::string method =
-      "harmodt-f";  // harmodt-f | harmodt-m | harmodt-r | harmodt-s | prompt-dt | mtdt | mtbc | mtiql (run/method.h)
-  std::string data = "synthetic";  // dataset file, or "synthetic"
+  std::string method = "harmodt-f";  // harmodt-f | harmodt-m | harmodt-r | harmodt-s | prompt-dt | mtdt |
+                                     // mtbc | mtiql (run/method.h)
+  std::string data = "synthetic";    // dataset file, or "synthetic"
   model::ModelConfig model;
   masks::MaskConfig masks;
   TrainConfig train;

@@ -64,6 +64,7 @@ Trainer::Trainer(run::RunConfig cfg, const data::Dataset& ds, dist::Group* group
 
   torch::manual_seed(core::DeriveSeed(cfg_.train.seed, core::kTagInit));
   model_ = model::PromptDT(cfg_.model, ds_.obs_dim, ds_.act_dim, N);
+  model_->set_fused_blocks(cfg_.train.kernels == "fused");
   model_->to(device_);
   sampler_ =
       std::make_unique<data::SegmentSampler>(ds_, cfg_.sampler, cfg_.model.context, cfg_.model.prompt_length);
