@@ -1,6 +1,6 @@
-// Expanding packed mask bits into per-entry lane masks, so that the element loops over a block of
-// 64 entries are plain selects the compiler vectorises (a shift of a mask word by the loop index
-// does not vectorise).
+// Packed mask bits: one entry's bit, and expanding them into per-entry lane masks, so that the element loops
+// over a block of 64 entries are plain selects the compiler vectorises (a shift of a mask word by the loop
+// index does not vectorise).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -9,6 +9,13 @@
 #include "harmodt/core/simd.h"
 
 namespace harmodt::masks {
+
+// Bit j of a packed mask row: bit j & 63 of word j >> 6.
+inline bool TestBit(const uint64_t* row, int64_t j) { return (row[j >> 6] >> (j & 63)) & 1ull; }
+inline void SetBit(uint64_t* row, int64_t j, bool on) {
+  const uint64_t bit = 1ull << (j & 63);
+  row[j >> 6] = on ? (row[j >> 6] | bit) : (row[j >> 6] & ~bit);
+}
 
 // The `cnt` (<= 64) mask bits starting at bit `pos` of `row`, as the low bits of one word (all ones
 // when row == nullptr). Reads the next word only when the window crosses into it.

@@ -13,8 +13,6 @@ namespace {
 
 constexpr int64_t kGrain = 1 << 15;  // a multiple of 64
 
-inline bool Bit(const uint64_t* row, int64_t j) { return (row[j >> 6] >> (j & 63)) & 1ull; }
-
 // Each loop below handles one block of <= 64 entries and one mask word, branch-free (a select per
 // entry), so the compiler vectorises it; target_clones builds AVX-512, AVX2 and baseline versions
 // picked at load time. kernels.cc is compiled with -ffp-contract=off, so every version rounds
@@ -190,7 +188,7 @@ void AdamWKernel(torch::Tensor& p, const torch::Tensor& g, torch::Tensor& m, tor
 torch::Tensor UnpackMask(const uint64_t* row, int64_t off, int64_t numel, torch::Device device) {
   auto out = torch::empty({numel}, torch::kFloat);
   float* o = out.data_ptr<float>();
-  for (int64_t j = 0; j < numel; ++j) o[j] = (row == nullptr || Bit(row, off + j)) ? 1.0f : 0.0f;
+  for (int64_t j = 0; j < numel; ++j) o[j] = (row == nullptr || TestBit(row, off + j)) ? 1.0f : 0.0f;
   return out.to(device);
 }
 

@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "harmodt/core/error.h"
+#include "harmodt/masks/bits.h"
 #include "harmodt/masks/harmony.h"
 #include "harmodt/masks/select.h"
 
@@ -47,7 +48,7 @@ ScoreMoments MaskUpdater::Moments(const uint64_t* row, int64_t n, const float* g
       ScoreMoments m;
       const int64_t e = std::min(n, (c + 1) * kChunk);
       for (int64_t j = c * kChunk; j < e; ++j) {
-        if (!((row[j >> 6] >> (j & 63)) & 1ull)) continue;
+        if (!TestBit(row, j)) continue;
         const double g = g_bar_i[j];
         const double a = g * static_cast<double>(g_hat[j]);
         const double i = magnitude ? std::fabs(static_cast<double>(theta[j])) : g * g;
@@ -109,7 +110,7 @@ void MaskUpdater::RankScores(const uint64_t* row, int64_t n, const float* g_bar_
                              const float* theta, std::vector<double>* out) const {
   std::vector<int64_t> idx;
   for (int64_t j = 0; j < n; ++j)
-    if ((row[j >> 6] >> (j & 63)) & 1ull) idx.push_back(j);
+    if (TestBit(row, j)) idx.push_back(j);
   const size_t m = idx.size();
   const bool magnitude = cfg_.importance == Importance::kMagnitude;
   std::vector<double> a(m), im(m);

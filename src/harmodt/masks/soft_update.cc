@@ -4,17 +4,12 @@
 #include <cmath>
 
 #include "harmodt/core/error.h"
+#include "harmodt/masks/bits.h"
 
 namespace harmodt::masks {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-inline bool On(const uint64_t* row, int64_t j) { return (row[j >> 6] >> (j & 63)) & 1ull; }
-inline void SetBit(uint64_t* row, int64_t j, bool on) {
-  const uint64_t bit = 1ull << (j & 63);
-  row[j >> 6] = on ? (row[j >> 6] | bit) : (row[j >> 6] & ~bit);
-}
 
 // Q1 - kappa IQR (lower) or Q3 + kappa IQR (upper) of `v`; `spread` false when IQR = 0 or v is empty.
 double Fence(std::vector<double> v, double kappa, bool lower, bool* spread) {
@@ -54,13 +49,13 @@ std::vector<double> SoftMaskUpdater::SupportScores(const uint64_t* row, int64_t 
     std::vector<double> all;
     base.RankScores(row, n, g_bar_i, g_hat, theta, &all);
     for (int64_t j = 0; j < n; ++j)
-      if (On(row, j)) h.push_back(all[j]);
+      if (TestBit(row, j)) h.push_back(all[j]);
     return h;
   }
   const ScoreCoefficients c = base.Coefficients(base.Moments(row, n, g_bar_i, g_hat, theta), loss_i);
   const bool magnitude = cfg_.score.importance == Importance::kMagnitude;
   for (int64_t j = 0; j < n; ++j) {
-    if (!On(row, j)) continue;
+    if (!TestBit(row, j)) continue;
     const double g = g_bar_i[j];
     const double i = magnitude ? std::fabs(static_cast<double>(theta[j])) : g * g;
     h.push_back(c.a * g * static_cast<double>(g_hat[j]) + c.b * i);
@@ -74,7 +69,7 @@ SoftTaskStats SoftMaskUpdater::UpdateTask(uint64_t* row, float* values, int64_t 
   SoftTaskStats st;
   // Everything is chosen from the mask before the update: the support, its scores and Fisher mean.
   std::vector<int64_t> support, outside;
-  for (int64_t j = 0; j < n; ++j) (On(row, j) ? support : outside).push_back(j);
+  for (int64_t j = 0; j < n; ++j) (TestBit(row, j) ? support : outside).push_back(j);
   const std::vector<double> h = SupportScores(row, n, g_bar_i, g_hat, theta, loss_i);
   double fisher_sum = 0;
   for (int64_t j : support) fisher_sum += static_cast<double>(g_bar_i[j]) * g_bar_i[j];
@@ -123,7 +118,7 @@ SoftTaskStats SoftMaskUpdater::UpdateTask(uint64_t* row, float* values, int64_t 
   st.recovered = static_cast<int64_t>(recover.size());
   double sum = 0;
   for (int64_t j = 0; j < n; ++j) {
-    if (!On(row, j)) continue;
+    if (!TestBit(row, j)) continue;
     sum += values[j];
     st.soft += values[j] < 1.0f ? 1 : 0;
   }

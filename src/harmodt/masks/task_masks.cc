@@ -107,11 +107,11 @@ void TaskMasks::InitErk(double sparsity, uint64_t seed) {
 
 int64_t CountBits(const uint64_t* row, int64_t begin, int64_t end) {
   int64_t n = 0;
-  for (int64_t j = begin; j < end && (j & 63); ++j) n += (row[j >> 6] >> (j & 63)) & 1;
+  for (int64_t j = begin; j < end && (j & 63); ++j) n += TestBit(row, j);
   int64_t j = begin;
   if (j & 63) j = std::min(end, (j | 63) + 1);
   for (; j + 64 <= end; j += 64) n += __builtin_popcountll(row[j >> 6]);
-  for (; j < end; ++j) n += (row[j >> 6] >> (j & 63)) & 1;
+  for (; j < end; ++j) n += TestBit(row, j);
   return n;
 }
 
@@ -165,7 +165,7 @@ std::vector<uint64_t> VoteMask(const TaskMasks& masks, double thresh) {
   for (int64_t j = 0; j < masks.size(); ++j) {
     int votes = 0;
     for (int t = 0; t < masks.num_tasks(); ++t) votes += masks.Get(t, j) ? 1 : 0;
-    if (votes > thresh) out[j >> 6] |= 1ull << (j & 63);  // eq. 14: keep where sum_i M_ij > thresh
+    if (votes > thresh) SetBit(out.data(), j, true);  // eq. 14: keep where sum_i M_ij > thresh
   }
   return out;
 }

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "harmodt/masks/bits.h"
+
 namespace harmodt::masks {
 
 // One masked tensor ("layer") of the flat vector: entries [offset, offset + numel).
@@ -43,12 +45,8 @@ class TaskMasks {
   const std::vector<LayerInfo>& layers() const { return layers_; }
   int64_t words_per_task() const { return words_; }
 
-  bool Get(int task, int64_t j) const { return (row(task)[j >> 6] >> (j & 63)) & 1ull; }
-  void Set(int task, int64_t j, bool on) {
-    uint64_t bit = 1ull << (j & 63);
-    uint64_t& w = row(task)[j >> 6];
-    w = on ? (w | bit) : (w & ~bit);
-  }
+  bool Get(int task, int64_t j) const { return TestBit(row(task), j); }
+  void Set(int task, int64_t j, bool on) { SetBit(row(task), j, on); }
   const uint64_t* row(int task) const { return bits_.data() + task * words_; }
   uint64_t* row(int task) { return bits_.data() + task * words_; }
 

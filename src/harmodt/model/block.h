@@ -5,7 +5,7 @@
 // goes through every step of the block on one thread, with single-threaded BLAS products on its
 // rows, the LayerNorms, bias, activation, dropout and residual kernels of row_kernels.h, and the
 // fused attention's pair loops (attention.h). The weight gradients of the two halves are added in
-// a fixed order, so the result does not depend on the thread count.
+// a fixed order, so the block's result does not depend on the thread count.
 //
 // Why: at the small preset a product has 600 rows and 128 columns, so LibTorch's per-op dispatch,
 // autograd bookkeeping and the second thread's wake-up at each of the block's ~20 ops cost as much as

@@ -41,7 +41,7 @@ struct Window {
 void IqlTrainer::RequestStop() { g_stop = true; }
 
 IqlTrainer::IqlTrainer(run::RunConfig cfg, const data::Dataset& ds)
-    : cfg_(std::move(cfg)), method_(run::ParseMethod(cfg_.method)), ds_(ds) {
+    : RunState(ds), cfg_(std::move(cfg)), method_(run::ParseMethod(cfg_.method)) {
   HARMODT_REQUIRE(method_.iql, "--method {}: train::IqlTrainer trains mtiql only", cfg_.method);
   cfg_.Validate();
   core::ConfigureTorch(cfg_.train.threads);
@@ -94,24 +94,8 @@ iql::UpdateInfo IqlTrainer::TrainStep(int task) {
   return u;
 }
 
-run::Checkpoint IqlTrainer::Header() const {
-  run::Checkpoint c;
-  c.cfg = cfg_;
-  c.step = step_;
+void IqlTrainer::HeaderExtras(run::Checkpoint& c) const {
   c.optimizer_step = step_;  // the three Adams step once per iteration
-  std::ostringstream rs;
-  rs << rng_;
-  c.rng = rs.str();
-  c.obs_dim = ds_.obs_dim, c.act_dim = ds_.act_dim;
-  c.family = ds_.family;
-  c.return_scale = ds_.return_scale, c.target_return = ds_.target_return;
-  c.horizon = ds_.horizon;
-  for (int i = 0; i < transitions_->num_tasks(); ++i) {
-    c.task_names.push_back(ds_.tasks[i].name);
-    c.stats.push_back(segments_->stats(i));
-  }
-  c.best_step = best_step_, c.best_score = best_score_;
-  return c;
 }
 
 run::CheckpointTensors IqlTrainer::Tensors() {
@@ -125,27 +109,6 @@ run::CheckpointTensors IqlTrainer::Tensors() {
 
 run::Snapshot IqlTrainer::Snapshot() {
   return run::SnapshotOf(Header(), nullptr, nullptr, nullptr, agent_.get());
-}
-
-void IqlTrainer::SaveCheckpoint(const std::string& path) {
-  Header().Save(path, Tensors());
-  saved_step_ = step_;
-}
-
-void IqlTrainer::KeepIfBest(int64_t t, double score, const std::string& path) {
-  if (best_step_ >= 0 && !(score > best_score_)) return;  // ties keep the earlier one
-  best_step_ = t, best_score_ = score;
-  Header().Save(path, Tensors());
-}
-
-void IqlTrainer::LoadCheckpoint(const std::string& path) {
-  const run::Checkpoint c = run::Checkpoint::ReadHeader(path);
-  c.RequireResumable(path, cfg_, ds_.obs_dim, ds_.act_dim, allowed_changes_);
-  c.LoadTensors(path, Tensors());
-  step_ = saved_step_ = c.step;
-  best_step_ = c.best_step, best_score_ = c.best_score;
-  std::istringstream rs(c.rng);
-  rs >> rng_;
 }
 
 void IqlTrainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_at) {

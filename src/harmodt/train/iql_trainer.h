@@ -18,10 +18,11 @@
 #include "harmodt/run/config.h"
 #include "harmodt/run/method.h"
 #include "harmodt/run/snapshot.h"
+#include "harmodt/train/run_state.h"
 
 namespace harmodt::train {
 
-class IqlTrainer {
+class IqlTrainer : public RunState {
  public:
   // Resolves iql.hidden (0: MTBC's parameter count at the run's model.* settings, written back into
   // the config), builds the networks and the samplers; `ds` must outlive the trainer.
@@ -32,7 +33,6 @@ class IqlTrainer {
   void Run(const std::string& out_dir, bool show_progress = true, int64_t stop_at = 0);
   using EvalHook = std::function<double(const run::Snapshot&)>;
   void SetEvalHook(EvalHook hook) { eval_hook_ = std::move(hook); }
-  void AllowChanges(std::vector<std::string> keys) { allowed_changes_ = std::move(keys); }
 
   // One iteration (counted in step()) on `task`; stops the run (CommandFailed) at a non-finite loss.
   iql::UpdateInfo TrainStep(int task);
@@ -42,37 +42,30 @@ class IqlTrainer {
   // train.steps (IQL's schedule), or constant.
   double ActorLearningRate(int64_t t) const;
 
-  void SaveCheckpoint(const std::string& path);
-  void LoadCheckpoint(const std::string& path);
-  void KeepIfBest(int64_t t, double score, const std::string& path);
   run::Snapshot Snapshot();
-  run::Checkpoint Header() const;
+  // The three networks, their targets and Adam moments.
+  run::CheckpointTensors Tensors() override;
 
-  int64_t step() const { return step_; }
   iql::Agent& agent() { return *agent_; }
-  const run::RunConfig& config() const { return cfg_; }
+  const run::RunConfig& config() const override { return cfg_; }
   const iql::TransitionSampler& transitions() const { return *transitions_; }
   // MTBC's parameter count at this run's model.* settings (what iql.hidden = 0 matches).
   int64_t mtbc_params() const { return mtbc_params_; }
   static void RequestStop();
 
  private:
-  run::CheckpointTensors Tensors();
+  const data::SegmentSampler& segments() const override { return *segments_; }
+  void HeaderExtras(run::Checkpoint& c) const override;
   [[noreturn]] void Diverged(const std::string& what) const;
 
   run::RunConfig cfg_;
   run::MethodSpec method_;
-  const data::Dataset& ds_;
   int64_t mtbc_params_ = 0;
   std::unique_ptr<data::SegmentSampler> segments_;  // MTBC's training episodes and statistics
   std::unique_ptr<iql::TransitionSampler> transitions_;
   std::unique_ptr<iql::Agent> agent_;
-  std::mt19937_64 rng_;
   iql::TransitionBatch batch_;
-  int64_t step_ = 0, saved_step_ = -1, best_step_ = -1;
-  double best_score_ = 0;
   EvalHook eval_hook_;
-  std::vector<std::string> allowed_changes_;
 };
 
 }  // namespace harmodt::train

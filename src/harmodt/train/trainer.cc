@@ -44,9 +44,9 @@ torch::Tensor WrapLong(std::vector<int64_t>& v, std::vector<int64_t> shape, torc
 void Trainer::RequestStop() { g_stop = true; }
 
 Trainer::Trainer(run::RunConfig cfg, const data::Dataset& ds, dist::Group* group)
-    : cfg_(std::move(cfg)),
+    : RunState(ds),
+      cfg_(std::move(cfg)),
       method_(run::ParseMethod(cfg_.method)),
-      ds_(ds),
       group_(group ? group : &single_),
       device_(core::ParseDevice(cfg_.train.device)) {
   cfg_.Validate();
@@ -476,27 +476,13 @@ nlohmann::json Trainer::MaskInterval(int64_t t) {
   return rec;
 }
 
-run::Checkpoint Trainer::Header() const {
-  run::Checkpoint c;
-  c.cfg = cfg_;
-  c.step = step_;
+void Trainer::HeaderExtras(run::Checkpoint& c) const {
   c.optimizer_step = opt_->step();
-  std::ostringstream rs;
-  rs << rng_;
-  c.rng = rs.str();
-  c.obs_dim = ds_.obs_dim, c.act_dim = ds_.act_dim;
-  c.family = ds_.family;
-  c.return_scale = ds_.return_scale, c.target_return = ds_.target_return;
-  c.horizon = ds_.horizon;
-  for (int i = 0; i < sampler_->num_tasks(); ++i) {
-    c.task_names.push_back(ds_.tasks[i].name);
-    c.stats.push_back(sampler_->stats(i));
-  }
   c.masked = method_.masked;
   if (method_.masked) c.mask_layers = masks_.layers();
-  c.best_step = best_step_, c.best_score = best_score_;
-  return c;
 }
+
+void Trainer::Resumed(const run::Checkpoint& c) { opt_->set_step(c.optimizer_step); }
 
 run::Snapshot Trainer::Snapshot() { return run::SnapshotOf(Header(), model_.get(), set_.get(), &masks_); }
 
@@ -505,28 +491,6 @@ run::CheckpointTensors Trainer::Tensors() {
   if (method_.masked) t.masks = &masks_.mutable_bits();
   if (masks_.soft()) t.mask_values = &masks_.mutable_values();
   return t;
-}
-
-void Trainer::SaveCheckpoint(const std::string& path) {
-  Header().Save(path, Tensors());
-  saved_step_ = step_;
-}
-
-void Trainer::KeepIfBest(int64_t t, double score, const std::string& path) {
-  if (best_step_ >= 0 && !(score > best_score_)) return;  // ties keep the earlier one
-  best_step_ = t, best_score_ = score;
-  Header().Save(path, Tensors());
-}
-
-void Trainer::LoadCheckpoint(const std::string& path) {
-  const run::Checkpoint c = run::Checkpoint::ReadHeader(path);
-  c.RequireResumable(path, cfg_, ds_.obs_dim, ds_.act_dim, allowed_changes_);
-  c.LoadTensors(path, Tensors());
-  step_ = saved_step_ = c.step;
-  best_step_ = c.best_step, best_score_ = c.best_score;
-  opt_->set_step(c.optimizer_step);
-  std::istringstream rs(c.rng);
-  rs >> rng_;
 }
 
 void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_at) {

@@ -30,10 +30,11 @@
 #include "harmodt/run/config.h"
 #include "harmodt/run/method.h"
 #include "harmodt/run/snapshot.h"
+#include "harmodt/train/run_state.h"
 
 namespace harmodt::train {
 
-class Trainer {
+class Trainer : public RunState {
  public:
   // Builds model, masks (ERK), optimiser and sampler; `ds` must outlive the trainer. `group` (not
   // owned; null: this process alone) is the job's ranks: train.tasks_per_iter must be a multiple of
@@ -52,11 +53,6 @@ class Trainer {
   // environments) writes DIR/eval_history.jsonl; Run truncates that file with metrics.jsonl on resume.
   using EvalHook = std::function<double(const run::Snapshot&)>;
   void SetEvalHook(EvalHook hook) { eval_hook_ = std::move(hook); }
-  // Config keys ("train.steps", "train.lr") a resume may change. A resume whose config differs
-  // from its checkpoint's in any other key (besides the operational ones, run::IsOperationalKey)
-  // is refused with a UsageError listing them.
-  void AllowChanges(std::vector<std::string> keys) { allowed_changes_ = std::move(keys); }
-
   // One training iteration (already counted in step()) on `task`; returns the loss.
   double TrainStep(int task) { return TrainIteration({task}); }
   // One iteration on B = tasks.size() different tasks (this rank computes its shard of them):
@@ -75,18 +71,10 @@ class Trainer {
 
   // What a checkpoint holds: the parameters, their Adam moments, and the task masks (with their soft
   // values for harmodt-s).
-  run::CheckpointTensors Tensors();
-  void SaveCheckpoint(const std::string& path);
-  void LoadCheckpoint(const std::string& path);
-  // Writes the checkpoint to `path` when `score` (the periodic evaluation at step t) beats the best.
-  void KeepIfBest(int64_t t, double score, const std::string& path);
+  run::CheckpointTensors Tensors() override;
 
   // The live weights for inference (periodic evaluation); valid until the next step.
   run::Snapshot Snapshot();
-  // What a checkpoint written now would say about the run (config, step, RNG, tasks, statistics).
-  run::Checkpoint Header() const;
-
-  int64_t step() const { return step_; }
   int NextTask() { return NextTasks(1)[0]; }
   // The B different tasks of the next iteration: round robin (slot j of iteration t takes task
   // (t * B + j) mod N) or uniform without replacement from the run's sampler stream.
@@ -97,13 +85,15 @@ class Trainer {
   const masks::MaskedParamSet* masked_set() const { return set_.get(); }
   const run::MethodSpec& method() const { return method_; }
   masks::MaskedAdamW& optimizer() { return *opt_; }
-  const run::RunConfig& config() const { return cfg_; }
+  const run::RunConfig& config() const override { return cfg_; }
   const data::SegmentSampler& sampler() const { return *sampler_; }
-  const data::Dataset& dataset() const { return ds_; }
   // Requests a clean stop (checkpoint, then return) at the next iteration (e.g. from SIGINT).
   static void RequestStop();
 
  private:
+  const data::SegmentSampler& segments() const override { return *sampler_; }
+  void HeaderExtras(run::Checkpoint& c) const override;
+  void Resumed(const run::Checkpoint& c) override;
   model::TensorBatch ToTensors(const data::Batch& b) const;
   // Forward and backward of one task's batch with theta * M_task bound (eq. 9); returns the loss.
   double Backward(int task, std::mt19937_64& rng, uint64_t dropout_seed);
@@ -125,7 +115,6 @@ class Trainer {
 
   run::RunConfig cfg_;
   run::MethodSpec method_;
-  const data::Dataset& ds_;
   dist::Group single_;  // used when no group is given
   dist::Group* group_;
   torch::Device device_;
@@ -137,11 +126,6 @@ class Trainer {
   masks::TaskMasks masks_;
   masks::TaskMasks masks_init_;  // the ERK initialisation (for mask movement), rebuilt from the seed
   std::unique_ptr<masks::MaskedAdamW> opt_;
-  std::mt19937_64 rng_;
-  int64_t step_ = 0;
-  int64_t saved_step_ = -1;  // step of the checkpoint last written or loaded (-1: none)
-  int64_t best_step_ = -1;   // step of the best periodic evaluation (-1: none), in checkpoint.best
-  double best_score_ = 0;
   data::Batch batch_;                  // reused sampling buffer
   torch::Tensor flat_;                 // B > 1: what the ranks sum, in one buffer
   std::vector<torch::Tensor> summed_;  // B > 1: sum of the B masked gradients, per masked layer (in flat_)
@@ -149,7 +133,6 @@ class Trainer {
   bool stop_agreed_ = false;           // several ranks: a stop request reached every rank
   bool StopRequested() const;
   EvalHook eval_hook_;
-  std::vector<std::string> allowed_changes_;
 };
 
 }  // namespace harmodt::train
