@@ -10,7 +10,9 @@
 #include "bench_main.h"
 #include "harmodt/core/torch_setup.h"
 #include "harmodt/data/synthetic.h"
+#include "harmodt/infer/gemm.h"
 #include "harmodt/masks/mask_updater.h"
+#include "harmodt/model/row_kernels.h"
 #include "harmodt/train/trainer.h"
 #include "train_setup.h"
 
@@ -81,6 +83,52 @@ void BM_PaperIterationLinearsOnly(benchmark::State& st) {
   st.counters["GFLOP/s"] = benchmark::Counter(6 * flops / 1e9, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_PaperIterationLinearsOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One forward product of the fused block's half batch (300 rows of the small preset: B = 4
+// segments of 75 tokens), y = x W^T, through single-threaded sgemm (what the fused block calls) and
+// through harmodt_infer's packed AVX-512 kernel with W packed inside the loop (training weights
+// change every step, so a step would pack them again). Arguments: in, out.
+void ForwardProduct(benchmark::State& st, bool packed) {
+  harmodt::core::ConfigureTorch(1);
+  const int R = 300, in = static_cast<int>(st.range(0)), out = static_cast<int>(st.range(1));
+  std::mt19937 rng(0);
+  std::normal_distribution<float> nd;
+  std::vector<float> x(static_cast<size_t>(R) * in), w(static_cast<size_t>(out) * in),
+      y(static_cast<size_t>(R) * out);
+  for (auto& v : x) v = nd(rng);
+  for (auto& v : w) v = nd(rng);
+  for (auto _ : st) {
+    if (packed) {
+      const harmodt::infer::PackedWeight pw(w.data(), out, in, harmodt::infer::GemmKernel::kAvx512);
+      pw.Multiply(R, x.data(), in, false, y.data(), out);
+    } else {
+      harmodt::model::RowGemm(false, true, R, out, in, 1.0f, x.data(), in, w.data(), in, 0.0f, y.data(), out);
+    }
+    benchmark::DoNotOptimize(y.data());
+  }
+  st.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * R * in * out / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+}
+void BM_ForwardProductSgemm(benchmark::State& st) { ForwardProduct(st, false); }
+void BM_ForwardProductPacked(benchmark::State& st) {
+  if (harmodt::infer::AutoGemmKernel() != harmodt::infer::GemmKernel::kAvx512) {
+    st.SkipWithError("no AVX-512F");
+    return;
+  }
+  ForwardProduct(st, true);
+}
+BENCHMARK(BM_ForwardProductSgemm)
+    ->Args({128, 384})
+    ->Args({128, 128})
+    ->Args({128, 512})
+    ->Args({512, 128})
+    ->UseRealTime();
+BENCHMARK(BM_ForwardProductPacked)
+    ->Args({128, 384})
+    ->Args({128, 128})
+    ->Args({128, 512})
+    ->Args({512, 128})
+    ->UseRealTime();
 
 void TrainIteration(benchmark::State& st, const std::string& preset, const std::string& method,
                     const std::string& kernels = "fused") {
