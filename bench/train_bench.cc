@@ -117,18 +117,14 @@ void BM_ForwardProductPacked(benchmark::State& st) {
   }
   ForwardProduct(st, true);
 }
-BENCHMARK(BM_ForwardProductSgemm)
-    ->Args({128, 384})
-    ->Args({128, 128})
-    ->Args({128, 512})
-    ->Args({512, 128})
-    ->UseRealTime();
-BENCHMARK(BM_ForwardProductPacked)
-    ->Args({128, 384})
-    ->Args({128, 128})
-    ->Args({128, 512})
-    ->Args({512, 128})
-    ->UseRealTime();
+// The small preset's four linear layers (in, out): q|k|v, c_proj, c_fc, the MLP's c_proj.
+void ForwardProductShapes(benchmark::internal::Benchmark* b) {
+  for (auto [in, out] : {std::pair{128, 384}, std::pair{128, 128}, std::pair{128, 512}, std::pair{512, 128}})
+    b->Args({in, out});
+  b->UseRealTime();
+}
+BENCHMARK(BM_ForwardProductSgemm)->Apply(ForwardProductShapes);
+BENCHMARK(BM_ForwardProductPacked)->Apply(ForwardProductShapes);
 
 void TrainIteration(benchmark::State& st, const std::string& preset, const std::string& method,
                     const std::string& kernels = "fused") {
