@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "harmodt/data/synthetic.h"
@@ -85,6 +86,34 @@ TEST(Diagnostics, LearnedMasksMoveAndRandomOnesDoNot) {
     EXPECT_DOUBLE_EQ(rec["masks/self_overlap"].get<double>(), 1.0);
     EXPECT_NEAR(rec["masks/pairwise_overlap"].get<double>(), rec["masks/random_overlap"].get<double>(), 0.05);
   }
+}
+
+// The periodic evaluation at a mask-update step comes before that step's update, so it measures the
+// masks the weights were trained with; and the evaluation does not change what is trained.
+TEST(Diagnostics, AnEvaluationSeesTheMasksBeforeItsStepsUpdate) {
+  data::SyntheticConfig sc;
+  sc.tasks = 3;
+  auto ds = data::MakeSyntheticDataset(sc);
+  run::RunConfig c = Tiny("harmodt-f");
+  c.train.eval_every = 6;  // steps 6, 12, 18: each a mask-update step
+  Trainer t(c, ds);
+  const std::vector<uint64_t> erk = t.task_masks().bits();
+  std::map<int64_t, std::vector<uint64_t>> seen;
+  t.SetEvalHook([&](const run::Snapshot& s) {
+    seen[s.step] = s.masks->bits();
+    return 0.0;
+  });
+  t.Run(harmodt::testing::FreshTempDir("eval-order"), false);
+  ASSERT_EQ(seen.size(), 3u);
+  EXPECT_TRUE(seen.at(6) == erk) << "step 6's evaluation saw the ERK masks, not step 6's update";
+  EXPECT_FALSE(seen.at(12) == erk) << "step 12's evaluation saw step 6's update (alpha 30)";
+  EXPECT_TRUE(seen.at(18) == t.task_masks().bits()) << "alpha_E = 0: the last update changes nothing";
+  Trainer u(c, ds);  // the same run without an evaluation
+  u.Run(harmodt::testing::FreshTempDir("no-eval"), false);
+  EXPECT_TRUE(u.task_masks().bits() == t.task_masks().bits());
+  const auto tp = t.model()->AllParams(), up = u.model()->AllParams();
+  ASSERT_EQ(tp.size(), up.size());
+  for (size_t i = 0; i < tp.size(); ++i) EXPECT_TRUE(torch::equal(tp[i].tensor, up[i].tensor)) << tp[i].name;
 }
 
 TEST(Diagnostics, MtbcIgnoresTheReturnToGo) {

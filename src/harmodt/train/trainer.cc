@@ -528,10 +528,10 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
     log.AddLoss(TrainIteration(tasks));  // theta <- AdamW on grad L_i(theta * M_i), inside M_i (eq. 9)
     const int64_t t = step_;
     log.Step(t);
-    if (due(t, cfg_.masks.interval))  // Algorithm 2 (HarmoDT-F/M), harmony and diagnostics (all)
-      log.Write(MaskInterval(t));
-    else if (due(t, cfg_.masks.harmony_every))
-      log.Write({{"step", t}, {"masks/harmony", Harmony().averaged}});
+    // The evaluation comes before this step's mask update: it measures the masks the weights were
+    // trained with, not masks changed a moment ago (HarmoDT-F with the normalized score loses about
+    // 0.2 of MT50 success right after an update, results/mt50-study/README.md). Neither reads or
+    // draws from the other's state, so the order does not change training.
     if (eval_hook_ && cfg_.train.eval_every > 0 && (due(t, cfg_.train.eval_every) || t == E)) {
       const double score = eval_hook_(Snapshot());  // every rank (the CLI's hook shards the episodes)
       if (root) {
@@ -539,6 +539,10 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
         KeepIfBest(t, score, files.best_checkpoint);  // checkpoint.best: the best evaluation's weights
       }
     }
+    if (due(t, cfg_.masks.interval))  // Algorithm 2 (HarmoDT-F/M), harmony and diagnostics (all)
+      log.Write(MaskInterval(t));
+    else if (due(t, cfg_.masks.harmony_every))
+      log.Write({{"step", t}, {"masks/harmony", Harmony().averaged}});
     if (due(t, cfg_.train.log_every) || t == until) log.Train(t, tasks[0], LearningRate(t));
     if (root && due(t, cfg_.train.checkpoint_every) && t < E) {
       log.Flush();

@@ -47,10 +47,11 @@ class Trainer : public RunState {
   // lock (core/folder_lock.h) while it runs and first removes interrupted writes' temporaries.
   // A non-finite loss or gradient norm stops it (CommandFailed) with the last checkpoint intact.
   void Run(const std::string& out_dir, bool show_progress = true, int64_t stop_at = 0);
-  // Periodic online evaluation (train.eval_every > 0), on every rank: Run calls `hook` with a Snapshot of the
-  // live weights every eval_every steps and at the last step, logs {"step", "eval/mean"} with the returned
-  // suite mean into metrics.jsonl and shows it on the progress bar. The hook (the CLI's, which owns the
-  // environments) writes DIR/eval_history.jsonl; Run truncates that file with metrics.jsonl on resume.
+  // Periodic online evaluation (train.eval_every > 0), on every rank: Run calls `hook` with a Snapshot of
+  // the live weights every eval_every steps and at the last step, before that step's mask update; it
+  // logs {"step", "eval/mean"} with the returned suite mean into metrics.jsonl and shows it on the
+  // progress bar. The hook (the CLI's, which owns the environments) writes DIR/eval_history.jsonl; Run
+  // truncates that file with metrics.jsonl on resume.
   using EvalHook = std::function<double(const run::Snapshot&)>;
   void SetEvalHook(EvalHook hook) { eval_hook_ = std::move(hook); }
   // One training iteration (already counted in step()) on `task`; returns the loss.
