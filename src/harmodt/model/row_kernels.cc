@@ -86,6 +86,13 @@ void ForDraws(const DropPattern& d, int64_t begin, int64_t n, F f) {
   }
 }
 
+// The lanes of a 16-lane partial sum added in order.
+inline float LaneSum(V16f v) {
+  float t = 0;
+  for (int l = 0; l < kLanes; ++l) t += v[l];
+  return t;
+}
+
 // Row reductions and exp run on whole 16-lane vectors; the last T % 16 entries go through one padded
 // vector (or into the first lanes), so every target clone adds in the same order.
 HARMODT_CLONES void SoftmaxRow(float* __restrict__ s, const float* __restrict__ bias, int64_t T) {
@@ -115,9 +122,7 @@ HARMODT_CLONES void SoftmaxRow(float* __restrict__ s, const float* __restrict__ 
     for (int l = 0; l < tail; ++l) s[full + l] = e[l];
     sum += e;
   }
-  float total = 0;
-  for (int l = 0; l < kLanes; ++l) total += sum[l];
-  const float inv = 1.0f / total;
+  const float inv = 1.0f / LaneSum(sum);
   for (int64_t j = 0; j < T; ++j) s[j] *= inv;
 }
 
@@ -126,16 +131,8 @@ HARMODT_CLONES void SoftmaxBackwardRow(const float* __restrict__ p, float* __res
   V16f dot{};
   for (int64_t j = 0; j < full; j += kLanes) dot += Load16(g + j) * Load16(p + j);
   for (int64_t j = full; j < T; ++j) dot[j - full] += g[j] * p[j];
-  float d = 0;
-  for (int l = 0; l < kLanes; ++l) d += dot[l];
+  const float d = LaneSum(dot);
   for (int64_t j = 0; j < T; ++j) g[j] = p[j] * (g[j] - d);
-}
-
-// The lanes of a 16-lane partial sum added in order.
-inline float LaneSum(V16f v) {
-  float t = 0;
-  for (int l = 0; l < kLanes; ++l) t += v[l];
-  return t;
 }
 
 // LayerNorm's row sums run on 16 lanes like the softmax's (the tail into the first lanes), so every
