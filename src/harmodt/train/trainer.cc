@@ -530,7 +530,7 @@ void Trainer::Run(const std::string& out_dir, bool show_progress, int64_t stop_a
     log.Step(t);
     // The evaluation comes before this step's mask update: it measures the masks the weights were
     // trained with, not masks changed a moment ago (HarmoDT-F with the normalized score loses about
-    // 0.2 of MT50 success right after an update, results/mt50-study/README.md). Neither reads or
+    // 0.2 of MT50 success right after an update, results/mt50-study/README.md). Neither reads nor
     // draws from the other's state, so the order does not change training.
     if (eval_hook_ && cfg_.train.eval_every > 0 && (due(t, cfg_.train.eval_every) || t == E)) {
       const double score = eval_hook_(Snapshot());  // every rank (the CLI's hook shards the episodes)
