@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Checkpoints of a running training at chosen steps, and paired comparisons of their evaluations.
+"""Probes of a training run: its checkpoints at chosen steps, paired comparisons of their
+evaluations, and what a mask update moved.
 
   checkpoint_probe.py capture RUN_DIR OUT_PREFIX STEP[,STEP...]
       Watches RUN_DIR/checkpoint (rewritten every train.checkpoint_every steps) and copies it, with
@@ -9,7 +10,6 @@
   checkpoint_probe.py compare EVAL_JSON [EVAL_JSON...]
       The suite mean of each eval.json and its per-task difference to the first, with a 95%
       percentile bootstrap over the tasks (10,000 resamples, seed 0).
-
   checkpoint_probe.py moved BEFORE_CHECKPOINT AFTER_CHECKPOINT
       The entries one mask update moved (two checkpoints of one run with one update between them):
       per task, how many were pruned and regrown in weight matrices, LayerNorm gains and biases,
