@@ -202,6 +202,31 @@ TEST(Report, LibraryWritesTableAndEveryFigure) {
   EXPECT_EQ(imgs.size(), s.figures.size());
 }
 
+TEST(Report, MaskedMethodsAgainstMtdtAreTheirOwnFamily) {
+  // MTDT is told the task id, as the masks are: the masked runs (harmodt-f at 0.6 and 0.4 on every
+  // task, both seed 0) against MTDT at 0.35 differ by +0.25 and +0.05 per pair, so +0.150 with the
+  // bootstrap interval [+0.050, +0.250] over the two runs' rows. Prompt-DT is not masked, so that
+  // family has one comparison; MTDT joins the Prompt-DT family as a second one.
+  std::vector<RunInfo> runs;
+  for (const auto& d : R().dirs) runs.push_back(LoadRunInfo(d));
+  runs.push_back(LoadRunInfo(TinyRun("mtdt", "mtdt", 0.0, 0.35)));
+  ReportOptions o;
+  o.out_dir = TmpDir("mtdt_family");
+  o.tsne_iterations = 50;
+  const ReportSummary s = WriteReport(runs, o);
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
+  const std::string md = Slurp(o.out_dir + "/report.md");
+  const size_t at = md.find("## Masks beyond the task id (differences to MTDT)");
+  ASSERT_NE(at, std::string::npos) << md;
+  EXPECT_NE(md.find("| harmodt-f | 0.500 ± 0.100 (2 seeds) | +0.150 | [+0.050, +0.250] | yes, better | ", at),
+            std::string::npos)
+      << md.substr(at);
+  const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
+  EXPECT_EQ(section.find("| prompt-dt |"), std::string::npos) << section;
+  EXPECT_NE(md.find("This section makes 1 comparisons to mtdt."), std::string::npos) << md;
+  EXPECT_NE(md.find("This section makes 2 comparisons to prompt-dt."), std::string::npos) << md;
+}
+
 TEST(Report, MaskOverlapAgainstTaskDistanceForFamiliesWithGoals) {
   // A masked run relabelled as cheetah-vel with 4 constructed masks (mask_geometry_test.cc): windows
   // of 32 bits shifted 4 per task index, so r = -0.997, the exact Mantel p = 2 / 24, and the closest

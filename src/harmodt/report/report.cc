@@ -443,15 +443,20 @@ class Writer {
   }
 
   // Differences to a baseline with a paired bootstrap CI, final and best periodic evaluation:
-  // every method against Prompt-DT, and the learned masks (HarmoDT-F/M/S, every score form) against
-  // HarmoDT-R's random ones.
+  // every method against Prompt-DT; the learned masks (HarmoDT-F/M/S, every score form) against
+  // HarmoDT-R's random ones; and every masked method against MTDT, which is told the task id as the
+  // masks are (Prompt-DT is not), so that what the masks add beyond the task identity shows. Each
+  // is its own Holm family. On unseen tasks MTDT's label names its oracle, so that family stays on
+  // the training tasks.
   void Comparisons() {
+    const auto starts = [](const std::string& l, const char* prefix) { return l.rfind(prefix, 0) == 0; };
     Compare("prompt-dt", "Differences to Prompt-DT", [](const std::string&) { return true; });
     Compare("harmodt-r", "Learned masks against random ones (differences to HarmoDT-R)",
-            [](const std::string& l) {
-              return l.rfind("harmodt-f", 0) == 0 || l.rfind("harmodt-m", 0) == 0 ||
-                     l.rfind("harmodt-s", 0) == 0;
+            [&](const std::string& l) {
+              return starts(l, "harmodt-f") || starts(l, "harmodt-m") || starts(l, "harmodt-s");
             });
+    Compare("mtdt", "Masks beyond the task id (differences to MTDT)",
+            [&](const std::string& l) { return starts(l, "harmodt-"); });
   }
 
   void Compare(const std::string& baseline, const std::string& title,
