@@ -126,6 +126,36 @@ void ForwardProductShapes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_ForwardProductSgemm)->Apply(ForwardProductShapes);
 BENCHMARK(BM_ForwardProductPacked)->Apply(ForwardProductShapes);
 
+// The backward products of the same layers, as the fused block calls them: the input gradient
+// dX = dY W ([300 x out] by [out x in]) and the weight gradient dW = dY^T X ([out x 300] by
+// [300 x in], a reduction over the rows). Arguments: in, out.
+void BackwardProduct(benchmark::State& st, bool weight) {
+  harmodt::core::ConfigureTorch(1);
+  const int R = 300, in = static_cast<int>(st.range(0)), out = static_cast<int>(st.range(1));
+  std::mt19937 rng(0);
+  std::normal_distribution<float> nd;
+  std::vector<float> x(static_cast<size_t>(R) * in), w(static_cast<size_t>(out) * in),
+      dy(static_cast<size_t>(R) * out), g(static_cast<size_t>(R) * in + static_cast<size_t>(out) * in);
+  for (auto& v : x) v = nd(rng);
+  for (auto& v : w) v = nd(rng);
+  for (auto& v : dy) v = nd(rng);
+  for (auto _ : st) {
+    if (weight)
+      harmodt::model::RowGemm(true, false, out, in, R, 1.0f, dy.data(), out, x.data(), in, 0.0f, g.data(),
+                              in);
+    else
+      harmodt::model::RowGemm(false, false, R, in, out, 1.0f, dy.data(), out, w.data(), in, 0.0f, g.data(),
+                              in);
+    benchmark::DoNotOptimize(g.data());
+  }
+  st.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * R * in * out / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+}
+void BM_BackwardProductInput(benchmark::State& st) { BackwardProduct(st, false); }
+void BM_BackwardProductWeight(benchmark::State& st) { BackwardProduct(st, true); }
+BENCHMARK(BM_BackwardProductInput)->Apply(ForwardProductShapes);
+BENCHMARK(BM_BackwardProductWeight)->Apply(ForwardProductShapes);
+
 void TrainIteration(benchmark::State& st, const std::string& preset, const std::string& method,
                     const std::string& kernels = "fused") {
   RunConfig c = Config(preset, method);

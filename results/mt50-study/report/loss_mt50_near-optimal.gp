@@ -1,0 +1,10 @@
+set terminal pngcairo noenhanced size 900,600 font 'Sans,10'
+set output "results/mt50-study/report/loss_mt50_near-optimal.png"
+set title "training loss, mt50 / near-optimal"
+set xlabel "step"
+set ylabel "train/loss (action MSE)"
+set key below center horizontal Left reverse samplen 2 width 1
+set lmargin at screen 0.09
+set rmargin at screen 0.97
+set grid
+plot "results/mt50-study/report/loss_mt50_near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#E69F00" notitle, "results/mt50-study/report/loss_mt50_near-optimal.dat" index 0 using 1:2 with lines lw 2 lc rgb "#E69F00" title "mtbc (3 seeds)", "results/mt50-study/report/loss_mt50_near-optimal.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#56B4E9" notitle, "results/mt50-study/report/loss_mt50_near-optimal.dat" index 1 using 1:2 with lines lw 2 lc rgb "#56B4E9" title "mtdt (3 seeds)", "results/mt50-study/report/loss_mt50_near-optimal.dat" index 2 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#009E73" notitle, "results/mt50-study/report/loss_mt50_near-optimal.dat" index 2 using 1:2 with lines lw 2 lc rgb "#009E73" title "prompt-dt (3 seeds)", "results/mt50-study/report/loss_mt50_near-optimal.dat" index 3 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#0072B2" notitle, "results/mt50-study/report/loss_mt50_near-optimal.dat" index 3 using 1:2 with lines lw 2 lc rgb "#0072B2" title "harmodt-r (3 seeds)", "results/mt50-study/report/loss_mt50_near-optimal.dat" index 4 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#D55E00" notitle, "results/mt50-study/report/loss_mt50_near-optimal.dat" index 4 using 1:2 with lines lw 2 lc rgb "#D55E00" title "harmodt-m (3 seeds)", "results/mt50-study/report/loss_mt50_near-optimal.dat" index 5 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#CC79A7" notitle, "results/mt50-study/report/loss_mt50_near-optimal.dat" index 5 using 1:2 with lines lw 2 lc rgb "#CC79A7" title "harmodt-f (3 seeds)"
