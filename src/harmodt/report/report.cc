@@ -442,7 +442,8 @@ class Writer {
     return p;
   }
 
-  // Differences to a baseline with a paired bootstrap CI, final and best periodic evaluation:
+  // Differences to a baseline per (seed, task) pair with a two-way bootstrap CI, at the final, the
+  // best periodic and the last periodic evaluations:
   // every method against Prompt-DT; the learned masks (HarmoDT-F/M/S, every score form) against
   // HarmoDT-R's random ones; and every masked method against MTDT, which is told the task id as the
   // masks are (Prompt-DT is not), so that what the masks add beyond the task identity shows. Each
