@@ -60,6 +60,15 @@ std::vector<std::string> ShownLines(const std::string& out) {
   return lines;
 }
 
+TEST(Progress, SlowRatesShowTheTimePerUnit) {
+  // A study lands a run every half hour: "0.0/s" would say nothing, the time per run does.
+  EXPECT_EQ(Progress::FormatRate(12.34), "12.3/s");
+  EXPECT_EQ(Progress::FormatRate(0.1), "0.1/s");
+  EXPECT_EQ(Progress::FormatRate(1.0 / 2100.0), "35m00s each");
+  EXPECT_EQ(Progress::FormatRate(1.0 / 20.0), "20.0s each");
+  EXPECT_EQ(Progress::FormatRate(0.0), "0.0/s");  // nothing done since the start
+}
+
 TEST(Progress, LineShowsCountsEtaAndTheMetrics) {
   Progress p("train harmodt-f", 200, /*log_every_s=*/1e9);
   p.Update(0);

@@ -73,6 +73,11 @@ void Progress::Finish() {
   Draw(true);
 }
 
+std::string Progress::FormatRate(double per_second) {
+  if (per_second > 0 && per_second < 0.1) return FormatDuration(1.0 / per_second) + " each";
+  return fmt::format("{:.1f}/s", per_second);
+}
+
 std::string Progress::Line(bool final) const {
   double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   int64_t advanced = done_ - (start_done_ < 0 ? done_ : start_done_);
@@ -82,7 +87,7 @@ std::string Progress::Line(bool final) const {
   constexpr int kWidth = 24;
   int filled = static_cast<int>(frac * kWidth + 0.5);
   std::string bar = std::string(filled, '#') + std::string(kWidth - filled, '.');
-  return fmt::format("{} [{}] {}/{} {:.1f}/s {} {}{}{}", label_, bar, done_, total_, rate,
+  return fmt::format("{} [{}] {}/{} {} {} {}{}{}", label_, bar, done_, total_, FormatRate(rate),
                      final ? "took" : "ETA", FormatDuration(final ? elapsed : eta),
                      metrics_.empty() ? "" : "  ", metrics_);
 }

@@ -30,6 +30,9 @@ class Progress {
 
   // Formats seconds as "1h02m", "3m05s" or "12.3s".
   static std::string FormatDuration(double seconds);
+  // The rate of units per second as shown: "12.5/s", or for fewer than 0.1 per second (a study's
+  // runs, say) the time per unit, "35m00s each"; 0 (nothing done yet) is "0.0/s".
+  static std::string FormatRate(double per_second);
   // The line as drawn now: "label [####....] done/total rate/s ETA 1m02s  metrics" ("took" when final).
   std::string Line(bool final) const;
 
