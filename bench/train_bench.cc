@@ -20,6 +20,17 @@ namespace {
 using harmodt::run::RunConfig;
 using harmodt::train::Trainer;
 
+// Standard-normal inputs, drawn in call order from one seeded stream.
+struct NormalDraws {
+  std::mt19937 rng{0};
+  std::normal_distribution<float> nd;
+  std::vector<float> operator()(size_t n) {
+    std::vector<float> v(n);
+    for (auto& x : v) x = nd(rng);
+    return v;
+  }
+};
+
 int Threads() { return harmodt::bench::BenchThreads(2); }
 
 harmodt::data::Dataset& Data(int tasks) {
@@ -91,12 +102,9 @@ BENCHMARK(BM_PaperIterationLinearsOnly)->Unit(benchmark::kMillisecond)->UseRealT
 void ForwardProduct(benchmark::State& st, bool packed) {
   harmodt::core::ConfigureTorch(1);
   const int R = 300, in = static_cast<int>(st.range(0)), out = static_cast<int>(st.range(1));
-  std::mt19937 rng(0);
-  std::normal_distribution<float> nd;
-  std::vector<float> x(static_cast<size_t>(R) * in), w(static_cast<size_t>(out) * in),
-      y(static_cast<size_t>(R) * out);
-  for (auto& v : x) v = nd(rng);
-  for (auto& v : w) v = nd(rng);
+  NormalDraws draw;
+  const std::vector<float> x = draw(static_cast<size_t>(R) * in), w = draw(static_cast<size_t>(out) * in);
+  std::vector<float> y(static_cast<size_t>(R) * out);
   for (auto _ : st) {
     if (packed) {
       const harmodt::infer::PackedWeight pw(w.data(), out, in, harmodt::infer::GemmKernel::kAvx512);
@@ -132,13 +140,10 @@ BENCHMARK(BM_ForwardProductPacked)->Apply(ForwardProductShapes);
 void BackwardProduct(benchmark::State& st, bool weight) {
   harmodt::core::ConfigureTorch(1);
   const int R = 300, in = static_cast<int>(st.range(0)), out = static_cast<int>(st.range(1));
-  std::mt19937 rng(0);
-  std::normal_distribution<float> nd;
-  std::vector<float> x(static_cast<size_t>(R) * in), w(static_cast<size_t>(out) * in),
-      dy(static_cast<size_t>(R) * out), g(static_cast<size_t>(R) * in + static_cast<size_t>(out) * in);
-  for (auto& v : x) v = nd(rng);
-  for (auto& v : w) v = nd(rng);
-  for (auto& v : dy) v = nd(rng);
+  NormalDraws draw;
+  const std::vector<float> x = draw(static_cast<size_t>(R) * in), w = draw(static_cast<size_t>(out) * in),
+                           dy = draw(static_cast<size_t>(R) * out);
+  std::vector<float> g(static_cast<size_t>(R) * in + static_cast<size_t>(out) * in);
   for (auto _ : st) {
     if (weight)
       harmodt::model::RowGemm(true, false, out, in, R, 1.0f, dy.data(), out, x.data(), in, 0.0f, g.data(),
@@ -211,12 +216,8 @@ void BM_MaskSelectionPaper(benchmark::State& st) {
   const int64_t n = tr.masked_set()->size();
   harmodt::masks::TaskMasks masks(N, tr.masked_set()->layers());
   masks.InitErk(0.2, 0);
-  std::vector<float> g_bar(static_cast<size_t>(N) * n), theta(n), dense(n);
-  std::mt19937 rng(0);
-  std::normal_distribution<float> nd;
-  for (auto& x : g_bar) x = nd(rng);
-  for (auto& x : theta) x = nd(rng);
-  for (auto& x : dense) x = nd(rng);
+  NormalDraws draw;
+  const std::vector<float> g_bar = draw(static_cast<size_t>(N) * n), theta = draw(n), dense = draw(n);
   std::vector<double> loss(N, 0.5);
   harmodt::masks::MaskUpdateInputs in;
   in.theta = theta.data();
