@@ -86,6 +86,7 @@ set(HARMODT_PCH_USER -fPIC)
 # precompiled header's, so they compile without it.
 set(HARMODT_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/harmodt/masks/kernels.cc
                            ${PROJECT_SOURCE_DIR}/src/harmodt/model/row_kernels.cc
+                           ${PROJECT_SOURCE_DIR}/src/harmodt/model/bf16_gemm.cc
                            ${PROJECT_SOURCE_DIR}/src/harmodt/masks/select.cc)
 set_source_files_properties(${HARMODT_KERNEL_SOURCES} PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-Wno-psabi" SKIP_PRECOMPILE_HEADERS ON)

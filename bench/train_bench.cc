@@ -12,6 +12,7 @@
 #include "harmodt/data/synthetic.h"
 #include "harmodt/infer/gemm.h"
 #include "harmodt/masks/mask_updater.h"
+#include "harmodt/model/bf16_gemm.h"
 #include "harmodt/model/row_kernels.h"
 #include "harmodt/train/trainer.h"
 #include "train_setup.h"
@@ -95,35 +96,48 @@ void BM_PaperIterationLinearsOnly(benchmark::State& st) {
 }
 BENCHMARK(BM_PaperIterationLinearsOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+using harmodt::model::RowProduct;  // the fused block's products: fp32 (sgemm) or bf16
+
+bool SkipWithoutBf16(benchmark::State& st, bool bf16) {
+  if (bf16 && !harmodt::model::HasBf16Products()) {
+    st.SkipWithError("no AVX512_BF16");
+    return true;
+  }
+  return false;
+}
+
 // One forward product of the fused block's half batch (300 rows of the small preset: B = 4
-// segments of 75 tokens), y = x W^T, through single-threaded sgemm (what the fused block calls) and
-// through harmodt_infer's packed AVX-512 kernel with W packed inside the loop (training weights
-// change every step, so a step would pack them again). Arguments: in, out.
-void ForwardProduct(benchmark::State& st, bool packed) {
+// segments of 75 tokens), y = x W^T, through single-threaded sgemm (what the fused block calls), the
+// bf16 kernel, and harmodt_infer's packed AVX-512 kernel with W packed inside the loop (training
+// weights change every step, so a step would pack them again). Arguments: in, out.
+enum class Engine { kSgemm, kBf16, kPacked };
+void ForwardProduct(benchmark::State& st, Engine engine) {
+  if (SkipWithoutBf16(st, engine == Engine::kBf16)) return;
   harmodt::core::ConfigureTorch(1);
   const int R = 300, in = static_cast<int>(st.range(0)), out = static_cast<int>(st.range(1));
   NormalDraws draw;
   const std::vector<float> x = draw(static_cast<size_t>(R) * in), w = draw(static_cast<size_t>(out) * in);
   std::vector<float> y(static_cast<size_t>(R) * out);
   for (auto _ : st) {
-    if (packed) {
+    if (engine == Engine::kPacked) {
       const harmodt::infer::PackedWeight pw(w.data(), out, in, harmodt::infer::GemmKernel::kAvx512);
       pw.Multiply(R, x.data(), in, false, y.data(), out);
     } else {
-      harmodt::model::RowGemm(false, true, R, out, in, 1.0f, x.data(), in, w.data(), in, 0.0f, y.data(), out);
+      RowProduct(engine == Engine::kBf16, false, true, R, out, in, x.data(), in, w.data(), in, y.data(), out);
     }
     benchmark::DoNotOptimize(y.data());
   }
   st.counters["GFLOP/s"] =
       benchmark::Counter(2.0 * R * in * out / 1e9, benchmark::Counter::kIsIterationInvariantRate);
 }
-void BM_ForwardProductSgemm(benchmark::State& st) { ForwardProduct(st, false); }
+void BM_ForwardProductSgemm(benchmark::State& st) { ForwardProduct(st, Engine::kSgemm); }
+void BM_ForwardProductBf16(benchmark::State& st) { ForwardProduct(st, Engine::kBf16); }
 void BM_ForwardProductPacked(benchmark::State& st) {
   if (harmodt::infer::AutoGemmKernel() != harmodt::infer::GemmKernel::kAvx512) {
     st.SkipWithError("no AVX-512F");
     return;
   }
-  ForwardProduct(st, true);
+  ForwardProduct(st, Engine::kPacked);
 }
 // The small preset's four linear layers (in, out): q|k|v, c_proj, c_fc, the MLP's c_proj.
 void ForwardProductShapes(benchmark::internal::Benchmark* b) {
@@ -132,12 +146,14 @@ void ForwardProductShapes(benchmark::internal::Benchmark* b) {
   b->UseRealTime();
 }
 BENCHMARK(BM_ForwardProductSgemm)->Apply(ForwardProductShapes);
+BENCHMARK(BM_ForwardProductBf16)->Apply(ForwardProductShapes);
 BENCHMARK(BM_ForwardProductPacked)->Apply(ForwardProductShapes);
 
 // The backward products of the same layers, as the fused block calls them: the input gradient
 // dX = dY W ([300 x out] by [out x in]) and the weight gradient dW = dY^T X ([out x 300] by
-// [300 x in], a reduction over the rows). Arguments: in, out.
-void BackwardProduct(benchmark::State& st, bool weight) {
+// [300 x in], a reduction over the rows), in fp32 (sgemm) or bf16. Arguments: in, out.
+void BackwardProduct(benchmark::State& st, bool weight, bool bf16) {
+  if (SkipWithoutBf16(st, bf16)) return;
   harmodt::core::ConfigureTorch(1);
   const int R = 300, in = static_cast<int>(st.range(0)), out = static_cast<int>(st.range(1));
   NormalDraws draw;
@@ -146,25 +162,29 @@ void BackwardProduct(benchmark::State& st, bool weight) {
   std::vector<float> g(static_cast<size_t>(R) * in + static_cast<size_t>(out) * in);
   for (auto _ : st) {
     if (weight)
-      harmodt::model::RowGemm(true, false, out, in, R, 1.0f, dy.data(), out, x.data(), in, 0.0f, g.data(),
-                              in);
+      RowProduct(bf16, true, false, out, in, R, dy.data(), out, x.data(), in, g.data(), in);
     else
-      harmodt::model::RowGemm(false, false, R, in, out, 1.0f, dy.data(), out, w.data(), in, 0.0f, g.data(),
-                              in);
+      RowProduct(bf16, false, false, R, in, out, dy.data(), out, w.data(), in, g.data(), in);
     benchmark::DoNotOptimize(g.data());
   }
   st.counters["GFLOP/s"] =
       benchmark::Counter(2.0 * R * in * out / 1e9, benchmark::Counter::kIsIterationInvariantRate);
 }
-void BM_BackwardProductInput(benchmark::State& st) { BackwardProduct(st, false); }
-void BM_BackwardProductWeight(benchmark::State& st) { BackwardProduct(st, true); }
+void BM_BackwardProductInput(benchmark::State& st) { BackwardProduct(st, false, false); }
+void BM_BackwardProductWeight(benchmark::State& st) { BackwardProduct(st, true, false); }
+void BM_BackwardProductInputBf16(benchmark::State& st) { BackwardProduct(st, false, true); }
+void BM_BackwardProductWeightBf16(benchmark::State& st) { BackwardProduct(st, true, true); }
 BENCHMARK(BM_BackwardProductInput)->Apply(ForwardProductShapes);
 BENCHMARK(BM_BackwardProductWeight)->Apply(ForwardProductShapes);
+BENCHMARK(BM_BackwardProductInputBf16)->Apply(ForwardProductShapes);
+BENCHMARK(BM_BackwardProductWeightBf16)->Apply(ForwardProductShapes);
 
 void TrainIteration(benchmark::State& st, const std::string& preset, const std::string& method,
-                    const std::string& kernels = "fused") {
+                    const std::string& kernels = "fused", const std::string& precision = "fp32") {
+  if (SkipWithoutBf16(st, precision == "bf16")) return;
   RunConfig c = Config(preset, method);
   c.train.kernels = kernels;
+  c.train.precision = precision;
   Trainer tr(c, Data(5));
   for (int i = 0; i < 3; ++i) tr.TrainStep(i % 5);  // warm-up: allocator and caches
   int task = 0;
@@ -188,6 +208,16 @@ void BM_TrainIterSmallMaskedLibtorch(benchmark::State& st) {
 void BM_TrainIterSmallDenseLibtorch(benchmark::State& st) {
   TrainIteration(st, "small", "prompt-dt", "libtorch");
 }
+// The same fused steps with train.precision = bf16.
+void BM_TrainIterPaperMaskedBf16(benchmark::State& st) {
+  TrainIteration(st, "paper", "harmodt-f", "fused", "bf16");
+}
+void BM_TrainIterSmallMaskedBf16(benchmark::State& st) {
+  TrainIteration(st, "small", "harmodt-f", "fused", "bf16");
+}
+void BM_TrainIterSmallDenseBf16(benchmark::State& st) {
+  TrainIteration(st, "small", "prompt-dt", "fused", "bf16");
+}
 BENCHMARK(BM_TrainIterPaperMasked)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
 BENCHMARK(BM_TrainIterPaperDense)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
 BENCHMARK(BM_TrainIterSmallMasked)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
@@ -195,6 +225,9 @@ BENCHMARK(BM_TrainIterSmallDense)->Unit(benchmark::kMillisecond)->UseRealTime()-
 BENCHMARK(BM_TrainIterPaperMaskedLibtorch)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
 BENCHMARK(BM_TrainIterSmallMaskedLibtorch)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
 BENCHMARK(BM_TrainIterSmallDenseLibtorch)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+BENCHMARK(BM_TrainIterPaperMaskedBf16)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3);
+BENCHMARK(BM_TrainIterSmallMaskedBf16)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+BENCHMARK(BM_TrainIterSmallDenseBf16)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
 
 // Full mask update: 2N gradient passes (masked and dense) plus scoring and selection.
 void MaskUpdateFull(benchmark::State& st, const std::string& preset) {

@@ -1,14 +1,15 @@
 // The fused CPU block (model/block.h) against LibTorch's ops (the reference path of
 // PromptDTImpl::Block): the model's output and every parameter's gradient, with dropout on every
 // site, padding, ReLU and GELU, one and several heads, batches of 1 (one half), 3 (uneven halves)
-// and 8, and a masked body override; and its output and block gradients at one and two threads, bit
-// for bit.
+// and 8, and a masked body override; its output and block gradients at one and two threads, bit
+// for bit; and its bf16 products (BlockSpec::bf16) against fp32.
 #include "harmodt/model/block.h"
 
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "harmodt/model/bf16_gemm.h"
 #include "harmodt/model/prompt_dt.h"
 #include "support/model_batch.h"
 
@@ -37,9 +38,10 @@ struct Result {
 };
 
 // Forward, the loss times fixed random weights, backward; `masks` (optional) multiplies the body.
-Result Step(PromptDT& m, const TensorBatch& b, bool fused,
-            const std::vector<torch::Tensor>* masks = nullptr) {
+Result Step(PromptDT& m, const TensorBatch& b, bool fused, const std::vector<torch::Tensor>* masks = nullptr,
+            bool bf16 = false) {
   m->set_fused_blocks(fused);
+  m->set_bf16_products(bf16);
   m->train();
   m->zero_grad();
   m->dropout().Begin(41);
@@ -125,6 +127,35 @@ TEST(FusedBlock, SameBitsAtOneAndTwoThreads) {
       EXPECT_TRUE(torch::equal(one.grads[i], two.grads[i])) << m->AllParams()[i].name;
     }
   EXPECT_EQ(blocks, 2 * 12);
+}
+
+// train.precision = bf16: the linear products in bf16 move the output and the gradients by about the
+// operands' rounding (2^-9 relative), no more; and the two halves still make the same bits at one and two
+// threads.
+TEST(FusedBlock, Bf16ProductsStayWithinTheirRoundingOfFp32) {
+  if (!HasBf16Products()) GTEST_SKIP() << "this CPU has no AVX512_BF16";
+  PromptDT m(Config(2, 2, 64, "gelu"), 5, 3, 2);
+  const TensorBatch b = Batch(8, 6, 3, 5, 3, 11);
+  const Result fp32 = Step(m, b, true), bf16 = Step(m, b, true, nullptr, true);
+  const double out_gap = (bf16.out - fp32.out).abs().max().item<double>(),
+               out_scale = fp32.out.abs().max().item<double>();
+  EXPECT_GT(out_gap, 1e-6 * out_scale);  // the bf16 products did run
+  EXPECT_LT(out_gap, 3e-2 * out_scale);
+  for (size_t i = 0; i < fp32.grads.size(); ++i) {
+    const double norm = fp32.grads[i].norm().item<double>();
+    EXPECT_LE((bf16.grads[i] - fp32.grads[i]).norm().item<double>(), 3e-2 * norm + 1e-7)
+        << m->AllParams()[i].name;
+  }
+  const int before = at::get_num_threads();
+  at::set_num_threads(1);
+  const Result one = Step(m, b, true, nullptr, true);
+  at::set_num_threads(2);
+  const Result two = Step(m, b, true, nullptr, true);
+  at::set_num_threads(before);
+  EXPECT_TRUE(torch::equal(one.out, two.out));
+  for (size_t i = 0; i < one.grads.size(); ++i)
+    if (m->AllParams()[i].name.rfind('h', 0) == 0)
+      EXPECT_TRUE(torch::equal(one.grads[i], two.grads[i])) << m->AllParams()[i].name;
 }
 
 }  // namespace

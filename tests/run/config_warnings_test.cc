@@ -1,8 +1,10 @@
-// Settings that are valid but waste a run are named in warnings (the defaults of a short run).
+// Settings that are valid but waste a run are named in warnings (the defaults of a short run); and
+// train.precision's values and the settings it needs are refused by name.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
+#include "harmodt/core/error.h"
 #include "harmodt/run/config.h"
 
 namespace harmodt::run {
@@ -52,6 +54,32 @@ TEST(ConfigDefaults, WarmupAndMaskIntervalFollowTheStepsUnlessGiven) {
   again.FollowSteps(&resumed);
   EXPECT_EQ(again.train.warmup, 123);
   EXPECT_EQ(again.masks.interval, 45);
+}
+
+// What() of the UsageError Validate throws for these overrides ("" when valid).
+std::string RefusalOf(const std::string& method, const std::vector<std::string>& sets) {
+  RunConfig c;
+  c.method = method;
+  c.ApplyOverrides(sets);
+  try {
+    c.Validate();
+  } catch (const core::UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ConfigPrecision, Bf16NeedsTheFusedCpuBlocksAndAKnownValue) {
+  EXPECT_EQ(RefusalOf("harmodt-f", {"train.precision=bf16"}), "");
+  EXPECT_EQ(RefusalOf("prompt-dt", {"train.precision=fp32", "train.kernels=libtorch"}), "");
+  EXPECT_NE(RefusalOf("harmodt-f", {"train.precision=fp16"}).find("train.precision 'fp16'"),
+            std::string::npos);
+  EXPECT_NE(RefusalOf("harmodt-f", {"train.precision=bf16", "train.kernels=libtorch"})
+                .find("train.kernels = fused"),
+            std::string::npos);
+  EXPECT_NE(RefusalOf("harmodt-f", {"train.precision=bf16", "train.device=cuda"}).find("train.device = cpu"),
+            std::string::npos);
+  EXPECT_NE(RefusalOf("mtiql", {"train.precision=bf16"}).find("mtiql"), std::string::npos);
 }
 
 }  // namespace

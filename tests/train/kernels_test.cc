@@ -2,7 +2,8 @@
 // steps of every method from the same start, with the masks fixed (no update in the run, so that a
 // near-tie in a selection cannot branch the two runs). The parameters and both AdamW moments agree
 // to float tolerance, and entries that no task's mask holds stay bit-identical to their start (and
-// their moments 0) on the fused path.
+// their moments 0) on the fused path. The same for the fused path in bf16 (train.precision = bf16)
+// against fp32, to a wider tolerance.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "harmodt/model/bf16_gemm.h"
 #include "harmodt/train/trainer.h"
 #include "support/tiny_run.h"
 
@@ -28,11 +30,13 @@ State Snapshot(Trainer& tr) {
   return s;
 }
 
-run::RunConfig Config(const std::string& method, const std::string& kernels) {
+run::RunConfig Config(const std::string& method, const std::string& kernels,
+                      const std::string& precision = "fp32") {
   run::RunConfig c = harmodt::testing::TinyRunConfig(method, 100);
   c.masks.interval = 1000;  // fixed masks over the 100 steps
   c.model.dropout = 0.1;
   c.train.kernels = kernels;
+  c.train.precision = precision;
   return c;
 }
 
@@ -45,34 +49,10 @@ double RelativeGap(const std::vector<torch::Tensor>& a, const std::vector<torch:
   return worst;
 }
 
-class KernelsAgree : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(KernelsAgree, HundredStepsMatchTheLibTorchPath) {
-  const std::string method = GetParam();
-  const data::Dataset ds = harmodt::testing::SyntheticTasks(3);
-  Trainer fused(Config(method, "fused"), ds), ref(Config(method, "libtorch"), ds);
-  const State start = Snapshot(fused);
-  for (int64_t t = 0; t < 100; ++t) {
-    fused.TrainStep(static_cast<int>(t % 3));
-    ref.TrainStep(static_cast<int>(t % 3));
-  }
-  const State a = Snapshot(fused), b = Snapshot(ref);
-  // Each tensor's gap against how far training moved it (for the moments: against their size). A
-  // ReLU input within rounding of 0 can go either way on the two paths, so the runs drift apart by
-  // about 1e-3 of the movement over 100 steps; a wrong gradient or dropout site drifts by O(1).
-  for (size_t i = 0; i < a.params.size(); ++i) {
-    const std::string& name = fused.model()->AllParams()[i].name;
-    const double moved = (b.params[i] - start.params[i]).norm().item<double>();
-    EXPECT_LE((a.params[i] - b.params[i]).norm().item<double>(), 1e-2 * moved + 1e-6) << name;
-  }
-  for (size_t i = 0; i < a.m.size(); ++i) {
-    EXPECT_LE((a.m[i] - b.m[i]).norm().item<double>(), 1e-2 * b.m[i].norm().item<double>() + 1e-9) << i;
-    EXPECT_LE((a.v[i] - b.v[i]).norm().item<double>(), 1e-2 * b.v[i].norm().item<double>() + 1e-12) << i;
-  }
-  EXPECT_GT(RelativeGap(a.params, start.params), 1e-3);  // the runs did train
-  if (fused.masked_set() == nullptr) return;
-  const auto& set = *fused.masked_set();
-  const auto& masks = fused.task_masks();
+// On a masked method: every entry that no task's mask holds is bit-identical to its start, its moments 0.
+void ExpectOutsideTheMasksUnchanged(Trainer& run, const State& start, const State& a) {
+  const auto& set = *run.masked_set();
+  const auto& masks = run.task_masks();
   int64_t outside = 0;
   for (size_t l = 0; l < set.layers().size(); ++l) {
     const auto& L = set.layers()[l];
@@ -90,6 +70,63 @@ TEST_P(KernelsAgree, HundredStepsMatchTheLibTorchPath) {
     }
   }
   EXPECT_GT(outside, 0);
+}
+
+// 100 steps of `a` and `b` from the same start: each parameter within `tolerance` of how far `b`
+// moved it, the moments within `moment_tolerance` of their size, and, on a masked method, every entry that no
+// task's mask holds bit-identical to its start on `a`, its moments 0. Returns the two runs' mean
+// losses over the last 20 steps.
+std::pair<double, double> ExpectHundredStepsAgree(Trainer& a_run, Trainer& b_run, double tolerance,
+                                                  double moment_tolerance) {
+  const State start = Snapshot(a_run);
+  double a_loss = 0, b_loss = 0;
+  for (int64_t t = 0; t < 100; ++t) {
+    const double la = a_run.TrainStep(static_cast<int>(t % 3)), lb = b_run.TrainStep(static_cast<int>(t % 3));
+    if (t >= 80) a_loss += la / 20, b_loss += lb / 20;
+  }
+  const State a = Snapshot(a_run), b = Snapshot(b_run);
+  for (size_t i = 0; i < a.params.size(); ++i) {
+    const std::string& name = a_run.model()->AllParams()[i].name;
+    const double moved = (b.params[i] - start.params[i]).norm().item<double>();
+    EXPECT_LE((a.params[i] - b.params[i]).norm().item<double>(), tolerance * moved + 1e-6) << name;
+  }
+  for (size_t i = 0; i < a.m.size(); ++i) {
+    EXPECT_LE((a.m[i] - b.m[i]).norm().item<double>(), moment_tolerance * b.m[i].norm().item<double>() + 1e-9)
+        << i;
+    EXPECT_LE((a.v[i] - b.v[i]).norm().item<double>(),
+              moment_tolerance * b.v[i].norm().item<double>() + 1e-12)
+        << i;
+  }
+  EXPECT_GT(RelativeGap(a.params, start.params), 1e-3);  // the runs did train
+  if (a_run.masked_set() != nullptr) ExpectOutsideTheMasksUnchanged(a_run, start, a);
+  return {a_loss, b_loss};
+}
+
+class KernelsAgree : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(KernelsAgree, HundredStepsMatchTheLibTorchPath) {
+  const std::string method = GetParam();
+  const data::Dataset ds = harmodt::testing::SyntheticTasks(3);
+  Trainer fused(Config(method, "fused"), ds), ref(Config(method, "libtorch"), ds);
+  // A ReLU input within rounding of 0 can go either way on the two paths, so the runs drift apart by
+  // about 1e-3 of the movement over 100 steps; a wrong gradient or dropout site drifts by O(1).
+  ExpectHundredStepsAgree(fused, ref, 1e-2, 1e-2);
+}
+
+// train.precision = bf16 against fp32 on the fused path. One step's gradients agree to bf16's
+// rounding (tests/model/block_test.cc); over 100 Adam steps the runs then drift apart as any two
+// trajectories do (a coordinate whose gradient is near 0 moves by the learning rate either way): 0.14
+// to 0.32 of the movement for the parameters here, up to 0.49 of the first moments' size. So the
+// bound is half the movement (a tensor whose gradient were lost or of the wrong sign would be 1 to 2
+// away), the moments within their own size, the same loss within 5% over the last 20 steps, and the
+// entries outside every mask bit-identical, as on fp32.
+TEST_P(KernelsAgree, HundredBf16StepsTrainAsFp32) {
+  if (!model::HasBf16Products()) GTEST_SKIP() << "this CPU has no AVX512_BF16";
+  const std::string method = GetParam();
+  const data::Dataset ds = harmodt::testing::SyntheticTasks(3);
+  Trainer bf16(Config(method, "fused", "bf16"), ds), fp32(Config(method, "fused"), ds);
+  const auto [bf16_loss, fp32_loss] = ExpectHundredStepsAgree(bf16, fp32, 0.5, 1.0);
+  EXPECT_NEAR(bf16_loss, fp32_loss, 0.05 * fp32_loss);
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryMethod, KernelsAgree,

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "harmodt/model/attention.h"
+#include "harmodt/model/bf16_gemm.h"
 #include "harmodt/model/dropout.h"
 
 namespace harmodt::model {
@@ -58,7 +59,7 @@ class BlockFn : public torch::autograd::Function<BlockFn> {
     const torch::Tensor bias = bias_in.expand({B, 1, T, T}).contiguous();
     std::vector<torch::Tensor> p;
     for (const auto& t : params) p.push_back(t.contiguous());
-    const bool gelu = spec.activation == Activation::kGelu;
+    const bool gelu = spec.activation == Activation::kGelu, bf16 = spec.bf16;
     auto opts = x.options();
     auto h1 = torch::empty({B, T, D}, opts), mean1 = torch::empty({B * T}, opts),
          rstd1 = torch::empty_like(mean1);
@@ -77,18 +78,18 @@ class BlockFn : public torch::autograd::Function<BlockFn> {
         float *H1 = W(h1) + r0 * D, *QKV = W(qkv) + r0 * 3 * D, *Y = W(y) + r0 * D, *XM = W(xm) + r0 * D;
         float *H2 = W(h2) + r0 * D, *FF = W(f) + r0 * 4 * D, *A = W(a) + r0 * 4 * D, *O = W(out) + r0 * D;
         LayerNormRows(X, F(p[kLn1W]), F(p[kLn1B]), R, D, spec.eps, H1, W(mean1) + r0, W(rstd1) + r0);
-        RowGemm(false, true, R, 3 * D, D, 1.0f, H1, D, F(p[kAttnW]), D, 0.0f, QKV, 3 * D);
+        RowProduct(bf16, false, true, R, 3 * D, D, H1, D, F(p[kAttnW]), D, QKV, 3 * D);
         AddRowBias(QKV, F(p[kAttnB]), R, 3 * D);
         AttentionForwardPairs(F(qkv), F(bias), B, T, D, H, spec.attn, b0 * H, b1 * H, W(probs), W(y));
-        RowGemm(false, true, R, D, D, 1.0f, Y, D, F(p[kProjW]), D, 0.0f, XM, D);
+        RowProduct(bf16, false, true, R, D, D, Y, D, F(p[kProjW]), D, XM, D);
         AddRowBias(XM, F(p[kProjB]), R, D);
         Drop(spec.proj, r0 * D, R * D, XM, XM);
         AddTo(X, R * D, XM);  // xm = x + drop(proj(y))
         LayerNormRows(XM, F(p[kLn2W]), F(p[kLn2B]), R, D, spec.eps, H2, W(mean2) + r0, W(rstd2) + r0);
-        RowGemm(false, true, R, 4 * D, D, 1.0f, H2, D, F(p[kFcW]), D, 0.0f, FF, 4 * D);
+        RowProduct(bf16, false, true, R, 4 * D, D, H2, D, F(p[kFcW]), D, FF, 4 * D);
         AddRowBias(FF, F(p[kFcB]), R, 4 * D);
         ActivationForward(spec.activation, FF, R * 4 * D, A);
-        RowGemm(false, true, R, D, 4 * D, 1.0f, A, 4 * D, F(p[kFc2W]), 4 * D, 0.0f, O, D);
+        RowProduct(bf16, false, true, R, D, 4 * D, A, 4 * D, F(p[kFc2W]), 4 * D, O, D);
         AddRowBias(O, F(p[kFc2B]), R, D);
         Drop(spec.mlp, r0 * D, R * D, O, O);
         AddTo(XM, R * D, O);  // out = xm + drop(mlp)
@@ -99,6 +100,7 @@ class BlockFn : public torch::autograd::Function<BlockFn> {
     ctx->save_for_backward(saved);
     ctx->saved_data["heads"] = H;
     ctx->saved_data["gelu"] = gelu;
+    ctx->saved_data["bf16"] = bf16;
     SavePattern(ctx, spec.attn, "attn");
     SavePattern(ctx, spec.proj, "proj");
     SavePattern(ctx, spec.mlp, "mlp");
@@ -111,6 +113,7 @@ class BlockFn : public torch::autograd::Function<BlockFn> {
     const BlockParams p = {s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10], s[11]};
     const int64_t H = ctx->saved_data["heads"].toInt();
     const Activation act = ctx->saved_data["gelu"].toBool() ? Activation::kGelu : Activation::kRelu;
+    const bool bf16 = ctx->saved_data["bf16"].toBool();
     const DropPattern attn = SavedPattern(ctx, "attn"), proj = SavedPattern(ctx, "proj"),
                       mlp = SavedPattern(ctx, "mlp");
     const torch::Tensor& x = s[kX];
@@ -134,13 +137,12 @@ class BlockFn : public torch::autograd::Function<BlockFn> {
         float *DM = scratch.get(), *DA = DM + R * D, *DH = DA + 4 * R * D, *DXM = DH + R * D;
         // MLP branch: out = xm + drop(fc2(a) + b), a = act(fc(h2) + b), h2 = LN2(xm)
         Drop(mlp, r0 * D, R * D, G, DM);
-        RowGemm(false, false, R, 4 * D, D, 1.0f, DM, D, F(p[kFc2W]), 4 * D, 0.0f, DA, 4 * D);
-        RowGemm(true, false, D, 4 * D, R, 1.0f, DM, D, F(s[kA]) + r0 * 4 * D, 4 * D, 0.0f, grad(kFc2W),
-                4 * D);
+        RowProduct(bf16, false, false, R, 4 * D, D, DM, D, F(p[kFc2W]), 4 * D, DA, 4 * D);
+        RowProduct(bf16, true, false, D, 4 * D, R, DM, D, F(s[kA]) + r0 * 4 * D, 4 * D, grad(kFc2W), 4 * D);
         ColumnSumsAdd(DM, R, D, grad(kFc2B));
         ActivationBackward(act, F(s[kF]) + r0 * 4 * D, F(s[kA]) + r0 * 4 * D, R * 4 * D, DA);
-        RowGemm(false, false, R, D, 4 * D, 1.0f, DA, 4 * D, F(p[kFcW]), D, 0.0f, DH, D);
-        RowGemm(true, false, 4 * D, D, R, 1.0f, DA, 4 * D, F(s[kH2]) + r0 * D, D, 0.0f, grad(kFcW), D);
+        RowProduct(bf16, false, false, R, D, 4 * D, DA, 4 * D, F(p[kFcW]), D, DH, D);
+        RowProduct(bf16, true, false, 4 * D, D, R, DA, 4 * D, F(s[kH2]) + r0 * D, D, grad(kFcW), D);
         ColumnSumsAdd(DA, R, 4 * D, grad(kFcB));
         std::memcpy(DXM, G, sizeof(float) * R * D);  // the residual path
         LayerNormBackwardRows(DH, F(s[kXm]) + r0 * D, F(s[kMean2]) + r0, F(s[kRstd2]) + r0, F(p[kLn2W]), R, D,
@@ -148,13 +150,13 @@ class BlockFn : public torch::autograd::Function<BlockFn> {
         // Attention branch: xm = x + drop(proj(y) + b), y = attention(qkv), qkv = c_attn(LN1(x))
         float* DO = DM;  // reused: drop(dxm)
         Drop(proj, r0 * D, R * D, DXM, DO);
-        RowGemm(false, false, R, D, D, 1.0f, DO, D, F(p[kProjW]), D, 0.0f, W(dy) + r0 * D, D);
-        RowGemm(true, false, D, D, R, 1.0f, DO, D, F(s[kY]) + r0 * D, D, 0.0f, grad(kProjW), D);
+        RowProduct(bf16, false, false, R, D, D, DO, D, F(p[kProjW]), D, W(dy) + r0 * D, D);
+        RowProduct(bf16, true, false, D, D, R, DO, D, F(s[kY]) + r0 * D, D, grad(kProjW), D);
         ColumnSumsAdd(DO, R, D, grad(kProjB));
         AttentionBackwardPairs(F(s[kQkv]), F(s[kProbs]), F(dy), B, T, D, H, attn, b0 * H, b1 * H, W(dqkv));
         const float* DQKV = F(dqkv) + r0 * 3 * D;
-        RowGemm(false, false, R, D, 3 * D, 1.0f, DQKV, 3 * D, F(p[kAttnW]), D, 0.0f, DH, D);
-        RowGemm(true, false, 3 * D, D, R, 1.0f, DQKV, 3 * D, F(s[kH1]) + r0 * D, D, 0.0f, grad(kAttnW), D);
+        RowProduct(bf16, false, false, R, D, 3 * D, DQKV, 3 * D, F(p[kAttnW]), D, DH, D);
+        RowProduct(bf16, true, false, 3 * D, D, R, DQKV, 3 * D, F(s[kH1]) + r0 * D, D, grad(kAttnW), D);
         ColumnSumsAdd(DQKV, R, 3 * D, grad(kAttnB));
         float* DX = W(dx) + r0 * D;
         std::memcpy(DX, DXM, sizeof(float) * R * D);

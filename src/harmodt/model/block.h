@@ -11,7 +11,8 @@
 // autograd bookkeeping and the second thread's wake-up at each of the block's ~20 ops cost as much as
 // the arithmetic (docs/performance.md). PromptDTImpl::Block uses this on float CPU tensors unless
 // train.kernels = libtorch; the LibTorch ops remain the reference (and the CUDA path), and the tests
-// compare the two.
+// compare the two. With BlockSpec::bf16 (train.precision = bf16) the linear layers' six products per
+// half take bf16 operands with fp32 sums; attention, the LayerNorms and the rest stay fp32.
 #pragma once
 #include <torch/types.h>
 
@@ -31,6 +32,7 @@ struct BlockSpec {
   Activation activation = Activation::kRelu;
   float eps = 1e-5f;
   DropPattern attn, proj, mlp;  // attention probabilities, after c_proj, after the MLP
+  bool bf16 = false;  // the four linear layers' products (forward and backward) in bf16 (bf16_gemm.h)
 };
 
 // x [B, T, D] float CPU; bias [B, 1, T, T] additive (batch 1 broadcasts). Returns [B, T, D].

@@ -158,6 +158,7 @@ torch::Tensor PromptDTImpl::Block(const torch::Tensor& x_in, const torch::Tensor
     spec.attn = dropout_.Next(is_training());
     spec.proj = dropout_.Next(is_training());
     spec.mlp = dropout_.Next(is_training());
+    spec.bf16 = bf16_products_;
     return FusedBlock(x_in, attn_bias,
                       {p[ix.ln1_w], p[ix.ln1_b], p[ix.attn_w], p[ix.attn_b], p[ix.proj_w], p[ix.proj_b],
                        p[ix.ln2_w], p[ix.ln2_b], p[ix.fc_w], p[ix.fc_b], p[ix.fc2_w], p[ix.fc2_b]},

@@ -85,6 +85,8 @@ class PromptDTImpl : public torch::nn::Module {
   // Training-time blocks on float CPU tensors: the fused block (block.h, the default) or LibTorch's
   // ops (the reference). Other devices always use LibTorch's ops.
   void set_fused_blocks(bool on) { fused_blocks_ = on; }
+  // The fused blocks' linear products in bf16 (train.precision = bf16; needs the fused blocks).
+  void set_bf16_products(bool on) { bf16_products_ = on; }
   const ModelConfig& config() const { return cfg_; }
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
@@ -116,6 +118,7 @@ class PromptDTImpl : public torch::nn::Module {
   torch::Tensor head_w_, head_b_;                       // [A, D], [A]
   HashDropout dropout_;
   bool fused_blocks_ = true;
+  bool bf16_products_ = false;
 };
 TORCH_MODULE(PromptDT);
 

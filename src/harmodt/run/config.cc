@@ -54,6 +54,13 @@ void TrainConfig::Validate() const {
   HARMODT_REQUIRE(seed >= 0, "train.seed must be >= 0");
   HARMODT_REQUIRE(kernels == "fused" || kernels == "libtorch",
                   "train.kernels '{}': expected fused or libtorch", kernels);
+  HARMODT_REQUIRE(precision == "fp32" || precision == "bf16", "train.precision '{}': expected fp32 or bf16",
+                  precision);
+  HARMODT_REQUIRE(
+      precision == "fp32" || (kernels == "fused" && device == "cpu"),
+      "train.precision = bf16 is a mode of the fused CPU blocks: it needs train.kernels = fused and "
+      "train.device = cpu (got {} and {})",
+      kernels, device);
   HARMODT_REQUIRE(threads >= 0, "train.threads must be >= 0");
   HARMODT_REQUIRE(log_every >= 1 && checkpoint_every >= 1,
                   "train.log_every and train.checkpoint_every must be >= 1");
@@ -184,6 +191,11 @@ void RunConfig::Validate() const {
         "no --nproc)",
         train.tasks_per_iter);
     HARMODT_REQUIRE(train.device == "cpu", "train.device '{}': mtiql trains on the cpu", train.device);
+    HARMODT_REQUIRE(
+        train.precision == "fp32",
+        "train.precision = {}: mtiql's networks are LibTorch MLPs without the fused blocks; it trains "
+        "in fp32",
+        train.precision);
   }
 }
 

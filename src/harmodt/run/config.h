@@ -33,6 +33,7 @@ struct TrainConfig {
   int64_t eval_every = 0;
   int eval_episodes = 5;
   std::string kernels = "fused";
+  std::string precision = "fp32";
 
   template <class V>
   void Visit(V& v) {
@@ -56,6 +57,9 @@ struct TrainConfig {
     v("kernels", kernels,
       "the CPU step's transformer blocks: fused (forward and backward each one pass per half batch, "
       "docs/architecture.md) or libtorch (LibTorch's ops: the reference, and always on CUDA)");
+    v("precision", precision,
+      "the fused blocks' linear products: fp32, or bf16 (bf16 operands, fp32 sums; fp32 weights and Adam "
+      "moments; needs AVX512_BF16 and train.kernels = fused; docs/performance.md)");
   }
   void Validate() const;
 };

@@ -21,6 +21,7 @@
 #include "harmodt/masks/kernels.h"
 #include "harmodt/masks/movement.h"
 #include "harmodt/masks/schedule.h"
+#include "harmodt/model/bf16_gemm.h"
 #include "harmodt/run/checkpoint.h"
 #include "harmodt/run/loader.h"
 #include "harmodt/train/metrics_log.h"
@@ -65,6 +66,11 @@ Trainer::Trainer(run::RunConfig cfg, const data::Dataset& ds, dist::Group* group
   torch::manual_seed(core::DeriveSeed(cfg_.train.seed, core::kTagInit));
   model_ = model::PromptDT(cfg_.model, ds_.obs_dim, ds_.act_dim, N);
   model_->set_fused_blocks(cfg_.train.kernels == "fused");
+  HARMODT_REQUIRE(
+      cfg_.train.precision != "bf16" || model::HasBf16Products(),
+      "train.precision = bf16: this CPU has no AVX512_BF16 (AMD Zen 4 and later have it; most Intel "
+      "parts before Sapphire Rapids do not); use train.precision = fp32");
+  model_->set_bf16_products(cfg_.train.precision == "bf16");
   model_->to(device_);
   sampler_ =
       std::make_unique<data::SegmentSampler>(ds_, cfg_.sampler, cfg_.model.context, cfg_.model.prompt_length);
