@@ -160,10 +160,12 @@ void RunTrain(TrainArgs& a) {
     std::fprintf(stderr, "; masked set %lld entries, density %.4f",
                  static_cast<long long>(trainer.masked_set()->size()), trainer.task_masks().Density(0));
   if (speak)
-    std::fprintf(stderr, "; %s, %d threads%s, %d tasks per iteration, BLAS kernels %s, OpenMP wait %s\n",
+    std::fprintf(stderr, "; %s, %d threads%s, %d tasks per iteration, BLAS kernels %s%s, OpenMP wait %s\n",
                  cfg.train.device.c_str(), torch::get_num_threads(),
                  group.single() ? "" : fmt::format(" x {} ranks", group.world()).c_str(),
-                 cfg.train.tasks_per_iter, core::BlasCore().c_str(), core::OpenMpWaitPolicy().c_str());
+                 cfg.train.tasks_per_iter, core::BlasCore().c_str(),
+                 cfg.train.precision == "bf16" ? " (the blocks' linear products in bf16)" : "",
+                 core::OpenMpWaitPolicy().c_str());
   if (cfg.train.eval_every > 0) {
     HARMODT_REQUIRE(cfg.data != "synthetic",
                     "train.eval_every: synthetic data has no environment to evaluate in (set it to 0)");
