@@ -117,6 +117,7 @@ target_precompile_headers(harmodt_core PRIVATE <torch/torch.h>)
 # contraction), so they compile with their own flags and without the precompiled header.
 set(HARMODT_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/harmodt/masks/kernels.cc
                            ${PROJECT_SOURCE_DIR}/src/harmodt/model/row_kernels.cc
+                           ${PROJECT_SOURCE_DIR}/src/harmodt/model/bf16_gemm.cc
                            ${PROJECT_SOURCE_DIR}/src/harmodt/masks/select.cc)
 set_source_files_properties(${HARMODT_KERNEL_SOURCES} PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-Wno-psabi" SKIP_PRECOMPILE_HEADERS ON)
