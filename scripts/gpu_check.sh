@@ -4,7 +4,7 @@
 # for a GPU machine"). Run from the repository root:
 #   OUT=/some/folder scripts/gpu_check.sh          # default OUT=./gpu-out
 # It needs build-gpu-deps/ (scripts/prepare_gpu_deps.sh on the Debian machine; ignored by git, so a
-# device session passes it with carry: ["build-gpu-deps"]) unless fmt, nlohmann_json and GoogleTest
+# device machine gets it with carry: ["build-gpu-deps"]) unless fmt, nlohmann_json and GoogleTest
 # are installed there. Every step logs to $OUT/<step>.log under its own timeout and a deadline for
 # the whole script (HARMODT_GPU_BUDGET seconds, default 540); a failed step is recorded in
 # $OUT/summary.txt and the script goes on. Environment: JOBS (default 16), HARMODT_GPU_DEPS,

@@ -59,7 +59,7 @@ TEST(Hdf5Checksum, EveryDamagedHeaderByteIsRefused) {
     }
   }
   EXPECT_EQ(refused, cases);
-  // The magic's first byte is the case of the issue: it used to make the file "unsealed".
+  // The magic's first byte is the hard case: it used to make the file "unsealed".
   std::string bad = good;
   bad[0] ^= 0x01;
   bad[good.size() - 100] ^= 0x40;  // and a data flip the CRC would have caught

@@ -45,7 +45,7 @@ TEST(Safety, DivergenceStopsAtTheStepAndKeepsTheLastGoodCheckpoint) {
   const run::RunConfig good = TinyRunConfig("harmodt-f", 40);
   Trainer(good, ds).Run(dir, false, /*stop_at=*/6);  // a good checkpoint at step 6
   run::RunConfig bad = good;
-  bad.train.lr = 1e30;  // the reproduction: no warm-up, no clip
+  bad.train.lr = 1e30;  // the diverging case: no warm-up, no clip
   bad.train.warmup = 1;
   bad.train.grad_clip = 0;
   Trainer t(bad, ds);

@@ -42,7 +42,7 @@ class Trainer : public RunState {
   Trainer(run::RunConfig cfg, const data::Dataset& ds, dist::Group* group = nullptr);
 
   // Trains until `cfg.train.steps` (or until `stop_at` when 0 < stop_at < steps, e.g. to split a
-  // long run into sessions), writing into `out_dir` (config.json, metrics.jsonl, checkpoint).
+  // long run into parts), writing into `out_dir` (config.json, metrics.jsonl, checkpoint).
   // Resumes from out_dir/checkpoint when present. `show_progress` draws a bar. Holds the folder's
   // lock (core/folder_lock.h) while it runs and first removes interrupted writes' temporaries.
   // A non-finite loss or gradient norm stops it (CommandFailed) with the last checkpoint intact.
