@@ -4,7 +4,8 @@
 # machine"): fmt 9.1 (used with FMT_HEADER_ONLY), nlohmann_json 3.11 and the GoogleTest 1.12
 # sources (built there with add_subdirectory). They come from libfmt-dev, nlohmann-json3-dev and
 # googletest (/usr/src/googletest). About 3.3 MB, so they are not committed: the folder is
-# build-gpu-deps/ (ignored by git through /build*/), which a run on the GPU machine takes along with `carry`.
+# build-gpu-deps/ (ignored by git through /build*/), which a run on the GPU machine takes along
+# with `carry`.
 #   scripts/prepare_gpu_deps.sh [DIR]     # default build-gpu-deps
 set -euo pipefail
 cd "$(dirname "$0")/.."
