@@ -1,0 +1,11 @@
+set terminal pngcairo noenhanced size 900,600 font 'Sans,10'
+set output "results/mt50-study/report-sub/overlap_harmodt-f-normalized_s1.png"
+set title "mask overlap harmodt-f-normalized/s1"
+set xtics ("basketball" 0, "bin-picking" 1, "button-press-topdown" 2, "button-press" 3, "button-press-wall" 4, "coffee-button" 5, "coffee-pull" 6, "coffee-push" 7, "dial-turn" 8, "disassemble" 9, "door-close" 10, "door-lock" 11, "door-open" 12, "door-unlock" 13, "hand-insert" 14, "drawer-close" 15, "drawer-open" 16, "faucet-open" 17, "faucet-close" 18, "handle-press-side" 19, "handle-press" 20, "handle-pull-side" 21, "handle-pull" 22, "lever-pull" 23, "peg-insert-side" 24, "pick-place-wall" 25, "pick-out-of-hole" 26, "reach" 27, "push-back" 28, "push" 29, "pick-place" 30, "plate-slide" 31, "plate-slide-side" 32, "plate-slide-back" 33, "plate-slide-back-side" 34, "soccer" 35, "push-wall" 36, "shelf-place" 37, "sweep-into" 38, "sweep" 39, "window-open" 40, "window-close" 41, "assembly" 42, "button-press-topdown-wall" 43, "hammer" 44, "peg-unplug-side" 45, "reach-wall" 46, "stick-push" 47, "stick-pull" 48, "box-close" 49) rotate by 60 right
+set ytics ("basketball" 0, "bin-picking" 1, "button-press-topdown" 2, "button-press" 3, "button-press-wall" 4, "coffee-button" 5, "coffee-pull" 6, "coffee-push" 7, "dial-turn" 8, "disassemble" 9, "door-close" 10, "door-lock" 11, "door-open" 12, "door-unlock" 13, "hand-insert" 14, "drawer-close" 15, "drawer-open" 16, "faucet-open" 17, "faucet-close" 18, "handle-press-side" 19, "handle-press" 20, "handle-pull-side" 21, "handle-pull" 22, "lever-pull" 23, "peg-insert-side" 24, "pick-place-wall" 25, "pick-out-of-hole" 26, "reach" 27, "push-back" 28, "push" 29, "pick-place" 30, "plate-slide" 31, "plate-slide-side" 32, "plate-slide-back" 33, "plate-slide-back-side" 34, "soccer" 35, "push-wall" 36, "shelf-place" 37, "sweep-into" 38, "sweep" 39, "window-open" 40, "window-close" 41, "assembly" 42, "button-press-topdown-wall" 43, "hammer" 44, "peg-unplug-side" 45, "reach-wall" 46, "stick-push" 47, "stick-pull" 48, "box-close" 49)
+set xrange [-0.5:49.5]
+set yrange [-0.5:49.5] reverse
+set palette rgb 33,13,10
+set cblabel "Jaccard overlap"
+set view map
+plot "results/mt50-study/report-sub/overlap_harmodt-f-normalized_s1.dat" using 1:2:3 with image notitle
