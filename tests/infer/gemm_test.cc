@@ -90,5 +90,27 @@ TEST(Gemm, ZeroSizesAndUnavailableKernel) {
   EXPECT_EQ(AutoGemmKernel(), CpuHasAvx512() && !forced_blas ? GemmKernel::kAvx512 : GemmKernel::kBlas);
 }
 
+// A pack too large for memory is an Error naming the shape, and leaves the weight as it was: the
+// earlier pack's shape, storage and products.
+TEST(Gemm, APackThatCannotBeAllocatedKeepsTheEarlierWeight) {
+  for (GemmKernel kernel : {GemmKernel::kBlas, GemmKernel::kAvx512}) {
+    if (kernel == GemmKernel::kAvx512 && !CpuHasAvx512()) continue;
+    const std::vector<float> w = {1, 2, 3, 4, 5, 6}, x = {1, -1, 2};
+    PackedWeight pw(w.data(), 2, 3, kernel);
+    const float huge_source = 0;  // never read: the storage is reserved before the copy
+    try {
+      pw.Pack(&huge_source, 0, 1 << 30, 1 << 30, Source::kOutByIn);
+      FAIL() << "a 2^60-float pack was allocated";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("1073741824 x 1073741824"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(pw.out(), 2);
+    EXPECT_EQ(pw.in(), 3);
+    std::vector<float> y(2, 0.0f);
+    pw.Multiply(1, x.data(), 3, false, y.data(), 2);
+    EXPECT_EQ(y, (std::vector<float>{1 - 2 + 6, 4 - 5 + 12})) << GemmKernelName(kernel);
+  }
+}
+
 }  // namespace
 }  // namespace harmodt::infer

@@ -13,6 +13,8 @@
 #include <random>
 #include <vector>
 
+#include "support/cpu.h"
+
 namespace harmodt::model {
 namespace {
 
@@ -21,9 +23,6 @@ float Bits(uint32_t u) {
   std::memcpy(&f, &u, sizeof f);
   return f;
 }
-
-#define SKIP_WITHOUT_BF16() \
-  if (!HasBf16Products()) GTEST_SKIP() << "this CPU has no AVX512_BF16"
 
 TEST(Bf16Gemm, RoundsToNearestWithTiesToEven) {
   EXPECT_EQ(RoundToBf16(1.0f), 1.0f);
@@ -78,7 +77,7 @@ void Operands(bool ta, bool tb, const Case& c, std::mt19937& rng, bool integers,
 }
 
 TEST(Bf16Gemm, ProductsOfExactValuesAreExact) {
-  SKIP_WITHOUT_BF16();
+  HARMODT_SKIP_WITHOUT_BF16();
   std::mt19937 rng(11);
   for (bool ta : {false, true})
     for (bool tb : {false, true})
@@ -102,7 +101,7 @@ TEST(Bf16Gemm, ProductsOfExactValuesAreExact) {
 }
 
 TEST(Bf16Gemm, RandomOperandsMatchTheRoundedSumWithinTheSummationBound) {
-  SKIP_WITHOUT_BF16();
+  HARMODT_SKIP_WITHOUT_BF16();
   std::mt19937 rng(12);
   const double u = 0x1p-24;
   for (bool ta : {false, true})
@@ -128,7 +127,7 @@ TEST(Bf16Gemm, RandomOperandsMatchTheRoundedSumWithinTheSummationBound) {
 }
 
 TEST(Bf16Gemm, TheKernelRoundsItsOperandsAsRoundToBf16) {
-  SKIP_WITHOUT_BF16();
+  HARMODT_SKIP_WITHOUT_BF16();
   // C = a * 1 for each a: the product returns the operand's rounding.
   const std::vector<float> values = {
       1.0f + 0x1p-8f, 1.0f + 3 * 0x1p-8f, 1.0f + 0x1p-8f + 0x1p-20f, -3.0f - 0x1p-7f, 0.1f, -123.456f, 1e-40f,
@@ -142,7 +141,7 @@ TEST(Bf16Gemm, TheKernelRoundsItsOperandsAsRoundToBf16) {
 }
 
 TEST(Bf16Gemm, ThePairsOfAnOddKAreClosedWithZero) {
-  SKIP_WITHOUT_BF16();
+  HARMODT_SKIP_WITHOUT_BF16();
   // K = 3 with a NaN just past the last k of each operand, in both layouts: the missing fourth k must
   // not be read.
   const float nan = std::numeric_limits<float>::quiet_NaN();

@@ -11,6 +11,7 @@
 
 #include "harmodt/model/bf16_gemm.h"
 #include "harmodt/model/prompt_dt.h"
+#include "support/cpu.h"
 #include "support/model_batch.h"
 
 namespace harmodt::model {
@@ -133,7 +134,7 @@ TEST(FusedBlock, SameBitsAtOneAndTwoThreads) {
 // operands' rounding (2^-9 relative), no more; and the two halves still make the same bits at one and two
 // threads.
 TEST(FusedBlock, Bf16ProductsStayWithinTheirRoundingOfFp32) {
-  if (!HasBf16Products()) GTEST_SKIP() << "this CPU has no AVX512_BF16";
+  HARMODT_SKIP_WITHOUT_BF16();
   PromptDT m(Config(2, 2, 64, "gelu"), 5, 3, 2);
   const TensorBatch b = Batch(8, 6, 3, 5, 3, 11);
   const Result fp32 = Step(m, b, true), bf16 = Step(m, b, true, nullptr, true);
@@ -153,9 +154,11 @@ TEST(FusedBlock, Bf16ProductsStayWithinTheirRoundingOfFp32) {
   const Result two = Step(m, b, true, nullptr, true);
   at::set_num_threads(before);
   EXPECT_TRUE(torch::equal(one.out, two.out));
-  for (size_t i = 0; i < one.grads.size(); ++i)
-    if (m->AllParams()[i].name.rfind('h', 0) == 0)
+  for (size_t i = 0; i < one.grads.size(); ++i) {
+    if (m->AllParams()[i].name.rfind('h', 0) == 0) {
       EXPECT_TRUE(torch::equal(one.grads[i], two.grads[i])) << m->AllParams()[i].name;
+    }
+  }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include "harmodt/model/bf16_gemm.h"
 #include "harmodt/train/trainer.h"
+#include "support/cpu.h"
 #include "support/tiny_run.h"
 
 namespace harmodt::train {
@@ -121,7 +122,7 @@ TEST_P(KernelsAgree, HundredStepsMatchTheLibTorchPath) {
 // away), the moments within their own size, the same loss within 5% over the last 20 steps, and the
 // entries outside every mask bit-identical, as on fp32.
 TEST_P(KernelsAgree, HundredBf16StepsTrainAsFp32) {
-  if (!model::HasBf16Products()) GTEST_SKIP() << "this CPU has no AVX512_BF16";
+  HARMODT_SKIP_WITHOUT_BF16();
   const std::string method = GetParam();
   const data::Dataset ds = harmodt::testing::SyntheticTasks(3);
   Trainer bf16(Config(method, "fused", "bf16"), ds), fp32(Config(method, "fused"), ds);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <new>
 #include <string>
 #include <utility>
 
@@ -115,8 +116,6 @@ const char* GemmKernelName(GemmKernel k) {
   return "?";
 }
 
-void PackedWeight::Free::operator()(float* p) const { std::free(p); }
-
 GemmKernel PackedWeight::Resolve(GemmKernel k) {
   if (k == GemmKernel::kAuto) return AutoGemmKernel();
   if (k == GemmKernel::kAvx512 && !HasAvx512())
@@ -126,20 +125,20 @@ GemmKernel PackedWeight::Resolve(GemmKernel k) {
 
 void PackedWeight::Pack(const float* src, int ld, int out, int in, Source source) {
   if (out < 0 || in < 0) throw Error("PackedWeight: negative shape");
-  out_ = out, in_ = in;
   const int panels = (out + kNR - 1) / kNR;
-  floats_ = kernel_ == GemmKernel::kAvx512 ? size_t(panels) * in * kNR : size_t(out) * in;
-  if (floats_ > capacity_ || !data_) {
-    const size_t bytes = std::max<size_t>(64, (floats_ * sizeof(float) + 63) / 64 * 64);
-    data_.reset(static_cast<float*>(std::aligned_alloc(64, bytes)));
-    if (!data_) throw Error("PackedWeight: out of memory");
-    capacity_ = bytes / sizeof(float);
+  const size_t floats = kernel_ == GemmKernel::kAvx512 ? size_t(panels) * in * kNR : size_t(out) * in;
+  float* d;
+  try {
+    d = data_.Reserve(floats);
+  } catch (const std::bad_alloc&) {
+    throw Error("PackedWeight: out of memory for a " + std::to_string(out) + " x " + std::to_string(in) +
+                " weight");
   }
+  out_ = out, in_ = in, floats_ = floats;
   // W[j, k] of the source, either layout.
   auto w = [&](int j, int k) {
     return source == Source::kOutByIn ? src[size_t(j) * ld + k] : src[size_t(k) * ld + j];
   };
-  float* d = data_.get();
   if (kernel_ == GemmKernel::kAvx512) {  // panels [p][k][32], zero beyond out
     for (int p = 0; p < panels; ++p) {
       const int nc = std::min(kNR, out - p * kNR);
@@ -168,12 +167,12 @@ void PackedWeight::Multiply(int n, const float* x, int ldx, bool accumulate, flo
   }
   if (kernel_ == GemmKernel::kAvx512) {
     if (col0 % kNR != 0) throw Error("PackedWeight::Multiply: col0 must be a multiple of 32 (avx512)");
-    return MultiplyPacked(data_.get() + size_t(col0 / kNR) * in_ * kNR, cols, in_, n, x, ldx, accumulate,
+    return MultiplyPacked(data_.data() + size_t(col0 / kNR) * in_ * kNR, cols, in_, n, x, ldx, accumulate,
                           y + col0, ldy);
   }
   // Row-major y [n, cols] += x [n, in] Wt[:, col0:col1] is column-major y^T = Wt^T x^T.
   const float one = 1, beta = accumulate ? 1.0f : 0.0f;
-  sgemm_("N", "N", &cols, &n, &in_, &one, data_.get() + col0, &out_, x, &ldx, &beta, y + col0, &ldy);
+  sgemm_("N", "N", &cols, &n, &in_, &one, data_.data() + col0, &out_, x, &ldx, &beta, y + col0, &ldy);
 }
 
 }  // namespace harmodt::infer

@@ -11,8 +11,9 @@
 // differ only in rounding (the order of the sums), as two BLAS kernel sets do.
 #pragma once
 #include <cstddef>
-#include <memory>
 #include <vector>
+
+#include "harmodt/core/aligned_buffer.h"
 
 namespace harmodt::infer {
 
@@ -50,13 +51,10 @@ class PackedWeight {
 
  private:
   static GemmKernel Resolve(GemmKernel k);  // kAuto -> this CPU's; Error for an unavailable kernel
-  struct Free {
-    void operator()(float* p) const;
-  };
   int out_ = 0, in_ = 0;
   GemmKernel kernel_ = AutoGemmKernel();
-  size_t floats_ = 0, capacity_ = 0;
-  std::unique_ptr<float[], Free> data_;  // the panels (avx512) or W^T (blas)
+  size_t floats_ = 0;
+  core::AlignedBuffer<float> data_;  // the panels (avx512) or W^T (blas)
 };
 
 }  // namespace harmodt::infer

@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdlib>
 #include <cstring>
-#include <new>
 #include <stdexcept>
 #include <utility>
 
+#include "harmodt/core/aligned_buffer.h"
 #include "harmodt/model/row_kernels.h"
 
 #if defined(__x86_64__)
@@ -46,25 +45,8 @@ namespace {
 constexpr int kNR = 32;  // output columns per panel: two zmm registers of 16 fp32 sums
 constexpr int kMR = 12;  // rows per register tile: 24 accumulators, 2 panel vectors, 1 broadcast
 
-// A 64-byte-aligned buffer of uint32 (bf16 pairs) per thread, grown on demand.
-class Scratch {
- public:
-  ~Scratch() { std::free(p_); }
-  uint32_t* Get(size_t n) {
-    if (n > cap_) {
-      std::free(p_);
-      cap_ = (n + 15) / 16 * 16;
-      p_ = static_cast<uint32_t*>(std::aligned_alloc(64, cap_ * sizeof(uint32_t)));
-      if (p_ == nullptr) throw std::bad_alloc();
-    }
-    return p_;
-  }
-
- private:
-  uint32_t* p_ = nullptr;
-  size_t cap_ = 0;
-};
-thread_local Scratch a_scratch, b_scratch, t_scratch;
+// Per-thread panels of bf16 pairs, grown on demand.
+thread_local core::AlignedBuffer<uint32_t> a_scratch, b_scratch, t_scratch;
 
 __mmask16 FirstLanes(int64_t n) {
   return n >= 16 ? __mmask16(0xFFFF) : n <= 0 ? __mmask16(0) : __mmask16((1u << n) - 1);
@@ -127,7 +109,7 @@ const auto kTiles = Tiles(std::make_integer_sequence<int, kMR>());  // kTiles[m 
 // op(B) [K, N] into panels [ceil(N / 32)][Kp][32] of pairs (zero-padded).
 HARMODT_BF16 const uint32_t* PackB(bool tb, int64_t N, int64_t K, const float* B, int64_t ldb) {
   const int64_t Kp = (K + 1) / 2, panels = (N + kNR - 1) / kNR;
-  uint32_t* P = b_scratch.Get(static_cast<size_t>(panels * Kp * kNR));
+  uint32_t* P = b_scratch.Reserve(static_cast<size_t>(panels * Kp * kNR));
   if (!tb) {  // B [K, N]: pair rows 2kp and 2kp + 1
     for (int64_t p = 0; p < panels; ++p)
       for (int64_t kp = 0; kp < Kp; ++kp) {
@@ -143,7 +125,7 @@ HARMODT_BF16 const uint32_t* PackB(bool tb, int64_t N, int64_t K, const float* B
   }
   // B [N, K] (op(B) = B^T): each row's pairs are consecutive; lay them out [N][Kp], then gather the
   // panels' columns.
-  uint32_t* T = t_scratch.Get(static_cast<size_t>(N * Kp + 16));
+  uint32_t* T = t_scratch.Reserve(static_cast<size_t>(N * Kp + 16));
   for (int64_t n = 0; n < N; ++n)
     for (int64_t kp = 0; kp < Kp; kp += 16)
       _mm512_mask_storeu_epi32(T + n * Kp + kp, FirstLanes(Kp - kp),
@@ -169,7 +151,7 @@ HARMODT_BF16 const uint32_t* PackA(bool ta, int64_t M, int64_t K, const float* A
                                    int64_t* ks) {
   const int64_t Kp = (K + 1) / 2;
   if (!ta) {  // A [M, K]: row m's pairs are consecutive; rows Kp apart
-    uint32_t* Q = a_scratch.Get(static_cast<size_t>(M * Kp + 16));
+    uint32_t* Q = a_scratch.Reserve(static_cast<size_t>(M * Kp + 16));
     for (int64_t m = 0; m < M; ++m)
       for (int64_t kp = 0; kp < Kp; kp += 16)
         _mm512_mask_storeu_epi32(Q + m * Kp + kp, FirstLanes(Kp - kp),
@@ -180,7 +162,7 @@ HARMODT_BF16 const uint32_t* PackA(bool ta, int64_t M, int64_t K, const float* A
   }
   // A [K, M] (op(A) = A^T): pair rows 2kp and 2kp + 1; each kp a row of Mp pairs
   const int64_t Mp = (M + 15) / 16 * 16;
-  uint32_t* Q = a_scratch.Get(static_cast<size_t>(Kp * Mp));
+  uint32_t* Q = a_scratch.Reserve(static_cast<size_t>(Kp * Mp));
   for (int64_t kp = 0; kp < Kp; ++kp) {
     const float* r0 = A + 2 * kp * lda;
     const float* r1 = 2 * kp + 1 < K ? r0 + lda : nullptr;
