@@ -219,5 +219,45 @@ TEST(Figures, AnAxisWithMoreThanSevenLinesGetsOneFigurePerMethod) {
   }
 }
 
+// The masked set is part of a run's mask form: HarmoDT-F with the same score on the block matrices
+// only, and HarmoDT-R so, are rows of their own in the tables and lines of their own on the form
+// figure, not seeds of the default-scope rows.
+TEST(Figures, AMaskScopeOtherThanTheDefaultIsItsOwnRow) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string root = TmpDir("scope");
+  auto with_scope = [](const std::string& dir) {
+    nlohmann::json cfg = nlohmann::json::parse(Slurp(dir + "/config.json"));
+    cfg["masks"]["scope"] = "block_weights";
+    std::ofstream(dir + "/config.json") << cfg.dump();
+    return dir;
+  };
+  std::vector<RunInfo> runs;
+  runs.push_back(LoadRunInfo(RunFolder(root, "r", "harmodt-r", 0, 0.6)));
+  runs.push_back(LoadRunInfo(with_scope(RunFolder(root, "r-bw", "harmodt-r", 0, 0.5))));
+  runs.push_back(LoadRunInfo(RunFolder(root, "f", "harmodt-f", 0, 0.7, "normalized")));
+  runs.push_back(LoadRunInfo(with_scope(RunFolder(root, "f-bw", "harmodt-f", 0, 0.4, "normalized"))));
+  EXPECT_EQ(runs[0].Label(), "harmodt-r");
+  EXPECT_EQ(runs[1].Label(), "harmodt-r [scope=block_weights]");
+  EXPECT_EQ(runs[2].Label(), "harmodt-f [score=normalized]");
+  EXPECT_EQ(runs[3].Label(), "harmodt-f [score=normalized, scope=block_weights]");
+  ReportOptions o;
+  o.out_dir = TmpDir("scope_out");
+  const ReportSummary s = WriteReport(runs, o);
+  for (const auto& w : s.warnings) ADD_FAILURE() << w;
+  const std::string md = Slurp(o.out_dir + "/report.md");
+  for (const char* row :
+       {"| harmodt-r | 0.600 ± 0.000 (1 seed) |", "| harmodt-r [scope=block_weights] | 0.500",
+        "| harmodt-f [score=normalized] | **0.700",
+        "| harmodt-f [score=normalized, scope=block_weights] | 0.400"})
+    EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md.substr(0, 1500);
+  const std::string form = Slurp(o.out_dir + "/eval_mt-test_near-optimal_by_masks_score.gp");
+  EXPECT_EQ(Titles(form), (std::vector<std::string>{
+                              "harmodt-r [scope=blocks] (1 seed)", "harmodt-r [scope=block_weights] (1 seed)",
+                              "harmodt-f [score=normalized] (1 seed)",
+                              "harmodt-f [score=normalized, scope=block_weights] (1 seed)",
+                              "final evaluation (last checkpoint)"}))
+      << form;
+}
+
 }  // namespace
 }  // namespace harmodt::report

@@ -12,8 +12,9 @@
 namespace harmodt::report {
 namespace {
 
-// The ablation axis a run varies along: its swept keys ("masks.eta_max"), "masks.score" for a
-// HarmoDT-F/M score form other than the paper's, or "" for a method as the paper's table runs it.
+// The ablation axis a run varies along: its swept keys ("masks.eta_max"), "masks.score" for a mask
+// form other than the default (RunInfo::variant: a score form, a mask scope), or "" for a method as
+// the paper's table runs it.
 std::string AxisOf(const RunInfo& r) {
   std::string axis;
   for (const auto& [k, v] : r.sweep_point) axis += (axis.empty() ? "" : "+") + k;
@@ -35,7 +36,7 @@ void AssignColours(LineSet* set) {
 
 // The reference line's legend title on an axis: the method at its configured value.
 std::string ReferenceTitle(const std::string& label, const RunInfo& r, const std::string& axis) {
-  if (axis == "masks.score") return label + " [score=paper]";
+  if (axis == "masks.score") return label + (r.method == "harmodt-r" ? " [scope=blocks]" : " [score=paper]");
   const auto it = r.settings.find(axis);  // one swept key: the run's configured value
   return it == r.settings.end() ? label + " (not swept)" : label + " [" + axis + "=" + it->second + "]";
 }

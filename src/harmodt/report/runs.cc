@@ -225,10 +225,13 @@ RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval
     if (data.empty() && cfg.contains(k) && cfg[k].is_string()) data = cfg[k].get<std::string>();
   r.masked = r.method.rfind("harmodt", 0) == 0;
   if (cfg.contains("masks")) r.sparsity = cfg["masks"].value("sparsity", 0.0);
-  if (cfg.contains("masks") &&
-      (r.method == "harmodt-f" || r.method == "harmodt-m" || r.method == "harmodt-s")) {
-    const std::string form = cfg["masks"].value("score", "paper");
-    if (form != "paper") r.variant = "score=" + form;
+  if (cfg.contains("masks") && r.masked) {
+    std::string score = "paper";
+    if (r.method == "harmodt-f" || r.method == "harmodt-m" || r.method == "harmodt-s")
+      score = cfg["masks"].value("score", "paper");
+    const std::string scope = cfg["masks"].value("scope", "blocks");
+    if (score != "paper") r.variant = "score=" + score;
+    if (scope != "blocks") r.variant += (r.variant.empty() ? "" : ", ") + std::string("scope=") + scope;
   }
   if (cfg.contains("train")) {
     r.seed = cfg["train"].value("seed", int64_t{0});

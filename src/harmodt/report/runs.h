@@ -35,8 +35,10 @@ struct MaskRows {
 struct RunInfo {
   std::string dir, name;  // name: folder base name
   std::string method, suite, quality, preset;
-  // The pruning-score form of a HarmoDT-F/M run when it is not the paper's ("score=reference",
-  // "score=normalized"; empty otherwise): such runs are their own rows in the tables.
+  // The mask form of a masked run where it is not the default: the pruning-score form of a
+  // HarmoDT-F/M/S run other than the paper's ("score=normalized") and the masked set other than
+  // every block tensor ("scope=block_weights"), joined by ", "; empty otherwise. Such runs are their
+  // own rows in the tables.
   std::string variant;
   int64_t seed = 0;
   int64_t planned_steps = 0;  // config.json train.steps (0: not given)
