@@ -736,7 +736,8 @@ TEST(Report, LastPeriodicEvaluationsAreAveragedPerTask) {
 }
 
 // harmodt-s: the last mask update's per-task effective densities give the soft-mask table (min,
-// median, max), and its soft_density curve a diagnostics figure; binary-mask runs add no row.
+// median, max) with the support densities (min, max), and its soft_density curve a diagnostics
+// figure; binary-mask runs add no row.
 TEST(Report, SoftMaskRunsGetTheirEffectiveDensities) {
   const std::string base = TmpDir("soft");
   FakeRun(base + "/s", "harmodt-s", 0, 0.2, 0.5);
@@ -753,7 +754,9 @@ TEST(Report, SoftMaskRunsGetTheirEffectiveDensities) {
                         {"masks/harmony", 0.3},
                         {"masks/soft_density", 0.76},
                         {"masks/per_task",
-                         {{"soft_density", {0.78, 0.7, 0.72}}, {"soft_share", {0.1, 0.1, 0.4}}}}}
+                         {{"soft_density", {0.78, 0.7, 0.72}},
+                          {"soft_share", {0.1, 0.1, 0.4}},
+                          {"support_density", {0.8, 0.75, 0.79}}}}}
              .dump()
       << "\n";
   std::vector<RunInfo> runs = {LoadRunInfo(base + "/s"), LoadRunInfo(base + "/r")};
@@ -764,7 +767,8 @@ TEST(Report, SoftMaskRunsGetTheirEffectiveDensities) {
   WriteReport(runs, o);
   const std::string md = Slurp(o.out_dir + "/report.md");
   EXPECT_NE(md.find("## Soft masks (harmodt-s)"), std::string::npos) << md;
-  EXPECT_NE(md.find("| s | 3 | 0.7000 | 0.7200 | 0.7800 | 0.2000 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| s | 3 | 0.7000 | 0.7200 | 0.7800 | 0.7500 | 0.8000 | 0.2000 |"), std::string::npos)
+      << md;
   EXPECT_EQ(md.find("| r | 3 |"), std::string::npos) << md;
   EXPECT_NE(md.find("soft masks: effective density"), std::string::npos) << md;
 }

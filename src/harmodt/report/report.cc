@@ -393,8 +393,9 @@ class Writer {
 
   // harmodt-s: each run's per-task effective density at its last mask update.
   void SoftMaskTable() {
-    std::vector<std::vector<std::string>> rows = {
-        {"run", "tasks", "effective density: min", "median", "max", "soft entries (mean share)"}};
+    std::vector<std::vector<std::string>> rows = {{"run", "tasks", "effective density: min", "median", "max",
+                                                   "support density: min", "max",
+                                                   "soft entries (mean share)"}};
     for (const RunInfo& run : runs_) {
       const RunInfo* r = &run;
       if (r->soft_density.empty()) continue;
@@ -402,16 +403,21 @@ class Writer {
       std::sort(d.begin(), d.end());
       const size_t n = d.size();
       const double median = n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
-      rows.push_back({r->name, std::to_string(n), fmt::format("{:.4f}", d.front()),
-                      fmt::format("{:.4f}", median), fmt::format("{:.4f}", d.back()),
-                      fmt::format("{:.4f}", Mean(r->soft_share))});
+      const auto& sd = r->support_density;
+      const auto [lo, hi] = std::minmax_element(sd.begin(), sd.end());
+      rows.push_back(
+          {r->name, std::to_string(n), fmt::format("{:.4f}", d.front()), fmt::format("{:.4f}", median),
+           fmt::format("{:.4f}", d.back()), sd.empty() ? "-" : fmt::format("{:.4f}", *lo),
+           sd.empty() ? "-" : fmt::format("{:.4f}", *hi), fmt::format("{:.4f}", Mean(r->soft_share))});
     }
     if (rows.size() == 1) return;
     doc_.Heading("Soft masks (harmodt-s)");
     doc_.Para(
-        "Per run, the effective density sum_j m_ij / n of each task's soft mask at the last mask update "
-        "(masks/per_task/soft_density of metrics.jsonl; the supports keep the ERK density), and the mean "
-        "share of entries with a value strictly between 0 and 1.");
+        "Per run, at the last mask update: the effective density sum_j m_ij / n of each task's soft mask "
+        "(masks/per_task/soft_density of metrics.jsonl), the density of its support (the entries with m > 0, "
+        "which start at the ERK density and lose entries when fewer are recovered than fall below the "
+        "floor), "
+        "and the mean share of entries with a value strictly between 0 and 1.");
     doc_.Table(rows);
   }
   static LinePlot DiagnosticPlot(const LabelRuns& by, const LineSet& set, const DiagnosticKey& k,

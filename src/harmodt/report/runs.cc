@@ -294,6 +294,7 @@ RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval
       };
       numbers("soft_density", &r.soft_density);
       numbers("soft_share", &r.soft_share);
+      numbers("support_density", &r.support_density);
     }
   });
   core::ForEachJsonLine(dir + "/eval_history.jsonl", [&](const nlohmann::json& j) {

@@ -51,9 +51,10 @@ struct RunInfo {
   std::vector<std::map<std::string, double>> history_tasks;
   // Every other numeric "masks/..." metric of metrics.jsonl by key (mask-update diagnostics).
   std::map<std::string, Curve> mask_metrics;
-  // Soft masks (harmodt-s): the last update's per-task effective density and soft share
-  // (masks/per_task/soft_density, soft_share of metrics.jsonl); empty otherwise.
-  std::vector<double> soft_density, soft_share;
+  // Soft masks (harmodt-s): the last update's per-task effective density, soft share and support
+  // density (masks/per_task/soft_density, soft_share, support_density of metrics.jsonl); empty
+  // otherwise.
+  std::vector<double> soft_density, soft_share, support_density;
   MaskRows masks;  // empty unless the caller filled it
   // sweep_point.json (harmodt sweep): the swept keys and their values as text, e.g.
   // {"masks.sparsity": "0.2"}; empty for runs outside a sweep. `sweep_grid` holds each key's values
