@@ -246,16 +246,15 @@ TEST(Figures, AMaskScopeOtherThanTheDefaultIsItsOwnRow) {
   for (const auto& w : s.warnings) ADD_FAILURE() << w;
   const std::string md = Slurp(o.out_dir + "/report.md");
   for (const char* row :
-       {"| harmodt-r | 0.600 ± 0.000 (1 seed) |", "| harmodt-r [scope=block_weights] | 0.500",
-        "| harmodt-f [score=normalized] | **0.700",
-        "| harmodt-f [score=normalized, scope=block_weights] | 0.400"})
+       {"| harmodt-r | 0.600 (1 seed) |", "| harmodt-r [scope=block_weights] | 0.500 (1 seed) |",
+        "| harmodt-f [score=normalized] | **0.700 (1 seed)** |",
+        "| harmodt-f [score=normalized, scope=block_weights] | 0.400 (1 seed) |"})
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md.substr(0, 1500);
   const std::string form = Slurp(o.out_dir + "/eval_mt-test_near-optimal_by_masks_score.gp");
   EXPECT_EQ(Titles(form), (std::vector<std::string>{
                               "harmodt-r [scope=blocks] (1 seed)", "harmodt-r [scope=block_weights] (1 seed)",
-                              "harmodt-f [score=normalized] (1 seed)",
                               "harmodt-f [score=normalized, scope=block_weights] (1 seed)",
-                              "final evaluation (last checkpoint)"}))
+                              "harmodt-f [score=normalized] (1 seed)", "final evaluation (last checkpoint)"}))
       << form;
 }
 
