@@ -117,9 +117,20 @@ TEST(StudyFile, TiedOverridesUnknownKeysAndDuplicates) {
   bad = j;
   bad["methods"]["f-norm"]["axis"] = {"masks.sparsity"};
   refused(bad, "methods.f-norm.axis names 'masks.sparsity', which the entry's 'set' does not override");
+  bad = j;
+  bad["reports"] = json::parse(R"([{"out": "r", "methods": ["f-norm", "mtbc"]}])");
+  refused(bad, "reports[0].methods: no method entry 'mtbc'");
+  bad["methods"]["mtbc"]["method"] = "mtbc";  // an entry no group runs: the report covers nothing
+  bad["reports"][0]["methods"] = {"mtbc"};
+  refused(bad, "reports[0] covers no run of the study");
   j["methods"]["f-norm"]["axis"] = {"masks.lambda"};
-  EXPECT_EQ(LoadStudy(WriteStudy(dir, j)).methods.at("f-norm").axis,
-            std::vector<std::string>{"masks.lambda"});
+  j["reports"] = json::parse(R"([{"out": "r", "methods": ["prompt-dt"]}, {"out": "all", "data": ["cd"]}])");
+  const StudySpec sa = LoadStudy(WriteStudy(dir, j));
+  EXPECT_EQ(sa.methods.at("f-norm").axis, std::vector<std::string>{"masks.lambda"});
+  const auto ra = ExpandRuns(sa);
+  EXPECT_FALSE(sa.reports[0].Covers(ra[0]));  // cd/f-norm/s0
+  EXPECT_TRUE(sa.reports[0].Covers(ra[1]));   // cd/prompt-dt/s0
+  EXPECT_TRUE(sa.reports[1].Covers(ra[0]) && sa.reports[1].Covers(ra[1]));
 }
 
 // Runs `harmodt ARGS` in the background; returns its pid.
@@ -172,6 +183,7 @@ TEST(StudyCli, TinyStudyPlansRunsPublishesAndRefusesOtherNumerics) {
   const std::string work = dir + "/work";
   json j = TinyStudy(work);
   j["methods"]["f-norm"]["axis"] = {"masks.lambda"};  // a point on the report's masks.lambda axis
+  j["reports"] = json::parse(R"([{"out": "report-prompt-dt", "methods": ["prompt-dt"]}])");
   const std::string file = WriteStudy(dir, j);
   // --plan touches nothing.
   auto r = RunCli("study " + file + " --plan");
@@ -216,6 +228,10 @@ TEST(StudyCli, TinyStudyPlansRunsPublishesAndRefusesOtherNumerics) {
     EXPECT_EQ(sp["point"], json({{"masks.lambda", "1"}}));
   }
   EXPECT_FALSE(fs::exists(dir + "/published/runs/cd/prompt-dt/s0/sweep_point.json"));
+  // The report that names one method entry reads that entry's runs only.
+  const std::string md = Slurp(dir + "/published/report-prompt-dt/report.md");
+  EXPECT_NE(md.find("prompt-dt"), std::string::npos) << md;
+  EXPECT_EQ(md.find("harmodt-f"), std::string::npos) << md;
   // The masked run publishes its final task masks (the same as its checkpoint's); the other none.
   const std::string pub_f = dir + "/published/runs/cd/f-norm/s0";
   ASSERT_TRUE(fs::exists(pub_f + "/" + run::kMasksFile));

@@ -314,7 +314,7 @@ StudySpec LoadStudy(const std::string& path) {
   for (size_t i = 0; j.contains("reports") && i < j["reports"].size(); ++i) {
     const json& e = j["reports"][i];
     const std::string where = "reports[" + std::to_string(i) + "]";
-    KnownKeys(path, where, e, {"out", "data", "args"});
+    KnownKeys(path, where, e, {"out", "data", "methods", "args"});
     StudySpec::Report rp;
     rp.out = Get<std::string>(path, where, e, "out", "");
     HARMODT_REQUIRE(!rp.out.empty() && rp.out.find("..") == std::string::npos && rp.out[0] != '/',
@@ -322,11 +322,19 @@ StudySpec LoadStudy(const std::string& path) {
     if (e.contains("data")) rp.data = Strings(path, where + ".data", e["data"]);
     for (const auto& d : rp.data)
       HARMODT_REQUIRE(s.data.count(d), "{}: {}.data: no data set '{}'", path, where, d);
+    if (e.contains("methods")) rp.methods = Strings(path, where + ".methods", e["methods"]);
+    for (const auto& m : rp.methods)
+      HARMODT_REQUIRE(s.methods.count(m), "{}: {}.methods: no method entry '{}'", path, where, m);
     if (e.contains("args")) rp.args = Strings(path, where + ".args", e["args"]);
     s.reports.push_back(rp);
   }
+  const std::vector<RunSpec> all = ExpandRuns(s);
+  for (size_t i = 0; i < s.reports.size(); ++i)
+    HARMODT_REQUIRE(
+        std::any_of(all.begin(), all.end(), [&](const RunSpec& r) { return s.reports[i].Covers(r); }),
+        "{}: reports[{}] covers no run of the study (its 'data' and 'methods' select none)", path, i);
   std::set<std::string> ids;
-  for (const RunSpec& r : ExpandRuns(s)) {
+  for (const RunSpec& r : all) {
     for (const EvalSpec* e : EvalsOf(s, r))
       for (const auto& a : e->args)
         HARMODT_REQUIRE(Substitute(s, r, a).find("{data") == std::string::npos,
@@ -336,6 +344,11 @@ StudySpec LoadStudy(const std::string& path) {
     CheckRunConfig(s, r);
   }
   return s;
+}
+
+bool StudySpec::Report::Covers(const RunSpec& r) const {
+  return (data.empty() || std::count(data.begin(), data.end(), r.data)) &&
+         (methods.empty() || std::count(methods.begin(), methods.end(), r.entry));
 }
 
 std::vector<RunSpec> ExpandRuns(const StudySpec& s) {
@@ -634,13 +647,12 @@ struct Runner {
       for (const auto& rp : s.reports) Report(rp);
   }
 
-  // `harmodt report` over the published copies of the study's runs of the report's data sets (their
+  // `harmodt report` over the published copies of the study's runs that the report covers (their
   // light files and masks-only files), so the committed report redraws from committed files.
   void Report(const StudySpec::Report& rp) const {
     std::vector<std::string> argv = {"report"};
     for (const RunSpec& r : runs)
-      if (rp.data.empty() || std::count(rp.data.begin(), rp.data.end(), r.data))
-        argv.push_back(r.Published(s));
+      if (rp.Covers(r)) argv.push_back(r.Published(s));
     argv.insert(argv.end(), {"--out", s.publish + "/" + rp.out});
     argv.insert(argv.end(), rp.args.begin(), rp.args.end());
     core::Command c = Child(argv, s.work + "/report.log");

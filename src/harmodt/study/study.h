@@ -48,6 +48,8 @@ struct GroupSpec {
   std::string run_dir = "{data}/{method}/s{seed}";
 };
 
+struct RunSpec;
+
 struct StudySpec {
   std::string file;              // the study file itself
   std::string name;              // "study"
@@ -61,12 +63,15 @@ struct StudySpec {
   std::vector<std::string> train_sets;
   std::vector<EvalSpec> evals;
   std::vector<GroupSpec> groups;
-  // "reports": [{"out": FOLDER, "data": [NAMES], "args": [...]}]: once every run is done, each runs
-  // `harmodt report` over the runs of those data sets (all when absent) into PUBLISH/FOLDER.
+  // "reports": [{"out": FOLDER, "data": [NAMES], "methods": [ENTRIES], "args": [...]}]: once every
+  // run is done, each runs `harmodt report` over the runs it covers (those of the data sets and
+  // method entries named; all when absent) into PUBLISH/FOLDER.
   struct Report {
     std::string out;
     std::vector<std::string> data;
+    std::vector<std::string> methods;  // method entry names
     std::vector<std::string> args;
+    bool Covers(const RunSpec& r) const;
   };
   std::vector<Report> reports;
 };
