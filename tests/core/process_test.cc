@@ -149,5 +149,23 @@ TEST(Process, CtrlCStopsThePoolAndItsChildren) {
   EXPECT_NE(marks.find("1\n"), std::string::npos) << marks;
 }
 
+// A signal that arrives while the pool is not in waitpid (here: inside a stage callback, as when the
+// study runner writes a report there) still stops the pool before it starts anything else.
+TEST(Process, ASignalOutsideTheWaitStopsThePool) {
+  JobPool pool;
+  pool.next = [&](size_t, int stage) -> std::optional<Command> {
+    if (stage > 0) return std::nullopt;
+    return Sh("true");
+  };
+  pool.stage_done = [&](size_t j, int, double) -> std::string {
+    if (j == 0) ::raise(SIGTERM);
+    return "";
+  };
+  const PoolOutcome o = RunJobPool(3, 1, {}, pool);
+  EXPECT_TRUE(o.interrupted);
+  EXPECT_EQ(o.states[1], JobState::kPending);
+  EXPECT_EQ(o.states[2], JobState::kPending);
+}
+
 }  // namespace
 }  // namespace harmodt::core

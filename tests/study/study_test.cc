@@ -291,6 +291,28 @@ TEST(StudyCli, TinyStudyPlansRunsPublishesAndRefusesOtherNumerics) {
   EXPECT_EQ(p1["segments"][1]["to_step"], 6);
 }
 
+// A report is written when the last run it covers lands, not only when the whole study is done: here
+// the study's second run fails, and the report of the first run's method is there all the same.
+TEST(StudyCli, AReportIsWrittenAsSoonAsItsRunsHaveLanded) {
+  const std::string dir = harmodt::testing::FreshTempDir("early-report", harmodt::testing::Create::kYes);
+  json j = TinyStudy(dir + "/work");
+  j["jobs"] = 1;
+  j["groups"][0]["methods"] = {"prompt-dt", "f-norm"};
+  j["reports"] = json::parse(R"([{"out": "first", "methods": ["prompt-dt"]}, {"out": "all"}])");
+  const std::string file = WriteStudy(dir, j);
+  const std::string wrapper = dir + "/fails-f-norm.sh";
+  const char* bin = std::getenv("HARMODT_BIN");
+  std::ofstream(wrapper) << "#!/bin/sh\ncase \"$*\" in *f-norm*) exit 3;; esac\nexec "
+                         << fs::absolute(bin).string() << " \"$@\"\n";
+  fs::permissions(wrapper, fs::perms::owner_all);
+  const auto r = RunCli("study " + file + " --exe " + wrapper);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("cd/f-norm/s0"), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::exists(dir + "/published/first/report.md")) << r.out;
+  EXPECT_NE(Slurp(dir + "/published/first/report.md").find("prompt-dt"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir + "/published/all"));  // one of its runs failed
+}
+
 TEST(StudyCli, ResumesAfterAKillMidRunAndBetweenRunsWithTheSameResult) {
   const std::string dir = harmodt::testing::FreshTempDir("kill", harmodt::testing::Create::kYes);
   const std::string work = dir + "/work";

@@ -186,6 +186,11 @@ PoolOutcome RunJobPool(size_t n, int slots, const std::vector<bool>& skip, const
   };
   size_t next = 0;
   for (;;) {
+    // A signal that came outside waitpid (while a callback ran a command of its own, say).
+    if (!stopping && InterruptScope::Received()) {
+      out.interrupted = true;
+      stop_all();
+    }
     while (!stopping && running.size() < static_cast<size_t>(slots) && next < n) {
       const size_t j = next++;
       if (out.states[j] == JobState::kDone) continue;

@@ -562,6 +562,17 @@ struct Runner {
     core::WriteFileAtomic(r.Dir(s) + "/provenance.json", [&](std::ostream& o) { o << p.dump(2) << "\n"; });
   }
 
+  // Report `i` covers at least one run and every run it covers is done.
+  bool ReportReady(size_t i, const std::vector<bool>& finished) const {
+    bool any = false;
+    for (size_t j = 0; j < runs.size(); ++j)
+      if (s.reports[i].Covers(runs[j])) {
+        if (!finished[j]) return false;
+        any = true;
+      }
+    return any;
+  }
+
   void Run() {
     std::vector<bool> skip(runs.size());
     size_t done = 0;
@@ -571,6 +582,9 @@ struct Runner {
       done += skip[i];
       if (st.state == "done" && st.detail == "evaluated") Publish(s, runs[i]);
     }
+    // Reports are written (without --only, whose runs are a subset) as soon as the last run each
+    // covers lands, and at the end those whose runs were all done before this invocation.
+    std::vector<bool> finished = skip, reported(s.reports.size());
     std::vector<std::vector<std::pair<std::string, std::vector<std::string>>>> stages(runs.size());
     core::Progress bar("study " + s.name, static_cast<int64_t>(runs.size()), 0.0);
     bar.Update(static_cast<int64_t>(done), fmt::format("{} to run, {} at once", runs.size() - done, s.jobs));
@@ -613,7 +627,15 @@ struct Runner {
       if (k + 1 == static_cast<int>(stages[j].size())) {
         Publish(s, r);
         ++done;
+        finished[j] = true;
         bar.Update(static_cast<int64_t>(done), "latest " + r.id);
+        for (size_t i = 0; i < s.reports.size() && opt.only.empty(); ++i)
+          if (!reported[i] && s.reports[i].Covers(r) && ReportReady(i, finished)) {
+            // A failure here does not stop the runs; the end of the study tries the report again.
+            const std::string why = Report(s.reports[i]);
+            reported[i] = why.empty();
+            if (!why.empty()) std::fprintf(stderr, "%s; tried again when the study ends\n", why.c_str());
+          }
       }
       return "";
     };
@@ -643,13 +665,15 @@ struct Runner {
                                 130);
     std::printf("%s: %zu/%zu runs done; light files in %s/runs\n", s.name.c_str(), done, runs.size(),
                 s.publish.c_str());
-    if (done == runs.size() && opt.only.empty())
-      for (const auto& rp : s.reports) Report(rp);
+    for (size_t i = 0; i < s.reports.size() && opt.only.empty(); ++i)
+      if (!reported[i] && ReportReady(i, finished))
+        if (const std::string why = Report(s.reports[i]); !why.empty()) throw core::CommandFailed(why);
   }
 
   // `harmodt report` over the published copies of the study's runs that the report covers (their
   // light files and masks-only files), so the committed report redraws from committed files.
-  void Report(const StudySpec::Report& rp) const {
+  // Empty when the report was written; else why not.
+  std::string Report(const StudySpec::Report& rp) const {
     std::vector<std::string> argv = {"report"};
     for (const RunSpec& r : runs)
       if (rp.Covers(r)) argv.push_back(r.Published(s));
@@ -659,9 +683,10 @@ struct Runner {
     c.parent_death_signal = 0;
     const int st = core::RunToEnd(c);
     if (core::StatusFailed(st))
-      throw core::CommandFailed(fmt::format("study {}: the report failed ({}); see {}", s.name,
-                                            core::DescribeStatus(st), s.work + "/report.log"));
+      return fmt::format("study {}: the report {} failed ({}); see {}", s.name, rp.out,
+                         core::DescribeStatus(st), s.work + "/report.log");
     std::printf("report: %s/%s/report.md\n", s.publish.c_str(), rp.out.c_str());
+    return "";
   }
 };
 
