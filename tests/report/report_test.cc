@@ -385,9 +385,14 @@ TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
   EXPECT_NE(md.find("| harmodt-f | 0.400 ± 0.100 (2 seeds) |"), std::string::npos) << md;
   // Along the line, each value against the joined runs' 2500 (not the axis's first value, 100), paired
   // by seed and task: 500 - 2500 is 0.6 - 0.3 (seed 0) and 0.8 - 0.5 (seed 1) on both tasks; 100 - 2500
-  // is 0.5 - 0.3 on seed 0, the only seed both have.
+  // is 0.5 - 0.3 on seed 0, the only seed both have: one training seed, so the interval has no seed
+  // variation and the difference is shown but not judged, even though its interval excludes 0.
   EXPECT_NE(md.find("| harmodt-f | masks.eta_max=100 | masks.eta_max=2500 | 0.500 (1 seed) | +0.200 | "
-                    "[+0.200, +0.200] | yes, better | yes, better (p 0.000) | 1 seed x 2 tasks |"),
+                    "[+0.200, +0.200] | not judged (one seed) | no (p 0.000) | 1 seed x 2 tasks |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("1 rest on one training seed, so their intervals resample the tasks only, and they are "
+                    "not judged."),
             std::string::npos)
       << md;
   EXPECT_NE(
@@ -400,6 +405,15 @@ TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
   for (const auto& c : cmp)
     if (c["method"] == "harmodt-f masks.eta_max=500" && c["baseline"] == "harmodt-f masks.eta_max=2500")
       found = c["seeds"] == 2 && c["tasks"] == 2 && std::abs(c["difference"].get<double>() - 0.3) < 1e-12;
+  EXPECT_TRUE(found) << cmp.dump(2);
+  found = false;
+  for (const auto& c : cmp)
+    if (c["method"] == "harmodt-f masks.eta_max=100" && c["baseline"] == "harmodt-f masks.eta_max=2500") {
+      found = true;
+      EXPECT_FALSE(c["resolved"].get<bool>());  // its interval [0.2, 0.2] excludes 0, on one seed
+      EXPECT_FALSE(c["holm_resolved"].get<bool>());
+      EXPECT_EQ(c["interval"], "bootstrap over tasks (one training seed; not judged)");
+    }
   EXPECT_TRUE(found) << cmp.dump(2);
 }
 

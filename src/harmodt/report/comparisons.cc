@@ -9,7 +9,15 @@
 namespace harmodt::report {
 namespace {
 
-std::string Verdict(const Interval& ci) {
+// One training seed leaves the two-way bootstrap only the tasks to resample: its interval has no
+// seed-to-seed variation in it, so it cannot tell a method's effect from one training run's luck.
+// Such a comparison is shown and kept in its Holm family, and never judged resolved.
+bool Judged(size_t seeds) { return seeds >= 2; }
+
+bool ResolvedOver(const Interval& ci, size_t seeds) { return Judged(seeds) && ci.Resolved(); }
+
+std::string Verdict(const Interval& ci, size_t seeds) {
+  if (!Judged(seeds)) return "not judged (one training seed)";
   return ci.Resolved() ? (ci.estimate > 0 ? "resolved, better" : "resolved, worse") : "not resolved";
 }
 
@@ -31,8 +39,9 @@ nlohmann::json ComparisonJson(const std::string& group, const std::string& split
           {"ci_low", ci.lo},
           {"ci_high", ci.hi},
           {"level", ci.level},
-          {"resolved", ci.Resolved()},
-          {"interval", "two-way bootstrap over seeds and tasks"},
+          {"resolved", ResolvedOver(ci, seeds)},
+          {"interval", Judged(seeds) ? "two-way bootstrap over seeds and tasks"
+                                     : "bootstrap over tasks (one training seed; not judged)"},
           {"p", ci.p},
           {"tolerance", ci.tolerance},
           {"seeds", seeds},
@@ -82,14 +91,16 @@ std::string PairsText(size_t seeds, size_t tasks) {
   return fmt::format("{} seed{} x {} tasks", seeds, seeds == 1 ? "" : "s", tasks);
 }
 
-void FillDifference(const Interval& ci, const std::string& pairs, size_t index,
+void FillDifference(const Interval& ci, size_t seeds, size_t tasks, size_t index,
                     std::vector<std::string>* row) {
   const size_t n = row->size();
   (*row)[n - 5] = fmt::format("{:+.3f}", ci.estimate);
   (*row)[n - 4] = fmt::format("[{:+.3f}, {:+.3f}]", ci.lo, ci.hi);
-  (*row)[n - 3] = ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse") : "no";
+  (*row)[n - 3] = !Judged(seeds)  ? "not judged (one seed)"
+                  : ci.Resolved() ? (ci.estimate > 0 ? "yes, better" : "yes, worse")
+                                  : "no";
   (*row)[n - 2] = HolmPlaceholder(index);
-  (*row)[n - 1] = pairs;
+  (*row)[n - 1] = PairsText(seeds, tasks);
 }
 
 void ComparisonLog::Record(const std::string& group, const std::string& split, const std::string& which,
@@ -98,7 +109,7 @@ void ComparisonLog::Record(const std::string& group, const std::string& split, c
                            size_t seeds, size_t tasks, const Interval* pair) {
   lines_.push_back(fmt::format("{}, {}, {}: {} - {} = {:+.3f}, 95% CI [{:+.3f}, {:+.3f}] ({}): {}", group,
                                split, which, method, shown_baseline, ci.estimate, ci.lo, ci.hi,
-                               PairsText(seeds, tasks), Verdict(ci)));
+                               PairsText(seeds, tasks), Verdict(ci, seeds)));
   entries_.push_back(ComparisonJson(group, split, which, method, baseline, means, ci, seeds, tasks));
   if (pair) {  // the (seed, task)-pair bootstrap, for comparison with the two-way interval
     entries_.back()["pair_bootstrap_ci_low"] = pair->lo;
@@ -114,25 +125,30 @@ void ComparisonLog::HolmFamily(size_t first, size_t first_block, const std::stri
   for (size_t k = first; k < entries_.size(); ++k) p.push_back(entries_[k]["p"].get<double>());
   const std::vector<double> adj = HolmAdjust(p);
   std::map<std::string, std::string> cell;
-  size_t resolved = 0, holm_resolved = 0;
+  size_t resolved = 0, holm_resolved = 0, unjudged = 0;
   for (size_t k = first; k < entries_.size(); ++k) {
     nlohmann::json& c = entries_[k];
     const double a = adj[k - first];
     const bool raw = c["resolved"].get<bool>();
     const bool holm = raw && a < 1 - c["level"].get<double>();
     resolved += raw, holm_resolved += holm;
+    unjudged += !Judged(c["seeds"].get<size_t>());
     c["holm_p"] = a, c["holm_family"] = m, c["holm_resolved"] = holm;
     const std::string sign = c["difference"].get<double>() > 0 ? "better" : "worse";
     cell[HolmPlaceholder(k)] = fmt::format("{} (p {:.3f})", holm ? "yes, " + sign : "no", a);
     lines_[k] += fmt::format("; Holm over {}: p {:.3f}, {}", m, a, holm ? "resolved" : "not resolved");
   }
   doc->ReplaceCells(first_block, cell);
-  doc->Para(
-      fmt::format("This section makes {} comparisons to {}. {} of them are resolved on their own; beside "
-                  "each raw verdict, \"Holm\" adjusts its two-sided bootstrap p-value for all {} (Holm's "
-                  "step-down method, family-wise error 5%), and {} stay resolved. An interval end within "
-                  "1e-9 x the largest difference of 0 counts as 0 (round-off).",
-                  m, reference, resolved, m, holm_resolved));
+  doc->Para(fmt::format(
+      "This section makes {} comparisons to {}. {} of them are resolved on their own; beside "
+      "each raw verdict, \"Holm\" adjusts its two-sided bootstrap p-value for all {} (Holm's "
+      "step-down method, family-wise error 5%), and {} stay resolved.{} An interval end within "
+      "1e-9 x the largest difference of 0 counts as 0 (round-off).",
+      m, reference, resolved, m, holm_resolved,
+      unjudged ? fmt::format(" {} rest on one training seed, so their intervals resample the tasks "
+                             "only, and they are not judged.",
+                             unjudged)
+               : ""));
 }
 
 void ComparisonLog::WriteJson(const std::string& path) const {

@@ -37,8 +37,10 @@ std::vector<double> SuiteMeans(const std::vector<const RunInfo*>& runs, const Ta
 std::string PairsText(size_t seeds, size_t tasks);
 
 // A comparison row's last five cells: difference, interval, resolved, Holm-adjusted verdict (a
-// placeholder for comparison number `index` until ComparisonLog::HolmFamily fills it), pairs.
-void FillDifference(const Interval& ci, const std::string& pairs, size_t index,
+// placeholder for comparison number `index` until ComparisonLog::HolmFamily fills it), pairs. With
+// one training seed the interval resamples tasks only, and the comparison is not judged: neither
+// resolved nor Holm-resolved, here, in the summary line or in comparisons.json.
+void FillDifference(const Interval& ci, size_t seeds, size_t tasks, size_t index,
                     std::vector<std::string>* row);
 
 // Every comparison of a report, in order: its summary line and its comparisons.json entry.

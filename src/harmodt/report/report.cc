@@ -492,7 +492,7 @@ class Writer {
             if (!diff.empty()) {
               const Interval ci = TwoWayBootstrap(diff, 10000, 0);
               const std::string which = EvaluationName(e);
-              FillDifference(ci, PairsText(diff.size(), tasks), log_.size(), &row);
+              FillDifference(ci, diff.size(), tasks, log_.size(), &row);
               const Interval pair = PairBootstrap(diff, 10000, 0);
               log_.Record(col, split, which, label, baseline, baseline, means, ci, diff.size(), tasks, &pair);
             }
@@ -790,7 +790,7 @@ class Writer {
         const std::string value = key + "=" + axis.values[v], reference = key + "=" + axis.values[ref];
         const std::vector<double> means = SuiteMeans(rs, values);
         std::vector<std::string> row = {l, value, reference, Cell(means), "", "", "", "", ""};
-        FillDifference(ci, PairsText(diff.size(), tasks), log_.size(), &row);
+        FillDifference(ci, diff.size(), tasks, log_.size(), &row);
         rows.push_back(row);
         log_.Record(group, split, "final", l + " " + value, reference, l + " " + reference, means, ci,
                     diff.size(), tasks);
