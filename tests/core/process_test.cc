@@ -149,6 +149,34 @@ TEST(Process, CtrlCStopsThePoolAndItsChildren) {
   EXPECT_NE(marks.find("1\n"), std::string::npos) << marks;
 }
 
+// A job that is not ready waits, and a free slot goes to the next ready job in order: job 1 needs
+// job 0, so job 2 starts before it. A job that can never become ready is left pending.
+TEST(Process, AJobThatIsNotReadyWaitsAndTheNextReadyOneTakesTheSlot) {
+  const std::string dir = testing::FreshTempDir("process_ready");
+  fs::create_directories(dir);
+  std::vector<bool> done(4);
+  JobPool pool;
+  pool.next = [&](size_t j, int stage) -> std::optional<Command> {
+    if (stage > 0) return std::nullopt;
+    return Sh("echo start " + std::to_string(j) + " >> " + dir + "/marks" + (j == 0 ? "; sleep 0.3" : "") +
+              "; echo end " + std::to_string(j) + " >> " + dir + "/marks");
+  };
+  pool.stage_done = [&](size_t j, int, double) -> std::string {
+    done[j] = true;
+    return "";
+  };
+  pool.ready = [&](size_t j) { return j == 1 ? bool(done[0]) : j != 3; };
+  const PoolOutcome o = RunJobPool(4, 2, {}, pool);
+  EXPECT_FALSE(o.interrupted);
+  EXPECT_TRUE(o.failure.empty());
+  EXPECT_EQ(o.states,
+            (std::vector<JobState>{JobState::kDone, JobState::kDone, JobState::kDone, JobState::kPending}));
+  const std::string marks = Slurp(dir + "/marks");
+  EXPECT_LT(marks.find("start 2"), marks.find("start 1")) << marks;
+  EXPECT_LT(marks.find("end 0"), marks.find("start 1")) << marks;
+  EXPECT_EQ(marks.find("start 3"), std::string::npos) << marks;
+}
+
 // A signal that arrives while the pool is not in waitpid (here: inside a stage callback, as when the
 // study runner writes a report there) still stops the pool before it starts anything else.
 TEST(Process, ASignalOutsideTheWaitStopsThePool) {

@@ -313,6 +313,48 @@ TEST(StudyCli, AReportIsWrittenAsSoonAsItsRunsHaveLanded) {
   EXPECT_FALSE(fs::exists(dir + "/published/all"));  // one of its runs failed
 }
 
+// Runs start as soon as the data sets they read are there: the second data set's collection (held
+// back by a wrapper until the first data set's run has been evaluated) does not hold up that run.
+// A data set that only an evaluation names ({data:NAME}) is collected too.
+TEST(StudyCli, RunsTrainWhileAnotherDataSetIsStillCollected) {
+  const std::string dir = harmodt::testing::FreshTempDir("pipelined", harmodt::testing::Create::kYes);
+  const std::string work = dir + "/work";
+  json j = TinyStudy(work);
+  json slow = j["data"]["cd"];
+  slow["file"] = "slow-near-optimal.h5";
+  slow["collect"] = json::parse(R"(["--env", "cheetah-dir", "--collector", "scripted", "--quality",
+      "near-optimal", "--episodes-per-task", "2", "--seed", "1", "--threads", "1", "--quiet",
+      "--out", "slow-{quality}.h5"])");
+  j["data"]["slow"] = slow;
+  json prompts = slow;
+  prompts["file"] = "prompts-near-optimal.h5";
+  prompts["collect"][9] = "2";  // --seed 2
+  prompts["collect"].back() = "prompts-{quality}.h5";
+  j["data"]["prompts"] = prompts;
+  j["evals"][0]["args"].push_back("--prompt-data");
+  j["evals"][0]["args"].push_back("{data:prompts}");
+  j["groups"] = json::parse(R"([{"name": "first", "data": "cd", "methods": ["prompt-dt"], "seeds": [0]},
+                                {"name": "second", "data": "slow", "methods": ["prompt-dt"], "seeds": [0]}])");
+  const std::string file = WriteStudy(dir, j);
+  const std::string first_eval = work + "/cd/prompt-dt/s0/eval.json";
+  const std::string wrapper = dir + "/slow-collect.sh";
+  const char* bin = std::getenv("HARMODT_BIN");
+  std::ofstream(wrapper) << "#!/bin/sh\ncase \"$1 $*\" in collect*slow-*)\n  i=0\n  while [ ! -f "
+                         << first_eval << " ] && [ $i -lt 900 ]; do sleep 0.1; i=$((i+1)); done\n  [ -f "
+                         << first_eval << " ] || echo held > " << dir << "/timed-out;;\nesac\nexec "
+                         << fs::absolute(bin).string() << " \"$@\"\n";
+  fs::permissions(wrapper, fs::perms::owner_all);
+  const auto r = RunCli("study " + file + " --exe " + wrapper);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_FALSE(fs::exists(dir + "/timed-out")) << "the first run waited for the second collection";
+  for (const std::string f : {"cd-near-optimal.h5", "slow-near-optimal.h5", "prompts-near-optimal.h5"})
+    EXPECT_TRUE(fs::exists(work + "/" + f)) << f;
+  EXPECT_TRUE(fs::exists(work + "/slow/prompt-dt/s0/eval.json")) << r.out;
+  const json p = json::parse(std::ifstream(work + "/slow/prompt-dt/s0/provenance.json"));
+  EXPECT_EQ(p["data"]["name"], "slow");
+  EXPECT_EQ(p["data"]["fnv1a64"].get<std::string>().size(), 16u);
+}
+
 TEST(StudyCli, ResumesAfterAKillMidRunAndBetweenRunsWithTheSameResult) {
   const std::string dir = harmodt::testing::FreshTempDir("kill", harmodt::testing::Create::kYes);
   const std::string work = dir + "/work";

@@ -184,16 +184,19 @@ PoolOutcome RunJobPool(size_t n, int slots, const std::vector<bool>& skip, const
     running.push_back({job, stage, Spawn(*c), CommandLine(c->argv), Clock::now()});
     return true;
   };
-  size_t next = 0;
+  // The first pending job, in order, that may start now; n when none.
+  auto next_ready = [&]() -> size_t {
+    for (size_t j = 0; j < n; ++j)
+      if (out.states[j] == JobState::kPending && (!pool.ready || pool.ready(j))) return j;
+    return n;
+  };
   for (;;) {
     // A signal that came outside waitpid (while a callback ran a command of its own, say).
     if (!stopping && InterruptScope::Received()) {
       out.interrupted = true;
       stop_all();
     }
-    while (!stopping && running.size() < static_cast<size_t>(slots) && next < n) {
-      const size_t j = next++;
-      if (out.states[j] == JobState::kDone) continue;
+    for (size_t j; !stopping && running.size() < static_cast<size_t>(slots) && (j = next_ready()) < n;) {
       if (start(j, 0)) {
         out.states[j] = JobState::kRunning;
       } else {

@@ -72,6 +72,9 @@ struct JobPool {
   std::function<std::string(size_t job, int stage, double seconds)> stage_done;
   // Optional: called with every job's state after each change (to rewrite a status file).
   std::function<void(const std::vector<JobState>&)> changed;
+  // Optional: whether pending job `job` may start now (its inputs are there). A free slot takes the
+  // first pending job, in order, that is ready; absent, every job is.
+  std::function<bool(size_t job)> ready;
 };
 
 struct PoolOutcome {
@@ -83,7 +86,9 @@ struct PoolOutcome {
   bool interrupted = false;  // SIGINT/SIGTERM arrived: running jobs were stopped with SIGINT
 };
 
-// Runs jobs [0, n) except those with skip[j] (already done), in order, `slots` at a time. A failed
+// Runs jobs [0, n) except those with skip[j] (already done), in order (among those ready),
+// `slots` at a time. When nothing runs and no pending job is ready, the pool ends and those jobs
+// stay kPending. A failed
 // command (exit code other than 0, or a signal) stops the pool: no job starts after it, the running
 // ones get SIGINT (a training checkpoints and exits) and are waited for; so does Ctrl-C / SIGTERM.
 // A job stopped that way is kInterrupted, never kDone, even when its command then exits with 0.

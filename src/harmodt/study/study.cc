@@ -464,48 +464,53 @@ struct Runner {
         s.file, mine, list);
   }
 
+  // The data sets run `r` reads: its own, and those its evaluations name as {data:NAME}.
+  std::set<std::string> DataOf(const RunSpec& r) const {
+    std::set<std::string> d = {r.data};
+    for (const EvalSpec* e : EvalsOf(s, r))
+      for (std::string a : e->args) {
+        for (size_t at; (at = a.find("{data}")) != std::string::npos;) a.replace(at, 6, r.data);
+        for (const auto& [name, spec] : s.data)
+          if (a.find("{data:" + name + "}") != std::string::npos) d.insert(name);
+      }
+    return d;
+  }
+
   // The data sets of the runs still to do (a finished study needs none of its files).
   std::set<std::string> NeededData() const {
     std::set<std::string> need;
     for (const RunSpec& r : runs)
-      if (StateOf(s, r).state != "done") need.insert(r.data);
+      if (StateOf(s, r).state != "done")
+        for (const auto& d : DataOf(r)) need.insert(d);
     return need;
   }
 
-  void CollectData() {
-    std::vector<std::vector<std::string>> commands;
+  // One collection: a collect command and the data sets it writes.
+  struct Collection {
+    std::vector<std::string> args;
     std::vector<std::string> names;
+  };
+
+  // The collections the needed data sets that are missing call for: one per distinct command, so
+  // the near- and sub-optimal halves of one collection run it once.
+  std::vector<Collection> PlanCollections() const {
+    std::vector<Collection> out;
     const std::set<std::string> need = NeededData();
     for (const auto& [name, d] : s.data) {
       if (!need.count(name) || d.synthetic() || fs::exists(d.file)) continue;
       HARMODT_REQUIRE(!d.collect.empty(), "{}: data.{}: '{}' does not exist and has no collect command",
                       s.file, name, d.file);
-      if (std::find(commands.begin(), commands.end(), d.collect) == commands.end()) {
-        commands.push_back(d.collect);
-        names.push_back(name);
-      }
+      auto it =
+          std::find_if(out.begin(), out.end(), [&](const Collection& c) { return c.args == d.collect; });
+      if (it == out.end()) it = out.insert(out.end(), Collection{d.collect, {}});
+      it->names.push_back(name);
     }
-    if (commands.empty()) return;
-    core::JobPool pool;
-    pool.next = [&](size_t j, int stage) -> std::optional<core::Command> {
-      if (stage > 0) return std::nullopt;
-      std::vector<std::string> argv = {"collect"};
-      argv.insert(argv.end(), commands[j].begin(), commands[j].end());
-      core::Command c = Child(argv, s.work + "/collect-" + names[j] + ".log");
-      c.cwd = s.work;
-      std::fprintf(stderr, "collecting %s: %s\n", names[j].c_str(), core::CommandLine(c.argv).c_str());
-      return c;
-    };
-    const core::PoolOutcome o = core::RunJobPool(commands.size(), s.jobs, {}, pool);
-    if (o.interrupted)
-      throw core::CommandFailed("study interrupted while collecting; rerun the same command to resume", 130);
-    if (!o.failure.empty())
-      throw core::CommandFailed(fmt::format("study stopped: collecting {} failed: {}; see {}",
-                                            names[o.failed_job], o.failure,
-                                            s.work + "/collect-" + names[o.failed_job] + ".log"));
-    for (const auto& [name, d] : s.data)
-      HARMODT_REQUIRE(!need.count(name) || d.synthetic() || fs::exists(d.file),
-                      "{}: data.{}: the collect command did not write '{}'", s.file, name, d.file);
+    return out;
+  }
+
+  std::string DataHash(const std::string& name) const {
+    const DataSpec& d = s.data.at(name);
+    return d.synthetic() ? "synthetic:" + std::to_string(d.synthetic_tasks) : FileHash(d.file);
   }
 
   std::string Log(const RunSpec& r) const { return r.Dir(s) + ".log"; }
@@ -573,29 +578,66 @@ struct Runner {
     return any;
   }
 
-  void Run() {
-    std::vector<bool> skip(runs.size());
+  // Collects the missing data and trains, evaluates and publishes every run that is not done, in one
+  // pool of `jobs` slots: the collections come first, and a run starts as soon as the data sets it
+  // reads are there, so one data set's runs train while another is still being collected. With
+  // `collect_only` (--data-only) the pool holds the collections alone.
+  void Run(bool collect_only) {
+    const std::vector<Collection> collections = PlanCollections();
+    const size_t C = collections.size(), R = collect_only ? 0 : runs.size();
+    std::map<std::string, size_t> collection_of;  // data set -> the collection that writes it
+    for (size_t c = 0; c < C; ++c)
+      for (const auto& name : collections[c].names) collection_of[name] = c;
+    for (const std::string& name : NeededData())
+      if (!collection_of.count(name)) data_hash[name] = DataHash(name);  // there already
+    std::vector<std::vector<size_t>> waits_for(R);                       // run -> the collections it needs
+    for (size_t i = 0; i < R; ++i)
+      for (const auto& d : DataOf(runs[i]))
+        if (collection_of.count(d)) waits_for[i].push_back(collection_of.at(d));
+    std::vector<bool> collected(C);
+
+    std::vector<bool> skip(C + R);
     size_t done = 0;
-    for (size_t i = 0; i < runs.size(); ++i) {
+    for (size_t i = 0; i < R; ++i) {
       const RunState st = StateOf(s, runs[i]);
-      skip[i] = st.state == "done";
-      done += skip[i];
+      skip[C + i] = st.state == "done";
+      done += skip[C + i];
       if (st.state == "done" && st.detail == "evaluated") Publish(s, runs[i]);
     }
     // Reports are written (without --only, whose runs are a subset) as soon as the last run each
     // covers lands, and at the end those whose runs were all done before this invocation.
-    std::vector<bool> finished = skip, reported(s.reports.size());
-    std::vector<std::vector<std::pair<std::string, std::vector<std::string>>>> stages(runs.size());
-    core::Progress bar("study " + s.name, static_cast<int64_t>(runs.size()), 0.0);
-    bar.Update(static_cast<int64_t>(done), fmt::format("{} to run, {} at once", runs.size() - done, s.jobs));
+    std::vector<bool> finished(skip.begin() + C, skip.end()), reported(s.reports.size());
+    std::vector<std::vector<std::pair<std::string, std::vector<std::string>>>> stages(R);
+    std::optional<core::Progress> bar;  // over the runs; none for the collections alone
+    if (R) {
+      bar.emplace("study " + s.name, static_cast<int64_t>(R), 0.0);
+      bar->Update(static_cast<int64_t>(done), fmt::format("{} to run, {} at once{}", R - done, s.jobs,
+                                                          C ? fmt::format(", {} collections first", C) : ""));
+    }
     core::JobPool pool;
+    pool.ready = [&](size_t j) {
+      if (j < C) return true;
+      for (size_t c : waits_for[j - C])
+        if (!collected[c]) return false;
+      return true;
+    };
     pool.next = [&](size_t j, int k) -> std::optional<core::Command> {
-      const RunSpec& r = runs[j];
+      if (j < C) {
+        if (k > 0) return std::nullopt;
+        std::vector<std::string> argv = {"collect"};
+        argv.insert(argv.end(), collections[j].args.begin(), collections[j].args.end());
+        core::Command c = Child(argv, s.work + "/collect-" + collections[j].names[0] + ".log");
+        c.cwd = s.work;
+        std::fprintf(stderr, "collecting %s: %s\n", collections[j].names[0].c_str(),
+                     core::CommandLine(c.argv).c_str());
+        return c;
+      }
+      const RunSpec& r = runs[j - C];
       if (k == 0) {
         fs::create_directories(r.Dir(s));
-        stages[j] = Stages(r);
+        stages[j - C] = Stages(r);
       }
-      if (k >= static_cast<int>(stages[j].size())) return std::nullopt;
+      if (k >= static_cast<int>(stages[j - C].size())) return std::nullopt;
       ojson p = RunProvenance(r);
       if (!p["segments"].empty() && !p["segments"].back().contains("end")) {
         // The runner that started this segment was killed (no handler ran): close the record.
@@ -603,15 +645,26 @@ struct Runner {
         p["segments"].back()["to_step"] = CheckpointStep(r.Dir(s));
       }
       ojson seg = here;
-      seg["stage"] = stages[j][k].first;
+      seg["stage"] = stages[j - C][k].first;
       seg["start"] = UtcNow();
       seg["from_step"] = CheckpointStep(r.Dir(s));
       p["segments"].push_back(seg);
       WriteProvenance(r, p);
-      return Child(stages[j][k].second, Log(r));
+      return Child(stages[j - C][k].second, Log(r));
     };
     pool.stage_done = [&](size_t j, int k, double seconds) -> std::string {
-      const RunSpec& r = runs[j];
+      if (j < C) {
+        for (const auto& name : collections[j].names) {
+          if (!fs::exists(s.data.at(name).file))
+            return fmt::format("{}: data.{}: the collect command did not write '{}'", s.file, name,
+                               s.data.at(name).file);
+          data_hash[name] = DataHash(name);
+        }
+        collected[j] = true;
+        return "";
+      }
+      const size_t i = j - C;
+      const RunSpec& r = runs[i];
       ojson p = RunProvenance(r);
       ojson& seg = p["segments"].back();
       seg["end"] = UtcNow();
@@ -619,55 +672,66 @@ struct Runner {
       const int64_t step = CheckpointStep(r.Dir(s));
       seg["to_step"] = step;
       WriteProvenance(r, p);
-      if (stages[j][k].first == "train" && step < r.steps)
+      if (stages[i][k].first == "train" && step < r.steps)
         return fmt::format(
             "run {}: training stopped at step {} of {} (exit code 0); not evaluated, rerun to "
             "resume; see {}",
             r.id, step, r.steps, Log(r));
-      if (k + 1 == static_cast<int>(stages[j].size())) {
+      if (k + 1 == static_cast<int>(stages[i].size())) {
         Publish(s, r);
         ++done;
-        finished[j] = true;
-        bar.Update(static_cast<int64_t>(done), "latest " + r.id);
-        for (size_t i = 0; i < s.reports.size() && opt.only.empty(); ++i)
-          if (!reported[i] && s.reports[i].Covers(r) && ReportReady(i, finished)) {
+        finished[i] = true;
+        bar->Update(static_cast<int64_t>(done), "latest " + r.id);
+        for (size_t q = 0; q < s.reports.size() && opt.only.empty(); ++q)
+          if (!reported[q] && s.reports[q].Covers(r) && ReportReady(q, finished)) {
             // A failure here does not stop the runs; the end of the study tries the report again.
-            const std::string why = Report(s.reports[i]);
-            reported[i] = why.empty();
+            const std::string why = Report(s.reports[q]);
+            reported[q] = why.empty();
             if (!why.empty()) std::fprintf(stderr, "%s; tried again when the study ends\n", why.c_str());
           }
       }
       return "";
     };
-    const core::PoolOutcome o = core::RunJobPool(runs.size(), s.jobs, skip, pool);
+    const core::PoolOutcome o = core::RunJobPool(C + R, s.jobs, skip, pool);
     // A stopped stage's segment: its end time, so the record shows the interruption.
-    for (size_t j = 0; j < runs.size(); ++j) {
-      if (o.states[j] != core::JobState::kInterrupted && o.states[j] != core::JobState::kFailed) continue;
-      ojson p = RunProvenance(runs[j]);
+    for (size_t i = 0; i < R; ++i) {
+      const core::JobState js = o.states[C + i];
+      if (js != core::JobState::kInterrupted && js != core::JobState::kFailed) continue;
+      ojson p = RunProvenance(runs[i]);
       if (!p["segments"].empty() && !p["segments"].back().contains("end")) {
         p["segments"].back()["end"] = UtcNow();
-        p["segments"].back()["to_step"] = CheckpointStep(runs[j].Dir(s));
-        p["segments"].back()["stopped"] =
-            o.states[j] == core::JobState::kInterrupted ? "interrupted" : "failed";
-        WriteProvenance(runs[j], p);
+        p["segments"].back()["to_step"] = CheckpointStep(runs[i].Dir(s));
+        p["segments"].back()["stopped"] = js == core::JobState::kInterrupted ? "interrupted" : "failed";
+        WriteProvenance(runs[i], p);
       }
     }
-    bar.Finish();
+    if (bar) bar->Finish();
     if (!o.failure.empty()) {
-      const RunSpec& r = runs[o.failed_job];
+      if (o.failed_job < C)
+        throw core::CommandFailed(
+            fmt::format("study stopped: collecting {} failed: {}; see {}", collections[o.failed_job].names[0],
+                        o.failure, s.work + "/collect-" + collections[o.failed_job].names[0] + ".log"));
+      const RunSpec& r = runs[o.failed_job - C];
       throw core::CommandFailed(
           fmt::format("study stopped: run {}: {}; see its log {}", r.id, o.failure, Log(r)));
     }
     if (o.interrupted)
-      throw core::CommandFailed(fmt::format("study interrupted ({}/{} runs done); rerun the same command to "
-                                            "resume",
-                                            done, runs.size()),
-                                130);
+      throw core::CommandFailed(
+          fmt::format(
+              "study interrupted ({}/{} runs done{}); rerun the same command to "
+              "resume",
+              done, runs.size(),
+              std::count(collected.begin(), collected.end(), false) ? ", data still being collected" : ""),
+          130);
+    if (collect_only) {
+      std::printf("%s: the data are collected\n", s.name.c_str());
+      return;
+    }
     std::printf("%s: %zu/%zu runs done; light files in %s/runs\n", s.name.c_str(), done, runs.size(),
                 s.publish.c_str());
-    for (size_t i = 0; i < s.reports.size() && opt.only.empty(); ++i)
-      if (!reported[i] && ReportReady(i, finished))
-        if (const std::string why = Report(s.reports[i]); !why.empty()) throw core::CommandFailed(why);
+    for (size_t q = 0; q < s.reports.size() && opt.only.empty(); ++q)
+      if (!reported[q] && ReportReady(q, finished))
+        if (const std::string why = Report(s.reports[q]); !why.empty()) throw core::CommandFailed(why);
   }
 
   // `harmodt report` over the published copies of the study's runs that the report covers (their
@@ -740,17 +804,7 @@ void RunStudy(const std::string& file, const StudyOptions& opt) {
                runner.here["build"].value("dirty", false) ? " (dirty)" : "",
                runner.here.value("blas", "?").c_str(), s.threads,
                runner.here.value("fingerprint", "?").c_str());
-  runner.CollectData();
-  if (opt.data_only) {
-    std::printf("%s: the data are collected\n", s.name.c_str());
-    return;
-  }
-  for (const std::string& name : runner.NeededData()) {
-    const DataSpec& d = s.data.at(name);
-    runner.data_hash[name] =
-        d.synthetic() ? "synthetic:" + std::to_string(d.synthetic_tasks) : FileHash(d.file);
-  }
-  runner.Run();
+  runner.Run(opt.data_only);
 }
 
 }  // namespace harmodt::study
