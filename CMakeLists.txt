@@ -242,6 +242,11 @@ if(HARMODT_BUILD_TESTS)
       set_tests_properties(python.${name} PROPERTIES
         ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE")
     endforeach()
+    file(GLOB script_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/tests/test_*.py)  # the scripts'
+    foreach(t ${script_tests})
+      get_filename_component(name ${t} NAME_WE)
+      add_test(NAME scripts.${name} COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+    endforeach()
   endif()
 endif()
 
