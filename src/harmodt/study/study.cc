@@ -718,9 +718,7 @@ struct Runner {
     if (o.interrupted)
       throw core::CommandFailed(
           fmt::format(
-              "study interrupted ({}/{} runs done{}); rerun the same command to "
-              "resume",
-              done, runs.size(),
+              "study interrupted ({}/{} runs done{}); rerun the same command to resume", done, runs.size(),
               std::count(collected.begin(), collected.end(), false) ? ", data still being collected" : ""),
           130);
     if (collect_only) {
