@@ -88,9 +88,9 @@ struct PoolOutcome {
 
 // Runs jobs [0, n) except those with skip[j] (already done), in order (among those ready),
 // `slots` at a time. When nothing runs and no pending job is ready, the pool ends and those jobs
-// stay kPending. A failed
-// command (exit code other than 0, or a signal) stops the pool: no job starts after it, the running
-// ones get SIGINT (a training checkpoints and exits) and are waited for; so does Ctrl-C / SIGTERM.
+// stay kPending. A failed command (exit code other than 0, or a signal) stops the pool: no job
+// starts after it, the running ones get SIGINT (a training checkpoints and exits) and are waited
+// for; so does Ctrl-C / SIGTERM.
 // A job stopped that way is kInterrupted, never kDone, even when its command then exits with 0.
 PoolOutcome RunJobPool(size_t n, int slots, const std::vector<bool>& skip, const JobPool& pool);
 
