@@ -2,7 +2,8 @@
 // scripted-expert noise curriculum for manipulation) and writes it with data::WriteHdf5.
 // Besides FILE.h5 it writes FILE.h5.report.json (resolved config + per-task halves) and, for
 // SAC, the learning curve FILE.h5.curve.jsonl; finished tasks are checkpointed in FILE.h5.parts/
-// until the run completes (--resume reuses them; docs/collect.md).
+// until the run completes (--resume reuses them; --shard K/N fills them for one share of the
+// tasks and writes nothing else; docs/collect.md).
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "commands.h"
@@ -26,13 +28,32 @@ namespace harmodt::cli {
 namespace {
 
 struct CollectFlags {
-  std::string env, quality, out, tasks, collector = "auto", device = "cpu", log;
+  std::string env, quality, out, tasks, collector = "auto", device = "cpu", log, shard;
   int64_t episodes = 0, transitions = 0, expert_episodes = -1;
   uint64_t seed = 0;
   int threads = 1, num_envs = 4, prompt_episodes = 5;
   bool json = false, quiet = false, resume = false;
   std::vector<std::string> sets;
 };
+
+// "K/N" with 1 <= K <= N <= 1000.
+std::pair<int, int> ParseShard(const std::string& text) {
+  const size_t slash = text.find('/');
+  int k = 0, n = 0;
+  size_t used_k = 0, used_n = 0;
+  try {
+    if (slash != std::string::npos) {
+      k = std::stoi(text.substr(0, slash), &used_k);
+      n = std::stoi(text.substr(slash + 1), &used_n);
+    }
+  } catch (const std::exception&) {
+    used_k = 0;
+  }
+  HARMODT_REQUIRE(slash != std::string::npos && used_k == slash && used_k > 0 &&
+                      used_n == text.size() - slash - 1 && used_n > 0 && k >= 1 && k <= n && n <= 1000,
+                  "--shard {}: expected K/N with 1 <= K <= N <= 1000 (e.g. 1/2)", text);
+  return {k, n};
+}
 
 collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam, collect::CollectorKind kind,
                                   bool want_expert) {
@@ -51,10 +72,14 @@ collect::CollectConfig MakeConfig(const CollectFlags& f, const envs::Family& fam
   cfg.prompt_episodes = f.prompt_episodes;
   cfg.progress = !f.quiet;
   cfg.resume = f.resume;
+  if (!f.shard.empty()) {
+    const auto [k, n] = ParseShard(f.shard);
+    cfg.shard = k - 1, cfg.shards = n;
+    cfg.resume = true;  // a shard always keeps its finished tasks, and never touches the others'
+  }
   cfg.ApplyOverrides(f.sets);
   cfg.ResolveExpertEpisodes(fam, kind, want_expert);
-  cfg.Validate();
-  return cfg;
+  return cfg;  // validated once the caller has set parts_dir
 }
 
 void PrintReportRow(const collect::TaskReport& r) {
@@ -95,7 +120,8 @@ void RunCollect(const CollectFlags& f) {
   for (auto q : qualities) want_expert = want_expert || q == collect::Quality::kExpert;
   collect::CollectConfig cfg = MakeConfig(f, fam, kind, want_expert);
   cfg.parts_dir = outs[0] + ".parts";
-  if (kind == collect::CollectorKind::kSac) {
+  cfg.Validate();
+  if (kind == collect::CollectorKind::kSac && cfg.shards == 1) {
     cfg.log_path = f.log.empty() ? outs[0] + ".curve.jsonl" : f.log;
     std::ofstream truncate(cfg.log_path, f.resume ? std::ios::app : std::ios::trunc);
     HARMODT_REQUIRE(truncate.good(), "--log {}: cannot open for writing", cfg.log_path);
@@ -110,6 +136,12 @@ void RunCollect(const CollectFlags& f) {
   auto tasks = collect::CollectFamily(fam, kind, cfg, [&](const collect::TaskCollection& c) {
     if (!f.json) PrintReportRow(c.report);
   });
+  if (cfg.shards > 1) {  // the parts stay for the collection of the whole list
+    std::printf(
+        "shard %s: %zu tasks in %s; the same command without --shard (with --resume) writes the data\n",
+        f.shard.c_str(), tasks.size(), cfg.parts_dir.c_str());
+    return;
+  }
   nlohmann::json report = collect::CollectionReport(fam, kind, cfg, tasks);
   for (size_t i = 0; i < qualities.size(); ++i) {
     data::WriteHdf5(outs[i], collect::AssembleDataset(fam, tasks, qualities[i], kind, f.seed));
@@ -158,6 +190,9 @@ void AddCollectCommand(CLI::App& app) {
   cmd->add_option("--set", f->sets, "override sac.KEY=VALUE or curriculum.KEY=VALUE (repeatable)");
   cmd->add_flag("--json", f->json, "print the report as JSON instead of a table");
   cmd->add_flag("--quiet", f->quiet, "no progress bar");
+  cmd->add_option("--shard", f->shard,
+                  "K/N: collect only the tasks at positions K, K+N, K+2N, ... of the task list into "
+                  "OUT.parts/ and write no data (several processes share one collection; docs/collect.md)");
   cmd->add_flag("--resume", f->resume,
                 "reuse the finished tasks of an interrupted run with the same settings (OUT.parts/)");
   cmd->callback([f] { RunCollect(*f); });

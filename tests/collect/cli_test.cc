@@ -41,6 +41,10 @@ TEST(CollectCli, BadFlagsExitTwoNamingTheFlag) {
       {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --collector ppo", "--collector"},
       {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --device tpu", "--device"},
       {"--env cheetah-vel --quality expert,sub-optimal --out " + d + "/a.h5", "{quality}"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --shard 3/2", "--shard 3/2"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --shard 0/2", "--shard 0/2"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --shard 1/2x", "--shard 1/2x"},
+      {"--env cheetah-vel --quality expert --out " + d + "/a.h5 --shard 2", "--shard 2"},
   };
   for (const auto& c : cases) {
     Result r = RunCollect(c.args);

@@ -265,6 +265,67 @@ TEST(Collector, ResumeReusesFinishedTasksWithTheSameSettings) {
   std::filesystem::remove_all(dir);
 }
 
+// The learning curve without its wall-clock fields (time_s, perf/SPS), line by line.
+std::vector<std::string> CurveWithoutTimes(const std::string& path) {
+  std::vector<std::string> out;
+  std::ifstream in(path);
+  for (std::string l; std::getline(in, l);) {
+    nlohmann::json j = nlohmann::json::parse(l);
+    j.erase("time_s");
+    j.erase("perf/SPS");
+    out.push_back(j.dump());
+  }
+  return out;
+}
+
+// Two shards of a SAC collection fill one parts folder with the parts one process writes: the
+// collection of the whole list then loads every task and gives the same episodes and, in task
+// order, the same learning curve (but for wall-clock fields). A shard writes no curve file.
+TEST(Collector, ShardsFillThePartsOneProcessWouldWrite) {
+  envs::Family fam = testing::PointFamily(false);
+  ASSERT_EQ(fam.tasks.size(), 2u);
+  const auto tmp = std::filesystem::temp_directory_path() / ("harmodt_shards_" + std::to_string(getpid()));
+  std::filesystem::remove_all(tmp);
+  CollectConfig cfg = TinySacConfig();
+  cfg.parts_dir = (tmp / "one.parts").string();
+  cfg.log_path = (tmp / "one.curve.jsonl").string();
+  const auto one = CollectFamily(fam, CollectorKind::kSac, cfg);
+
+  cfg.parts_dir = (tmp / "two.parts").string();
+  cfg.log_path = (tmp / "two.curve.jsonl").string();
+  cfg.resume = true;
+  cfg.shards = 2;
+  cfg.shard = 1;  // the second task first: the order the shards run in does not matter
+  const auto second = CollectFamily(fam, CollectorKind::kSac, cfg);
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_EQ(second[0].run.name, fam.tasks[1].name);
+  cfg.shard = 0;
+  const auto first = CollectFamily(fam, CollectorKind::kSac, cfg);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_FALSE(std::filesystem::exists(cfg.log_path));
+  cfg.shards = 1, cfg.shard = 0;
+  const auto merged = CollectFamily(fam, CollectorKind::kSac, cfg);
+  ASSERT_EQ(merged.size(), 2u);
+  for (size_t t = 0; t < 2; ++t) {
+    EXPECT_EQ(merged[t].report.seconds, (t == 0 ? first : second)[0].report.seconds);  // loaded, not run
+    EXPECT_TRUE(SameEpisodes(merged[t].run.episodes, one[t].run.episodes)) << t;
+    EXPECT_TRUE(SameEpisodes(merged[t].run.prompts, one[t].run.prompts)) << t;
+    EXPECT_TRUE(SameEpisodes(merged[t].expert, one[t].expert)) << t;
+  }
+  const auto a = CurveWithoutTimes((tmp / "one.curve.jsonl").string());
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, CurveWithoutTimes(cfg.log_path));
+  EXPECT_EQ(a.size(), one[0].run.episodes.size() + one[1].run.episodes.size());
+  EXPECT_NE(a.front().find(fam.tasks[0].name), std::string::npos);  // task order
+  EXPECT_NE(a.back().find(fam.tasks[1].name), std::string::npos);
+
+  cfg.shards = 2, cfg.shard = 2;
+  EXPECT_THROW(cfg.Validate(), core::UsageError);
+  cfg.shard = 0, cfg.parts_dir.clear();
+  EXPECT_THROW(cfg.Validate(), core::UsageError);  // a shard writes parts only
+  std::filesystem::remove_all(tmp);
+}
+
 TEST(Collector, ResolveCollectorAndQualityNames) {
   envs::Family manip = testing::PointFamily(true), loco = testing::PointFamily(false);
   EXPECT_EQ(ResolveCollector("auto", manip), CollectorKind::kScripted);

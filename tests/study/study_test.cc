@@ -355,6 +355,46 @@ TEST(StudyCli, RunsTrainWhileAnotherDataSetIsStillCollected) {
   EXPECT_EQ(p["data"]["fnv1a64"].get<std::string>().size(), 16u);
 }
 
+// A data set with "shards": 2 is collected by two `collect --shard K/2` jobs, then by its own
+// command, which finds every task in the parts and writes the file that one collection writes.
+TEST(StudyCli, AShardedCollectionWritesTheFileOneProcessWrites) {
+  const std::string dir = harmodt::testing::FreshTempDir("shards", harmodt::testing::Create::kYes);
+  const std::string work = dir + "/work";
+  json j = TinyStudy(work);
+  json bad = j;
+  bad["data"]["cd"]["shards"] = 2;  // no --resume in its command
+  const std::string bad_file = WriteStudy(dir + "/bad", bad);
+  auto r = RunCli("study " + bad_file + " --plan");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("data.cd.shards: the collect command must have --resume"), std::string::npos) << r.out;
+
+  j["data"]["cd"]["collect"].push_back("--resume");
+  j["data"]["cd"]["shards"] = 2;
+  j["groups"][0]["methods"] = {"prompt-dt"};
+  const std::string file = WriteStudy(dir, j);
+  r = RunCli("study " + file + " --plan");
+  EXPECT_NE(r.out.find("to collect in 2 shards"), std::string::npos) << r.out;
+  r = RunCli("study " + file + " --data-only");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (int k : {1, 2}) {
+    const std::string log = Slurp(work + "/collect-cd.shard-" + std::to_string(k) + ".log");
+    EXPECT_NE(log.find("--shard " + std::to_string(k) + "/2"), std::string::npos) << log;
+  }
+  EXPECT_EQ(Slurp(work + "/collect-cd.log").find("--shard"), std::string::npos);
+  ASSERT_TRUE(fs::exists(work + "/cd-near-optimal.h5")) << r.out;
+  EXPECT_FALSE(fs::exists(work + "/cd-near-optimal.h5.parts"));
+
+  // The same command in one process, elsewhere.
+  std::string cmd = "collect";
+  for (const auto& a : j["data"]["cd"]["collect"]) {
+    const std::string arg = a.get<std::string>();
+    cmd += " " + (arg == "cd-{quality}.h5" ? dir + "/one-{quality}.h5" : arg);
+  }
+  r = RunCli(cmd);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(Slurp(dir + "/one-near-optimal.h5"), Slurp(work + "/cd-near-optimal.h5"));
+}
+
 TEST(StudyCli, ResumesAfterAKillMidRunAndBetweenRunsWithTheSameResult) {
   const std::string dir = harmodt::testing::FreshTempDir("kill", harmodt::testing::Create::kYes);
   const std::string work = dir + "/work";

@@ -81,6 +81,14 @@ void SavePart(const std::string& dir, const envs::Family& family, const TaskColl
 bool LoadPart(const std::string& dir, const envs::Family& family, int task, const nlohmann::json& fingerprint,
               TaskCollection* out);
 
+// dir/<task>.curve.jsonl: where a task's SAC learning curve goes while a collection with parts runs.
+std::string PartCurvePath(const std::string& dir, const std::string& task);
+// Writes `path` (atomically) from the curves of `tasks` (family indices) in dir, in that order. A
+// task without a curve there (a part from before per-task curves) keeps its lines from the
+// existing file at `path`, if any.
+void WriteCurve(const std::string& dir, const envs::Family& family, const std::vector<int>& tasks,
+                const std::string& path);
+
 RunLength ResolveRunLength(const envs::Family& family, CollectorKind kind, const CollectConfig& cfg);
 // Episodes of a scripted run: as given, or enough `horizon`-step episodes for its steps.
 int64_t ScriptedEpisodes(const RunLength& len, int horizon);

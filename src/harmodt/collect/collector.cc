@@ -100,6 +100,10 @@ void CollectConfig::Validate() const {
   HARMODT_REQUIRE(expert_episodes >= 0, "expert_episodes must be >= 0 (got {})", expert_episodes);
   HARMODT_REQUIRE(prompt_episodes >= 1, "--prompt-episodes must be >= 1 (got {})", prompt_episodes);
   HARMODT_REQUIRE(num_envs >= 1, "--num-envs must be >= 1 (got {})", num_envs);
+  HARMODT_REQUIRE(shards >= 1 && shard >= 0 && shard < shards, "--shard {}/{}: expected K/N with 1 <= K <= N",
+                  shard + 1, shards);
+  HARMODT_REQUIRE(shards == 1 || !parts_dir.empty(),
+                  "--shard: a shard writes parts only, so it needs a parts folder");
   sac.Validate();
   curriculum.Validate();
 }
@@ -204,14 +208,16 @@ std::vector<TaskCollection> CollectFamily(const envs::Family& family, CollectorK
                                           const std::function<void(const TaskCollection&)>& on_task) {
   cfg.Validate();
   core::ConfigureTorch(cfg.threads);
-  std::vector<int> ids;
-  for (const auto& name : cfg.tasks) ids.push_back(family.TaskIndex(name));
+  std::vector<int> all, ids;
+  for (const auto& name : cfg.tasks) all.push_back(family.TaskIndex(name));
   if (cfg.tasks.empty()) {
-    for (int i = 0; i < static_cast<int>(family.tasks.size()); ++i) ids.push_back(i);
+    for (int i = 0; i < static_cast<int>(family.tasks.size()); ++i) all.push_back(i);
   }
-  // A new collection starts a new learning curve; a resumed one keeps the finished tasks' lines.
-  if (kind == CollectorKind::kSac && !cfg.resume && !cfg.log_path.empty())
-    std::filesystem::remove(cfg.log_path);
+  for (size_t p = 0; p < all.size(); ++p)
+    if (static_cast<int>(p % cfg.shards) == cfg.shard) ids.push_back(all[p]);
+  const bool curve = kind == CollectorKind::kSac && !cfg.log_path.empty();
+  // Without parts, the lines go straight to the curve file: a new collection starts it afresh.
+  if (curve && cfg.parts_dir.empty() && !cfg.resume) std::filesystem::remove(cfg.log_path);
   const nlohmann::json fp = internal::Fingerprint(family, kind, cfg);
   const int64_t units = TaskUnits(family, kind, cfg), n = static_cast<int64_t>(ids.size());
   std::optional<core::Progress> bar;  // the whole job, in task units, so its ETA is the job's
@@ -238,6 +244,8 @@ std::vector<TaskCollection> CollectFamily(const envs::Family& family, CollectorK
     if (on_task) on_task(out.back());
   }
   if (bar) bar->Finish();
+  if (curve && !cfg.parts_dir.empty() && cfg.shards == 1)
+    internal::WriteCurve(cfg.parts_dir, family, ids, cfg.log_path);
   return out;
 }
 

@@ -82,14 +82,21 @@ struct CollectConfig {
   uint64_t seed = 0;                 // run seed; task i uses DeriveSeed(seed, kTagCollect, i)
   int threads = 1;                   // LibTorch / OpenMP threads
   std::string device = "cpu";        // SAC learner device: cpu, cuda, cuda:N
-  // SAC learning curve (jsonl, one line per training episode); "" = none. A new collection replaces
-  // the file; a resumed one keeps the finished tasks' lines and rewrites those of the others.
+  // SAC learning curve (jsonl, one line per training episode); "" = none. Without parts_dir the lines
+  // are appended as they come (a task run again replaces its own lines). With parts_dir each task's
+  // lines go to parts_dir/<task>.curve.jsonl, and a collection of the whole task list writes
+  // log_path from them at the end, in task order (atomically).
   std::string log_path;
   bool progress = true;  // progress bar with ETA per task on stderr
   // Per-task checkpoints: each finished task is written (atomically) to parts_dir/<task>.*; with
   // `resume`, a task whose part exists and was made with the same settings is loaded, not rerun.
   std::string parts_dir;
   bool resume = false;
+  // One shard of the task list: this process collects the tasks at positions p with
+  // p % shards == shard into parts_dir, and nothing else (no curve file). Each task's data do not
+  // depend on the others, so the shards' parts are the parts one process would have written; a
+  // `resume` collection of the whole list then loads them all and writes the outputs.
+  int shard = 0, shards = 1;
   SacConfig sac;
   CurriculumConfig curriculum;
 

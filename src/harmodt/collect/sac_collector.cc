@@ -1,6 +1,7 @@
 // Locomotion collector: trains one SAC on one task over `num_envs` instances of an envs::VectorEnv
 // (one batched actor call per step) and records every trajectory of the run (random -> converged) plus
 // final-policy rollouts.
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -23,14 +24,23 @@ struct Slot {
 
 // Learning-curve writer: one JSON line per finished training episode. A task's SAC run always starts
 // from scratch (a collection resumes per finished task), so the lines an earlier, interrupted attempt
-// left for `task` are dropped first: the curve holds each task's episodes once.
+// left for the task are dropped first: the curve holds each task's episodes once. With a parts
+// folder the task has a file of its own there (started afresh), from which the collection writes
+// the curve file at its end; without one the lines go to the curve file itself.
 class CurveLog {
  public:
-  CurveLog(const std::string& path, const std::string& task) {
-    if (path.empty()) return;
-    DropTask(path, task);
-    out_.open(path, std::ios::app);
-    HARMODT_REQUIRE(out_.good(), "--log {}: cannot open for writing", path);
+  explicit CurveLog(const CollectConfig& cfg, const std::string& task) {
+    if (cfg.log_path.empty()) return;
+    if (cfg.parts_dir.empty()) {
+      DropTask(cfg.log_path, task);
+      out_.open(cfg.log_path, std::ios::app);
+      HARMODT_REQUIRE(out_.good(), "--log {}: cannot open for writing", cfg.log_path);
+      return;
+    }
+    std::filesystem::create_directories(cfg.parts_dir);
+    const std::string path = PartCurvePath(cfg.parts_dir, task);
+    out_.open(path, std::ios::trunc);
+    HARMODT_REQUIRE(out_.good(), "{}: cannot open for writing", path);
   }
   void Write(const nlohmann::json& j) {
     if (out_.is_open()) out_ << j.dump() << '\n' << std::flush;
@@ -97,7 +107,7 @@ SacRun::SacRun(const envs::Family& family, int task, const CollectConfig& cfg)
       device_(core::ParseDevice(cfg.device)),
       len_(ResolveRunLength(family, CollectorKind::kSac, cfg)),
       rng_(core::DeriveSeed(task_seed_, kNoise)),
-      curve_(cfg.log_path, family.tasks[task].name) {
+      curve_(cfg, family.tasks[task].name) {
   venv_ = envs::VectorEnv::Make(family, std::vector<int>(cfg.num_envs, task),
                                 {/*num_threads=*/1, /*auto_reset=*/false});
   slots_.resize(cfg.num_envs);

@@ -2,6 +2,8 @@
 // A part is three files written atomically; the JSON goes last and marks the part complete.
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 
 #include "harmodt/collect/collect_internal.h"
 #include "harmodt/core/atomic_file.h"
@@ -114,6 +116,32 @@ bool LoadPart(const std::string& dir, const envs::Family& family, int task, cons
     out->expert = data::ReadHdf5(PartPath(dir, name, ".expert.h5")).tasks.at(0).episodes;
   out->report = TaskReportFromJson(j.at("report"));
   return true;
+}
+
+std::string PartCurvePath(const std::string& dir, const std::string& task) {
+  return PartPath(dir, task, ".curve.jsonl");
+}
+
+void WriteCurve(const std::string& dir, const envs::Family& family, const std::vector<int>& tasks,
+                const std::string& path) {
+  std::map<std::string, std::string> old;  // task -> its lines in the existing file
+  {
+    std::ifstream in(path);
+    for (std::string line; std::getline(in, line);) {
+      const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+      if (j.is_object()) old[j.value("task", "")] += line + '\n';
+    }
+  }
+  std::ostringstream all;
+  for (int t : tasks) {
+    const std::string& name = family.tasks.at(t).name;
+    std::ifstream in(PartCurvePath(dir, name));
+    if (in)
+      all << in.rdbuf();
+    else if (old.count(name))
+      all << old[name];
+  }
+  core::WriteFileAtomic(path, [&](std::ostream& o) { o << all.str(); });
 }
 
 }  // namespace internal

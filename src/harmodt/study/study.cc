@@ -1,8 +1,9 @@
-// The study runner: a study file becomes data jobs (collect) and run jobs (train, then each
-// evaluation), run on core::RunJobPool as children of the harmodt binary with the study's BLAS
-// kernel set, threads and niceness. Each run folder gets provenance.json (one segment per child
-// process, with the build, machine, kernels and numerics fingerprint of that invocation); a run
-// whose fingerprint differs from the study's recorded runs is refused unless allowed.
+// The study runner: a study file becomes data jobs (collect, or its shards) and run jobs (train,
+// then each evaluation), run on core::RunJobPool as children of the harmodt binary with the
+// study's BLAS kernel set, threads and niceness. Each run folder gets provenance.json (one segment
+// per child process, with the build, machine, kernels and numerics fingerprint of that
+// invocation); a run whose fingerprint differs from the study's recorded runs is refused unless
+// allowed.
 #include "harmodt/study/study.h"
 
 #include <signal.h>
@@ -218,7 +219,7 @@ StudySpec LoadStudy(const std::string& path) {
                   "{}: 'data' must name at least one data set", path);
   for (const auto& [name, d] : j["data"].items()) {
     const std::string where = "data." + name;
-    KnownKeys(path, where, d, {"file", "collect", "synthetic_tasks"});
+    KnownKeys(path, where, d, {"file", "collect", "synthetic_tasks", "shards"});
     DataSpec ds;
     HARMODT_REQUIRE(d.contains("file"), "{}: {}.file is required", path, where);
     ds.file = Get<std::string>(path, where, d, "file", "");
@@ -233,6 +234,16 @@ StudySpec LoadStudy(const std::string& path) {
     if (d.contains("collect")) ds.collect = Strings(path, where + ".collect", d["collect"]);
     HARMODT_REQUIRE(ds.collect.empty() || ds.collect[0] != "collect",
                     "{}: {}.collect lists the arguments after `harmodt collect`", path, where);
+    ds.shards = Get<int>(path, where, d, "shards", 1);
+    const auto has = [&](const char* flag) {
+      return std::find(ds.collect.begin(), ds.collect.end(), flag) != ds.collect.end();
+    };
+    HARMODT_REQUIRE(ds.shards >= 1 && ds.shards <= 64, "{}: {}.shards must be 1 to 64 (got {})", path, where,
+                    ds.shards);
+    HARMODT_REQUIRE(ds.shards == 1 || (has("--resume") && !has("--shard")),
+                    "{}: {}.shards: the collect command must have --resume (its last run reads the shards' "
+                    "parts) and no --shard of its own",
+                    path, where);
     s.data[name] = ds;
   }
   HARMODT_REQUIRE(j.contains("methods") && j["methods"].is_object() && !j["methods"].empty(),
@@ -485,10 +496,17 @@ struct Runner {
     return need;
   }
 
-  // One collection: a collect command and the data sets it writes.
+  // One collection: a collect command, the data sets it writes and the shards it is split into.
   struct Collection {
     std::vector<std::string> args;
     std::vector<std::string> names;
+    int shards = 1;
+  };
+  // A job of the pool that collects: shard `shard` (0-based) of collection `c`, or, with shard -1,
+  // the collection's command itself (after its shards, when it has any).
+  struct CollectJob {
+    size_t c;
+    int shard;
   };
 
   // The collections the needed data sets that are missing call for: one per distinct command, so
@@ -502,7 +520,10 @@ struct Runner {
                       s.file, name, d.file);
       auto it =
           std::find_if(out.begin(), out.end(), [&](const Collection& c) { return c.args == d.collect; });
-      if (it == out.end()) it = out.insert(out.end(), Collection{d.collect, {}});
+      if (it == out.end()) it = out.insert(out.end(), Collection{d.collect, {}, d.shards});
+      HARMODT_REQUIRE(it->shards == d.shards,
+                      "{}: data.{}: shards {} differs from data.{}'s {} (one collect command)", s.file, name,
+                      d.shards, it->names[0], it->shards);
       it->names.push_back(name);
     }
     return out;
@@ -579,14 +600,27 @@ struct Runner {
   }
 
   // Collects the missing data and trains, evaluates and publishes every run that is not done, in one
-  // pool of `jobs` slots: the collections come first, and a run starts as soon as the data sets it
+  // pool of `jobs` slots: the collections come first (a sharded one as its shards, then its own
+  // command, which writes the file from their parts), and a run starts as soon as the data sets it
   // reads are there, so one data set's runs train while another is still being collected. With
   // `collect_only` (--data-only) the pool holds the collections alone.
   void Run(bool collect_only) {
     const std::vector<Collection> collections = PlanCollections();
-    const size_t C = collections.size(), R = collect_only ? 0 : runs.size();
+    std::vector<CollectJob> cjobs;
+    for (size_t c = 0; c < collections.size(); ++c) {
+      if (collections[c].shards > 1)
+        for (int k = 0; k < collections[c].shards; ++k) cjobs.push_back({c, k});
+      cjobs.push_back({c, -1});
+    }
+    const auto clog = [&](const CollectJob& cj) {
+      return s.work + "/collect-" + collections[cj.c].names[0] +
+             (cj.shard < 0 ? std::string() : fmt::format(".shard-{}", cj.shard + 1)) + ".log";
+    };
+    std::vector<int> shards_left(collections.size());  // per collection: shards not yet finished
+    for (const CollectJob& cj : cjobs) shards_left[cj.c] += cj.shard >= 0;
+    const size_t C = cjobs.size(), R = collect_only ? 0 : runs.size();
     std::map<std::string, size_t> collection_of;  // data set -> the collection that writes it
-    for (size_t c = 0; c < C; ++c)
+    for (size_t c = 0; c < collections.size(); ++c)
       for (const auto& name : collections[c].names) collection_of[name] = c;
     for (const std::string& name : NeededData())
       if (!collection_of.count(name)) data_hash[name] = DataHash(name);  // there already
@@ -594,7 +628,7 @@ struct Runner {
     for (size_t i = 0; i < R; ++i)
       for (const auto& d : DataOf(runs[i]))
         if (collection_of.count(d)) waits_for[i].push_back(collection_of.at(d));
-    std::vector<bool> collected(C);
+    std::vector<bool> collected(collections.size());
 
     std::vector<bool> skip(C + R);
     size_t done = 0;
@@ -611,12 +645,13 @@ struct Runner {
     std::optional<core::Progress> bar;  // over the runs; none for the collections alone
     if (R) {
       bar.emplace("study " + s.name, static_cast<int64_t>(R), 0.0);
-      bar->Update(static_cast<int64_t>(done), fmt::format("{} to run, {} at once{}", R - done, s.jobs,
-                                                          C ? fmt::format(", {} collections first", C) : ""));
+      bar->Update(static_cast<int64_t>(done),
+                  fmt::format("{} to run, {} at once{}", R - done, s.jobs,
+                              C ? fmt::format(", {} collections first", collections.size()) : ""));
     }
     core::JobPool pool;
     pool.ready = [&](size_t j) {
-      if (j < C) return true;
+      if (j < C) return cjobs[j].shard >= 0 || shards_left[cjobs[j].c] == 0;
       for (size_t c : waits_for[j - C])
         if (!collected[c]) return false;
       return true;
@@ -624,12 +659,14 @@ struct Runner {
     pool.next = [&](size_t j, int k) -> std::optional<core::Command> {
       if (j < C) {
         if (k > 0) return std::nullopt;
+        const Collection& col = collections[cjobs[j].c];
         std::vector<std::string> argv = {"collect"};
-        argv.insert(argv.end(), collections[j].args.begin(), collections[j].args.end());
-        core::Command c = Child(argv, s.work + "/collect-" + collections[j].names[0] + ".log");
+        argv.insert(argv.end(), col.args.begin(), col.args.end());
+        if (cjobs[j].shard >= 0)
+          argv.insert(argv.end(), {"--shard", fmt::format("{}/{}", cjobs[j].shard + 1, col.shards)});
+        core::Command c = Child(argv, clog(cjobs[j]));
         c.cwd = s.work;
-        std::fprintf(stderr, "collecting %s: %s\n", collections[j].names[0].c_str(),
-                     core::CommandLine(c.argv).c_str());
+        std::fprintf(stderr, "collecting %s: %s\n", col.names[0].c_str(), core::CommandLine(c.argv).c_str());
         return c;
       }
       const RunSpec& r = runs[j - C];
@@ -653,14 +690,18 @@ struct Runner {
       return Child(stages[j - C][k].second, Log(r));
     };
     pool.stage_done = [&](size_t j, int k, double seconds) -> std::string {
+      if (j < C && cjobs[j].shard >= 0) {
+        --shards_left[cjobs[j].c];
+        return "";
+      }
       if (j < C) {
-        for (const auto& name : collections[j].names) {
+        for (const auto& name : collections[cjobs[j].c].names) {
           if (!fs::exists(s.data.at(name).file))
             return fmt::format("{}: data.{}: the collect command did not write '{}'", s.file, name,
                                s.data.at(name).file);
           data_hash[name] = DataHash(name);
         }
-        collected[j] = true;
+        collected[cjobs[j].c] = true;
         return "";
       }
       const size_t i = j - C;
@@ -708,9 +749,9 @@ struct Runner {
     if (bar) bar->Finish();
     if (!o.failure.empty()) {
       if (o.failed_job < C)
-        throw core::CommandFailed(
-            fmt::format("study stopped: collecting {} failed: {}; see {}", collections[o.failed_job].names[0],
-                        o.failure, s.work + "/collect-" + collections[o.failed_job].names[0] + ".log"));
+        throw core::CommandFailed(fmt::format("study stopped: collecting {} failed: {}; see {}",
+                                              collections[cjobs[o.failed_job].c].names[0], o.failure,
+                                              clog(cjobs[o.failed_job])));
       const RunSpec& r = runs[o.failed_job - C];
       throw core::CommandFailed(
           fmt::format("study stopped: run {}: {}; see its log {}", r.id, o.failure, Log(r)));
@@ -761,6 +802,7 @@ void PrintPlan(const StudySpec& s, const std::vector<RunSpec>& runs) {
         "data %-10s %s %s\n", name.c_str(),
         d.synthetic()        ? "built in"
         : fs::exists(d.file) ? "present"
+        : d.shards > 1       ? fmt::format("to collect in {} shards", d.shards).c_str()
                              : "to collect",
         d.synthetic() ? fmt::format("({} synthetic tasks)", d.synthetic_tasks).c_str() : d.file.c_str());
   std::map<std::string, int> counts;

@@ -16,6 +16,9 @@ struct DataSpec {
   std::string file;                  // relative to the work folder, or absolute; "synthetic": built in
   std::vector<std::string> collect;  // `harmodt collect` arguments (run in the work folder); empty: given
   int synthetic_tasks = 0;           // for "synthetic": `harmodt train --synthetic-tasks`
+  // Processes the collection's tasks are split over (`harmodt collect --shard K/N`, each a job of
+  // the pool), then one run of the command itself (with --resume) writes the data from their parts.
+  int shards = 1;
   bool synthetic() const { return file == "synthetic"; }
 };
 
