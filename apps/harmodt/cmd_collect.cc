@@ -121,10 +121,12 @@ void RunCollect(const CollectFlags& f) {
   collect::CollectConfig cfg = MakeConfig(f, fam, kind, want_expert);
   cfg.parts_dir = outs[0] + ".parts";
   cfg.Validate();
-  if (kind == collect::CollectorKind::kSac && cfg.shards == 1) {
+  if (kind == collect::CollectorKind::kSac) {
     cfg.log_path = f.log.empty() ? outs[0] + ".curve.jsonl" : f.log;
-    std::ofstream truncate(cfg.log_path, f.resume ? std::ios::app : std::ios::trunc);
-    HARMODT_REQUIRE(truncate.good(), "--log {}: cannot open for writing", cfg.log_path);
+    if (cfg.shards == 1) {  // a shard writes its tasks' curves in the parts folder only
+      std::ofstream truncate(cfg.log_path, f.resume ? std::ios::app : std::ios::trunc);
+      HARMODT_REQUIRE(truncate.good(), "--log {}: cannot open for writing", cfg.log_path);
+    }
   }
   if (!f.json && f.episodes == 0 && f.transitions == 0)  // the default run length is long: say it
     std::fprintf(stderr,

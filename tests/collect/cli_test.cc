@@ -1,13 +1,16 @@
 // Tests of `harmodt collect`: bad flags exit 2 naming the flag; a small scripted run writes
-// readable files for several qualities plus the report.
+// readable files for several qualities plus the report; two shards and a resume write what one
+// process writes.
 #include "support/cli.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "harmodt/data/hdf5_io.h"
 #include "support/temp_dir.h"
@@ -81,6 +84,50 @@ TEST(CollectCli, ScriptedRunWritesEveryQuality) {
   EXPECT_EQ(j["outputs"]["expert"], d + "/cv-expert.h5");
   EXPECT_FALSE(std::filesystem::exists(d + "/cv-near-optimal.h5.parts"));  // checkpoints dropped at the end
   std::filesystem::remove_all(d);
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A SAC learning curve's lines without their wall-clock fields.
+std::vector<std::string> CurveWithoutTimes(const std::string& path) {
+  std::vector<std::string> out;
+  std::ifstream in(path);
+  for (std::string l; std::getline(in, l);) {
+    nlohmann::json j = nlohmann::json::parse(l);
+    j.erase("time_s");
+    j.erase("perf/SPS");
+    out.push_back(j.dump());
+  }
+  return out;
+}
+
+// `--shard 1/2` and `--shard 2/2` write parts only; the same command with --resume then writes the
+// bytes of a collection in one process, and the same learning curve but for wall-clock fields.
+TEST(CollectCli, TwoShardsThenResumeWriteWhatOneProcessWrites) {
+  const std::string d = TempDir("shards");
+  const std::string args =
+      "--env cheetah-vel --collector sac --tasks vel-00,vel-01,vel-03 --quality near-optimal "
+      "--transitions-per-task 400 --num-envs 2 --set sac.hidden=16 --set sac.batch_size=16 --set "
+      "sac.random_steps=200 --set sac.update_after=100 --seed 3 --quiet --out ";
+  Result r = RunCollect(args + d + "/one-{quality}.h5");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* k : {"2/2", "1/2"}) {
+    r = RunCollect(args + d + "/two-{quality}.h5 --shard " + k);
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(d + "/two-near-optimal.h5")) << k;
+    EXPECT_FALSE(std::filesystem::exists(d + "/two-near-optimal.h5.curve.jsonl")) << k;
+  }
+  EXPECT_TRUE(std::filesystem::exists(d + "/two-near-optimal.h5.parts/vel-01.curve.jsonl"));
+  r = RunCollect(args + d + "/two-{quality}.h5 --resume");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(Slurp(d + "/one-near-optimal.h5"), Slurp(d + "/two-near-optimal.h5"));
+  const auto curve = CurveWithoutTimes(d + "/one-near-optimal.h5.curve.jsonl");
+  ASSERT_FALSE(curve.empty());
+  EXPECT_EQ(curve, CurveWithoutTimes(d + "/two-near-optimal.h5.curve.jsonl"));
+  EXPECT_FALSE(std::filesystem::exists(d + "/two-near-optimal.h5.parts"));
 }
 
 }  // namespace
