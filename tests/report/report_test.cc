@@ -417,6 +417,60 @@ TEST(Report, RunsOutsideASweepJoinItsAblationAtTheirConfiguredValue) {
   EXPECT_TRUE(found) << cmp.dump(2);
 }
 
+// Along a sparsity axis that HarmoDT-R and HarmoDT-F both sweep, each HarmoDT-F value is compared
+// with HarmoDT-R at the same value (not only with its default runs). Hand-computed: at S = 0.1,
+// HarmoDT-F has 0.6 and 0.8 (seeds 0, 1) against HarmoDT-R's 0.5 and 0.5, on both tasks alike, so the
+// pairs are +0.1 (seed 0) and +0.3 (seed 1): mean +0.2, and the seed resamples' means are 0.1, 0.2
+// or 0.3, so the 95% percentile interval is [0.1, 0.3]. At S = 0.4 HarmoDT-R has no runs: no row.
+TEST(Report, LearnedMasksAreComparedWithRandomOnesAtTheSameSparsity) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string base = TmpDir("against_random");
+  const nlohmann::json grid = {{"masks.sparsity", {0.1, 0.2, 0.4}}};
+  std::vector<std::string> dirs;
+  auto run = [&](const std::string& method, double sparsity, int seed, double mean) {
+    const std::string s = fmt::format("{}", sparsity);
+    dirs.push_back(base + "/" + method + "/masks.sparsity=" + s + "/s" + std::to_string(seed));
+    WriteRun(dirs.back(),
+             {{"method", method},
+              {"dataset", "runs/mt-test-near.h5"},
+              {"masks", {{"sparsity", sparsity}, {"score", "paper"}}},
+              {"train", {{"seed", seed}, {"steps", 2}}}},
+             mean, {{"masks.sparsity", s}}, grid, 0.1);
+  };
+  run("harmodt-r", 0.1, 0, 0.5), run("harmodt-r", 0.1, 1, 0.5);
+  run("harmodt-r", 0.2, 0, 0.4), run("harmodt-r", 0.2, 1, 0.6);
+  run("harmodt-f", 0.1, 0, 0.6), run("harmodt-f", 0.1, 1, 0.8);
+  run("harmodt-f", 0.2, 0, 0.4), run("harmodt-f", 0.2, 1, 0.6);
+  run("harmodt-f", 0.4, 0, 0.3), run("harmodt-f", 0.4, 1, 0.3);
+  std::vector<RunInfo> runs;
+  for (const auto& d : dirs) runs.push_back(LoadRunInfo(d));
+  const std::string out = TmpDir("against_random_out");
+  ReportOptions o;
+  o.out_dir = out;
+  WriteReport(runs, o);
+  const std::string md = Slurp(out + "/report.md");
+  EXPECT_NE(md.find("learned masks against random ones at each value"), std::string::npos) << md;
+  EXPECT_NE(
+      md.find("| harmodt-f | masks.sparsity=0.1 | harmodt-r masks.sparsity=0.1 | 0.700 ± 0.100 (2 seeds) | "
+              "+0.200 | [+0.100, +0.300] | yes, better |"),
+      std::string::npos)
+      << md;
+  EXPECT_NE(
+      md.find("| harmodt-f | masks.sparsity=0.2 | harmodt-r masks.sparsity=0.2 | 0.500 ± 0.100 (2 seeds) | "
+              "+0.000 |"),
+      std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("| harmodt-f | masks.sparsity=0.4 | harmodt-r"), std::string::npos) << md;
+  EXPECT_NE(md.find("This section makes 2 comparisons to HarmoDT-R at the same value."), std::string::npos)
+      << md;
+  const nlohmann::json cmp = nlohmann::json::parse(Slurp(out + "/comparisons.json"));
+  bool found = false;
+  for (const auto& c : cmp)
+    if (c["method"] == "harmodt-f masks.sparsity=0.1" && c["baseline"] == "harmodt-r masks.sparsity=0.1")
+      found = c["seeds"] == 2 && c["tasks"] == 2 && std::abs(c["difference"].get<double>() - 0.2) < 1e-12;
+  EXPECT_TRUE(found) << cmp.dump(2);
+}
+
 // A study's run folders are all named s0, s1, ...: the report names them by as many of their last
 // folders as tell them apart, and leaves unique names alone.
 TEST(Report, RunsThatShareANameGetTheirLastFolders) {

@@ -704,6 +704,7 @@ class Writer {
     };
     std::map<std::string, std::map<int, std::vector<const RunInfo*>>> runs_at;  // label -> value rank -> runs
     std::map<std::string, int> rank;                                            // label -> method rank
+    std::map<std::string, std::string> method_of;                               // label -> method
     std::map<std::string, int> joined;  // label -> value rank of the runs outside the sweep
     std::set<std::string> oracle;       // labels of MTDT/MTBC runs given the nearest task by the true goal
     std::set<std::string> chosen_id;  // labels of MTDT/MTBC runs whose unseen tasks' id came from the prompt
@@ -713,6 +714,7 @@ class Writer {
       if (m->run->GoalOracle()) oracle.insert(label(*m));
       if (m->run->PromptChoice() == "prompt-id") chosen_id.insert(label(*m));
       rank[label(*m)] = MethodRank(m->run->method);
+      method_of[label(*m)] = m->run->method;
       if (m->run->sweep_point.empty()) joined.emplace(label(*m), v);
     }
     std::vector<std::string> order;
@@ -762,6 +764,52 @@ class Writer {
           fmt::format("Suite mean{} (± std over training seeds) vs {}, one line per method.",
                       test ? " on unseen tasks" : "", key));
     AblationDifferences(key, axis, order, runs_at, joined, split);
+    AgainstRandomAtEachValue(key, axis, order, runs_at, method_of, split);
+  }
+
+  // Learned masks against random ones at the same value of the axis (final checkpoint): each value of
+  // a HarmoDT-F/M/S line minus HarmoDT-R's line (the same suite and other swept keys) at that value,
+  // paired by seed and task. The differences to HarmoDT-R in "Learned masks against random ones" are
+  // to its default runs; along a sparsity axis this asks the question at every S.
+  void AgainstRandomAtEachValue(
+      const std::string& key, const KeyAxis& axis, const std::vector<std::string>& order,
+      const std::map<std::string, std::map<int, std::vector<const RunInfo*>>>& runs_at,
+      const std::map<std::string, std::string>& method_of, const std::string& split) {
+    const TaskValuesOf values = [&](const RunInfo& r) { return r.TaskValues(Evaluation::kFinal, split); };
+    std::vector<std::vector<std::string>> rows = {
+        {"line", "value", "reference", "mean ± std over seeds", "difference to the reference",
+         "95% CI (two-way bootstrap)", "resolved", "Holm", "pairs"}};
+    const size_t first = log_.size();
+    for (const auto& l : order) {
+      const std::string& m = method_of.at(l);
+      if (m != "harmodt-f" && m != "harmodt-m" && m != "harmodt-s") continue;
+      const auto random = runs_at.find("harmodt-r" + l.substr(m.size()));  // same suite and other keys
+      if (random == runs_at.end()) continue;
+      for (const auto& [v, rs] : runs_at.at(l)) {
+        const auto at = random->second.find(v);
+        if (at == random->second.end()) continue;
+        size_t tasks = 0;
+        const auto diff = PairedDifferences(rs, BySeed(at->second, values), values, &tasks);
+        if (diff.empty()) continue;
+        const Interval ci = TwoWayBootstrap(diff, 10000, 0);
+        const std::string value = key + "=" + axis.values[v], reference = random->first + " " + value;
+        const std::vector<double> means = SuiteMeans(rs, values);
+        std::vector<std::string> row = {l, value, reference, Cell(means), "", "", "", "", ""};
+        FillDifference(ci, diff.size(), tasks, log_.size(), &row);
+        rows.push_back(row);
+        log_.Record(rs.front()->suite + " / " + rs.front()->quality, split, "final", l + " " + value,
+                    reference, reference, means, ci, diff.size(), tasks);
+      }
+    }
+    if (rows.size() < 2) return;
+    doc_.Para(fmt::format(
+        "**{}{}, learned masks against random ones at each value** (final checkpoint): each value of a "
+        "HarmoDT-F, -M or -S line minus HarmoDT-R's line at the same value, per (seed, task) pair on the "
+        "same training seed and task, with the 95% two-way bootstrap interval over seeds and tasks.",
+        KeyTitle(key), split == "test" ? " on unseen tasks" : ""));
+    const size_t first_block = doc_.size();
+    doc_.Table(rows);
+    log_.HolmFamily(first, first_block, "HarmoDT-R at the same value", &doc_);
   }
 
   // Along each line of an ablation: every value against the line's reference value, paired by seed and
