@@ -373,7 +373,18 @@ TEST(StudyCli, AShardedCollectionWritesTheFileOneProcessWrites) {
   j["groups"][0]["methods"] = {"prompt-dt"};
   const std::string file = WriteStudy(dir, j);
   r = RunCli("study " + file + " --plan");
-  EXPECT_NE(r.out.find("to collect in 2 shards"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("to collect in 2 shards "), std::string::npos) << r.out;
+  // The first shard by hand (as a runner stopped after it would leave it): --plan counts its task.
+  std::string shard = "collect";
+  for (const auto& a : j["data"]["cd"]["collect"]) {
+    const std::string arg = a.get<std::string>();
+    shard += " " + (arg == "cd-{quality}.h5" ? work + "/cd-{quality}.h5" : arg);
+  }
+  fs::create_directories(work);
+  r = RunCli(shard + " --shard 1/2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = RunCli("study " + file + " --plan");
+  EXPECT_NE(r.out.find("to collect in 2 shards (1 task done so far)"), std::string::npos) << r.out;
   r = RunCli("study " + file + " --data-only");
   ASSERT_EQ(r.code, 0) << r.out;
   for (int k : {1, 2}) {
@@ -385,12 +396,8 @@ TEST(StudyCli, AShardedCollectionWritesTheFileOneProcessWrites) {
   EXPECT_FALSE(fs::exists(work + "/cd-near-optimal.h5.parts"));
 
   // The same command in one process, elsewhere.
-  std::string cmd = "collect";
-  for (const auto& a : j["data"]["cd"]["collect"]) {
-    const std::string arg = a.get<std::string>();
-    cmd += " " + (arg == "cd-{quality}.h5" ? dir + "/one-{quality}.h5" : arg);
-  }
-  r = RunCli(cmd);
+  const std::string at = work + "/cd-{quality}.h5";
+  r = RunCli(shard.replace(shard.find(at), at.size(), dir + "/one-{quality}.h5"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(Slurp(dir + "/one-near-optimal.h5"), Slurp(work + "/cd-near-optimal.h5"));
 }

@@ -22,6 +22,7 @@
 #include "harmodt/core/folder_lock.h"
 #include "harmodt/core/process.h"
 #include "harmodt/core/progress.h"
+#include "harmodt/core/text.h"
 #include "harmodt/run/checkpoint.h"
 #include "harmodt/run/config.h"
 #include "harmodt/run/loader.h"
@@ -793,17 +794,27 @@ struct Runner {
   }
 };
 
+// The state of a data set for --plan: "built in", "present", or "to collect" with its shards and the
+// tasks already finished in the collection's parts folder next to the file (FILE.parts/, written by
+// `harmodt collect` for the first quality of its --quality list).
+std::string DataState(const DataSpec& d) {
+  if (d.synthetic()) return "built in";
+  if (fs::exists(d.file)) return "present";
+  std::string st = d.shards > 1 ? fmt::format("to collect in {} shards", d.shards) : "to collect";
+  std::error_code ec;
+  int parts = 0;
+  for (const auto& e : fs::directory_iterator(d.file + ".parts", ec))
+    parts += e.path().extension() == ".json";  // a part's report, written last: the task is done
+  return parts ? st + fmt::format(" ({} done so far)", core::Count(parts, "task")) : st;
+}
+
 void PrintPlan(const StudySpec& s, const std::vector<RunSpec>& runs) {
   std::printf("study %s (%s)\n  work    %s\n  publish %s\n  blas %s, %d jobs x %d threads, nice %d\n",
               s.name.c_str(), s.file.c_str(), s.work.c_str(), s.publish.c_str(), s.blas.c_str(), s.jobs,
               s.threads, s.nice);
   for (const auto& [name, d] : s.data)
     std::printf(
-        "data %-10s %s %s\n", name.c_str(),
-        d.synthetic()        ? "built in"
-        : fs::exists(d.file) ? "present"
-        : d.shards > 1       ? fmt::format("to collect in {} shards", d.shards).c_str()
-                             : "to collect",
+        "data %-10s %s %s\n", name.c_str(), DataState(d).c_str(),
         d.synthetic() ? fmt::format("({} synthetic tasks)", d.synthetic_tasks).c_str() : d.file.c_str());
   std::map<std::string, int> counts;
   std::set<std::string> prints;
