@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "harmodt/data/hdf5_io.h"
+#include "support/curve.h"
 #include "support/temp_dir.h"
 
 namespace {
@@ -91,19 +92,6 @@ std::string Slurp(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// A SAC learning curve's lines without their wall-clock fields.
-std::vector<std::string> CurveWithoutTimes(const std::string& path) {
-  std::vector<std::string> out;
-  std::ifstream in(path);
-  for (std::string l; std::getline(in, l);) {
-    nlohmann::json j = nlohmann::json::parse(l);
-    j.erase("time_s");
-    j.erase("perf/SPS");
-    out.push_back(j.dump());
-  }
-  return out;
-}
-
 // `--shard 1/2` and `--shard 2/2` write parts only; the same command with --resume then writes the
 // bytes of a collection in one process, and the same learning curve but for wall-clock fields.
 TEST(CollectCli, TwoShardsThenResumeWriteWhatOneProcessWrites) {
@@ -124,9 +112,9 @@ TEST(CollectCli, TwoShardsThenResumeWriteWhatOneProcessWrites) {
   r = RunCollect(args + d + "/two-{quality}.h5 --resume");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(Slurp(d + "/one-near-optimal.h5"), Slurp(d + "/two-near-optimal.h5"));
-  const auto curve = CurveWithoutTimes(d + "/one-near-optimal.h5.curve.jsonl");
+  const auto curve = harmodt::testing::CurveWithoutTimes(d + "/one-near-optimal.h5.curve.jsonl");
   ASSERT_FALSE(curve.empty());
-  EXPECT_EQ(curve, CurveWithoutTimes(d + "/two-near-optimal.h5.curve.jsonl"));
+  EXPECT_EQ(curve, harmodt::testing::CurveWithoutTimes(d + "/two-near-optimal.h5.curve.jsonl"));
   EXPECT_FALSE(std::filesystem::exists(d + "/two-near-optimal.h5.parts"));
 }
 

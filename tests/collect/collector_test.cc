@@ -13,6 +13,7 @@
 #include "harmodt/core/error.h"
 #include "harmodt/envs/env.h"
 #include "point_env.h"
+#include "support/curve.h"
 
 namespace harmodt::collect {
 namespace {
@@ -265,19 +266,6 @@ TEST(Collector, ResumeReusesFinishedTasksWithTheSameSettings) {
   std::filesystem::remove_all(dir);
 }
 
-// The learning curve without its wall-clock fields (time_s, perf/SPS), line by line.
-std::vector<std::string> CurveWithoutTimes(const std::string& path) {
-  std::vector<std::string> out;
-  std::ifstream in(path);
-  for (std::string l; std::getline(in, l);) {
-    nlohmann::json j = nlohmann::json::parse(l);
-    j.erase("time_s");
-    j.erase("perf/SPS");
-    out.push_back(j.dump());
-  }
-  return out;
-}
-
 // Two shards of a SAC collection fill one parts folder with the parts one process writes: the
 // collection of the whole list then loads every task and gives the same episodes and, in task
 // order, the same learning curve (but for wall-clock fields). A shard writes no curve file.
@@ -312,9 +300,9 @@ TEST(Collector, ShardsFillThePartsOneProcessWouldWrite) {
     EXPECT_TRUE(SameEpisodes(merged[t].run.prompts, one[t].run.prompts)) << t;
     EXPECT_TRUE(SameEpisodes(merged[t].expert, one[t].expert)) << t;
   }
-  const auto a = CurveWithoutTimes((tmp / "one.curve.jsonl").string());
+  const auto a = harmodt::testing::CurveWithoutTimes((tmp / "one.curve.jsonl").string());
   ASSERT_FALSE(a.empty());
-  EXPECT_EQ(a, CurveWithoutTimes(cfg.log_path));
+  EXPECT_EQ(a, harmodt::testing::CurveWithoutTimes(cfg.log_path));
   EXPECT_EQ(a.size(), one[0].run.episodes.size() + one[1].run.episodes.size());
   EXPECT_NE(a.front().find(fam.tasks[0].name), std::string::npos);  // task order
   EXPECT_NE(a.back().find(fam.tasks[1].name), std::string::npos);

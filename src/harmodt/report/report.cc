@@ -767,49 +767,41 @@ class Writer {
     AgainstRandomAtEachValue(key, axis, order, runs_at, method_of, split);
   }
 
-  // Learned masks against random ones at the same value of the axis (final checkpoint): each value of
-  // a HarmoDT-F/M/S line minus HarmoDT-R's line (the same suite and other swept keys) at that value,
-  // paired by seed and task. The differences to HarmoDT-R in "Learned masks against random ones" are
-  // to its default runs; along a sparsity axis this asks the question at every S.
-  void AgainstRandomAtEachValue(
-      const std::string& key, const KeyAxis& axis, const std::vector<std::string>& order,
-      const std::map<std::string, std::map<int, std::vector<const RunInfo*>>>& runs_at,
-      const std::map<std::string, std::string>& method_of, const std::string& split) {
+  // One paired comparison of an ablation table: the runs of `line` at `value` minus `base`.
+  struct AxisPair {
+    std::string line, value;
+    std::string reference, baseline;  // the baseline's name in the table, and in the log
+    const std::vector<const RunInfo*>* runs;
+    const std::vector<const RunInfo*>* base;
+  };
+
+  // An ablation table of paired differences (final checkpoint): one row per pair with the 95% two-way
+  // bootstrap interval over seeds and tasks, under `para`, as one Holm family named `family`.
+  void AxisDifferenceTable(const std::vector<AxisPair>& pairs, const std::string& split,
+                           const std::string& para, const std::string& family) {
     const TaskValuesOf values = [&](const RunInfo& r) { return r.TaskValues(Evaluation::kFinal, split); };
     std::vector<std::vector<std::string>> rows = {
         {"line", "value", "reference", "mean ± std over seeds", "difference to the reference",
          "95% CI (two-way bootstrap)", "resolved", "Holm", "pairs"}};
     const size_t first = log_.size();
-    for (const auto& l : order) {
-      const std::string& m = method_of.at(l);
-      if (m != "harmodt-f" && m != "harmodt-m" && m != "harmodt-s") continue;
-      const auto random = runs_at.find("harmodt-r" + l.substr(m.size()));  // same suite and other keys
-      if (random == runs_at.end()) continue;
-      for (const auto& [v, rs] : runs_at.at(l)) {
-        const auto at = random->second.find(v);
-        if (at == random->second.end()) continue;
-        size_t tasks = 0;
-        const auto diff = PairedDifferences(rs, BySeed(at->second, values), values, &tasks);
-        if (diff.empty()) continue;
-        const Interval ci = TwoWayBootstrap(diff, 10000, 0);
-        const std::string value = key + "=" + axis.values[v], reference = random->first + " " + value;
-        const std::vector<double> means = SuiteMeans(rs, values);
-        std::vector<std::string> row = {l, value, reference, Cell(means), "", "", "", "", ""};
-        FillDifference(ci, diff.size(), tasks, log_.size(), &row);
-        rows.push_back(row);
-        log_.Record(rs.front()->suite + " / " + rs.front()->quality, split, "final", l + " " + value,
-                    reference, reference, means, ci, diff.size(), tasks);
-      }
+    for (const AxisPair& p : pairs) {
+      size_t tasks = 0;
+      const auto diff = PairedDifferences(*p.runs, BySeed(*p.base, values), values, &tasks);
+      if (diff.empty()) continue;
+      const Interval ci = TwoWayBootstrap(diff, 10000, 0);
+      const std::vector<double> means = SuiteMeans(*p.runs, values);
+      std::vector<std::string> row = {p.line, p.value, p.reference, Cell(means), "", "", "", "", ""};
+      FillDifference(ci, diff.size(), tasks, log_.size(), &row);
+      rows.push_back(row);
+      const RunInfo& b = *p.base->front();
+      log_.Record(b.suite + " / " + b.quality, split, "final", p.line + " " + p.value, p.reference,
+                  p.baseline, means, ci, diff.size(), tasks);
     }
     if (rows.size() < 2) return;
-    doc_.Para(fmt::format(
-        "**{}{}, learned masks against random ones at each value** (final checkpoint): each value of a "
-        "HarmoDT-F, -M or -S line minus HarmoDT-R's line at the same value, per (seed, task) pair on the "
-        "same training seed and task, with the 95% two-way bootstrap interval over seeds and tasks.",
-        KeyTitle(key), split == "test" ? " on unseen tasks" : ""));
+    doc_.Para(para);
     const size_t first_block = doc_.size();
     doc_.Table(rows);
-    log_.HolmFamily(first, first_block, "HarmoDT-R at the same value", &doc_);
+    log_.HolmFamily(first, first_block, family, &doc_);
   }
 
   // Along each line of an ablation: every value against the line's reference value, paired by seed and
@@ -818,42 +810,56 @@ class Writer {
   void AblationDifferences(const std::string& key, const KeyAxis& axis, const std::vector<std::string>& order,
                            const std::map<std::string, std::map<int, std::vector<const RunInfo*>>>& runs_at,
                            const std::map<std::string, int>& joined, const std::string& split) {
-    const TaskValuesOf values = [&](const RunInfo& r) { return r.TaskValues(Evaluation::kFinal, split); };
-    std::vector<std::vector<std::string>> rows = {
-        {"line", "value", "reference", "mean ± std over seeds", "difference to the reference",
-         "95% CI (two-way bootstrap)", "resolved", "Holm", "pairs"}};
-    const size_t first = log_.size();
+    std::vector<AxisPair> pairs;
     for (const auto& l : order) {
       const auto& at = runs_at.at(l);
       if (at.size() < 2) continue;
       const int ref = joined.count(l) ? joined.at(l) : at.begin()->first;
-      const auto base = BySeed(at.at(ref), values);
-      const std::string group = at.at(ref).front()->suite + " / " + at.at(ref).front()->quality;
-      for (const auto& [v, rs] : at) {
-        if (v == ref) continue;
-        size_t tasks = 0;
-        const auto diff = PairedDifferences(rs, base, values, &tasks);
-        if (diff.empty()) continue;
-        const Interval ci = TwoWayBootstrap(diff, 10000, 0);
-        const std::string value = key + "=" + axis.values[v], reference = key + "=" + axis.values[ref];
-        const std::vector<double> means = SuiteMeans(rs, values);
-        std::vector<std::string> row = {l, value, reference, Cell(means), "", "", "", "", ""};
-        FillDifference(ci, diff.size(), tasks, log_.size(), &row);
-        rows.push_back(row);
-        log_.Record(group, split, "final", l + " " + value, reference, l + " " + reference, means, ci,
-                    diff.size(), tasks);
+      const std::string reference = key + "=" + axis.values[ref];
+      for (const auto& [v, rs] : at)
+        if (v != ref)
+          pairs.push_back({l, key + "=" + axis.values[v], reference, l + " " + reference, &rs, &at.at(ref)});
+    }
+    AxisDifferenceTable(
+        pairs, split,
+        fmt::format("**{}{}, differences along each line** (final checkpoint): each value minus the line's "
+                    "reference, per (seed, task) pair on the same training seed and task, with the 95% "
+                    "two-way bootstrap interval over seeds and tasks as in the comparisons above. The "
+                    "reference is the value of the runs outside the sweep that joined the line, else the "
+                    "line's first value.",
+                    KeyTitle(key), split == "test" ? " on unseen tasks" : ""),
+        "the reference value of each line");
+  }
+
+  // Learned masks against random ones at the same value of the axis (final checkpoint): each value of
+  // a HarmoDT-F/M/S line minus HarmoDT-R's line (the same suite and other swept keys) at that value,
+  // paired by seed and task. The differences to HarmoDT-R in "Learned masks against random ones" are
+  // to its default runs; along a sparsity axis this asks the question at every S.
+  void AgainstRandomAtEachValue(
+      const std::string& key, const KeyAxis& axis, const std::vector<std::string>& order,
+      const std::map<std::string, std::map<int, std::vector<const RunInfo*>>>& runs_at,
+      const std::map<std::string, std::string>& method_of, const std::string& split) {
+    std::vector<AxisPair> pairs;
+    for (const auto& l : order) {
+      const std::string& m = method_of.at(l);
+      if (m != "harmodt-f" && m != "harmodt-m" && m != "harmodt-s") continue;
+      const auto random = runs_at.find("harmodt-r" + l.substr(m.size()));  // same suite and other keys
+      if (random == runs_at.end()) continue;
+      for (const auto& [v, rs] : runs_at.at(l)) {
+        const auto at = random->second.find(v);
+        const std::string value = key + "=" + axis.values[v];
+        const std::string reference = random->first + " " + value;
+        if (at != random->second.end()) pairs.push_back({l, value, reference, reference, &rs, &at->second});
       }
     }
-    if (rows.size() < 2) return;
-    doc_.Para(fmt::format(
-        "**{}{}, differences along each line** (final checkpoint): each value minus the line's reference, "
-        "per (seed, task) pair on the same training seed and task, with the 95% two-way bootstrap interval "
-        "over seeds and tasks as in the comparisons above. The reference is the value of the runs outside "
-        "the sweep that joined the line, else the line's first value.",
-        KeyTitle(key), split == "test" ? " on unseen tasks" : ""));
-    const size_t first_block = doc_.size();
-    doc_.Table(rows);
-    log_.HolmFamily(first, first_block, "the reference value of each line", &doc_);
+    AxisDifferenceTable(
+        pairs, split,
+        fmt::format("**{}{}, learned masks against random ones at each value** (final checkpoint): each "
+                    "value of a HarmoDT-F, -M or -S line minus HarmoDT-R's line at the same value, per "
+                    "(seed, task) pair on the same training seed and task, with the 95% two-way bootstrap "
+                    "interval over seeds and tasks.",
+                    KeyTitle(key), split == "test" ? " on unseen tasks" : ""),
+        "HarmoDT-R at the same value");
   }
 
   void MaskFigures() {
