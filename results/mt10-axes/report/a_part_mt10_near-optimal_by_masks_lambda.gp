@@ -1,0 +1,11 @@
+set terminal pngcairo noenhanced size 900,600 font 'Sans,10'
+set output "/work/main/results/mt10-axes/report/a_part_mt10_near-optimal_by_masks_lambda.png"
+set title "mean |a A| over active entries (agreement part of H), mt10 / near-optimal, by masks.lambda"
+set xlabel "step"
+set ylabel "mean |a A|"
+set key below center horizontal Left reverse samplen 2 width 1
+set lmargin at screen 0.09
+set rmargin at screen 0.97
+set grid
+set logscale y
+plot "/work/main/results/mt10-axes/report/a_part_mt10_near-optimal_by_masks_lambda.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#E69F00" notitle, "/work/main/results/mt10-axes/report/a_part_mt10_near-optimal_by_masks_lambda.dat" index 0 using 1:2 with lines lw 2 lc rgb "#E69F00" title "harmodt-f [masks.lambda=10]", "/work/main/results/mt10-axes/report/a_part_mt10_near-optimal_by_masks_lambda.dat" index 1 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#56B4E9" notitle, "/work/main/results/mt10-axes/report/a_part_mt10_near-optimal_by_masks_lambda.dat" index 1 using 1:2 with lines lw 2 lc rgb "#56B4E9" title "harmodt-f [masks.lambda=0.1]", "/work/main/results/mt10-axes/report/a_part_mt10_near-optimal_by_masks_lambda.dat" index 2 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#009E73" notitle, "/work/main/results/mt10-axes/report/a_part_mt10_near-optimal_by_masks_lambda.dat" index 2 using 1:2 with lines lw 2 lc rgb "#009E73" title "harmodt-f [masks.lambda=100]", "/work/main/results/mt10-axes/report/a_part_mt10_near-optimal_by_masks_lambda.dat" index 3 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#0072B2" notitle, "/work/main/results/mt10-axes/report/a_part_mt10_near-optimal_by_masks_lambda.dat" index 3 using 1:2 with lines lw 2 lc rgb "#0072B2" title "harmodt-f [masks.lambda=1]"
