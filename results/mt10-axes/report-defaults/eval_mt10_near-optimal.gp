@@ -1,5 +1,5 @@
 set terminal pngcairo noenhanced size 900,600 font 'Sans,10'
-set output "results/mt10-axes/report-defaults/eval_mt10_near-optimal.png"
+set output "/work/main/results/mt10-axes/report-defaults/eval_mt10_near-optimal.png"
 set title "evaluation during training, mt10 / near-optimal"
 set xlabel "step"
 set ylabel "success (suite mean)"
@@ -9,4 +9,4 @@ set rmargin at screen 0.97
 set grid
 set autoscale xfixmax
 set offsets graph 0, graph 0.03, graph 0, graph 0
-plot "results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#009E73" notitle, "results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 0 using 1:2 with lines lw 2 lc rgb "#009E73" title "prompt-dt (3 seeds)", "results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 1 using 1:2 with points pt 7 ps 1.5 lc rgb "#009E73" notitle, "results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 2 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#0072B2" notitle, "results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 2 using 1:2 with lines lw 2 lc rgb "#0072B2" title "harmodt-r (3 seeds)", "results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 3 using 1:2 with points pt 7 ps 1.5 lc rgb "#0072B2" notitle, NaN with points pt 7 ps 1.5 lc rgb "#555555" title "final evaluation (last checkpoint)"
+plot "/work/main/results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#009E73" notitle, "/work/main/results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 0 using 1:2 with lines lw 2 lc rgb "#009E73" title "prompt-dt (3 seeds)", "/work/main/results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 1 using 1:2 with points pt 7 ps 1.5 lc rgb "#009E73" notitle, "/work/main/results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 2 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#0072B2" notitle, "/work/main/results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 2 using 1:2 with lines lw 2 lc rgb "#0072B2" title "harmodt-r (3 seeds)", "/work/main/results/mt10-axes/report-defaults/eval_mt10_near-optimal.dat" index 3 using 1:2 with points pt 7 ps 1.5 lc rgb "#0072B2" notitle, NaN with points pt 7 ps 1.5 lc rgb "#555555" title "final evaluation (last checkpoint)"

@@ -1,5 +1,5 @@
 set terminal pngcairo noenhanced size 900,600 font 'Sans,10'
-set output "results/mt10-axes/report-defaults/pairwise_overlap_mt10_near-optimal.png"
+set output "/work/main/results/mt10-axes/report-defaults/pairwise_overlap_mt10_near-optimal.png"
 set title "mean pairwise Jaccard overlap between tasks, mt10 / near-optimal"
 set xlabel "step"
 set ylabel "Jaccard"
@@ -7,4 +7,4 @@ set key below center horizontal Left reverse samplen 2 width 1
 set lmargin at screen 0.09
 set rmargin at screen 0.97
 set grid
-plot "results/mt10-axes/report-defaults/pairwise_overlap_mt10_near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#0072B2" notitle, "results/mt10-axes/report-defaults/pairwise_overlap_mt10_near-optimal.dat" index 0 using 1:2 with lines lw 2 lc rgb "#0072B2" title "harmodt-r", "results/mt10-axes/report-defaults/pairwise_overlap_mt10_near-optimal.dat" index 1 using 1:2 with lines lw 2 lc rgb "#777777" dt 2 title "two independent random ERK masks (expected)"
+plot "/work/main/results/mt10-axes/report-defaults/pairwise_overlap_mt10_near-optimal.dat" index 0 using 1:4:5 with filledcurves fs transparent solid 0.12 noborder lc rgb "#0072B2" notitle, "/work/main/results/mt10-axes/report-defaults/pairwise_overlap_mt10_near-optimal.dat" index 0 using 1:2 with lines lw 2 lc rgb "#0072B2" title "harmodt-r", "/work/main/results/mt10-axes/report-defaults/pairwise_overlap_mt10_near-optimal.dat" index 1 using 1:2 with lines lw 2 lc rgb "#777777" dt 2 title "two independent random ERK masks (expected)"

@@ -1,7 +1,7 @@
 set terminal pngcairo noenhanced size 900,600 font 'Sans,10'
-set output "results/mt10-axes/report-defaults/tsne_harmodt-f-normalized_masks_scope_block_weights_s0.png"
+set output "/work/main/results/mt10-axes/report-defaults/tsne_harmodt-f-normalized_masks_scope_block_weights_s0.png"
 set title "t-SNE of task masks, harmodt-f-normalized/masks.scope=block_weights/s0"
 set xlabel "t-SNE 1"
 set ylabel "t-SNE 2"
 set offsets graph 0.15, graph 0.15, graph 0.1, graph 0.1
-plot "results/mt10-axes/report-defaults/tsne_harmodt-f-normalized_masks_scope_block_weights_s0.dat" using 1:2 with points pt 7 ps 1.5 notitle, '' using 1:2:3 with labels offset 0,1 notitle
+plot "/work/main/results/mt10-axes/report-defaults/tsne_harmodt-f-normalized_masks_scope_block_weights_s0.dat" using 1:2 with points pt 7 ps 1.5 notitle, '' using 1:2:3 with labels offset 0,1 notitle
