@@ -608,17 +608,18 @@ struct Runner {
   void Run(bool collect_only) {
     const std::vector<Collection> collections = PlanCollections();
     std::vector<CollectJob> cjobs;
+    std::vector<int> shards_left(collections.size());  // per collection: shards not yet finished
     for (size_t c = 0; c < collections.size(); ++c) {
-      if (collections[c].shards > 1)
+      if (collections[c].shards > 1) {
         for (int k = 0; k < collections[c].shards; ++k) cjobs.push_back({c, k});
+        shards_left[c] = collections[c].shards;
+      }
       cjobs.push_back({c, -1});
     }
     const auto clog = [&](const CollectJob& cj) {
       return s.work + "/collect-" + collections[cj.c].names[0] +
              (cj.shard < 0 ? std::string() : fmt::format(".shard-{}", cj.shard + 1)) + ".log";
     };
-    std::vector<int> shards_left(collections.size());  // per collection: shards not yet finished
-    for (const CollectJob& cj : cjobs) shards_left[cj.c] += cj.shard >= 0;
     const size_t C = cjobs.size(), R = collect_only ? 0 : runs.size();
     std::map<std::string, size_t> collection_of;  // data set -> the collection that writes it
     for (size_t c = 0; c < collections.size(); ++c)
