@@ -199,6 +199,34 @@ TEST(Figures, OneMainFigurePerSuiteAndOnePerAblationAxis) {
     EXPECT_NE(std::find(s.figures.begin(), s.figures.end(), f), s.figures.end()) << f;
 }
 
+// A sweep of a `normalized` line is read against the `normalized` run at the configured value, as the
+// ablation tables read it, not against the method's paper form.
+TEST(Figures, ASweptLineOfAScoreFormHasThatFormAsItsReference) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string root = TmpDir("form_sweep");
+  std::vector<RunInfo> runs;
+  runs.push_back(LoadRunInfo(RunFolder(root, "f", "harmodt-f", 0, 0.6)));
+  runs.push_back(LoadRunInfo(RunFolder(root, "f-normalized", "harmodt-f", 0, 0.7, "normalized")));
+  runs.push_back(LoadRunInfo(
+      RunFolder(root, "sw/harmodt-f/n/s0", "harmodt-f", 0, 0.5, "normalized", {{"masks.eta_max", 500}})));
+  ReportOptions o;
+  o.out_dir = TmpDir("form_sweep_out");
+  const ReportSummary s = WriteReport(runs, o);
+  for (const auto& w : s.warnings) ADD_FAILURE() << w;
+  const std::string eta = Slurp(o.out_dir + "/eval_mt-test_near-optimal_by_masks_eta_max.gp");
+  EXPECT_EQ(Titles(eta),
+            (std::vector<std::string>{"harmodt-f [score=normalized, masks.eta_max=2500] (1 seed)",
+                                      "harmodt-f [score=normalized, masks.eta_max=500] (1 seed)",
+                                      "final evaluation (last checkpoint)"}))
+      << eta;
+  // The score axis still has the paper form as its reference.
+  const std::string score = Slurp(o.out_dir + "/eval_mt-test_near-optimal_by_masks_score.gp");
+  EXPECT_EQ(Titles(score), (std::vector<std::string>{"harmodt-f [score=paper] (1 seed)",
+                                                     "harmodt-f [score=normalized] (1 seed)",
+                                                     "final evaluation (last checkpoint)"}))
+      << score;
+}
+
 TEST(Figures, AnAxisWithMoreThanSevenLinesGetsOneFigurePerMethod) {
   ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
   const std::string root = TmpDir("many");

@@ -34,11 +34,15 @@ void AssignColours(LineSet* set) {
   }
 }
 
-// The reference line's legend title on an axis: the method at its configured value.
+// The reference line's legend title on an axis: the method at its configured value, inside the
+// label's own brackets when it has them ("harmodt-f [score=normalized, masks.sparsity=0.2]").
 std::string ReferenceTitle(const std::string& label, const RunInfo& r, const std::string& axis) {
   if (axis == "masks.score") return label + (r.method == "harmodt-r" ? " [scope=blocks]" : " [score=paper]");
   const auto it = r.settings.find(axis);  // one swept key: the run's configured value
-  return it == r.settings.end() ? label + " (not swept)" : label + " [" + axis + "=" + it->second + "]";
+  if (it == r.settings.end()) return label + " (not swept)";
+  const std::string at = axis + "=" + it->second;
+  return !label.empty() && label.back() == ']' ? label.substr(0, label.size() - 1) + ", " + at + "]"
+                                               : label + " [" + at + "]";
 }
 
 // An axis's lines split so that no figure holds more than kMaxCurves: one figure per method when
@@ -134,17 +138,37 @@ std::vector<LineSet> LineSets(const LabelRuns& by, const std::vector<std::string
     for (const LineSet& part : SplitToFit(main, by)) sets.push_back(part);
   for (auto& [axis, s] : axes) {
     std::set<std::string> methods;
-    for (const auto& l : s.labels) methods.insert(by.at(l)[0]->method);
+    std::vector<const RunInfo*> swept;
+    for (const auto& l : s.labels) methods.insert(by.at(l)[0]->method), swept.push_back(by.at(l)[0]);
+    // A run outside the sweeps is a reference line of the axis: on one swept key, when its config is a
+    // swept run's but for that key and the seed (AblationMembers' rule, so a `normalized` line is read
+    // against the `normalized` runs, not the paper form's); on the score axis or several keys at once,
+    // when it is its method's paper form.
+    const bool one_key = axis != "masks.score" && axis.find('+') == std::string::npos;
+    auto is_reference = [&](const RunInfo& r) {
+      if (!r.sweep_point.empty()) return false;
+      if (!one_key) return AxisOf(r).empty() && methods.count(r.method) > 0;
+      return std::any_of(swept.begin(), swept.end(),
+                         [&](const RunInfo* w) { return w->method == r.method && SameButKey(r, *w, axis); });
+    };
     std::vector<std::string> with_reference;
     for (const auto& l : ordered) {
       const RunInfo& r = *by.at(l)[0];
-      if (AxisOf(r).empty() && methods.count(r.method)) {
+      if (is_reference(r)) {
         with_reference.push_back(l);
         s.titles[l] = ReferenceTitle(l, r, axis);
       } else if (AxisOf(r) == axis) {
         with_reference.push_back(l);
       }
     }
+    // Each method's reference lines first, then its axis lines, methods in paper order.
+    std::map<std::string, size_t> method_pos;
+    for (const auto& l : with_reference) method_pos.emplace(by.at(l)[0]->method, method_pos.size());
+    auto place = [&](const std::string& l) {
+      return std::make_pair(method_pos.at(by.at(l)[0]->method), !is_reference(*by.at(l)[0]));
+    };
+    std::stable_sort(with_reference.begin(), with_reference.end(),
+                     [&](const std::string& a, const std::string& b) { return place(a) < place(b); });
     s.labels = with_reference;
     for (const LineSet& part : SplitToFit(s, by)) sets.push_back(part);
   }

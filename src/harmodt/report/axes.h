@@ -25,8 +25,9 @@ bool ParseNumber(const std::string& s, double* out);
 using LabelRuns = std::map<std::string, std::vector<const RunInfo*>>;
 
 // The lines of one per-column figure: the main figure (each method of the paper's table, in the
-// paper's form, in its own fixed colour) or one ablation axis (its runs, plus the paper-form runs of
-// their methods as the reference each is read against).
+// paper's form, in its own fixed colour) or one ablation axis (its runs, plus the reference each is
+// read against: on one swept key, the runs outside the sweep whose config is a swept run's but for
+// that key, as the ablation tables join them; on the score axis, the paper-form runs).
 struct LineSet {
   std::string axis;                           // "" for the main figure
   std::string tag;                            // the file-name part after the column ("" for main)

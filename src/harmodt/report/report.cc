@@ -257,7 +257,8 @@ class Writer {
     doc_.Heading("Learning curves");
     doc_.Para(
         "Per suite / quality, a main figure with the paper's table methods, and one figure per ablation axis "
-        "(score form, swept keys) with the paper-form runs of the same methods as reference. Lines: "
+        "(score form, swept keys) with its reference: the paper-form runs on the score axis; on a swept "
+        "key, the runs outside the sweep that are configured as a swept line but for that key. Lines: "
         "mean over training seeds; bands: min to max over seeds. On the evaluation figures a dot marks "
         "each line's final evaluation of the last checkpoint (eval.json, more episodes than the periodic "
         "ones).");
