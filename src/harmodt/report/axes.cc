@@ -137,35 +137,33 @@ std::vector<LineSet> LineSets(const LabelRuns& by, const std::vector<std::string
   if (!main.labels.empty())
     for (const LineSet& part : SplitToFit(main, by)) sets.push_back(part);
   for (auto& [axis, s] : axes) {
-    std::set<std::string> methods;
     std::vector<const RunInfo*> swept;
-    for (const auto& l : s.labels) methods.insert(by.at(l)[0]->method), swept.push_back(by.at(l)[0]);
+    for (const auto& l : s.labels) swept.push_back(by.at(l)[0]);
     // A run outside the sweeps is a reference line of the axis: on one swept key, when its config is a
     // swept run's but for that key and the seed (AblationMembers' rule, so a `normalized` line is read
     // against the `normalized` runs, not the paper form's); on the score axis or several keys at once,
     // when it is its method's paper form.
     const bool one_key = axis != "masks.score" && axis.find('+') == std::string::npos;
     auto is_reference = [&](const RunInfo& r) {
-      if (!r.sweep_point.empty()) return false;
-      if (!one_key) return AxisOf(r).empty() && methods.count(r.method) > 0;
-      return std::any_of(swept.begin(), swept.end(),
-                         [&](const RunInfo* w) { return w->method == r.method && SameButKey(r, *w, axis); });
+      if (!r.sweep_point.empty() || (!one_key && !AxisOf(r).empty())) return false;
+      return std::any_of(swept.begin(), swept.end(), [&](const RunInfo* w) {
+        return w->method == r.method && (!one_key || SameButKey(r, *w, axis));
+      });
     };
+    // Each method's reference lines first, then its axis lines, methods in paper order.
     std::vector<std::string> with_reference;
+    std::set<std::string> references;
+    std::map<std::string, size_t> method_pos;
     for (const auto& l : ordered) {
       const RunInfo& r = *by.at(l)[0];
-      if (is_reference(r)) {
-        with_reference.push_back(l);
-        s.titles[l] = ReferenceTitle(l, r, axis);
-      } else if (AxisOf(r) == axis) {
-        with_reference.push_back(l);
-      }
+      const bool reference = is_reference(r);
+      if (!reference && AxisOf(r) != axis) continue;
+      if (reference) references.insert(l), s.titles[l] = ReferenceTitle(l, r, axis);
+      with_reference.push_back(l);
+      method_pos.emplace(r.method, method_pos.size());
     }
-    // Each method's reference lines first, then its axis lines, methods in paper order.
-    std::map<std::string, size_t> method_pos;
-    for (const auto& l : with_reference) method_pos.emplace(by.at(l)[0]->method, method_pos.size());
     auto place = [&](const std::string& l) {
-      return std::make_pair(method_pos.at(by.at(l)[0]->method), !is_reference(*by.at(l)[0]));
+      return std::make_pair(method_pos.at(by.at(l)[0]->method), references.count(l) == 0);
     };
     std::stable_sort(with_reference.begin(), with_reference.end(),
                      [&](const std::string& a, const std::string& b) { return place(a) < place(b); });
