@@ -16,7 +16,7 @@ namespace harmodt::cli {
 namespace {
 
 struct ReportArgs {
-  std::vector<std::string> dirs, collections, eval_files = {"eval.json"};
+  std::vector<std::string> dirs, collections, eval_files = {"eval.json"}, eval_each;
   report::ReportOptions opt;
   bool no_masks = false;
 };
@@ -49,15 +49,22 @@ void RunReport(ReportArgs& a) {
   }
   if (a.dirs.empty()) return;
   std::vector<report::RunInfo> runs;
+  const bool each = !a.eval_each.empty();
+  const std::vector<std::string>& files = each ? a.eval_each : a.eval_files;
   for (const auto& d : a.dirs) {
-    report::RunInfo r = report::LoadRunInfo(d, a.eval_files);
+    std::vector<report::RunInfo> evals =
+        each ? report::LoadRunEvaluations(d, files) : std::vector{report::LoadRunInfo(d, files)};
+    report::RunInfo& r = evals[0];
     if (!r.has_eval())
       std::fprintf(stderr, "note: %s has no %s (run `harmodt eval %s` first)\n", d.c_str(),
-                   a.eval_files.size() == 1 ? a.eval_files[0].c_str() : "file of --eval-file", d.c_str());
+                   files.size() == 1 ? files[0].c_str()
+                   : each            ? "file of --eval-each"
+                                     : "file of --eval-file",
+                   d.c_str());
     if (r.masked && !a.no_masks &&
         (std::filesystem::exists(d + "/checkpoint") || std::filesystem::exists(d + "/" + run::kMasksFile)))
-      r.masks = ReadMasks(d);
-    runs.push_back(std::move(r));
+      r.masks = ReadMasks(d);  // once: the other evaluations of the folder are repeats
+    for (auto& e : evals) runs.push_back(std::move(e));
   }
   const report::ReportSummary s = report::WriteReport(runs, a.opt);
   for (const auto& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -79,11 +86,24 @@ void AddReportCommand(CLI::App& app) {
   c->add_option("--title", a->opt.title, "report title")->capture_default_str();
   c->add_option("--tsne-iterations", a->opt.tsne_iterations, "t-SNE iterations")->capture_default_str();
   c->add_flag("--no-masks", a->no_masks, "skip the mask figures (do not read checkpoints)");
-  c->add_option("--eval-file", a->eval_files,
-                "each run's evaluation: the first of these file names found in its folder, e.g. "
-                "eval_test_f0.5.json,eval_test.json for unseen-task evaluations (default eval.json)")
+  auto* eval_file =
+      c->add_option("--eval-file", a->eval_files,
+                    "each run's evaluation: the first of these file names found in its folder, e.g. "
+                    "eval_test_f0.5.json,eval_test.json for unseen-task evaluations (default eval.json)")
+          ->delimiter(',')
+          ->allow_extra_args(false)
+          ->capture_default_str();
+  c->add_option("--eval-each", a->eval_each,
+                "every one of these file names found in a run's folder is an evaluation of its own, with "
+                "its own row, e.g. eval_test_voted.json,eval_test_prompt.json: one run's conditionings side "
+                "by side, paired by seed and task")
       ->delimiter(',')
-      ->capture_default_str();
+      ->allow_extra_args(false)
+      ->excludes(eval_file);
+  c->add_option("--baseline", a->opt.baselines,
+                "a row label to compare every other row with, in a section and Holm family of its own, "
+                "e.g. 'harmodt-f' or 'mtdt [oracle: nearest task by true goal]' (repeatable)")
+      ->allow_extra_args(false);
   c->callback([a]() { RunReport(*a); });
 }
 

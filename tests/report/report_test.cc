@@ -23,6 +23,7 @@
 #include "harmodt/report/tsne.h"
 #include "harmodt/run/loader.h"
 #include "harmodt/train/trainer.h"
+#include "support/cli.h"
 #include "support/temp_dir.h"
 #include "support/tiny_run.h"
 
@@ -675,25 +676,32 @@ TEST(Report, LeavesOutEvaluationsOfUnfinishedTraining) {
   EXPECT_THROW(WriteReport({runs[2]}, o), core::UsageError);
 }
 
+// An evaluation file of tasks t0, t1, ... of `split` with metrics `v`, each conditioned as
+// `conditioning` says when it is given (eval.json's per-task "conditioning").
+void WriteEval(const std::string& path, const std::string& split, const std::vector<double>& v,
+               const std::string& conditioning = "") {
+  nlohmann::json tasks = nlohmann::json::array();
+  double sum = 0;
+  for (size_t i = 0; i < v.size(); ++i) {
+    tasks.push_back({{"name", "t" + std::to_string(i)}, {"split", split}, {"metric", v[i]}});
+    if (!conditioning.empty()) tasks.back()["conditioning"] = conditioning;
+    sum += v[i];
+  }
+  std::ofstream(path) << nlohmann::json{{"family", "loco-test"},
+                                        {"quality", "near-optimal"},
+                                        {"checkpoint", "final"},
+                                        {"step", 2},
+                                        {"tasks", tasks},
+                                        {"suite", {{split, {{"mean", sum / v.size()}}}}}}
+                             .dump();
+}
+
 // --eval-file: the unseen-task evaluations (eval_test*.json beside a run's eval.json) compared with
 // the paired bootstrap; the first name found in each folder is used.
 TEST(Report, EvalFileReadsTheUnseenTaskEvaluations) {
   const std::string base = TmpDir("eval_file");
-  auto write_eval = [](const std::string& path, const std::string& split, const std::vector<double>& v) {
-    nlohmann::json tasks = nlohmann::json::array();
-    double sum = 0;
-    for (size_t i = 0; i < v.size(); ++i) {
-      tasks.push_back({{"name", "t" + std::to_string(i)}, {"split", split}, {"metric", v[i]}});
-      sum += v[i];
-    }
-    std::ofstream(path) << nlohmann::json{{"family", "loco-test"},
-                                          {"quality", "near-optimal"},
-                                          {"checkpoint", "final"},
-                                          {"step", 2},
-                                          {"tasks", tasks},
-                                          {"suite", {{split, {{"mean", sum / v.size()}}}}}}
-                               .dump();
-  };
+  const auto write_eval = [](const std::string& path, const std::string& split,
+                             const std::vector<double>& v) { WriteEval(path, split, v); };
   for (const char* m : {"prompt-dt", "harmodt-f"}) FakeRun(base + "/" + m, m, 0, 0.2, 0.5);
   write_eval(base + "/prompt-dt/eval.json", "train", {-10, -20});
   write_eval(base + "/harmodt-f/eval.json", "train", {-12, -22});
@@ -721,6 +729,125 @@ TEST(Report, EvalFileReadsTheUnseenTaskEvaluations) {
   EXPECT_NE(s.comparisons[0].find("loco-test / near-optimal, test, final: harmodt-f - prompt-dt = +5.000"),
             std::string::npos)
       << s.comparisons[0];
+}
+
+// --eval-each and --baseline: one run's evaluations under two conditionings of the unseen tasks are
+// rows of one report (HarmoDT-F's voted and prompt-chosen masks, MTDT's oracle and prompt-chosen ids),
+// paired by seed and task against a chosen row; the figures of training draw each run once.
+TEST(Report, EachEvaluationIsARowAndPairsWithAChosenBaseline) {
+  ASSERT_FALSE(PngTerminal().empty()) << "gnuplot with a PNG terminal is needed";
+  const std::string base = TmpDir("eval_each");
+  const std::vector<std::string> files = {"eval_test_voted.json", "eval_test_prompt.json", "eval_test.json"};
+  for (int seed : {0, 1}) {
+    const std::string s = "/s" + std::to_string(seed);
+    for (const char* m : {"harmodt-f", "mtdt", "prompt-dt"}) FakeRun(base + "/" + m + s, m, seed, 0.2, 0.5);
+    // Prompt-chosen minus voted per task: seed 0 +2, 0, +1; seed 1 +3, +1, 0: mean 7/6.
+    WriteEval(base + "/harmodt-f" + s + "/eval_test_voted.json", "test", {10, 20, 30}, "voted-mask");
+    WriteEval(base + "/harmodt-f" + s + "/eval_test_prompt.json", "test",
+              seed == 0 ? std::vector<double>{12, 20, 31} : std::vector<double>{13, 21, 30}, "prompt-mask");
+    // The prompt-chosen id minus the oracle's: -4 on every pair.
+    WriteEval(base + "/mtdt" + s + "/eval_test.json", "test", {20, 30, 40}, "dense");
+    WriteEval(base + "/mtdt" + s + "/eval_test_prompt.json", "test", {16, 26, 36}, "prompt-id");
+    WriteEval(base + "/prompt-dt" + s + "/eval_test.json", "test", {0, 0, 0}, "dense");
+  }
+  std::vector<RunInfo> runs;
+  for (const char* m : {"harmodt-f", "mtdt", "prompt-dt"})
+    for (const char* s : {"/s0", "/s1"})
+      for (RunInfo& r : LoadRunEvaluations(base + "/" + m + s, files)) runs.push_back(std::move(r));
+  ASSERT_EQ(runs.size(), 10u);
+  EXPECT_EQ(runs[0].Label(), "harmodt-f");
+  EXPECT_EQ(runs[0].eval_file, "eval_test_voted.json");
+  EXPECT_FALSE(runs[0].repeat);
+  EXPECT_EQ(runs[1].Label(), "harmodt-f [prompt-chosen mask]");
+  EXPECT_TRUE(runs[1].repeat);
+  EXPECT_EQ(runs[4].Label(), "mtdt [prompt-chosen id]");  // the file order decides which is first
+  EXPECT_EQ(runs[5].Label(), "mtdt [oracle: nearest task by true goal]");
+  EXPECT_EQ(runs[8].eval_file, "eval_test.json");
+  EXPECT_FALSE(runs[8].repeat);
+  // Two files that give one row would pair a run with itself.
+  WriteEval(base + "/prompt-dt/s0/eval.json", "test", {1, 1, 1});
+  try {
+    LoadRunEvaluations(base + "/prompt-dt/s0", {"eval_test.json", "eval.json"});
+    ADD_FAILURE() << "no error for two evaluations of one row";
+  } catch (const core::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("--eval-each: '" + base +
+                                         "/prompt-dt/s0/eval_test.json' and "
+                                         "'eval.json' give the same row ('prompt-dt')"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(LoadRunEvaluations(base + "/prompt-dt/s0", {"nope.json"}).size(), 1u);
+
+  ReportOptions o;
+  o.out_dir = TmpDir("eval_each_out");
+  o.baselines = {"harmodt-f", "mtdt [oracle: nearest task by true goal]"};
+  const ReportSummary sum = WriteReport(runs, o);
+  const std::string md = Slurp(o.out_dir + "/report.md");
+  EXPECT_NE(md.find("10 evaluations of 6 runs."), std::string::npos) << md;
+  EXPECT_NE(md.find("## Unseen tasks (test split)\n"), std::string::npos) << md;
+  const size_t f = md.find("## Differences to harmodt-f\n");
+  ASSERT_NE(f, std::string::npos) << md;
+  EXPECT_NE(md.find("| harmodt-f [prompt-chosen mask] | 21.167 ± 0.167 (2 seeds) | +1.167 |", f),
+            std::string::npos)
+      << md.substr(f);
+  const size_t g = md.find("## Differences to mtdt [oracle: nearest task by true goal]\n");
+  ASSERT_NE(g, std::string::npos) << md;
+  EXPECT_NE(md.find("| mtdt [prompt-chosen id] | 26.000 ± 0.000 (2 seeds) | -4.000 | [-4.000, -4.000] | yes, "
+                    "worse |",
+                    g),
+            std::string::npos)
+      << md.substr(g);
+  EXPECT_NE(md.find("This section makes 4 comparisons to harmodt-f."), std::string::npos) << md;
+  EXPECT_NE(md.find("This section makes 4 comparisons to mtdt [oracle: nearest task by true goal]."),
+            std::string::npos)
+      << md;
+  const std::string line =
+      "loco-test / near-optimal, test, final: harmodt-f [prompt-chosen mask] - harmodt-f = +1.167";
+  EXPECT_TRUE(std::any_of(sum.comparisons.begin(), sum.comparisons.end(),
+                          [&](const std::string& c) { return c.rfind(line, 0) == 0; }));
+  // The runs table names each evaluation's file, and the folders are told apart.
+  EXPECT_NE(md.find("| harmodt-f/s1 | eval_test_prompt.json | harmodt-f |"), std::string::npos) << md;
+  // The loss curves: one line per run folder's method, not one per evaluation.
+  const std::string gp = Slurp(o.out_dir + "/loss_loco-test_near-optimal.gp");
+  EXPECT_NE(gp.find("\"harmodt-f (2 seeds)\""), std::string::npos) << gp;
+  EXPECT_NE(gp.find("\"mtdt [prompt-chosen id] (2 seeds)\""), std::string::npos) << gp;
+  EXPECT_EQ(gp.find("prompt-chosen mask"), std::string::npos) << gp;
+  EXPECT_EQ(gp.find("oracle"), std::string::npos) << gp;
+
+  // A baseline must be a row, and not Prompt-DT, whose family every row is in already.
+  for (const std::string& b : {std::string("nope"), std::string("prompt-dt")}) {
+    o.baselines = {b};
+    try {
+      WriteReport(runs, o);
+      ADD_FAILURE() << "no error for --baseline " << b;
+    } catch (const core::UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("--baseline"), std::string::npos) << e.what();
+      if (b == "nope")
+        EXPECT_NE(std::string(e.what()).find("'harmodt-f', 'harmodt-f [prompt-chosen mask]'"),
+                  std::string::npos)
+            << e.what();
+    }
+  }
+
+  // The command: --baseline before the folders takes one value; --eval-each excludes --eval-file.
+  if (!std::getenv("HARMODT_BIN")) GTEST_SKIP() << "HARMODT_BIN not set (run through ctest)";
+  std::string dirs;
+  for (const char* m : {"harmodt-f", "mtdt", "prompt-dt"})
+    for (const char* s : {"/s0", "/s1"}) dirs += " " + base + "/" + m + s;
+  const std::string out = TmpDir("eval_each_cli");
+  const testing::CliResult ok = testing::RunCli("report --baseline harmodt-f" + dirs +
+                                                " --eval-each eval_test_voted.json,eval_test_prompt.json,"
+                                                "eval_test.json --no-masks --out " +
+                                                out);
+  ASSERT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("harmodt-f [prompt-chosen mask] - harmodt-f = +1.167"), std::string::npos) << ok.out;
+  const testing::CliResult bad =
+      testing::RunCli("report" + dirs + " --baseline nope --eval-each eval_test.json --out " + out);
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--baseline 'nope': no row has that label"), std::string::npos) << bad.out;
+  const testing::CliResult both =
+      testing::RunCli("report" + dirs + " --eval-each eval_test.json --eval-file eval.json --out " + out);
+  EXPECT_EQ(both.code, 2) << both.out;
 }
 
 // MTDT on unseen tasks is named an oracle when it was given the nearest training task by the goal,

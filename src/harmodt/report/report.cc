@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "harmodt/core/error.h"
 #include "harmodt/envs/env.h"
@@ -64,15 +65,20 @@ std::vector<std::vector<std::string>> TableRows(const ResultTable& t) {
   return rows;
 }
 
+// One row per evaluation; with several evaluations of one folder (--eval-each), a column names each
+// row's file.
 std::vector<std::vector<std::string>> RunRows(const std::vector<RunInfo>& runs) {
+  const bool repeats = std::any_of(runs.begin(), runs.end(), [](const RunInfo& r) { return r.repeat; });
   std::vector<std::vector<std::string>> rows = {
       {"run", "method", "suite", "quality", "seed", "preset", "sparsity", "step", "train mean", "test mean"}};
+  if (repeats) rows[0].insert(rows[0].begin() + 1, "evaluation");
   for (const auto& r : runs) {
     auto num = [](double x) { return std::isfinite(x) ? fmt::format("{:.4f}", x) : std::string("-"); };
     const std::string step = r.has_eval() ? std::to_string(r.eval.value("step", int64_t{0})) : "-";
     rows.push_back({r.name, r.method, r.suite, r.quality, std::to_string(r.seed), r.preset,
                     r.masked ? fmt::format("{:.2f}", r.sparsity) : "-", step, num(r.SuiteMean("train")),
                     num(r.SuiteMean("test"))});
+    if (repeats) rows.back().insert(rows.back().begin() + 1, r.eval_file.empty() ? "-" : r.eval_file);
   }
   return rows;
 }
@@ -88,11 +94,20 @@ class Writer {
     for (const auto& r : runs_)
       if (!r.eval_file.empty()) files.insert(r.eval_file);
     std::string from;
-    for (const auto& f : files) from += (from.empty() ? "" : " or ") + f;
-    doc_.Para(
-        fmt::format("{} runs. Metric: success rate (manipulation) or mean episode return "
-                    "(locomotion) of the final checkpoint, from each run's {}.",
-                    runs_.size(), from.empty() ? "eval.json" : from));
+    const size_t repeats =
+        std::count_if(runs_.begin(), runs_.end(), [](const RunInfo& r) { return r.repeat; });
+    for (const auto& f : files) from += (from.empty() ? "" : repeats ? " and " : " or ") + f;
+    const std::string metric =
+        "Metric: success rate (manipulation) or mean episode return (locomotion) of the final checkpoint";
+    if (repeats)
+      doc_.Para(
+          fmt::format("{} evaluations of {} runs. {}, from each of {} found in a run's folder, each "
+                      "evaluation a row of its own (`--eval-each`); the figures of training draw each "
+                      "run once.",
+                      runs_.size(), runs_.size() - repeats, metric, from));
+    else
+      doc_.Para(fmt::format("{} runs. {}, from each run's {}.", runs_.size(), metric,
+                            from.empty() ? "eval.json" : from));
     Numerics();
     if (!left_out_.empty()) {
       std::string list;
@@ -191,7 +206,12 @@ class Writer {
     }
     const ResultTable test = BuildTable(runs_, "test");
     if (HasValues(test)) {
-      doc_.Heading("Unseen tasks (test split, voted mask eq. 14)");
+      doc_.Heading("Unseen tasks (test split)");
+      doc_.Para(
+          "A row's label says how its unseen tasks were conditioned: a masked method's plain row uses the "
+          "voted mask (eq. 14); \"prompt-chosen mask\" and \"prompt-chosen id\" the trained task whose "
+          "policy best predicts the unseen task's prompt episode; \"oracle: nearest task by true goal\" the "
+          "training task nearest by the true goal, which no other method is told.");
       doc_.Table(TableRows(test));
     }
     doc_.Heading("Runs");
@@ -236,10 +256,18 @@ class Writer {
   }
 
   // Every column's line sets (LineSets): (column, set), columns in order.
+  // Labels whose runs are all repeats (other evaluations of folders read before) have no line of
+  // their own: their training is another label's.
   std::vector<std::pair<std::string, LineSet>> ColumnSets() const {
     std::vector<std::pair<std::string, LineSet>> out;
-    for (const auto& [col, by] : Groups())
-      for (LineSet& s : LineSets(by, Ordered(by))) out.emplace_back(col, std::move(s));
+    for (const auto& [col, by] : Groups()) {
+      std::vector<std::string> labels;
+      for (const auto& l : Ordered(by))
+        if (std::any_of(by.at(l).begin(), by.at(l).end(), [](const RunInfo* r) { return !r->repeat; }))
+          labels.push_back(l);
+      if (labels.empty()) continue;
+      for (LineSet& s : LineSets(by, labels)) out.emplace_back(col, std::move(s));
+    }
     return out;
   }
   static std::string FigureName(const std::string& kind, const std::string& col, const LineSet& set) {
@@ -399,7 +427,7 @@ class Writer {
                                                    "soft entries (mean share)"}};
     for (const RunInfo& run : runs_) {
       const RunInfo* r = &run;
-      if (r->soft_density.empty()) continue;
+      if (r->soft_density.empty() || r->repeat) continue;
       std::vector<double> d = r->soft_density;
       std::sort(d.begin(), d.end());
       const size_t n = d.size();
@@ -455,7 +483,8 @@ class Writer {
   // HarmoDT-R's random ones; and every masked method against MTDT, which is told the task id as the
   // masks are (Prompt-DT is not), so that what the masks add beyond the task identity shows. Each
   // is its own Holm family. On unseen tasks MTDT's label names its oracle, so that family stays on
-  // the training tasks.
+  // the training tasks. Then one family per row label of ReportOptions::baselines: every other row
+  // against it.
   void Comparisons() {
     const auto starts = [](const std::string& l, const char* prefix) { return l.rfind(prefix, 0) == 0; };
     Compare("prompt-dt", "Differences to Prompt-DT", [](const std::string&) { return true; });
@@ -465,6 +494,8 @@ class Writer {
             });
     Compare("mtdt", "Masks beyond the task id (differences to MTDT)",
             [&](const std::string& l) { return starts(l, "harmodt-"); });
+    for (const auto& b : opt_.baselines)
+      Compare(b, "Differences to " + b, [](const std::string&) { return true; });
   }
 
   void Compare(const std::string& baseline, const std::string& title,
@@ -870,11 +901,11 @@ class Writer {
     // by their suite and quality, in the figure names and captions.
     std::map<std::string, int> name_count;
     for (const auto& r : runs_)
-      if (!r.masks.rows.empty()) ++name_count[r.name];
+      if (!r.masks.rows.empty() && !r.repeat) ++name_count[r.name];
     for (const auto& r : runs_) {
       const MaskRows& m = r.masks;
       const int n = static_cast<int>(m.rows.size());
-      if (n == 0) continue;
+      if (n == 0 || r.repeat) continue;
       const bool shared = name_count[r.name] > 1;
       const std::string label = shared ? r.name + " (" + r.suite + " / " + r.quality + ")" : r.name;
       if (!any) doc_.Heading("Task masks (Figure 5 and overlap)");
@@ -1019,6 +1050,19 @@ ReportSummary WriteReport(const std::vector<RunInfo>& runs, const ReportOptions&
     else
       kept.push_back(r);
   HARMODT_REQUIRE(!kept.empty(), "harmodt report: every run given is unfinished ({})", left_out[0]);
+  // The first evaluation kept of each folder (in each suite and quality) draws its training in the
+  // figures; the others are repeats.
+  std::set<std::tuple<std::string, std::string, std::string>> drawn;
+  for (auto& r : kept) r.repeat = !drawn.insert({r.dir, r.suite, r.quality}).second;
+  std::set<std::string> labels, seen;
+  for (const auto& r : kept) labels.insert(r.Label());
+  for (const auto& b : opt.baselines) {
+    HARMODT_REQUIRE(b != "prompt-dt", "--baseline prompt-dt: every row is compared with prompt-dt already");
+    HARMODT_REQUIRE(seen.insert(b).second, "--baseline '{}' is given twice", b);
+    std::string rows;
+    for (const auto& l : labels) rows += (rows.empty() ? "'" : ", '") + l + "'";
+    HARMODT_REQUIRE(labels.count(b), "--baseline '{}': no row has that label (the rows: {})", b, rows);
+  }
   UniqueRunNames(kept);
   return Writer(kept, left_out, opt).Write();
 }

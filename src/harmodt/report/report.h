@@ -16,6 +16,10 @@ struct ReportOptions {
   std::string out_dir;
   std::string title = "harmodt report";
   int tsne_iterations = 1000;
+  // Row labels ("harmodt-f", "mtdt [oracle: nearest task by true goal]") to compare every other row
+  // with, each its own section and Holm family, after the built-in ones (Prompt-DT, HarmoDT-R, MTDT).
+  // UsageError when no run has the label, or for prompt-dt (every row is compared with it already).
+  std::vector<std::string> baselines;
 };
 
 struct ReportSummary {

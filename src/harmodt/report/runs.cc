@@ -34,6 +34,18 @@ std::string QualityFromPath(const std::string& p) {
   return "";
 }
 
+// Sets r's evaluation to DIR/file (none when `file` is empty) and the suite and quality it gives,
+// else the ones the dataset path gives.
+void ReadEvaluation(const std::string& file, RunInfo* r) {
+  r->eval = file.empty() ? nlohmann::json(nullptr) : ReadJson(r->dir + "/" + file, true);
+  r->eval_file = file;
+  r->suite = r->has_eval() ? r->eval.value("family", "") : "";
+  if (r->suite.empty()) r->suite = std::filesystem::path(r->data).stem().string();
+  r->quality = r->has_eval() ? r->eval.value("quality", "") : "";
+  if (r->quality.empty()) r->quality = QualityFromPath(r->data);
+  if (r->quality.empty()) r->quality = "-";
+}
+
 }  // namespace
 
 double RunInfo::SuiteMean(const std::string& split) const {
@@ -171,13 +183,17 @@ void UniqueRunNames(std::vector<RunInfo>& runs) {
     if (group.size() < 2) continue;
     const std::string& name = std::get<0>(key);
     // Start from as many folders as the name already spans (a sweep run's "method/point/s0"). Runs of
-    // one folder (read twice, e.g. as two suites) cannot be told apart by their paths: left as they are.
+    // one folder (several evaluations of it, or one read as two suites) share their path, so the
+    // names are unique once the folders are told apart.
+    std::set<std::string> folders;
+    for (size_t i : group) folders.insert(std::filesystem::path(runs[i].dir).lexically_normal().string());
+    if (folders.size() < 2) continue;
     bool unique = false;
     size_t depth = static_cast<size_t>(std::count(name.begin(), name.end(), '/')) + 2;
     for (; depth < 64 && !unique; ++depth) {
       std::set<std::string> seen;
       for (size_t i : group) seen.insert(tail(runs[i], depth));
-      unique = seen.size() == group.size();
+      unique = seen.size() == folders.size();
     }
     if (unique)
       for (size_t i : group) runs[i].name = tail(runs[i], depth - 1);
@@ -247,17 +263,13 @@ RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval
                 r.fingerprints.end())
           r.fingerprints.push_back(seg["fingerprint"].get<std::string>());
   }
+  r.data = data;
   for (const auto& f : eval_files)
     if (std::filesystem::exists(dir + "/" + f)) {
-      r.eval = ReadJson(dir + "/" + f, true);
-      r.eval_file = f;
+      ReadEvaluation(f, &r);
       break;
     }
-  r.suite = r.has_eval() ? r.eval.value("family", "") : "";
-  if (r.suite.empty()) r.suite = std::filesystem::path(data).stem().string();
-  r.quality = r.has_eval() ? r.eval.value("quality", "") : "";
-  if (r.quality.empty()) r.quality = QualityFromPath(data);
-  if (r.quality.empty()) r.quality = "-";
+  if (!r.has_eval()) ReadEvaluation("", &r);
   const nlohmann::json sp = ReadJson(dir + "/sweep_point.json", false);
   if (!sp.is_null()) {
     HARMODT_REQUIRE(sp.is_object() && sp.contains("point") && sp["point"].is_object(),
@@ -307,6 +319,26 @@ RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval
     r.history_tasks.push_back(std::move(tasks));
   });
   return r;
+}
+
+std::vector<RunInfo> LoadRunEvaluations(const std::string& dir, const std::vector<std::string>& eval_files) {
+  const RunInfo first = LoadRunInfo(dir, {});
+  std::vector<RunInfo> out;
+  std::map<std::string, std::string> file_of;  // row label -> the file that gave it
+  for (const auto& f : eval_files) {
+    if (!std::filesystem::exists(dir + "/" + f)) continue;
+    RunInfo r = first;
+    ReadEvaluation(f, &r);
+    r.repeat = !out.empty();
+    const auto [it, fresh] = file_of.emplace(r.Label(), f);
+    HARMODT_REQUIRE(fresh,
+                    "--eval-each: '{}/{}' and '{}' give the same row ('{}'), which would pair with itself; "
+                    "report them separately",
+                    dir, it->second, f, r.Label());
+    out.push_back(std::move(r));
+  }
+  if (out.empty()) out.push_back(first);
+  return out;
 }
 
 double Jaccard(const std::vector<uint64_t>& a, const std::vector<uint64_t>& b) {

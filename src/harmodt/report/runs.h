@@ -34,6 +34,7 @@ struct MaskRows {
 
 struct RunInfo {
   std::string dir, name;  // name: folder base name
+  std::string data;       // config.json's dataset path
   std::string method, suite, quality, preset;
   // The mask form of a masked run where it is not the default: the pruning-score form of a
   // HarmoDT-F/M/S run other than the paper's ("score=normalized") and the masked set other than
@@ -66,6 +67,11 @@ struct RunInfo {
   std::map<std::string, std::string> settings;
   // The numerics fingerprints of provenance.json's segments (harmodt study); empty without one.
   std::vector<std::string> fingerprints;
+  // Another evaluation of a run folder read before, of the same suite and quality (LoadRunEvaluations,
+  // `harmodt report --eval-each`; WriteReport sets it again over the runs it keeps): its own row in
+  // the tables and comparisons, but its training curves, diagnostics and masks are the first
+  // evaluation's, so the figures draw them once.
+  bool repeat = false;
   bool has_eval() const { return eval.is_object(); }
   // eval.json is of the final checkpoint but at an earlier step than train.steps: training stopped
   // before the end and the run was evaluated anyway. The report leaves such evaluations out.
@@ -107,10 +113,19 @@ struct RunInfo {
 // names.
 RunInfo LoadRunInfo(const std::string& dir, const std::vector<std::string>& eval_files = {"eval.json"});
 
+// One RunInfo per file of `eval_files` found in DIR (in that order), each holding that evaluation, so
+// that one run's evaluations under different conditionings (the voted and the prompt-chosen mask on
+// unseen tasks) are rows of one report and pair by seed and task. All but the first are `repeat`s.
+// None found: one RunInfo without an evaluation, as LoadRunInfo gives. UsageError naming DIR and the
+// files when two of them give the same row label (two evaluations of one row would pair with
+// themselves).
+std::vector<RunInfo> LoadRunEvaluations(const std::string& dir, const std::vector<std::string>& eval_files);
+
 // Gives runs of one suite and quality that share a name (a study's "{data}/{method}/s{seed}" folders
 // are all "s0", "s1", ...) the last folders of their paths, one more at a time until no two of them
 // are alike ("prompt-dt/s0", then "near/prompt-dt/s0"), so that tables and per-run figure files tell
 // them apart. Other names are left as they are (the report tells suites and qualities apart itself).
+// Several evaluations of one folder (LoadRunEvaluations) count as one run and keep one name.
 void UniqueRunNames(std::vector<RunInfo>& runs);
 
 // A sweep_point.json value as text: strings as they are, numbers as JSON writes them.
