@@ -80,8 +80,9 @@ void AddReportCommand(CLI::App& app) {
       app.add_subcommand("report", "write OUT/report.md and report.html with tables and figures from runs");
   c->add_option("DIR", a->dirs, "run folders (config.json, metrics.jsonl, eval.json, checkpoint)");
   c->add_option(
-      "--collection", a->collections,
-      "a SAC collection's learning curves (FILE.h5.curve.jsonl): OUT/sac_FILE.md and .png (repeatable)");
+       "--collection", a->collections,
+       "a SAC collection's learning curves (FILE.h5.curve.jsonl): OUT/sac_FILE.md and .png (repeatable)")
+      ->allow_extra_args(false);
   c->add_option("--out", a->opt.out_dir, "output folder")->required();
   c->add_option("--title", a->opt.title, "report title")->capture_default_str();
   c->add_option("--tsne-iterations", a->opt.tsne_iterations, "t-SNE iterations")->capture_default_str();

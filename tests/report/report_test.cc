@@ -845,6 +845,9 @@ TEST(Report, EachEvaluationIsARowAndPairsWithAChosenBaseline) {
       testing::RunCli("report" + dirs + " --baseline nope --eval-each eval_test.json --out " + out);
   EXPECT_EQ(bad.code, 2) << bad.out;
   EXPECT_NE(bad.out.find("--baseline 'nope': no row has that label"), std::string::npos) << bad.out;
+  const testing::CliResult first =
+      testing::RunCli("report --eval-file eval_test.json" + dirs + " --out " + out);
+  EXPECT_EQ(first.code, 0) << first.out;  // the folders after --eval-file are folders
   const testing::CliResult both =
       testing::RunCli("report" + dirs + " --eval-each eval_test.json --eval-file eval.json --out " + out);
   EXPECT_EQ(both.code, 2) << both.out;
