@@ -223,6 +223,7 @@ TEST(Eval, CommandTakesConfigAndSet) {
   const auto voted = masks::VoteMask(m, 0.0);
   EXPECT_DOUBLE_EQ(j["voted_density"].get<double>(),
                    static_cast<double>(masks::CountBits(voted.data(), 0, m.size())) / m.size());
+  EXPECT_EQ(j["voted_threshold"].get<double>(), 0.0);  // recorded, so the file says which vote it is
   // --set overrides the file (3 steps per episode), a flag overrides both (--episodes 1).
   r = harmodt::testing::RunCli("eval " + dir + " --threads 1 --prompt-data " + prompts + " --config " + cfg +
                                " --set eval.max_steps=3 --episodes 1 --out " + out);
@@ -230,6 +231,16 @@ TEST(Eval, CommandTakesConfigAndSet) {
   j = nlohmann::json::parse(std::ifstream(out));
   EXPECT_EQ(j["episodes_per_seed"], 1);
   EXPECT_NE(r.out.find("15 policy steps"), std::string::npos) << r.out;  // 5 tasks x 1 x 3 steps
+  // --unseen-fraction: a share of the trained tasks' votes (0.5 of 3 tasks: 1.5), recorded as such.
+  r = harmodt::testing::RunCli(
+      "eval " + dir + " --threads 1 --prompt-data " + prompts +
+      " --split test --episodes 1 --set eval.max_steps=2 --unseen-fraction 0.5 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  j = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_DOUBLE_EQ(j["voted_threshold"].get<double>(), 0.5 * m.num_tasks());
+  const auto half = masks::VoteMask(m, 0.5 * m.num_tasks());
+  EXPECT_DOUBLE_EQ(j["voted_density"].get<double>(),
+                   static_cast<double>(masks::CountBits(half.data(), 0, m.size())) / m.size());
 
   for (const std::string bad : {"--set masks.sparsity=0.5", "--set eval.nope=1", "--set model.embed=8"}) {
     r = harmodt::testing::RunCli("eval " + dir + " " + bad);
@@ -611,7 +622,9 @@ TEST(EvalPrompt, PicksTheTrainedTaskThatReproducesThePromptActions) {
       ASSERT_EQ(c[0].prompt_losses.size(), 3u);
       EXPECT_LT(c[0].prompt_losses[j], 1e-12) << m << " " << j;
       for (int i = 0; i < 3; ++i) {
-        if (i != j) EXPECT_GT(c[0].prompt_losses[i], 1e-6) << m << " " << j << " " << i;
+        if (i != j) {
+          EXPECT_GT(c[0].prompt_losses[i], 1e-6) << m << " " << j << " " << i;
+        }
       }
       EXPECT_EQ(c[0].chosen, j) << m;
       EXPECT_EQ(c[0].task_id, j) << m;
@@ -772,7 +785,8 @@ TEST(EvalPrompt, EvaluatorRecordsTheChoiceInEvalJson) {
     }
     if (std::string(m) == "harmodt-f") {
       EXPECT_TRUE(j["voted_density"].is_null());  // no voted mask was made
-      EXPECT_GT(MaxActionDiff(voted, r), 1e-4);   // a trained mask acts unlike the voted one
+      EXPECT_TRUE(j["voted_threshold"].is_null());
+      EXPECT_GT(MaxActionDiff(voted, r), 1e-4);  // a trained mask acts unlike the voted one
     }
     if (std::string(m) == "prompt-dt") {
       EXPECT_EQ(MaxActionDiff(voted, r), 0.0);

@@ -485,7 +485,10 @@ EvalResult Evaluate(const run::Snapshot& v, const data::Dataset& prompt_data, co
   // eq. 14 voted mask for unseen tasks (one shared mask group).
   std::vector<uint64_t> voted;
   const bool any_unseen = std::any_of(jobs.begin(), jobs.end(), [](const Job& j) { return j.group < 0; });
-  if (v.method.masked && any_unseen) voted = VotedMask(v, &r.voted_density);
+  if (v.method.masked && any_unseen) {
+    voted = VotedMask(v, &r.voted_density);
+    r.voted_threshold = v.cfg.masks.unseen_threshold;
+  }
   // The body of mask group g: theta * M_g (trained task g; theta * m_g for soft masks), theta * M_vote
   // (g = -1) or theta.
   auto body_of = [&](int g) {

@@ -114,7 +114,8 @@ struct EvalResult {
   std::vector<uint64_t> seeds;
   std::vector<TaskResult> tasks;
   std::vector<EpisodeResult> episodes;
-  double voted_density = -1;  // density of the eq. 14 mask when used
+  double voted_density = -1;    // density of the eq. 14 mask when used
+  double voted_threshold = -1;  // its vote threshold (masks.unseen_threshold) when used
   double wall_s = 0;
   int64_t policy_steps = 0;  // actions computed for live episodes
   int64_t forwards = 0;      // batched forward calls

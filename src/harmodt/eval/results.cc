@@ -79,6 +79,8 @@ nlohmann::json EvalJson(const EvalResult& r, const EvalOptions& opt, const std::
   j["episodes"] = EpisodesJson(r);
   if (opt.unseen_mask != "voted") j["unseen_mask"] = opt.unseen_mask;  // absent: voted (the default)
   j["voted_density"] = r.voted_density >= 0 ? nlohmann::json(r.voted_density) : nlohmann::json(nullptr);
+  // The votes eq. 14 asks of an entry (--unseen-threshold, or --unseen-fraction x the trained tasks).
+  j["voted_threshold"] = r.voted_density >= 0 ? nlohmann::json(r.voted_threshold) : nlohmann::json(nullptr);
   j["best_over_training"] = BestOverTraining(run_dir, r.split == "test" ? "test" : "train");
   j["timing"] = {{"wall_s", r.wall_s},
                  {"policy_steps", r.policy_steps},
