@@ -822,10 +822,11 @@ TEST(Report, EachEvaluationIsARowAndPairsWithAChosenBaseline) {
       ADD_FAILURE() << "no error for --baseline " << b;
     } catch (const core::UsageError& e) {
       EXPECT_NE(std::string(e.what()).find("--baseline"), std::string::npos) << e.what();
-      if (b == "nope")
+      if (b == "nope") {
         EXPECT_NE(std::string(e.what()).find("'harmodt-f', 'harmodt-f [prompt-chosen mask]'"),
                   std::string::npos)
             << e.what();
+      }
     }
   }
 

@@ -221,7 +221,7 @@ TEST(StudyCli, TinyStudyPlansRunsPublishesAndRefusesOtherNumerics) {
       EXPECT_TRUE(fs::exists(dir + "/published/runs/" + run + "/" + f)) << run << " " << f;
   }
   // The entry with an axis gets its point, as a sweep run's, in the work and the published folder.
-  for (const std::string d : {work + "/cd/f-norm/s0", dir + "/published/runs/cd/f-norm/s0"}) {
+  for (const std::string& d : {work + "/cd/f-norm/s0", dir + "/published/runs/cd/f-norm/s0"}) {
     ASSERT_TRUE(fs::exists(d + "/sweep_point.json")) << d;
     const json sp = json::parse(std::ifstream(d + "/sweep_point.json"));
     EXPECT_EQ(sp["sweep"], "tiny");

@@ -37,7 +37,9 @@ TEST(SoftMaskRun, StartsAsHarmoDTRAndItsUpdatesMakeSoftPerTaskMasks) {
     for (int64_t j = 0; j < s.task_masks().size(); ++j) {
       const float v = s.task_masks().values(i)[j];
       ASSERT_TRUE(v >= 0.0f && v <= 1.0f);
-      if (!s.task_masks().Get(i, j)) ASSERT_EQ(v, 0.0f) << "a value outside the support";
+      if (!s.task_masks().Get(i, j)) {
+        ASSERT_EQ(v, 0.0f) << "a value outside the support";
+      }
     }
   }
   EXPECT_GT(soft, 0);
